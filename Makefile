@@ -1,0 +1,38 @@
+# Two commands do all the set-up (see README.md):
+#   make reproduce   execute every notebook in place (RENAISSANCE_SCALE=full unless set)
+#   make test        unit tests, then every notebook under nbmake at smoke scale
+# Both create .venv/ from environment.lock when it is missing or older than the lock.
+
+PYTHON ?= python3.11
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.py))
+SCALE  ?= $(or $(RENAISSANCE_SCALE),full)
+
+.PHONY: reproduce test venv data
+
+venv: $(STAMP)
+
+# --no-deps: install exactly the locked set and nothing else; pip check proves it is complete.
+$(STAMP): environment.lock pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --no-deps -r environment.lock
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m pip check
+	touch $@
+
+data/mnist.npz: | $(STAMP)
+	$(PY) -m renaissance.mnist prepare
+
+data: $(STAMP) data/mnist.npz
+
+reproduce: data
+	@for nb in $(NOTEBOOKS); do \
+	  echo "== $$nb (RENAISSANCE_SCALE=$(SCALE))"; \
+	  RENAISSANCE_SCALE=$(SCALE) $(PY) -m jupytext --to ipynb --update --execute $$nb || exit 1; \
+	done
+
+test: data
+	$(PY) -m pytest tests
+	RENAISSANCE_SCALE=smoke $(PY) -m pytest --nbmake --nbmake-timeout=1200 notebooks

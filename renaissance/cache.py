@@ -1,0 +1,75 @@
+"""On-disk results: config keys, atomic writes, and the data directory.
+
+A job's result is a directory under ``data/results`` named by its config; a job is
+finished exactly when its ``done.json`` exists. Every file is written to a temporary
+name and renamed into place, so an interrupted run never leaves a half-written file
+that a later run would read as a result.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def data_dir() -> Path:
+    """``$RENAISSANCE_DATA`` if set, else the repository's ``data/``."""
+    return Path(os.environ.get("RENAISSANCE_DATA", REPO_ROOT / "data"))
+
+
+def results_dir() -> Path:
+    return data_dir() / "results"
+
+
+def config_key(config: Any) -> str:
+    """A short stable hash of a dataclass (or JSON-able) config."""
+    obj = dataclasses.asdict(config) if dataclasses.is_dataclass(config) else config
+    blob = json.dumps(obj, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:12]
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_json(path: Path, obj: Any) -> None:
+    atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode())
+
+
+def atomic_torch_save(path: Path, obj: Any) -> None:
+    buf = io.BytesIO()
+    torch.save(obj, buf)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def read_json(path: Path) -> Any:
+    return json.loads(Path(path).read_text())
+
+
+def sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()

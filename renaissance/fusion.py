@@ -1,0 +1,290 @@
+"""Optimal-transport fusion of MLPs (the paper's "Neural Matching and Weights Fusion").
+
+Pure tensor math: this module knows nothing of RL or stable-baselines3.
+
+A model is either a ``torch.nn.Sequential`` of ``nn.Linear`` layers separated by
+elementwise activations, or a plain list of ``(weight, bias)`` pairs where
+``weight`` has shape ``(out_features, in_features)`` and ``bias`` shape
+``(out_features,)`` (or ``None``). Activations between the layers must be
+elementwise, because alignment re-indexes hidden neurons and only an elementwise
+nonlinearity commutes with that re-indexing.
+
+Alignment (``align``) goes layer by layer from the first hidden layer:
+
+1. the incoming weights of the model being aligned are re-ordered by the previous
+   layer's transport map (identity for the input layer: inputs are never permuted);
+2. the ground cost between anchor neuron ``i`` and model neuron ``j`` is the squared
+   Euclidean distance between their incoming weight vectors, with the bias carried
+   as one more coordinate;
+3. an optimal coupling ``P`` (shape ``(n, n)``) with uniform marginals is solved
+   with exact EMD (``ot.emd``) or, optionally, entropic Sinkhorn (``ot.sinkhorn``);
+4. the transport map ``T = P / P.sum(axis=1, keepdims=True)`` (each row a
+   distribution over the model's neurons) is applied: ``W <- T @ W``, ``b <- T @ b``.
+
+With exact EMD and equal widths, ``P`` is ``1/n`` times a permutation matrix, so ``T``
+is that permutation and alignment only re-indexes neurons: the aligned model computes
+exactly the same function. A soft (Sinkhorn) map makes each aligned neuron the
+barycentre of the model neurons it is coupled with; this is *not* function
+preserving, and it blurs neurons the more ``sinkhorn_reg`` grows.
+
+The output layer's neurons are never permuted: only its incoming side is re-ordered.
+``fuse`` aligns every model to the first one and averages the aligned parameters.
+"""
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Literal, Union
+
+import numpy as np
+import ot
+import torch
+from torch import nn
+
+Layer = tuple[torch.Tensor, Union[torch.Tensor, None]]
+LayerList = list[Layer]
+Model = Union[nn.Sequential, Sequence[Layer]]
+
+#: Elementwise modules that may stand between two Linear layers: they commute with a
+#: permutation of hidden neurons. Softmax-like modules are allowed after the last layer only.
+ELEMENTWISE = (
+    nn.ReLU, nn.ReLU6, nn.LeakyReLU, nn.PReLU, nn.ELU, nn.SELU, nn.CELU, nn.GELU,
+    nn.SiLU, nn.Mish, nn.Tanh, nn.Sigmoid, nn.Softplus, nn.Softsign, nn.Hardtanh,
+    nn.Hardswish, nn.Hardsigmoid, nn.Tanhshrink, nn.Identity, nn.Dropout,
+)
+OUTPUT_ONLY = (nn.Softmax, nn.LogSoftmax)
+
+
+# ---------------------------------------------------------------------------
+# Model <-> list of (weight, bias) pairs
+# ---------------------------------------------------------------------------
+
+def linear_layers(model: Model, name: str = "model") -> LayerList:
+    """Return ``model``'s affine layers as a list of detached ``(W, b)`` pairs.
+
+    ``W`` has shape ``(out, in)``, ``b`` shape ``(out,)`` or ``None``. Raises
+    ``ValueError`` naming the offending layer for anything that cannot be aligned.
+    """
+    if isinstance(model, nn.Sequential):
+        modules = list(model)
+        linear_idx = [k for k, m in enumerate(modules) if isinstance(m, nn.Linear)]
+        if not linear_idx:
+            raise ValueError(f"{name}: contains no nn.Linear layer")
+        for k, m in enumerate(modules):
+            if isinstance(m, nn.Linear) or isinstance(m, ELEMENTWISE):
+                continue
+            if isinstance(m, OUTPUT_ONLY) and k > linear_idx[-1]:
+                continue
+            raise ValueError(
+                f"{name}: module {k} ({type(m).__name__}) cannot be aligned; only nn.Linear "
+                f"layers separated by elementwise activations are supported"
+            )
+        layers = [(modules[k].weight.detach(), None if modules[k].bias is None else modules[k].bias.detach())
+                  for k in linear_idx]
+    elif isinstance(model, (list, tuple)):
+        layers = []
+        for k, pair in enumerate(model):
+            if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
+                raise ValueError(f"{name}: layer {k} is not a (weight, bias) pair")
+            w, b = pair
+            w = torch.as_tensor(w).detach()
+            b = None if b is None else torch.as_tensor(b).detach()
+            if w.ndim != 2:
+                raise ValueError(f"{name}: layer {k} weight must be 2-D (out, in), got shape {tuple(w.shape)}")
+            if b is not None and tuple(b.shape) != (w.shape[0],):
+                raise ValueError(f"{name}: layer {k} bias has shape {tuple(b.shape)}, expected ({w.shape[0]},)")
+            layers.append((w, b))
+        if not layers:
+            raise ValueError(f"{name}: has no layers")
+        for k in range(1, len(layers)):
+            if layers[k][0].shape[1] != layers[k - 1][0].shape[0]:
+                raise ValueError(
+                    f"{name}: layer {k} expects {layers[k][0].shape[1]} inputs but layer {k - 1} "
+                    f"has {layers[k - 1][0].shape[0]} outputs"
+                )
+    else:
+        raise ValueError(f"{name}: expected nn.Sequential or a list of (weight, bias) pairs, got {type(model).__name__}")
+    for k, (w, b) in enumerate(layers):
+        for what, t in (("weight", w), ("bias", b)):
+            if t is not None and not torch.isfinite(t).all():
+                raise ValueError(f"{name}: layer {k} {what} contains NaN or infinite values")
+    return layers
+
+
+def with_layers(template: Model, layers: LayerList) -> Model:
+    """A copy of ``template`` (same type) whose affine layers hold ``layers``' values."""
+    if isinstance(template, nn.Sequential):
+        out = copy.deepcopy(template)
+        linears = [m for m in out if isinstance(m, nn.Linear)]
+        with torch.no_grad():
+            for m, (w, b) in zip(linears, layers):
+                m.weight.copy_(w)
+                if m.bias is not None:
+                    m.bias.copy_(b)
+        return out
+    return [(w.clone(), None if b is None else b.clone()) for w, b in layers]
+
+
+def _check_compatible(layers: Sequence[LayerList], names: Sequence[str]) -> None:
+    ref, ref_name = layers[0], names[0]
+    for other, name in zip(layers[1:], names[1:]):
+        if len(other) != len(ref):
+            raise ValueError(f"{name} has {len(other)} linear layers but {ref_name} has {len(ref)} (different depths)")
+        if other[0][0].shape[1] != ref[0][0].shape[1]:
+            raise ValueError(
+                f"{name} takes {other[0][0].shape[1]} inputs but {ref_name} takes {ref[0][0].shape[1]} "
+                f"(different input sizes)"
+            )
+        if other[-1][0].shape[0] != ref[-1][0].shape[0]:
+            raise ValueError(
+                f"{name} has {other[-1][0].shape[0]} outputs but {ref_name} has {ref[-1][0].shape[0]} "
+                f"(different output sizes)"
+            )
+        for k, ((w, b), (w0, b0)) in enumerate(zip(other, ref)):
+            if w.shape != w0.shape:
+                raise ValueError(
+                    f"layer {k}: {name} has shape {tuple(w.shape)} but {ref_name} has {tuple(w0.shape)} "
+                    f"(different layer sizes)"
+                )
+            if (b is None) != (b0 is None):
+                raise ValueError(f"layer {k}: {name} and {ref_name} disagree on having a bias")
+
+
+# ---------------------------------------------------------------------------
+# Optimal transport
+# ---------------------------------------------------------------------------
+
+def transport_map(
+    anchor: torch.Tensor,
+    model: torch.Tensor,
+    solver: Literal["emd", "sinkhorn"] = "emd",
+    sinkhorn_reg: float = 0.05,
+) -> torch.Tensor:
+    """Row-normalised transport map from ``model``'s neurons onto ``anchor``'s.
+
+    ``anchor``: ``(n, d)`` and ``model``: ``(m, d)`` neuron feature vectors (incoming
+    weights, bias appended). Returns ``T`` of shape ``(n, m)``, float64, rows summing
+    to 1, so that ``T @ model`` re-expresses the model's neurons in the anchor's order.
+    Exact EMD with ``n == m`` gives a permutation matrix. ``sinkhorn_reg`` is relative
+    to the mean ground cost (the cost matrix is divided by its mean before Sinkhorn),
+    so the same value means the same softness whatever the weights' scale.
+    """
+    a_np = anchor.detach().double().cpu().numpy()
+    m_np = model.detach().double().cpu().numpy()
+    cost = ot.dist(a_np, m_np, metric="sqeuclidean")
+    mu = np.full(a_np.shape[0], 1.0 / a_np.shape[0])
+    nu = np.full(m_np.shape[0], 1.0 / m_np.shape[0])
+    if solver == "emd":
+        coupling = ot.emd(mu, nu, cost)
+    elif solver == "sinkhorn":
+        if sinkhorn_reg <= 0:
+            raise ValueError(f"sinkhorn_reg must be positive, got {sinkhorn_reg}")
+        scale = cost.mean() if cost.mean() > 0 else 1.0
+        coupling = ot.sinkhorn(mu, nu, cost / scale, sinkhorn_reg)
+    else:
+        raise ValueError(f"unknown solver {solver!r}: expected 'emd' or 'sinkhorn'")
+    coupling = coupling / coupling.sum(axis=1, keepdims=True)
+    return torch.from_numpy(coupling)
+
+
+def align_layers(
+    layers: LayerList,
+    anchor: LayerList,
+    solver: Literal["emd", "sinkhorn"] = "emd",
+    sinkhorn_reg: float = 0.05,
+) -> tuple[LayerList, list[torch.Tensor]]:
+    """Align ``layers`` onto ``anchor`` (both lists of ``(W, b)``, validated, same shapes).
+
+    Returns the aligned layers and the per-hidden-layer transport maps (each ``(n, n)``).
+    """
+    aligned: LayerList = []
+    maps: list[torch.Tensor] = []
+    prev = None  # transport map of the previous layer; None = identity (raw inputs)
+    for k, ((w, b), (w0, b0)) in enumerate(zip(layers, anchor)):
+        dtype = w.dtype
+        w = w.double()
+        if prev is not None:
+            w = w @ prev.T  # re-order incoming weights to the anchor's previous-layer order
+        last = k == len(layers) - 1
+        if last:
+            # Output neurons have fixed meaning (class, action): never permuted.
+            aligned.append((w.to(dtype), None if b is None else b.clone()))
+            break
+        feats = w if b is None else torch.cat([w, b.double()[:, None]], dim=1)
+        feats0 = w0.double() if b0 is None else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
+        t = transport_map(feats0, feats, solver=solver, sinkhorn_reg=sinkhorn_reg)
+        new_w = t @ w
+        new_b = None if b is None else (t @ b.double()).to(b.dtype)
+        aligned.append((new_w.to(dtype), new_b))
+        maps.append(t)
+        prev = t
+    return aligned, maps
+
+
+def align(
+    model: Model,
+    to: Model,
+    solver: Literal["emd", "sinkhorn"] = "emd",
+    sinkhorn_reg: float = 0.05,
+) -> Model:
+    """Re-index ``model``'s hidden neurons onto ``to``'s (the anchor).
+
+    Returns a new object of ``model``'s type. With ``solver="emd"`` and equal widths
+    the result computes exactly ``model``'s function, neurons in the anchor's order.
+    """
+    layers = linear_layers(model, "model")
+    anchor = linear_layers(to, "anchor")
+    _check_compatible([anchor, layers], ["anchor", "model"])
+    aligned, _ = align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg)
+    return with_layers(model, aligned)
+
+
+def _check_weights(weights: Sequence[float] | None, n: int) -> np.ndarray:
+    if weights is None:
+        return np.full(n, 1.0 / n)
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (n,):
+        raise ValueError(f"weights must have one entry per model ({n}), got {len(w)}")
+    if not np.isfinite(w).all():
+        raise ValueError(f"weights must be finite, got {list(weights)}")
+    if (w < 0).any():
+        raise ValueError(f"weights must be non-negative, got {list(weights)}")
+    if not np.isclose(w.sum(), 1.0, atol=1e-6):
+        raise ValueError(f"weights must sum to 1, got sum {w.sum():.6g}")
+    return w
+
+
+def fuse(
+    models: Sequence[Model],
+    method: Literal["ot", "average"] = "ot",
+    weights: Sequence[float] | None = None,
+    solver: Literal["emd", "sinkhorn"] = "emd",
+    sinkhorn_reg: float = 0.05,
+) -> Model:
+    """Fuse ``models`` into one model of the first model's type and shapes.
+
+    ``method="ot"`` aligns every model onto the first with ``align`` and then averages;
+    ``method="average"`` is the paper's naive baseline: average the raw parameters.
+    ``weights`` (non-negative, summing to 1) weight the average; uniform by default.
+    """
+    if isinstance(models, (nn.Module,)) or not isinstance(models, Sequence) or len(models) < 2:
+        raise ValueError("fuse needs a sequence of at least two models")
+    if method not in ("ot", "average"):
+        raise ValueError(f"unknown method {method!r}: expected 'ot' or 'average'")
+    w = _check_weights(weights, len(models))
+    names = [f"model {i}" for i in range(len(models))]
+    layer_lists = [linear_layers(m, n) for m, n in zip(models, names)]
+    _check_compatible(layer_lists, names)
+    anchor = layer_lists[0]
+    if method == "ot":
+        layer_lists = [anchor] + [
+            align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg)[0] for layers in layer_lists[1:]
+        ]
+    fused: LayerList = []
+    for k in range(len(anchor)):
+        fw = sum(float(wi) * layers[k][0].double() for wi, layers in zip(w, layer_lists))
+        fb = None
+        if anchor[k][1] is not None:
+            fb = sum(float(wi) * layers[k][1].double() for wi, layers in zip(w, layer_lists)).to(anchor[k][1].dtype)
+        fused.append((fw.to(anchor[k][0].dtype), fb))
+    return with_layers(models[0], fused)

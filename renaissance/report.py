@@ -1,0 +1,69 @@
+"""Tables and figures shared by the notebooks: mean +- spread, learning-curve bands, confusion matrices."""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import seaborn as sns
+
+
+def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> str:
+    """``"m ± s"`` over seeds (sample std, ddof=1; just ``m`` for one value)."""
+    v = np.asarray(values, dtype=float) * scale
+    if len(v) == 1:
+        return f"{v[0]:.{digits}f}"
+    return f"{v.mean():.{digits}f} ± {v.std(ddof=1):.{digits}f}"
+
+
+def arm_colors(arms: Sequence[str]) -> dict[str, tuple]:
+    return dict(zip(arms, sns.color_palette("colorblind", len(arms))))
+
+
+def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylabel: str,
+               xlabel: str, ours: Sequence[str] = ()) -> None:
+    """One line per arm: mean over seeds with a 95% normal band (mean ± 1.96 s.e.).
+
+    ``runs[arm]`` has shape ``(n_seeds, len(x))``; arms named in ``ours`` (not in the paper)
+    are drawn dashed and labelled "(ours)".
+    """
+    colors = arm_colors(list(runs))
+    for arm, y in runs.items():
+        y = np.asarray(y, dtype=float)
+        m = np.nanmean(y, axis=0)
+        label = f"{arm} (ours)" if arm in ours else arm
+        ax.plot(x, m, color=colors[arm], ls="--" if arm in ours else "-", label=label)
+        if len(y) > 1:
+            se = np.nanstd(y, axis=0, ddof=1) / np.sqrt(len(y))
+            ax.fill_between(x, m - 1.96 * se, m + 1.96 * se, color=colors[arm], alpha=0.2, lw=0)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def plot_confusion(ax: plt.Axes, matrix: np.ndarray, labels: Sequence[str] = ("yes", "no"),
+                   title: str = "") -> None:
+    """Heatmap of a normalised confusion matrix (rows: true label, columns: predicted)."""
+    sns.heatmap(np.asarray(matrix), annot=True, fmt=".3f", cmap="Blues", vmin=0, vmax=1, cbar=False,
+                xticklabels=labels, yticklabels=labels, ax=ax)
+    ax.set_xlabel("predicted label")
+    ax.set_ylabel("true label")
+    ax.set_title(title)
+
+
+def plot_predictions(images: np.ndarray, y_true: np.ndarray, y_pred: np.ndarray, yes: int = 1,
+                     ncols: int = 10) -> plt.Figure:
+    """Grid of images titled with the prediction; false negatives (true yes, predicted no) in red."""
+    n = len(images)
+    nrows = int(np.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(1.1 * ncols, 1.3 * nrows))
+    for ax in np.ravel(axes):
+        ax.axis("off")
+    for ax, img, t, p in zip(np.ravel(axes), images, y_true, y_pred):
+        fn = t == yes and p != yes
+        ax.imshow(img, cmap="gray_r")
+        ax.set_title("yes" if p == yes else "no", color="red" if fn else "black", fontsize=9,
+                     fontweight="bold" if fn else "normal")
+    fig.tight_layout()
+    return fig
