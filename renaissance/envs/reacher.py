@@ -1,0 +1,60 @@
+"""Reacher with targets restricted to chosen quadrants (paper: "Generalising over Changes in the Environment").
+
+Built on pybullet-envs-gymnasium's ``ReacherBulletEnv`` (observation 9, action 2, 150
+steps): only the target's reset changes. The workspace's target square
+``[-0.27, 0.27]^2`` is split into quadrants numbered as usual (1: x>0, y>0; 2: x<0, y>0;
+3: x<0, y<0; 4: x>0, y<0). At reset a quadrant is drawn uniformly from ``quadrants`` and
+the target uniformly inside it.
+
+Reward: the simulator's own (potential-based progress to the target minus electricity
+and stuck-joint costs). The paper's text speaks of 0.1 per timestep at the target, but
+its reported returns (about 20 per 150-step episode) match this simulator reward.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from pybullet_envs_gymnasium.gym_manipulator_envs import ReacherBulletEnv
+from pybullet_envs_gymnasium.robot_manipulators import Reacher
+
+QUADRANT_SIGNS = {1: (1.0, 1.0), 2: (-1.0, 1.0), 3: (-1.0, -1.0), 4: (1.0, -1.0)}
+
+
+def check_quadrants(quadrants: Sequence[int]) -> tuple[int, ...]:
+    q = tuple(int(x) for x in quadrants) if not isinstance(quadrants, (int, np.integer)) else (int(quadrants),)
+    if not q or any(x not in QUADRANT_SIGNS for x in q) or len(set(q)) != len(q):
+        raise ValueError(f"quadrants must be distinct values among 1, 2, 3, 4; got {quadrants!r}")
+    return q
+
+
+class QuadrantReacher(Reacher):
+    """The pybullet Reacher robot whose target resets inside the given quadrants."""
+
+    def __init__(self, quadrants: Sequence[int]):
+        super().__init__()
+        self.quadrants = check_quadrants(quadrants)
+
+    def robot_specific_reset(self, bullet_client):
+        super().robot_specific_reset(bullet_client)  # joints, parts, and a target we replace
+        q = self.quadrants[self.np_random.integers(len(self.quadrants))]
+        sx, sy = QUADRANT_SIGNS[q]
+        x = sx * self.np_random.uniform(0.0, self.TARG_LIMIT)
+        y = sy * self.np_random.uniform(0.0, self.TARG_LIMIT)
+        self.jdict["target_x"].reset_current_position(x, 0)
+        self.jdict["target_y"].reset_current_position(y, 0)
+
+
+class ReacherQuadrantsEnv(ReacherBulletEnv):
+    """``ReacherBulletEnv`` with targets in ``quadrants`` (e.g. ``(1,)``, ``(2,)``, ``(1, 2)``)."""
+
+    def __init__(self, quadrants: Sequence[int] = (1, 2), render_mode: str | None = None):
+        quadrants = check_quadrants(quadrants)
+        super().__init__(render_mode=render_mode)
+        self.robot = QuadrantReacher(quadrants)
+        self.robot.np_random = self.np_random  # as the base class's seed() links them
+        self.quadrants = quadrants
+
+    def target_position(self) -> tuple[float, float]:
+        """The current target's (x, y), as in observation[0:2]."""
+        return (self.robot.jdict["target_x"].current_position()[0], self.robot.jdict["target_y"].current_position()[0])

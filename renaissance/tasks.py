@@ -1,0 +1,35 @@
+"""One config per RL section of the paper, holding the paper's values; deviations are commented."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from .experiment import PPOConfig, TaskConfig
+
+#: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).
+SMOKE = dict(parent_steps=2048, retrain_steps=2048, eval_episodes=2, curve_every=512, seeds=(0,))
+SMOKE_PPO = dict(n_steps=512)
+
+
+@dataclass(frozen=True)
+class ReacherConfig(TaskConfig):
+    """Reacher, targets in quadrant 1 / quadrant 2 for the parents, quadrants 1 and 2 for the new domain."""
+
+    name: str = "reacher"
+    env_id: str = "renaissance/ReacherQuadrants-v0"
+    parent_kwargs: tuple = ((("quadrants", (1,)),), (("quadrants", (2,)),))
+    new_kwargs: tuple = (("quadrants", (1, 2)),)
+    threshold: float | None = 15.0
+    """paper: "the fused agent surpasses 15 rewards per episode after 200,000 timesteps" """
+
+
+def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
+    """``config`` at ``"full"`` (unchanged) or ``"smoke"`` scale."""
+    if scale == "full":
+        return config
+    if scale == "smoke":
+        return dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, **SMOKE_PPO), **SMOKE)
+    raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
+
+
+__all__ = ["PPOConfig", "ReacherConfig", "for_scale"]

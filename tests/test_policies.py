@@ -1,0 +1,207 @@
+"""SB3 adapter: exact invariances, normalisation folding, zips and the command line."""
+import copy
+
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import A2C, PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+from torch import nn
+
+from renaissance import experiment
+from renaissance.__main__ import main
+from renaissance.policies import (
+    ObsStats, actor_layers, critic_layers, fold_normalization, fuse_policies, load_ppo_zip, merge_stats,
+    set_actor, set_critic, unfold_normalization,
+)
+
+ENV = "renaissance/ReacherQuadrants-v0"
+
+
+def make_env(quadrants=(1,)):
+    return experiment.make_env(ENV, {"quadrants": quadrants})
+
+
+def ppo(seed, env=None):
+    return PPO("MlpPolicy", env or make_env(), seed=seed, n_steps=64, batch_size=32, n_epochs=1, device="cpu")
+
+
+def randomize(model, seed):
+    """Non-trivial parameters everywhere (SB3 zero-inits some biases)."""
+    g = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for p in model.policy.parameters():
+            p.copy_(torch.randn(p.shape, generator=g) * 0.5)
+    return model
+
+
+def permute_hidden(layers, seed):
+    """Same function, hidden neurons shuffled (layers: list of (W, b))."""
+    g = torch.Generator().manual_seed(seed)
+    out = [(w.clone(), b.clone()) for w, b in layers]
+    for k in range(len(out) - 1):
+        perm = torch.randperm(out[k][0].shape[0], generator=g)
+        out[k] = (out[k][0][perm], out[k][1][perm])
+        out[k + 1] = (out[k + 1][0][:, perm], out[k + 1][1])
+    return out
+
+
+def permuted_copy(model, seed=7):
+    other = copy.deepcopy(model)
+    set_actor(other, permute_hidden(actor_layers(model), seed))
+    set_critic(other, permute_hidden(critic_layers(model), seed + 1))
+    return other
+
+
+def outputs(model, obs):
+    with torch.no_grad():
+        t = torch.as_tensor(obs)
+        actions = model.policy.get_distribution(t).distribution.mean
+        values = model.policy.predict_values(t)
+    return actions, values
+
+
+OBS = np.random.default_rng(0).normal(size=(32, 9)).astype(np.float32)
+
+
+def test_ot_fusing_a_policy_with_its_permuted_copy_keeps_actions_and_values():
+    model = randomize(ppo(0), 1)
+    shuffled = permuted_copy(model)
+    a0, v0 = outputs(model, OBS)
+    a1, v1 = outputs(shuffled, OBS)
+    torch.testing.assert_close(a1, a0)  # the copy is the same policy ...
+    assert not torch.equal(actor_layers(shuffled)[0][0], actor_layers(model)[0][0])  # ... with other indices
+    fused, stats = fuse_policies([model, shuffled], method="ot")
+    assert stats is None
+    a, v = outputs(fused, OBS)
+    torch.testing.assert_close(a, a0)
+    torch.testing.assert_close(v, v0)
+    naive, _ = fuse_policies([model, shuffled], method="average")
+    assert (outputs(naive, OBS)[0] - a0).abs().max() > 1e-2
+
+
+def test_log_std_is_averaged_with_weights():
+    a, b = randomize(ppo(0), 1), randomize(ppo(0), 2)
+    fused, _ = fuse_policies([a, b], method="average", weights=[0.25, 0.75])
+    torch.testing.assert_close(fused.policy.log_std, 0.25 * a.policy.log_std + 0.75 * b.policy.log_std)
+
+
+def stats(seed, dim=9):
+    rng = np.random.default_rng(seed)
+    return ObsStats(rng.normal(size=dim), rng.uniform(0.1, 4.0, size=dim), float(rng.integers(100, 1000)))
+
+
+def test_fold_normalization_is_exact():
+    model = randomize(ppo(0), 3)
+    layers = actor_layers(model)
+    st = stats(0)
+    raw = torch.as_tensor(OBS, dtype=torch.float64)
+    z = (raw - torch.as_tensor(st.mean)) / torch.as_tensor(st.std)  # |z| < clip_obs here
+    w, b = layers[0]
+    folded = fold_normalization(layers, st)
+    torch.testing.assert_close(raw @ folded[0][0].double().T + folded[0][1].double(),
+                               z @ w.double().T + b.double(), rtol=1e-5, atol=1e-5)
+    back = unfold_normalization(folded, st)
+    torch.testing.assert_close(back[0][0], w)
+    torch.testing.assert_close(back[0][1], b)
+
+
+def as_vecnormalize(st):
+    venv = VecNormalize(DummyVecEnv([make_env]), norm_reward=False)
+    venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = st.mean, st.var, st.count
+    return venv
+
+
+def test_fusion_under_different_normalizations_keeps_actions_in_raw_space():
+    """Parent B = parent A's function, but read through other statistics and shuffled: the
+    fused model, fed observations normalised by the merged statistics, acts exactly as A."""
+    a = randomize(ppo(0), 4)
+    sa, sb = stats(1), stats(2)
+    b = copy.deepcopy(a)
+    set_actor(b, permute_hidden(unfold_normalization(fold_normalization(actor_layers(a), sa), sb), 9))
+    set_critic(b, permute_hidden(unfold_normalization(fold_normalization(critic_layers(a), sa), sb), 10))
+    fused, merged = fuse_policies([a, b], method="ot", normalizers=[as_vecnormalize(sa), as_vecnormalize(sb)])
+    expected_merge = merge_stats([sa, sb])
+    np.testing.assert_allclose(merged.mean, expected_merge.mean)
+    assert merged.count == sa.count + sb.count
+    raw = OBS * 0.5
+    act_a, val_a = outputs(a, experiment.normalize_obs(raw, sa))
+    act_f, val_f = outputs(fused, experiment.normalize_obs(raw, merged))
+    torch.testing.assert_close(act_f, act_a, rtol=1e-4, atol=1e-4)
+    torch.testing.assert_close(val_f, val_a, rtol=1e-4, atol=1e-4)
+
+
+def test_fused_zip_loads_and_learns(tmp_path):
+    a, b = ppo(0), ppo(1)
+    fused, _ = fuse_policies([a, b], method="ot", env=make_env((1, 2)))
+    fused.save(tmp_path / "fused.zip")
+    loaded = load_ppo_zip(tmp_path / "fused.zip", env=make_env((1, 2)))
+    torch.testing.assert_close(actor_layers(loaded)[0][0], actor_layers(fused)[0][0])
+    loaded.learn(64)
+    assert loaded.num_timesteps == 64
+
+
+def test_actor_only_variant_fuses_only_actor_weights():
+    a, b = randomize(ppo(0), 5), randomize(ppo(1), 6)
+    full, _ = fuse_policies([a, b], method="ot")
+    only, _ = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
+    for (w, bias), (wf, bf) in zip(actor_layers(only), actor_layers(full)):
+        torch.testing.assert_close(w, wf)
+        assert not torch.allclose(bias, bf)  # biases stay at their fresh initialisation
+    assert not torch.allclose(critic_layers(only)[0][0], critic_layers(full)[0][0])
+    assert torch.equal(only.policy.log_std, torch.zeros(2))  # SB3's fresh log_std
+
+
+def test_errors_on_mismatched_parents():
+    with pytest.raises(ValueError, match="at least two"):
+        fuse_policies([ppo(0)])
+    import gymnasium as gym
+
+    other = PPO("MlpPolicy", gym.make("Pendulum-v1"), device="cpu")
+    with pytest.raises(ValueError, match="different observation spaces"):
+        fuse_policies([ppo(0), other])
+    wide = PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [32, 32]}, device="cpu")
+    with pytest.raises(ValueError, match="different architectures"):
+        fuse_policies([ppo(0), wide])
+    with pytest.raises(ValueError, match="expected a stable-baselines3 PPO"):
+        fuse_policies([ppo(0), A2C("MlpPolicy", make_env(), device="cpu")])
+
+
+def test_cli_fuses_zips_and_never_overwrites(tmp_path, capsys):
+    for i in (1, 2):
+        randomize(ppo(i), i).save(tmp_path / f"p{i}.zip")
+    out = tmp_path / "fused.zip"
+    args = [str(tmp_path / "p1.zip"), str(tmp_path / "p2.zip"), "--method", "ot", "--out", str(out)]
+    assert main(["fuse", *args]) == 0
+    printed = capsys.readouterr().out
+    assert "fused 2 PPO parents with method=ot" in printed and "(64, 9) -> (64, 64) -> (2, 64)" in printed
+    fused = load_ppo_zip(out)
+    expected, _ = fuse_policies([load_ppo_zip(tmp_path / "p1.zip"), load_ppo_zip(tmp_path / "p2.zip")])
+    torch.testing.assert_close(actor_layers(fused)[1][0], actor_layers(expected)[1][0])
+    before = out.read_bytes()
+    assert main(["fuse", *args]) == 2
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert out.read_bytes() == before
+
+
+def test_cli_vecnormalize_round_trip(tmp_path, capsys):
+    for i in (1, 2):
+        randomize(ppo(i), i).save(tmp_path / f"p{i}.zip")
+        as_vecnormalize(stats(i)).save(tmp_path / f"v{i}.pkl")
+    assert main(["fuse", str(tmp_path / "p1.zip"), str(tmp_path / "p2.zip"), "--out", str(tmp_path / "f.zip"),
+                 "--vecnormalize", str(tmp_path / "v1.pkl"), str(tmp_path / "v2.pkl"),
+                 "--out-vecnormalize", str(tmp_path / "f.pkl")]) == 0
+    merged = VecNormalize.load(str(tmp_path / "f.pkl"), DummyVecEnv([make_env]))
+    np.testing.assert_allclose(merged.obs_rms.mean, merge_stats([stats(1), stats(2)]).mean)
+    assert "pooled over" in capsys.readouterr().out
+
+
+def test_cli_rejects_non_models(tmp_path, capsys):
+    (tmp_path / "notes.zip").write_text("hello")
+    ppo(0).save(tmp_path / "ok.zip")
+    A2C("MlpPolicy", make_env(), device="cpu").save(tmp_path / "a2c.zip")
+    assert main(["fuse", str(tmp_path / "ok.zip"), str(tmp_path / "notes.zip"), "--out", str(tmp_path / "f.zip")]) == 2
+    assert "not an SB3 model zip" in capsys.readouterr().err
+    assert main(["fuse", str(tmp_path / "ok.zip"), str(tmp_path / "a2c.zip"), "--out", str(tmp_path / "f.zip")]) == 2
+    assert "not a PPO model" in capsys.readouterr().err
+    assert not (tmp_path / "f.zip").exists()
