@@ -14,6 +14,10 @@ def main(argv: list[str] | None = None) -> int:
     sw.add_argument("--scale", default=None, help="smoke or full (default: $RENAISSANCE_SCALE or full)")
     sw.add_argument("--workers", type=int, default=2, help="parallel jobs (default 2: both cores)")
 
+    mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
+    mf.add_argument("root")
+    mf.add_argument("--check", action="store_true", help="verify instead of writing")
+
     fu = sub.add_parser("fuse", help="fuse SB3 PPO zips into one PPO zip")
     fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips")
     fu.add_argument("--method", choices=["ot", "average"], default="ot")
@@ -32,6 +36,15 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
+    if args.command == "manifest":
+        from .cache import verify_manifest, write_manifest
+
+        if args.check:
+            problems = verify_manifest(args.root)
+            print("\n".join(problems) or f"{args.root}: every file matches its manifest")
+            return 1 if problems else 0
+        print(f"wrote {write_manifest(args.root)}")
+        return 0
     if args.command == "sweep":
         from . import experiment, tasks
         from .scale import get_scale

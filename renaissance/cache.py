@@ -73,3 +73,29 @@ def sha256_file(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+MANIFEST = "MANIFEST.json"
+
+
+def write_manifest(root: Path) -> Path:
+    """Record every file under ``root`` (sha256 and size) in ``root/MANIFEST.json``."""
+    root = Path(root)
+    files = sorted(p for p in root.rglob("*") if p.is_file() and p.name != MANIFEST and not p.name.endswith(".tmp"))
+    entries = {str(p.relative_to(root)): {"sha256": sha256_file(p), "bytes": p.stat().st_size} for p in files}
+    atomic_write_json(root / MANIFEST, entries)
+    return root / MANIFEST
+
+
+def verify_manifest(root: Path) -> list[str]:
+    """Problems found checking ``root`` against its manifest (empty list: all files intact)."""
+    root = Path(root)
+    entries = read_json(root / MANIFEST)
+    problems = []
+    for rel, e in entries.items():
+        p = root / rel
+        if not p.is_file():
+            problems.append(f"{rel}: missing")
+        elif sha256_file(p) != e["sha256"]:
+            problems.append(f"{rel}: sha256 mismatch")
+    return problems

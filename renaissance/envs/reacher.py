@@ -54,6 +54,8 @@ class ReacherQuadrantsEnv(ReacherBulletEnv):
         self.robot = QuadrantReacher(quadrants)
         self.robot.np_random = self.np_random  # as the base class's seed() links them
         self.quadrants = quadrants
+        # rgb_array renders: a close top-down view of the arena instead of the default camera 3 m away
+        self._cam_dist, self._cam_yaw, self._cam_pitch = 0.65, 0.0, -89.0
 
     def target_position(self) -> tuple[float, float]:
         """The current target's (x, y), as in observation[0:2]."""

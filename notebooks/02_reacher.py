@@ -1,0 +1,235 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Reacher: fusing policies trained on different target quadrants
+#
+# Paper section "Generalising over Changes in the Environment". A two-link arm (pybullet's
+# `ReacherBulletEnv`) reaches for a random target. Parent 1 is trained with targets in
+# **quadrant 1** of the workspace, parent 2 with targets in **quadrant 2**; the new domain
+# places targets anywhere in **quadrants 1 and 2**. The parents are fused with optimal
+# transport (`renaissance.policies.fuse_policies`) and five agents are then trained on the new
+# domain for the same budget: a new agent from scratch, the fused agent, each original
+# parent, and naive weight averaging.
+#
+# The paper ran one seed. We run several, each training its own parents; a number below is a
+# mean over seeds, with the spread said each time.
+
+# %% tags=["parameters"]
+import os
+
+SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+
+# %%
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from renaissance import experiment, paper, tasks
+from renaissance.policies import actor_layers, critic_layers
+from renaissance.report import mean_std, plot_bands
+from renaissance.scale import SCALES
+
+assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
+config = tasks.for_scale(tasks.ReacherConfig(), SCALE)
+config
+
+# %% [markdown]
+# ## Setup
+#
+# - **Environment**: `renaissance/ReacherQuadrants-v0`, pybullet-envs-gymnasium's
+#   `ReacherBulletEnv` with only the target's reset changed (observation 9, action 2,
+#   150 steps). **Reward**: the simulator's own (progress towards the target minus
+#   electricity and stuck-joint costs). The paper's text speaks of "0.1 rewards for each
+#   timestep" at the target, but its reported returns (about 20 per episode) match the
+#   simulator's reward, so we keep it.
+# - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
+#   normalisation: the paper gives no hyperparameters and its author's notebook used SB3's
+#   defaults. 500k steps per parent and per retraining arm.
+# - **Fusion**: actor and critic are aligned separately (each has its own hidden neurons),
+#   weights and biases both; `log_std` is averaged; the fused agent gets a fresh Adam. The
+#   paper's author's public notebook instead fused only the actor's weight matrices into a
+#   fresh PPO, leaving biases, `log_std` and the critic at random initialisation; that variant
+#   is available as `fuse_policies(..., actor_only=True)` (and `--actor-only` on the command
+#   line) but is not what we run here. The retrained originals also start with a fresh Adam,
+#   so every arm differs only in its initial parameters.
+# - **Observation normalisation**: none here, so nothing is folded. With `VecNormalize`
+#   parents, `fuse_policies` folds each parent's statistics into its first layer, fuses in raw
+#   observation space and re-expresses the result in the parents' pooled statistics
+#   (`tests/test_policies.py` checks that this is exact).
+#
+# Table I's Reacher column against our networks:
+
+# %%
+model = experiment.PPO("MlpPolicy", experiment.make_env(config.env_id, experiment.kw(config.new_kwargs)),
+                       device="cpu", **config.ppo.kwargs())
+shape = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
+pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["Reacher"], "ours, actor": shape(actor_layers(model)),
+              "ours, critic": shape(critic_layers(model))}, index=["input", "hidden 1", "hidden 2", "output"])
+
+# %% [markdown]
+# The three domains (one reset each, pybullet's headless renderer; the target is the small
+# sphere):
+
+# %%
+fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
+for ax, (title, kwargs) in zip(axes, [("parent 1: quadrant 1", config.parent_kwargs[0]),
+                                      ("parent 2: quadrant 2", config.parent_kwargs[1]),
+                                      ("new domain: quadrants 1 and 2", config.new_kwargs)]):
+    env = experiment.make_env(config.env_id, experiment.kw(kwargs), render_mode="rgb_array")
+    env.reset(seed=3)
+    ax.imshow(env.render())
+    ax.set_title(title)
+    ax.axis("off")
+    env.close()
+plt.show()
+
+# %% [markdown]
+# ## Run the protocol
+# At full scale this reads the committed results under `data/results/reacher/full/` and trains
+# only what is missing (`python -m renaissance sweep reacher` runs the same sweep from a shell,
+# resumable); at smoke scale it runs the whole protocol with tiny budgets.
+
+# %%
+t0 = time.perf_counter()
+results = experiment.run_sweep(config, SCALE)
+print(f"{len(results)} seeds complete ({time.perf_counter() - t0:.0f} s in this call)")
+
+# %% [markdown]
+# ## Table IV: the parents on their own variant
+# Mean episode reward over 10 deterministic evaluation episodes. The paper's "±" is the std
+# over its 10 episodes (one seed); ours gives the mean over seeds of the 10-episode mean, the
+# mean within-seed episode std, and the std of the 10-episode means across seeds.
+
+# %%
+def side_by_side(table, paper_rows, names):
+    rows = {}
+    for name, paper_name in names:
+        t = table[name]
+        p = paper_rows.get(paper_name)
+        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}",
+                      "ours (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
+                      "ours: std across seeds": f"{t['seed_std']:.2f}", "seeds": t["n_seeds"]}
+    return pd.DataFrame(rows).T
+
+
+parents_own = experiment.eval_table(results, experiment.PARENTS, "eval_own")
+side_by_side(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("parent 2", "second")])
+
+# %% [markdown]
+# ## Before retraining: every starting point on the new domain
+# The same 10 evaluation episodes (targets in quadrants 1 and 2) for every arm of a seed.
+
+# %%
+before = experiment.eval_table(results, experiment.ARMS, "eval_before")
+pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± {v['episode_std']:.2f}",
+                    "std across seeds": f"{v['seed_std']:.2f}"} for arm, v in before.items()}).T
+
+# %% [markdown]
+# ## Retraining curves
+# Mean return of the training episodes that end in each window of the timestep grid
+# (`curve_every` steps), so exploration noise is included; lines are means over seeds,
+# bands 95% normal intervals (± 1.96 standard errors across seeds).
+
+# %%
+grid, curves = experiment.curves_by_arm(results)
+fig, ax = plt.subplots(figsize=(9, 4.5))
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
+if config.threshold is not None:
+    ax.axhline(config.threshold, color="grey", lw=0.8, ls=":", label="paper's threshold")
+ax.set_title(f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)")
+plt.show()
+
+# %% [markdown]
+# ## Table V (Reacher column): after retraining
+# 10 deterministic evaluation episodes per seed, the same episodes for every arm.
+
+# %%
+after = experiment.eval_table(results, experiment.ARMS, "eval_after")
+side_by_side(after, paper.RETRAINED["Reacher"],
+             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
+              ("naive averaging", "naive averaging")])
+
+# %% [markdown]
+# ## The speed claim
+# "The fused agent surpasses 15 rewards per episode after 200,000 timesteps; it takes
+# approximately 350,000 timesteps for the next best agent." First grid timestep at which each
+# arm's training curve reaches the threshold, per seed (`None`: not within the budget).
+
+# %%
+claim = paper.SPEED_CLAIMS["Reacher"]
+reach = experiment.threshold_table(results, claim["threshold"])
+pd.DataFrame(reach, index=[f"seed {s}" for s in results]).T
+
+# %% [markdown]
+# ## Renders of the fused agent after retraining
+# One deterministic evaluation episode of the retrained fused agent (first seed), a frame
+# every 30 steps.
+
+# %%
+seed0 = next(iter(results))
+fused_model, fused_stats = experiment.load_job_model(config, SCALE, seed0, "fused")
+frames = experiment.render_episode(fused_model, config.env_id, experiment.kw(config.new_kwargs), seed=123,
+                                   stats=fused_stats)
+fig, axes = plt.subplots(1, len(frames), figsize=(2.2 * len(frames), 2))
+for k, (ax, frame) in enumerate(zip(np.atleast_1d(axes), frames)):
+    ax.imshow(frame)
+    ax.set_title(f"t = {min(30 * k, 150)}", fontsize=9)
+    ax.axis("off")
+plt.show()
+
+# %% [markdown]
+# ## Throughput on this machine
+# PPO steps per second of each job (one core each, both cores busy) against the raw simulator
+# stepping random actions.
+
+# %%
+env = experiment.make_env(config.env_id, experiment.kw(config.new_kwargs))
+env.reset(seed=0)
+t0, n = time.perf_counter(), 3000
+for _ in range(n):
+    *_, term, trunc, _ = env.step(env.action_space.sample())
+    if term or trunc:
+        env.reset()
+raw = n / (time.perf_counter() - t0)
+rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()])
+        for name in experiment.PARENTS + experiment.ARMS}
+pd.Series({**{k: f"{v:.0f}" for k, v in rate.items()}, "raw simulator, random actions (now)": f"{raw:.0f}"},
+          name="steps/s").to_frame()
+
+# %% [markdown]
+# ## Verdict
+# Computed from the numbers above, claim by claim.
+
+# %%
+paper_v = paper.RETRAINED["Reacher"]
+best = max(experiment.ARMS, key=lambda a: after[a]["mean"])
+steadiest = min(experiment.ARMS, key=lambda a: after[a]["episode_std"])
+fused_by = [s is not None and s <= claim["fused_steps"] for s in reach["fused"]]
+others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in experiment.ARMS if a != "fused"}
+print(f"Scale: {SCALE}, {len(results)} seeds.")
+print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
+      f"vs the paper's {paper.PARENTS['Reacher']['first'][0]} / {paper.PARENTS['Reacher']['second'][0]}.")
+print(f"2. Highest mean reward after retraining (paper: fused): {best} ({after[best]['mean']:.2f}; "
+      f"fused {after['fused']['mean']:.2f} ± {after['fused']['seed_std']:.2f} across seeds).")
+print(f"3. Lowest episode std after retraining (paper: fused): {steadiest} ({after[steadiest]['episode_std']:.2f}; "
+      f"fused {after['fused']['episode_std']:.2f}).")
+print(f"4. Fused passes {claim['threshold']} by {claim['fused_steps']:,} steps in {sum(fused_by)}/{len(fused_by)} seeds; "
+      f"other arms doing the same (seeds): {others_by}.")
+print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.2f}, naive averaging "
+      f"{before['naive averaging']['mean']:.2f}, originals {before['original 1']['mean']:.2f} / "
+      f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
