@@ -31,6 +31,8 @@
 import os
 
 SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+# 0: only show the seeds already finished on disk, never start training (hours at full scale)
+TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
 import time
@@ -102,12 +104,15 @@ plt.show()
 # ## Run the protocol
 # At full scale this reads the committed results under `data/results/reacher/full/` and trains
 # only what is missing (`python -m renaissance sweep reacher` runs the same sweep from a shell,
-# resumable); at smoke scale it runs the whole protocol with tiny budgets.
+# resumable; `RENAISSANCE_TRAIN_MISSING=0` shows the finished seeds only); at smoke scale it
+# runs the whole protocol with tiny budgets.
 
 # %%
 t0 = time.perf_counter()
-results = experiment.run_sweep(config, SCALE)
-print(f"{len(results)} seeds complete ({time.perf_counter() - t0:.0f} s in this call)")
+results = experiment.run_sweep(config, SCALE) if TRAIN_MISSING else experiment.load_results(config, SCALE)
+assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
+print(f"{len(results)} of {len(config.seeds)} seeds complete ({time.perf_counter() - t0:.0f} s in this call): "
+      f"seeds {list(results)}")
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant

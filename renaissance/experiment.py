@@ -307,19 +307,10 @@ def make_arm(job: Job, venv_factory: Callable[[ObsStats | None], Any]) -> tuple[
         model.set_random_seed(seed)
         return model, stats
     method = {"fused": "ot", "naive averaging": "average"}[job.name]
-    normalizers = None
-    if task.ppo.normalize_obs:
-        normalizers = [_as_vecnormalize(s, task) for _, s in parents]
+    normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
     fused, stats = fuse_policies([m for m, _ in parents], method=method, normalizers=normalizers, seed=seed)
     fused.set_env(venv_factory(stats))
     return fused, stats
-
-
-def _as_vecnormalize(stats: ObsStats, task: TaskConfig) -> VecNormalize:
-    venv = VecNormalize(DummyVecEnv([lambda: make_env(task.env_id, kw(task.new_kwargs))]), norm_reward=False,
-                        epsilon=stats.epsilon, clip_obs=stats.clip_obs)
-    venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats.mean, stats.var, stats.count
-    return venv
 
 
 def retrain_arm(job: Job) -> dict[str, Any]:

@@ -146,7 +146,7 @@ def merge_stats(stats: Sequence[ObsStats]) -> ObsStats:
 # Fusion
 # ---------------------------------------------------------------------------
 
-def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | None] | None) -> None:
+def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | ObsStats | None] | None) -> None:
     if len(models) < 2:
         raise ValueError("fuse_policies needs at least two parent models")
     for i, m in enumerate(models):
@@ -189,12 +189,13 @@ def fuse_policies(
     method: Method = "ot",
     env=None,
     weights: Sequence[float] | None = None,
-    normalizers: Sequence[VecNormalize | None] | None = None,
+    normalizers: Sequence[VecNormalize | ObsStats | None] | None = None,
     actor_only: bool = False,
     seed: int | None = None,
 ) -> tuple[PPO, ObsStats | None]:
     """Fuse PPO parents into a new PPO ready to ``.learn()`` on ``env``.
 
+    ``normalizers``: each parent's ``VecNormalize`` (or its ``ObsStats``), or None.
     Returns ``(fused, stats)``: ``stats`` is the merged observation statistics to start the
     fused model's ``VecNormalize`` from (``None`` when the parents had no normalisation).
     ``actor_only=True`` reproduces the paper author's public notebook: only the actor's
@@ -206,7 +207,7 @@ def fuse_policies(
     actors = [actor_layers(m) for m in models]
     critics = [critic_layers(m) for m in models]
     if normalizers is not None and normalizers[0] is not None:
-        per_parent = [ObsStats.of(n) for n in normalizers]
+        per_parent = [n if isinstance(n, ObsStats) else ObsStats.of(n) for n in normalizers]
         actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
         critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
         stats = merge_stats(per_parent)

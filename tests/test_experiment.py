@@ -89,3 +89,16 @@ def test_config_key_ignores_seeds_and_tracks_everything_else():
 def test_unknown_scale_is_an_error():
     with pytest.raises(ValueError, match="unknown scale"):
         tasks.for_scale(tasks.ReacherConfig(), "medium")
+
+
+def test_sweep_with_observation_normalisation(results_root):
+    task = dataclasses.replace(TINY, name="reacher-norm", ppo=dataclasses.replace(TINY.ppo, normalize_obs=True))
+    with ThreadPoolExecutor(1) as ex:
+        res = experiment.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert set(res[0]) == set(PARENTS + ARMS)
+    p1 = experiment.load_job_model(task, "test", 0, "parent 1")[1]
+    p2 = experiment.load_job_model(task, "test", 0, "parent 2")[1]
+    assert p1 is not None and p2 is not None and not np.allclose(p1.mean, p2.mean)
+    # the fused arm's statistics started from the parents' pooled ones and kept updating
+    fused_stats = experiment.load_job_model(task, "test", 0, "fused")[1]
+    assert fused_stats.count > p1.count + p2.count
