@@ -182,19 +182,23 @@ pd.DataFrame(reach, index=[f"seed {s}" for s in results]).T
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
-# One deterministic evaluation episode of the retrained fused agent (first seed), a frame
-# every 30 steps.
+# One deterministic evaluation episode of the retrained fused agent (first seed), seen from
+# above (x to the right, y up; the target is the small sphere), a frame every 25 steps.
 
 # %%
 seed0 = next(iter(results))
 fused_model, fused_stats = experiment.load_job_model(config, SCALE, seed0, "fused")
 frames = experiment.render_episode(fused_model, config.env_id, experiment.kw(config.new_kwargs), seed=123,
-                                   stats=fused_stats)
-fig, axes = plt.subplots(1, len(frames), figsize=(2.2 * len(frames), 2))
-for k, (ax, frame) in enumerate(zip(np.atleast_1d(axes), frames)):
-    ax.imshow(frame)
-    ax.set_title(f"t = {min(30 * k, 150)}", fontsize=9)
+                                   stats=fused_stats, every=25)
+ncols = 4
+nrows = int(np.ceil(len(frames) / ncols))
+fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.5 * nrows))
+for ax in axes.ravel():
     ax.axis("off")
+for k, (ax, frame) in enumerate(zip(axes.ravel(), frames)):
+    h, w = frame.shape[:2]
+    ax.imshow(frame[h // 12: h - h // 12, w // 6: w - w // 6])  # crop to the arena
+    ax.set_title(f"t = {min(25 * k, 150)}", fontsize=9)
 plt.show()
 
 # %% [markdown]
