@@ -178,7 +178,7 @@ side_by_side(after, paper.RETRAINED["Reacher"],
 # %%
 claim = paper.SPEED_CLAIMS["Reacher"]
 reach = experiment.threshold_table(results, claim["threshold"])
-pd.DataFrame(reach, index=[f"seed {s}" for s in results]).T
+pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
@@ -242,3 +242,21 @@ print(f"4. Fused passes {claim['threshold']} by {claim['fused_steps']:,} steps i
 print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.2f}, naive averaging "
       f"{before['naive averaging']['mean']:.2f}, originals {before['original 1']['mean']:.2f} / "
       f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
+
+# %% [markdown]
+# **Reading the verdict at full scale** (committed results; the printed lines above are the
+# evidence, and where they disagree with this paragraph, they win).
+#
+# - *Parents (Table IV)*: close to the paper but lower on average, with a large spread across
+#   seeds: SB3-default PPO does not master a quadrant in 500k steps in every seed.
+# - *Table V*: the ranking at the top reproduces: the fused agent has the highest mean reward
+#   after retraining and one of the smallest spreads across seeds. Two things differ from the
+#   paper. Naive averaging is about as good as OT fusion here (in the paper it is the worst
+#   arm). And a new agent trained from scratch does not learn the two-quadrant task within
+#   500k steps in our runs, far below the paper's 16.6; the retrained originals land in
+#   between, each good in some seeds and poor in others.
+# - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half
+#   reproduces, on the training-episode curve, which includes exploration noise. The second
+#   does not: naive averaging passes 15 about as early in most seeds.
+# - *Before retraining*: no starting point does well on the new domain; the fused start is not
+#   a good policy by itself, it is a good initialisation.
