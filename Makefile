@@ -30,7 +30,7 @@ data: $(STAMP) data/mnist.npz
 reproduce: data
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb (RENAISSANCE_SCALE=$(SCALE))"; \
-	  RENAISSANCE_SCALE=$(SCALE) $(PY) -m jupytext --to ipynb --update --execute $$nb || exit 1; \
+	  RENAISSANCE_SCALE=$(SCALE) $(PY) -m jupytext --to ipynb --execute $$nb || exit 1; \
 	done
 
 test: data

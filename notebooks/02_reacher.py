@@ -252,8 +252,8 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
 # - *Table V*: the ranking at the top reproduces: the fused agent has the highest mean reward
 #   after retraining and one of the smallest spreads across seeds. Two things differ from the
 #   paper. Naive averaging is about as good as OT fusion here (in the paper it is the worst
-#   arm). And a new agent trained from scratch does not learn the two-quadrant task within
-#   500k steps in our runs, far below the paper's 16.6; the retrained originals land in
+#   arm). And a new agent trained from scratch mostly fails to learn the two-quadrant task
+#   within 500k steps (it passes 15 in one seed of five), far below the paper's 16.6; the retrained originals land in
 #   between, each good in some seeds and poor in others.
 # - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half
 #   reproduces, on the training-episode curve, which includes exploration noise. The second
