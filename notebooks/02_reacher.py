@@ -253,8 +253,8 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
 #   after retraining and one of the smallest spreads across seeds. Two things differ from the
 #   paper. Naive averaging is about as good as OT fusion here (in the paper it is the worst
 #   arm). And a new agent trained from scratch mostly fails to learn the two-quadrant task
-#   within 500k steps (it passes 15 in one seed of five), far below the paper's 16.6; the retrained originals land in
-#   between, each good in some seeds and poor in others.
+#   within 500k steps (it passes 15 in one seed of five), far below the paper's 16.6; the
+#   retrained originals land in between, each good in some seeds and poor in others.
 # - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half
 #   reproduces, on the training-episode curve, which includes exploration noise. The second
 #   does not: naive averaging passes 15 about as early in most seeds.
