@@ -43,7 +43,7 @@ import pandas as pd
 
 from renaissance import experiment, paper, tasks
 from renaissance.policies import actor_layers, critic_layers
-from renaissance.report import mean_std, plot_bands
+from renaissance.report import plot_bands, plot_frames, reward_table
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -121,19 +121,8 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete ({time.perf_counter
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-def side_by_side(table, paper_rows, names):
-    rows = {}
-    for name, paper_name in names:
-        t = table[name]
-        p = paper_rows.get(paper_name)
-        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}",
-                      "ours (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
-                      "ours: std across seeds": f"{t['seed_std']:.2f}", "seeds": t["n_seeds"]}
-    return pd.DataFrame(rows).T
-
-
 parents_own = experiment.eval_table(results, experiment.PARENTS, "eval_own")
-side_by_side(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("parent 2", "second")])
+reward_table(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("parent 2", "second")])
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
@@ -165,7 +154,7 @@ plt.show()
 
 # %%
 after = experiment.eval_table(results, experiment.ARMS, "eval_after")
-side_by_side(after, paper.RETRAINED["Reacher"],
+reward_table(after, paper.RETRAINED["Reacher"],
              [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
               ("naive averaging", "naive averaging")])
 
@@ -190,15 +179,7 @@ seed0 = next(iter(results))
 fused_model, fused_stats = experiment.load_job_model(config, SCALE, seed0, "fused")
 frames = experiment.render_episode(fused_model, config.env_id, experiment.kw(config.new_kwargs), seed=123,
                                    stats=fused_stats, every=25)
-ncols = 4
-nrows = int(np.ceil(len(frames) / ncols))
-fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.5 * nrows))
-for ax in axes.ravel():
-    ax.axis("off")
-for k, (ax, frame) in enumerate(zip(axes.ravel(), frames)):
-    h, w = frame.shape[:2]
-    ax.imshow(frame[h // 12: h - h // 12, w // 6: w - w // 6])  # crop to the arena
-    ax.set_title(f"t = {min(25 * k, 150)}", fontsize=9)
+plot_frames(frames, every=25)
 plt.show()
 
 # %% [markdown]
@@ -207,14 +188,7 @@ plt.show()
 # stepping random actions.
 
 # %%
-env = experiment.make_env(config.env_id, experiment.kw(config.new_kwargs))
-env.reset(seed=0)
-t0, n = time.perf_counter(), 3000
-for _ in range(n):
-    *_, term, trunc, _ = env.step(env.action_space.sample())
-    if term or trunc:
-        env.reset()
-raw = n / (time.perf_counter() - t0)
+raw = experiment.simulator_steps_per_second(config.env_id, experiment.kw(config.new_kwargs))
 rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()])
         for name in experiment.PARENTS + experiment.ARMS}
 pd.Series({**{k: f"{v:.0f}" for k, v in rate.items()}, "raw simulator, random actions (now)": f"{raw:.0f}"},

@@ -463,3 +463,18 @@ def render_episode(model: PPO, env_id: str, env_kwargs: dict[str, Any], seed: in
             frames.append(env.render())
     env.close()
     return frames
+
+
+def simulator_steps_per_second(env_id: str, env_kwargs: dict[str, Any], steps: int = 3000, seed: int = 0) -> float:
+    """Raw environment throughput with random actions (the ceiling PPO's steps/s is compared with)."""
+    env = make_env(env_id, env_kwargs)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        *_, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    rate = steps / (time.perf_counter() - t0)
+    env.close()
+    return rate

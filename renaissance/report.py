@@ -67,3 +67,34 @@ def plot_predictions(images: np.ndarray, y_true: np.ndarray, y_pred: np.ndarray,
                      fontweight="bold" if fn else "normal")
     fig.tight_layout()
     return fig
+
+
+def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[str, tuple[float, float]],
+                 names: Sequence[tuple[str, str]]) -> "pd.DataFrame":
+    """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
+
+    ``table`` is ``experiment.eval_table``'s output (mean, episode_std, seed_std, n_seeds).
+    """
+    import pandas as pd
+
+    rows = {}
+    for name, paper_name in names:
+        t, p = table[name], paper_rows.get(paper_name)
+        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}",
+                      "ours (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
+                      "ours: std across seeds": f"{t['seed_std']:.2f}", "seeds": t["n_seeds"]}
+    return pd.DataFrame(rows).T
+
+
+def plot_frames(frames: Sequence[np.ndarray], every: int, ncols: int = 4, crop: tuple[int, int] = (12, 6)) -> plt.Figure:
+    """Grid of RGB frames taken every ``every`` steps, each cropped by 1/``crop`` (rows, cols) per side."""
+    nrows = int(np.ceil(len(frames) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.5 * nrows), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis("off")
+    for k, (ax, frame) in enumerate(zip(axes.ravel(), frames)):
+        h, w = frame.shape[:2]
+        ax.imshow(frame[h // crop[0]: h - h // crop[0], w // crop[1]: w - w // crop[1]])
+        ax.set_title(f"frame {k} (step ≤ {every * k})", fontsize=9)
+    fig.tight_layout()
+    return fig
