@@ -30,9 +30,9 @@ data: $(STAMP) data/mnist.npz
 reproduce: data
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb (RENAISSANCE_SCALE=$(SCALE))"; \
-	  RENAISSANCE_SCALE=$(SCALE) $(PY) -m jupytext --to ipynb --execute $$nb || exit 1; \
+	  RENAISSANCE_SCALE=$(SCALE) RENAISSANCE_PROGRESS=0 $(PY) tools/execute_notebook.py $$nb || exit 1; \
 	done
 
 test: data
 	$(PY) -m pytest tests
-	RENAISSANCE_SCALE=smoke $(PY) -m pytest --nbmake --nbmake-timeout=1200 notebooks
+	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest --nbmake --nbmake-timeout=1200 notebooks

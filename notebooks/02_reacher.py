@@ -35,15 +35,14 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import time
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from renaissance import experiment, paper, tasks
+from renaissance import paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
-from renaissance.report import plot_bands, plot_frames, reward_table
+from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance.report import plot_bands, plot_domains, plot_frames, reward_table
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -77,27 +76,23 @@ config
 # Table I's Reacher column against our networks:
 
 # %%
-model = experiment.PPO("MlpPolicy", experiment.make_env(config.env_id, experiment.kw(config.new_kwargs)),
-                       device="cpu", **config.ppo.kwargs())
+model = training.new_ppo(config.ppo, protocol.make_env(config.env_id, kw(config.new_kwargs)), seed=0)
 shape = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
 pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["Reacher"], "ours, actor": shape(actor_layers(model)),
               "ours, critic": shape(critic_layers(model))}, index=["input", "hidden 1", "hidden 2", "output"])
 
 # %% [markdown]
-# The three domains (one reset each, pybullet's headless renderer; the target is the small
-# sphere):
+# The three domains, seen from above (pybullet's headless renderer; x to the right, y up). Each
+# panel is one reset, with its target (the red sphere) circled, and the targets of 300 resets
+# as dots: parent 1's fall in quadrant 1, parent 2's in quadrant 2, the new domain's in both.
 
 # %%
-fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
-for ax, (title, kwargs) in zip(axes, [("parent 1: quadrant 1", config.parent_kwargs[0]),
-                                      ("parent 2: quadrant 2", config.parent_kwargs[1]),
-                                      ("new domain: quadrants 1 and 2", config.new_kwargs)]):
-    env = experiment.make_env(config.env_id, experiment.kw(kwargs), render_mode="rgb_array")
-    env.reset(seed=3)
-    ax.imshow(env.render())
-    ax.set_title(title)
-    ax.axis("off")
-    env.close()
+domains = {"parent 1: quadrant 1": config.parent_kwargs[0], "parent 2: quadrant 2": config.parent_kwargs[1],
+           "new domain: quadrants 1 and 2": config.new_kwargs}
+pictures = {title: render.domain_picture(config.env_id, kw(kwargs), resets=300, seed=3)
+            for title, kwargs in domains.items()}
+fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+plot_domains(axes, pictures)
 plt.show()
 
 # %% [markdown]
@@ -108,10 +103,9 @@ plt.show()
 # runs the whole protocol with tiny budgets.
 
 # %%
-t0 = time.perf_counter()
-results = experiment.run_sweep(config, SCALE) if TRAIN_MISSING else experiment.load_results(config, SCALE)
+results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
 assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
-print(f"{len(results)} of {len(config.seeds)} seeds complete ({time.perf_counter() - t0:.0f} s in this call): "
+print(f"{len(results)} of {len(config.seeds)} seeds complete: "
       f"seeds {list(results)}")
 
 # %% [markdown]
@@ -121,7 +115,7 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete ({time.perf_counter
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-parents_own = experiment.eval_table(results, experiment.PARENTS, "eval_own")
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
 reward_table(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("parent 2", "second")])
 
 # %% [markdown]
@@ -129,7 +123,7 @@ reward_table(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("pa
 # The same 10 evaluation episodes (targets in quadrants 1 and 2) for every arm of a seed.
 
 # %%
-before = experiment.eval_table(results, experiment.ARMS, "eval_before")
+before = summaries.eval_table(results, ARMS, "eval_before")
 pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± {v['episode_std']:.2f}",
                     "std across seeds": f"{v['seed_std']:.2f}"} for arm, v in before.items()}).T
 
@@ -140,7 +134,7 @@ pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± 
 # bands 95% normal intervals (± 1.96 standard errors across seeds).
 
 # %%
-grid, curves = experiment.curves_by_arm(results)
+grid, curves = summaries.curves_by_arm(results)
 fig, ax = plt.subplots(figsize=(9, 4.5))
 plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
 if config.threshold is not None:
@@ -153,7 +147,7 @@ plt.show()
 # 10 deterministic evaluation episodes per seed, the same episodes for every arm.
 
 # %%
-after = experiment.eval_table(results, experiment.ARMS, "eval_after")
+after = summaries.eval_table(results, ARMS, "eval_after")
 reward_table(after, paper.RETRAINED["Reacher"],
              [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
               ("naive averaging", "naive averaging")])
@@ -166,33 +160,31 @@ reward_table(after, paper.RETRAINED["Reacher"],
 
 # %%
 claim = paper.SPEED_CLAIMS["Reacher"]
-reach = experiment.threshold_table(results, claim["threshold"])
+reach = summaries.threshold_table(results, claim["threshold"])
 pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
 # One deterministic evaluation episode of the retrained fused agent (first seed), seen from
-# above (x to the right, y up; the target is the small sphere), a frame every 25 steps.
+# above (x to the right, y up; the target, circled, is the red sphere), a frame every 25 steps.
 
 # %%
 seed0 = next(iter(results))
-fused_model, fused_stats = experiment.load_job_model(config, SCALE, seed0, "fused")
-frames = experiment.render_episode(fused_model, config.env_id, experiment.kw(config.new_kwargs), seed=123,
-                                   stats=fused_stats, every=25)
-plot_frames(frames, every=25)
+fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
+frames = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
+                               every=25)
+plot_frames(frames)
 plt.show()
 
 # %% [markdown]
 # ## Throughput on this machine
-# PPO steps per second of each job (one core each, both cores busy) against the raw simulator
-# stepping random actions.
+# PPO steps per second of each job as it ran (one core each, both cores busy with the sweep).
+# `python -m renaissance bench reacher` measures the simulator alone, with a policy forward per
+# step, SB3's PPO and the project's training path side by side on one core (README: its numbers).
 
 # %%
-raw = experiment.simulator_steps_per_second(config.env_id, experiment.kw(config.new_kwargs))
-rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()])
-        for name in experiment.PARENTS + experiment.ARMS}
-pd.Series({**{k: f"{v:.0f}" for k, v in rate.items()}, "raw simulator, random actions (now)": f"{raw:.0f}"},
-          name="steps/s").to_frame()
+rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()]) for name in PARENTS + ARMS}
+pd.Series({k: f"{v:.0f}" for k, v in rate.items()}, name="steps/s during the sweep").to_frame()
 
 # %% [markdown]
 # ## Verdict
@@ -200,10 +192,10 @@ pd.Series({**{k: f"{v:.0f}" for k, v in rate.items()}, "raw simulator, random ac
 
 # %%
 paper_v = paper.RETRAINED["Reacher"]
-best = max(experiment.ARMS, key=lambda a: after[a]["mean"])
-steadiest = min(experiment.ARMS, key=lambda a: after[a]["episode_std"])
+best = max(ARMS, key=lambda a: after[a]["mean"])
+steadiest = min(ARMS, key=lambda a: after[a]["episode_std"])
 fused_by = [s is not None and s <= claim["fused_steps"] for s in reach["fused"]]
-others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in experiment.ARMS if a != "fused"}
+others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
 print(f"Scale: {SCALE}, {len(results)} seeds.")
 print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
       f"vs the paper's {paper.PARENTS['Reacher']['first'][0]} / {paper.PARENTS['Reacher']['second'][0]}.")

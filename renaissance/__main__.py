@@ -1,91 +1,227 @@
-"""Command line: ``python -m renaissance {fuse,sweep} ...`` (``--help`` on each)."""
+"""Command line: ``python -m renaissance {fuse,sweep,bench,manifest} ...`` (``--help`` on each).
+
+Every error is one line on stderr naming the file (or argument) and the problem, with exit
+status 2; nothing is written unless everything checked out.
+"""
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m renaissance", description=__doc__)
+def build_parser() -> argparse.ArgumentParser:
+    from .tasks import TASKS
+
+    parser = argparse.ArgumentParser(prog="python -m renaissance", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     sw = sub.add_parser("sweep", help="run (or resume) a task's full protocol; finished jobs are skipped")
-    sw.add_argument("task", choices=["reacher"])
+    sw.add_argument("task", choices=sorted(TASKS))
     sw.add_argument("--scale", default=None, help="smoke or full (default: $RENAISSANCE_SCALE or full)")
-    sw.add_argument("--workers", type=int, default=2, help="parallel jobs (default 2: both cores)")
+    sw.add_argument("--workers", type=int, default=2,
+                    help="parallel jobs (default 2: both cores); with --dask local, the number of worker processes")
+    sw.add_argument("--dask", metavar="ADDRESS",
+                    help="run the jobs on a Dask cluster: a scheduler's address (tcp://host:8786), or 'local' to "
+                         "start a LocalCluster of --workers processes on this machine. Workers need this package "
+                         "installed, not the results folder: only this process reads and writes the cache")
+
+    be = sub.add_parser("bench", help="steps/s of the simulator, SB3's PPO and the project's PPO, interleaved")
+    be.add_argument("task", choices=sorted(TASKS))
+    be.add_argument("--steps", type=int, default=16_384, help="steps per row (a multiple of n_steps=2048)")
+    be.add_argument("--seed", type=int, default=0)
+    be.add_argument("--json", metavar="FILE", help="also write the report as JSON")
 
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
     mf.add_argument("--check", action="store_true", help="verify instead of writing")
 
     fu = sub.add_parser("fuse", help="fuse SB3 PPO zips into one PPO zip")
-    fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips")
+    fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips (MlpPolicy)")
     fu.add_argument("--method", choices=["ot", "average"], default="ot")
     fu.add_argument("--weights", type=float, nargs="+", help="one non-negative weight per parent, summing to 1")
-    fu.add_argument("--vecnormalize", nargs="+", help="the parents' VecNormalize pickles, in the same order")
-    fu.add_argument("--out", required=True, help="fused model zip to write (never overwritten without --force)")
-    fu.add_argument("--out-vecnormalize", help="where to write the merged VecNormalize pickle")
+    fu.add_argument("--vecnormalize", nargs="+", metavar="PKL",
+                    help="the parents' VecNormalize pickles (VecNormalize.save), in the same order")
+    fu.add_argument("--out", required=True,
+                    help="fused model zip to write ('.zip' is appended to a name without a suffix, as SB3 does); "
+                         "its folder must exist; never overwritten without --force")
+    fu.add_argument("--out-vecnormalize", metavar="PKL",
+                    help="where to write the merged VecNormalize pickle (needed with --vecnormalize); "
+                         "its folder must exist")
     fu.add_argument("--actor-only", action="store_true",
                     help="the paper author's variant: fuse only the actor's weight matrices into a fresh PPO")
     fu.add_argument("--force", action="store_true", help="overwrite existing output files")
+    return parser
 
-    args = parser.parse_args(argv)
-    if args.command == "fuse":
-        try:
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "fuse":
             return fuse_command(args)
-        except ValueError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
-    if args.command == "manifest":
-        from .cache import verify_manifest, write_manifest
-
-        if args.check:
-            problems = verify_manifest(args.root)
-            print("\n".join(problems) or f"{args.root}: every file matches its manifest")
-            return 1 if problems else 0
-        print(f"wrote {write_manifest(args.root)}")
-        return 0
-    if args.command == "sweep":
-        from . import experiment, tasks
-        from .scale import get_scale
-
-        scale = args.scale or get_scale()
-        config = tasks.for_scale({"reacher": tasks.ReacherConfig}[args.task](), scale)
-        results = experiment.run_sweep(config, scale, max_workers=args.workers)
-        print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete")
+        if args.command == "manifest":
+            return manifest_command(args)
+        if args.command == "sweep":
+            return sweep_command(args)
+        if args.command == "bench":
+            return bench_command(args)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
-def fuse_command(args: argparse.Namespace) -> int:
+def manifest_command(args: argparse.Namespace) -> int:
+    from .cache import verify_manifest, write_manifest
+
+    root = Path(args.root)
+    if not root.is_dir():
+        raise ValueError(f"{root}: no such directory")
+    if args.check:
+        if not (root / "MANIFEST.json").is_file():
+            raise ValueError(f"{root}: no MANIFEST.json to check against")
+        problems = verify_manifest(root)
+        print("\n".join(problems) or f"{root}: every file matches its manifest")
+        return 1 if problems else 0
+    print(f"wrote {write_manifest(root)}")
+    return 0
+
+
+def sweep_command(args: argparse.Namespace) -> int:
+    from . import sweep, tasks
+    from .scale import get_scale
+
+    scale = args.scale or get_scale()
+    config = tasks.task_config(args.task, scale)
+    if args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    try:
+        if args.dask:
+            with sweep.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
+                print(f"Dask: {args.dask}, {threads} worker threads")
+                results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads)
+        else:
+            results = sweep.run_sweep(config, scale, max_workers=args.workers)
+    except sweep.SweepError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete")
+    return 0
+
+
+def bench_command(args: argparse.Namespace) -> int:
+    from . import bench, tasks
+
+    if args.json:
+        _check_out_folder(Path(args.json), "--json")
+    report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed)
+    print(bench.format_bench(report))
+    if args.json:
+        bench.write_report(report, args.json)
+        print(f"wrote {args.json}")
+    return 0
+
+
+# ---------------------------------------------------------------------------
+# fuse
+# ---------------------------------------------------------------------------
+
+def _check_out_folder(path: Path, flag: str) -> None:
+    if not path.parent.is_dir():
+        raise ValueError(f"{path}: folder {path.parent} does not exist ({flag} does not create folders)")
+
+
+def _model_out_path(out: str) -> Path:
+    p = Path(out)
+    return p if p.suffix else p.with_name(p.name + ".zip")  # SB3's save appends .zip the same way
+
+
+def _load_vecnormalize(path: str, model, name: str):
     import pickle
-    from pathlib import Path
 
-    from .policies import ObsStats, actor_layers, critic_layers, fuse_policies, load_ppo_zip
+    from stable_baselines3.common.vec_env import VecNormalize
 
-    out = Path(args.out)
-    outs = [out] + ([Path(args.out_vecnormalize)] if args.out_vecnormalize else [])
-    for o in outs:
-        if o.exists() and not args.force:
-            raise ValueError(f"{o} exists; pass --force to overwrite it")
+    from .policies import ObsStats
+
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        with open(path, "rb") as f:
+            obj = pickle.load(f)
+    except Exception as e:  # unpickling raises nearly anything on a foreign file
+        raise ValueError(f"{path}: not a VecNormalize pickle ({type(e).__name__} while unpickling)") from None
+    if not isinstance(obj, VecNormalize):
+        raise ValueError(f"{path}: not a VecNormalize pickle (it holds a {type(obj).__name__})")
+    ObsStats.of(obj, path).check(f"{path} (statistics of {name})", model.observation_space.shape)
+    return obj
+
+
+def fuse_command(args: argparse.Namespace) -> int:
+    import io
+    import pickle
+
+    import torch
+
+    from . import cache
+    from .policies import actor_layers, critic_layers, fuse_policies, load_ppo_zip, merge_stats
+
+    # 1. the arguments, and every output path, before reading any file
+    if len(args.parents) < 2:
+        raise ValueError(f"fuse needs at least two parent zips, got {len(args.parents)}")
+    if args.weights is not None and len(args.weights) != len(args.parents):
+        raise ValueError(f"--weights: got {len(args.weights)} weights for {len(args.parents)} parents")
     if args.vecnormalize and not args.out_vecnormalize:
         raise ValueError("--vecnormalize needs --out-vecnormalize (the fused model reads merged statistics)")
     if args.out_vecnormalize and not args.vecnormalize:
         raise ValueError("--out-vecnormalize needs the parents' --vecnormalize files")
+    if args.vecnormalize and len(args.vecnormalize) != len(args.parents):
+        raise ValueError(f"--vecnormalize: got {len(args.vecnormalize)} pickles for {len(args.parents)} parents")
+    outs = {"--out": _model_out_path(args.out)}
+    if args.out_vecnormalize:
+        outs["--out-vecnormalize"] = Path(args.out_vecnormalize)
+    inputs = {Path(p).resolve(): p for p in list(args.parents) + list(args.vecnormalize or [])}
+    if len(outs) == 2 and outs["--out"].resolve() == outs["--out-vecnormalize"].resolve():
+        raise ValueError(f"{outs['--out']}: --out and --out-vecnormalize are the same file")
+    for flag, o in outs.items():
+        if o.resolve() in inputs:
+            raise ValueError(f"{o}: {flag} would overwrite an input file")
+        _check_out_folder(o, flag)
+        if o.is_dir():
+            raise ValueError(f"{o}: {flag} is a folder, not a file")
+        if o.exists() and not args.force:
+            raise ValueError(f"{o}: exists; pass --force to overwrite it")
+
+    # 2. every input, each error naming its file
     models = [load_ppo_zip(p) for p in args.parents]
     normalizers = None
     if args.vecnormalize:
-        normalizers = []
-        for p in args.vecnormalize:
-            try:
-                with open(p, "rb") as f:
-                    normalizers.append(pickle.load(f))
-            except (OSError, pickle.UnpicklingError, EOFError, AttributeError) as e:
-                raise ValueError(f"{p}: not a VecNormalize pickle ({e})") from e
-            ObsStats.of(normalizers[-1])  # clear error if it is not one
-    fused, stats = fuse_policies(models, method=args.method, weights=args.weights, normalizers=normalizers,
-                                 actor_only=args.actor_only)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fused.save(out)
+        normalizers = [_load_vecnormalize(v, m, p) for v, m, p in zip(args.vecnormalize, models, args.parents)]
+
+    # 3. fuse (its checks name the parent files), then serialise everything in memory
+    fused = fuse_policies(models, method=args.method, weights=args.weights, normalizers=normalizers,
+                          actor_only=args.actor_only, names=list(args.parents))
+    if not all(torch.isfinite(p).all() for p in fused.policy.parameters()):
+        raise ValueError(f"{outs['--out']}: the fused parameters are not finite; nothing written")
+    buf = io.BytesIO()
+    fused.save(buf)
+    payload = {outs["--out"]: buf.getvalue()}
+    stats = None
+    if normalizers is not None:
+        stats = merge_stats(normalizers)
+        merged = normalizers[0]
+        merged.obs_rms.mean, merged.obs_rms.var, merged.obs_rms.count = stats.mean, stats.var, stats.count
+        # An unpickled VecNormalize lacks what its __getstate__ drops; restore placeholders so that
+        # it pickles again exactly as VecNormalize.save writes it.
+        for attr, value in (("venv", None), ("class_attributes", {}), ("returns", None)):
+            merged.__dict__.setdefault(attr, value)  # not hasattr: VecEnvWrapper forwards to venv
+        payload[outs["--out-vecnormalize"]] = pickle.dumps(merged)
+
+    # 4. write: each file to a temporary name beside it, renamed into place at the end
+    try:
+        cache.atomic_write_files(payload)
+    except OSError as e:
+        raise ValueError(f"{e.filename or outs['--out']}: cannot write ({e.strerror or e})") from None
+
     shapes = lambda layers: " -> ".join(str(tuple(w.shape)) for w, _ in layers)  # noqa: E731
     print(f"fused {len(models)} PPO parents with method={args.method}"
           f"{' (actor weights only, fresh PPO)' if args.actor_only else ''}, weights={args.weights or 'uniform'}")
@@ -94,17 +230,9 @@ def fuse_command(args: argparse.Namespace) -> int:
     print(f"  actor : {shapes(actor_layers(fused))}")
     print(f"  critic: {shapes(critic_layers(fused))}")
     print(f"  log_std: {'averaged' if not args.actor_only else 'fresh'} -> {fused.policy.log_std.detach().numpy().round(3)}")
-    print(f"wrote {out}")
+    print(f"wrote {outs['--out']}")
     if stats is not None:
-        merged = normalizers[0]
-        merged.obs_rms.mean, merged.obs_rms.var, merged.obs_rms.count = stats.mean, stats.var, stats.count
-        # An unpickled VecNormalize lacks what its __getstate__ drops; restore placeholders so that
-        # it pickles again exactly as VecNormalize.save writes it.
-        for attr, value in (("venv", None), ("class_attributes", {}), ("returns", None)):
-            merged.__dict__.setdefault(attr, value)  # not hasattr: VecEnvWrapper forwards to venv
-        with open(args.out_vecnormalize, "wb") as f:
-            pickle.dump(merged, f)
-        print(f"wrote {args.out_vecnormalize} (observation statistics pooled over {stats.count:.0f} samples)")
+        print(f"wrote {outs['--out-vecnormalize']} (observation statistics pooled over {stats.count:.0f} samples)")
     return 0
 
 

@@ -1,7 +1,7 @@
 """On-disk results: config keys, atomic writes, and the data directory.
 
 A job's result is a directory under ``data/results`` named by its config; a job is
-finished exactly when its ``done.json`` exists. Every file is written to a temporary
+finished exactly when its ``result.json`` exists. Every file is written to a temporary
 name and renamed into place, so an interrupted run never leaves a half-written file
 that a later run would read as a result.
 """
@@ -52,6 +52,28 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write_files(files: dict[Path, bytes]) -> None:
+    """Write several files all or nothing (as far as a filesystem allows): each to a temporary
+    name beside it first, then every one renamed into place; on an error no temporary is left."""
+    tmps: list[tuple[str, Path]] = []
+    try:
+        for path, data in files.items():
+            path = Path(path)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            tmps.append((tmp, path))
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp, 0o644)
+        for tmp, path in tmps:
+            os.replace(tmp, path)
+    finally:
+        for tmp, _ in tmps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
 
 
 def atomic_write_json(path: Path, obj: Any) -> None:

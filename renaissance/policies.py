@@ -21,6 +21,7 @@ folding is exact wherever no observation is clipped (``|z| < clip_obs``, 10 std 
 from __future__ import annotations
 
 import io
+import json
 import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -32,7 +33,6 @@ import torch
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.running_mean_std import RunningMeanStd
-from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
 
@@ -100,13 +100,43 @@ class ObsStats:
     clip_obs: float = 10.0
 
     @classmethod
-    def of(cls, venv: VecNormalize) -> "ObsStats":
+    def of(cls, venv: VecNormalize | "ObsStats", name: str = "statistics") -> "ObsStats":
+        """The observation statistics of a ``VecNormalize`` (an ``ObsStats`` is returned as is)."""
+        if isinstance(venv, ObsStats):
+            return venv
+        if not isinstance(venv, VecNormalize):
+            raise ValueError(f"{name}: not a VecNormalize (got {type(venv).__name__})")
         if not venv.norm_obs:
-            raise ValueError("VecNormalize does not normalise observations (norm_obs=False)")
+            raise ValueError(f"{name}: this VecNormalize does not normalise observations (norm_obs=False)")
         rms = venv.obs_rms
         if not isinstance(rms, RunningMeanStd):
-            raise ValueError("dict observation statistics are not supported yet")
+            raise ValueError(f"{name}: dict observation statistics are not supported yet")
         return cls(rms.mean.copy(), rms.var.copy(), float(rms.count), float(venv.epsilon), float(venv.clip_obs))
+
+    def check(self, name: str, obs_shape: tuple[int, ...] | None = None) -> "ObsStats":
+        """Raise a one-line ``ValueError`` naming ``name`` unless these statistics are usable."""
+        mean, var = np.asarray(self.mean, dtype=float), np.asarray(self.var, dtype=float)
+        if obs_shape is not None and (mean.shape != tuple(obs_shape) or var.shape != tuple(obs_shape)):
+            raise ValueError(f"{name}: normalisation statistics have shape {mean.shape} but the model observes "
+                             f"{tuple(obs_shape)}")
+        if not (np.isfinite(mean).all() and np.isfinite(var).all()):
+            raise ValueError(f"{name}: normalisation statistics contain NaN or infinite values")
+        if (var < 0).any():
+            raise ValueError(f"{name}: normalisation statistics have a negative variance")
+        if not (np.isfinite(self.count) and self.count > 0):
+            raise ValueError(f"{name}: normalisation statistics have count {self.count}; expected a positive number")
+        if not (np.isfinite(self.epsilon) and self.epsilon >= 0 and self.clip_obs > 0):
+            raise ValueError(f"{name}: normalisation statistics have epsilon {self.epsilon} and clip_obs "
+                             f"{self.clip_obs}; expected epsilon >= 0 and clip_obs > 0")
+        return self
+
+    def to_json(self) -> dict:
+        return {"mean": np.asarray(self.mean).tolist(), "var": np.asarray(self.var).tolist(), "count": self.count,
+                "epsilon": self.epsilon, "clip_obs": self.clip_obs}
+
+    @classmethod
+    def from_json(cls, d: dict) -> "ObsStats":
+        return cls(np.array(d["mean"]), np.array(d["var"]), d["count"], d["epsilon"], d["clip_obs"])
 
     @property
     def std(self) -> np.ndarray:
@@ -133,8 +163,12 @@ def unfold_normalization(layers: LayerList, stats: ObsStats) -> LayerList:
     return [(w64.to(w.dtype), b64.to(b.dtype))] + list(rest)
 
 
-def merge_stats(stats: Sequence[ObsStats]) -> ObsStats:
-    """Pool running statistics by count (parallel mean/variance combination)."""
+def merge_stats(stats: Sequence[VecNormalize | ObsStats]) -> ObsStats:
+    """The parents' observation statistics pooled by count (parallel mean/variance combination).
+
+    Accepts ``VecNormalize`` wrappers or ``ObsStats``: what the fused model normalises with.
+    """
+    stats = [ObsStats.of(s, f"parent {i}") for i, s in enumerate(stats)]
     rms = RunningMeanStd(shape=stats[0].mean.shape)
     rms.mean, rms.var, rms.count = stats[0].mean.copy(), stats[0].var.copy(), stats[0].count
     for st in stats[1:]:
@@ -146,28 +180,40 @@ def merge_stats(stats: Sequence[ObsStats]) -> ObsStats:
 # Fusion
 # ---------------------------------------------------------------------------
 
-def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | ObsStats | None] | None) -> None:
-    if len(models) < 2:
+def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | ObsStats | None] | None,
+                   names: Sequence[str]) -> list[ObsStats] | None:
+    """Every check ``fuse_policies`` needs, before anything is computed; errors name the parent."""
+    if isinstance(models, PPO) or len(models) < 2:
         raise ValueError("fuse_policies needs at least two parent models")
-    for i, m in enumerate(models):
-        _check_mlp_policy(m, f"parent {i}")
-    ref = models[0]
-    for i, m in enumerate(models[1:], start=1):
+    if len(names) != len(models):
+        raise ValueError(f"got {len(names)} names for {len(models)} parents")
+    for m, name in zip(models, names):
+        _check_mlp_policy(m, name)
+        for pname, p in m.policy.named_parameters():
+            if not torch.isfinite(p).all():
+                raise ValueError(f"{name}: parameter {pname} contains NaN or infinite values")
+    ref, ref_name = models[0], names[0]
+    for m, name in zip(models[1:], names[1:]):
         if m.observation_space.shape != ref.observation_space.shape:
-            raise ValueError(f"parent {i} observes shape {m.observation_space.shape} but parent 0 "
+            raise ValueError(f"{name} observes shape {m.observation_space.shape} but {ref_name} "
                              f"{ref.observation_space.shape} (different observation spaces)")
         if m.action_space.shape != ref.action_space.shape:
-            raise ValueError(f"parent {i} acts with shape {m.action_space.shape} but parent 0 "
+            raise ValueError(f"{name} acts with shape {m.action_space.shape} but {ref_name} "
                              f"{ref.action_space.shape} (different action spaces)")
         if m.policy.net_arch != ref.policy.net_arch or m.policy.activation_fn is not ref.policy.activation_fn:
-            raise ValueError(f"parent {i} has architecture {m.policy.net_arch} ({m.policy.activation_fn.__name__}) but "
-                             f"parent 0 has {ref.policy.net_arch} ({ref.policy.activation_fn.__name__}) "
+            raise ValueError(f"{name} has architecture {m.policy.net_arch} ({m.policy.activation_fn.__name__}) but "
+                             f"{ref_name} has {ref.policy.net_arch} ({ref.policy.activation_fn.__name__}) "
                              f"(different architectures)")
-    if normalizers is not None:
-        if len(normalizers) != len(models):
-            raise ValueError(f"got {len(normalizers)} VecNormalize statistics for {len(models)} parents")
-        if any(n is None for n in normalizers) and not all(n is None for n in normalizers):
-            raise ValueError("either every parent or none has VecNormalize statistics")
+    if normalizers is None or all(n is None for n in normalizers):
+        if normalizers is not None and len(normalizers) != len(models):
+            raise ValueError(f"got {len(normalizers)} normalisation statistics for {len(models)} parents")
+        return None
+    if len(normalizers) != len(models):
+        raise ValueError(f"got {len(normalizers)} normalisation statistics for {len(models)} parents")
+    if any(n is None for n in normalizers):
+        raise ValueError("either every parent or none has normalisation statistics")
+    return [ObsStats.of(n, name).check(name, m.observation_space.shape)
+            for n, m, name in zip(normalizers, models, names)]
 
 
 def copy_model(model: PPO, env=None) -> PPO:
@@ -184,6 +230,25 @@ def fresh_optimizer(model: PPO) -> None:
     p.optimizer = p.optimizer_class(p.parameters(), lr=model.lr_schedule(1.0), **p.optimizer_kwargs)
 
 
+def _normalized_env(env, stats: ObsStats, parents: Sequence[VecNormalize | ObsStats]) -> VecNormalize:
+    """``env`` under a VecNormalize that starts from ``stats`` (``env`` itself if it is one)."""
+    if isinstance(env, VecNormalize):
+        if not env.norm_obs:
+            raise ValueError("env: the parents normalise observations but this VecNormalize does not (norm_obs=False)")
+        if env.epsilon != stats.epsilon:
+            raise ValueError(f"env: VecNormalize epsilon {env.epsilon} differs from the parents' {stats.epsilon}")
+        venv = env
+    else:
+        venv = PPO._wrap_env(env, verbose=0)  # Monitor + DummyVecEnv for a gym.Env, as SB3 does
+        first = parents[0]
+        norm_reward = first.norm_reward if isinstance(first, VecNormalize) else False
+        gamma = first.gamma if isinstance(first, VecNormalize) else 0.99
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=norm_reward, clip_obs=stats.clip_obs,
+                            epsilon=stats.epsilon, gamma=gamma)
+    venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats.mean.copy(), stats.var.copy(), stats.count
+    return venv
+
+
 def fuse_policies(
     models: Sequence[PPO],
     method: Method = "ot",
@@ -192,31 +257,41 @@ def fuse_policies(
     normalizers: Sequence[VecNormalize | ObsStats | None] | None = None,
     actor_only: bool = False,
     seed: int | None = None,
-) -> tuple[PPO, ObsStats | None]:
-    """Fuse PPO parents into a new PPO ready to ``.learn()`` on ``env``.
+    names: Sequence[str] | None = None,
+) -> PPO:
+    """Fuse PPO parents into a new PPO, ready to ``.learn()`` when ``env`` is given.
 
-    ``normalizers``: each parent's ``VecNormalize`` (or its ``ObsStats``), or None.
-    Returns ``(fused, stats)``: ``stats`` is the merged observation statistics to start the
-    fused model's ``VecNormalize`` from (``None`` when the parents had no normalisation).
+    ``fused = fuse_policies([ppo_a, ppo_b], method="ot", env=new_env)``
+
+    ``normalizers``: each parent's ``VecNormalize`` (or its ``ObsStats``), or None. The fused
+    model reads observations normalised by the parents' pooled statistics (``merge_stats``):
+    with ``env`` given, the fused model's env is a ``VecNormalize`` starting from them, so
+    ``fused.get_vec_normalize_env()`` holds them (``env`` is wrapped, or updated in place if it is
+    a ``VecNormalize`` already; reward normalisation follows the first parent, with fresh return
+    statistics). Without ``env``, ``merge_stats(normalizers)`` gives them.
+
     ``actor_only=True`` reproduces the paper author's public notebook: only the actor's
     weight matrices are fused, into a freshly initialised PPO (biases, ``log_std`` and the
     critic stay at their random initialisation); ``seed`` seeds that fresh PPO.
+    ``names`` label the parents in error messages (default ``"parent 0"``, ...).
+    Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
-    _check_parents(models, normalizers)
-    stats = None
+    names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
+    per_parent = _check_parents(models, normalizers, names)
+    stats = merge_stats(per_parent) if per_parent is not None else None
     actors = [actor_layers(m) for m in models]
     critics = [critic_layers(m) for m in models]
-    if normalizers is not None and normalizers[0] is not None:
-        per_parent = [n if isinstance(n, ObsStats) else ObsStats.of(n) for n in normalizers]
+    if stats is not None:
         actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
         critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
-        stats = merge_stats(per_parent)
     fused_actor = fuse(actors, method=method, weights=weights)
     fused_critic = fuse(critics, method=method, weights=weights)
     if stats is not None:
         fused_actor = unfold_normalization(fused_actor, stats)
         fused_critic = unfold_normalization(fused_critic, stats)
 
+    if env is not None and stats is not None:
+        env = _normalized_env(env, stats, normalizers)
     fused = copy_model(models[0], env=env)
     fused.num_timesteps = 0
     if seed is not None:
@@ -226,37 +301,62 @@ def fuse_policies(
         fused.policy = fused.policy_class(fused.observation_space, fused.action_space, fused.lr_schedule,
                                           **fused.policy_kwargs).to(fused.device)
         set_actor(fused, fused_actor, weights_only=True)
-        return fused, stats
+        return fused
     set_actor(fused, fused_actor)
     set_critic(fused, fused_critic)
     w = np.full(len(models), 1 / len(models)) if weights is None else np.asarray(weights, dtype=np.float64)
     with torch.no_grad():
         fused.policy.log_std.copy_(sum(float(wi) * m.policy.log_std.detach().double() for wi, m in zip(w, models)))
     fresh_optimizer(fused)
-    return fused, stats
+    return fused
 
 
 # ---------------------------------------------------------------------------
 # Files
 # ---------------------------------------------------------------------------
 
+def _first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {text[0]}" if text else type(e).__name__
+
+
 def load_ppo_zip(path: str | Path, env=None) -> PPO:
-    """Load an SB3 PPO zip with clear errors for anything else."""
+    """Load an SB3 PPO zip; anything else raises one ``ValueError`` line naming the file."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path}: not an SB3 model zip (not a zip archive)")
-    with zipfile.ZipFile(path) as zf:
-        names = set(zf.namelist())
-    if not {"data", "policy.pth"} <= names:
-        raise ValueError(f"{path}: not an SB3 model zip (no 'data' and 'policy.pth' inside)")
-    data, _, _ = load_from_zip_file(path, device="cpu", load_data=True)
-    if "clip_range" not in data or "n_epochs" not in data:
-        policy = data.get("policy_class")
-        raise ValueError(f"{path}: not a PPO model (policy class {getattr(policy, '__name__', policy)}); "
-                         f"only PPO is supported")
-    return PPO.load(path, env=env, device="cpu")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            if not {"data", "policy.pth"} <= names:
+                raise ValueError(f"{path}: not an SB3 model zip (no 'data' and 'policy.pth' inside)")
+            bad = zf.testzip()
+            if bad is not None:
+                raise ValueError(f"{path}: corrupt zip archive ({bad} fails its checksum)")
+            members = {n: zf.read(n) for n in names if n == "data" or n.endswith(".pth")}
+    except zipfile.BadZipFile as e:
+        raise ValueError(f"{path}: corrupt zip archive ({e})") from None
+    try:
+        description = json.loads(members["data"])
+        if not isinstance(description, dict):
+            raise TypeError("not a JSON object")
+    except Exception as e:
+        raise ValueError(f"{path}: corrupt model description 'data' ({_first_line(e)})") from None
+    if "clip_range" not in description or "n_epochs" not in description:
+        raise ValueError(f"{path}: not a PPO model (its 'data' has no PPO hyperparameters); only PPO is supported")
+    for name in sorted(n for n in members if n.endswith(".pth")):
+        try:
+            state = torch.load(io.BytesIO(members[name]), map_location="cpu", weights_only=True)
+        except Exception:  # torch's own message advises weights_only=False, which would be unsafe
+            raise ValueError(f"{path}: corrupt model weights ({name} is not a readable torch file)") from None
+        if name == "policy.pth" and not (isinstance(state, dict) and all(isinstance(v, torch.Tensor) for v in state.values())):
+            raise ValueError(f"{path}: corrupt model weights (policy.pth is not a state dict of tensors)")
+    try:
+        return PPO.load(path, env=env, device="cpu")
+    except Exception as e:
+        raise ValueError(f"{path}: cannot be loaded as an SB3 PPO ({_first_line(e)})") from None
 
 
 __all__ = [

@@ -73,7 +73,7 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
                  names: Sequence[tuple[str, str]]) -> "pd.DataFrame":
     """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
 
-    ``table`` is ``experiment.eval_table``'s output (mean, episode_std, seed_std, n_seeds).
+    ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds).
     """
     import pandas as pd
 
@@ -86,15 +86,38 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
     return pd.DataFrame(rows).T
 
 
-def plot_frames(frames: Sequence[np.ndarray], every: int, ncols: int = 4, crop: tuple[int, int] = (12, 6)) -> plt.Figure:
-    """Grid of RGB frames taken every ``every`` steps, each cropped by 1/``crop`` (rows, cols) per side."""
-    nrows = int(np.ceil(len(frames) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.5 * nrows), squeeze=False)
+def plot_frames(frames: "Frames", ncols: int = 4, crop: tuple[int, int] = (8, 8)) -> plt.Figure:
+    """Grid of an episode's frames (``render.Frames``), each cropped by 1/``crop`` (rows, cols) per side;
+    the env's marks (the Reacher target) circled in white."""
+    images = frames.images
+    nrows = int(np.ceil(len(images) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.6 * nrows), squeeze=False)
     for ax in axes.ravel():
         ax.axis("off")
-    for k, (ax, frame) in enumerate(zip(axes.ravel(), frames)):
-        h, w = frame.shape[:2]
-        ax.imshow(frame[h // crop[0]: h - h // crop[0], w // crop[1]: w - w // crop[1]])
-        ax.set_title(f"frame {k} (step ≤ {every * k})", fontsize=9)
+    for ax, image, step, marks in zip(axes.ravel(), images, frames.steps, frames.marks):
+        h, w = image.shape[:2]
+        top, left = h // crop[0], w // crop[1]
+        ax.imshow(image[top: h - top, left: w - left])
+        if len(marks):
+            ax.scatter(marks[:, 0] - left, marks[:, 1] - top, s=160, facecolors="none", edgecolors="white", lw=1.5)
+        ax.set_title(f"step {step}", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], crop: tuple[int, int] = (8, 8)) -> None:
+    """One panel per domain (``render.domain_picture``): a render, every sampled target as a dot,
+    the rendered reset's target circled."""
+    for ax, (title, pic) in zip(ax_row, pictures.items()):
+        image, marks = pic.images[0], pic.marks[0]
+        h, w = image.shape[:2]
+        top, left = h // crop[0], w // crop[1]
+        ax.imshow(image[top: h - top, left: w - left])
+        ax.scatter(marks[1:, 0] - left, marks[1:, 1] - top, s=5, color="gold", label=f"{len(marks)} sampled targets")
+        ax.scatter(marks[:1, 0] - left, marks[:1, 1] - top, s=160, facecolors="none", edgecolors="white", lw=1.5,
+                   label="this reset's target")
+        ax.set_xlim(0, w - 2 * left)
+        ax.set_ylim(h - 2 * top, 0)
+        ax.set_title(title)
+        ax.axis("off")
+    ax_row[0].legend(loc="lower left", fontsize=7, framealpha=0.8)

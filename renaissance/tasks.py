@@ -4,7 +4,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from .experiment import PPOConfig, TaskConfig
+from .protocol import TaskConfig
+from .training import PPOConfig
 
 #: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).
 SMOKE = dict(parent_steps=2048, retrain_steps=2048, eval_episodes=2, curve_every=512, seeds=(0,))
@@ -23,6 +24,17 @@ class ReacherConfig(TaskConfig):
     """paper: "the fused agent surpasses 15 rewards per episode after 200,000 timesteps" """
 
 
+#: Every RL section's config, by the name the command line takes.
+TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig}
+
+
+def task_config(name: str, scale: str = "full") -> TaskConfig:
+    """The config of section ``name`` (a key of ``TASKS``) at ``scale``."""
+    if name not in TASKS:
+        raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)}")
+    return for_scale(TASKS[name](), scale)
+
+
 def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     """``config`` at ``"full"`` (unchanged) or ``"smoke"`` scale."""
     if scale == "full":
@@ -32,4 +44,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["PPOConfig", "ReacherConfig", "for_scale"]
+__all__ = ["PPOConfig", "ReacherConfig", "TASKS", "for_scale", "task_config"]

@@ -53,5 +53,31 @@ def test_headless_render_and_check_env():
     env = gym.make(ID, quadrants=(1,), render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    assert frame.shape == (360, 480, 3) and frame.dtype == np.uint8 and frame.std() > 0
     check_env(gym.make(ID, quadrants=(2,)).unwrapped, skip_render_check=True)
+
+
+def test_pybullet_prints_nothing_on_import_and_connect():
+    """No "pybullet build time" on import, no "argv[0]=" per client: clean notebook outputs."""
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym, renaissance.envs\n"
+            "for _ in range(2):\n"
+            "    env = gym.make('renaissance/ReacherQuadrants-v0', quadrants=(1,)); env.reset(seed=0); env.close()\n"
+            "print('done')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout == "done\n", out.stdout
+    assert "pybullet build time" not in out.stderr and "argv" not in out.stderr, out.stderr
+
+
+def test_target_mark_lands_on_the_rendered_target():
+    from renaissance.render import domain_picture
+
+    for seed in (0, 1, 2):
+        pic = domain_picture(ID, {"quadrants": (1, 2)}, resets=1, seed=seed)
+        image, (col, row) = pic.images[0].astype(int), pic.marks[0][0]
+        red = (image[..., 0] > 180) & (image[..., 1] < 90) & (image[..., 2] < 90)  # the target's rgba 0.9 0.2 0.2
+        rows, cols = np.nonzero(red)
+        assert len(rows) > 3, "target not visible"
+        assert abs(rows.mean() - row) < 3 and abs(cols.mean() - col) < 3

@@ -1,10 +1,15 @@
-"""Each notebooks/*.py is paired with a .ipynb holding the same cells."""
+"""Each notebooks/*.py is paired with a committed, executed .ipynb holding the same cells and clean outputs."""
+import json
+import re
 from pathlib import Path
 
 import jupytext
 import pytest
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("[0-9]*.py"))
+#: what must never reach a committed output: this machine's paths, the C library's chatter, warnings
+FORBIDDEN = [re.compile(p) for p in (r"/work/", r"/root/", r"/tmp/", r"/home/", r"site-packages", r"argv\[0\]=",
+                                         r"pybullet build time", r"Warning:", r"Traceback")]
 
 
 def test_there_are_notebooks():
@@ -14,7 +19,44 @@ def test_there_are_notebooks():
 @pytest.mark.parametrize("script", NOTEBOOKS, ids=lambda p: p.name)
 def test_script_and_notebook_agree(script):
     ipynb = script.with_suffix(".ipynb")
-    assert ipynb.exists(), f"{ipynb.name} missing: run `jupytext --sync {script}`"
+    assert ipynb.exists(), f"{ipynb.name} missing: run `make reproduce` (or tools/execute_notebook.py {script})"
     a = [c.source.strip() for c in jupytext.read(script).cells]
     b = [c.source.strip() for c in jupytext.read(ipynb).cells]
-    assert a == b, f"{script.name} and {ipynb.name} drifted: run `jupytext --sync {script}`"
+    assert a == b, f"{script.name} and {ipynb.name} drifted: run tools/execute_notebook.py {script}"
+
+
+@pytest.mark.parametrize("script", NOTEBOOKS, ids=lambda p: p.name)
+def test_committed_outputs_are_clean(script):
+    nb = json.loads(script.with_suffix(".ipynb").read_text())
+    assert "widgets" not in nb["metadata"], "widget state is stored: execute with tools/execute_notebook.py"
+    for k, cell in enumerate(nb["cells"]):
+        assert "execution" not in cell.get("metadata", {}), f"cell {k} stores execution timestamps"
+        for out in cell.get("outputs", []):
+            assert not (out["output_type"] == "stream" and out["name"] == "stderr"), \
+                f"cell {k} wrote to stderr: {''.join(out['text'])[:200]!r}"
+            assert "application/vnd.jupyter.widget-view+json" not in out.get("data", {}), f"cell {k} holds a widget"
+            text = "".join(out.get("text", "")) + "".join(
+                "".join(v) for m, v in out.get("data", {}).items() if m.startswith("text/"))
+            for pattern in FORBIDDEN:
+                assert not pattern.search(text), f"cell {k} output contains {pattern.pattern!r}: {text[:200]!r}"
+    ids = [c["id"] for c in nb["cells"]]
+    assert len(set(ids)) == len(ids), "duplicate cell ids"
+
+
+def test_executor_keeps_cell_ids(tmp_path):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from execute_notebook import carry_ids
+
+    old = jupytext.reads("# %%\nx = 1\n\n# %%\ny = 2\n", fmt="py:percent")
+    for c, i in zip(old.cells, ("aaaa1111", "bbbb2222")):
+        c.id = i
+    new = jupytext.reads("# %%\nz = 0\n\n# %%\nx = 1\n\n# %%\ny = 3\n", fmt="py:percent")
+    carry_ids(new, old)
+    ids = [c.id for c in new.cells]
+    assert ids[1] == "aaaa1111"  # same source, same id, wherever it moved
+    assert len(set(ids)) == 3
+    again = jupytext.reads("# %%\nz = 0\n\n# %%\nx = 1\n\n# %%\ny = 3\n", fmt="py:percent")
+    carry_ids(again, new)
+    assert [c.id for c in again.cells] == ids  # a rerun changes no id

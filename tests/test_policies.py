@@ -1,5 +1,6 @@
 """SB3 adapter: exact invariances, normalisation folding, zips and the command line."""
 import copy
+import zipfile
 
 import numpy as np
 import pytest
@@ -8,7 +9,7 @@ from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from torch import nn
 
-from renaissance import experiment
+from renaissance import protocol
 from renaissance.__main__ import main
 from renaissance.policies import (
     ObsStats, actor_layers, critic_layers, fold_normalization, fuse_policies, load_ppo_zip, merge_stats,
@@ -19,7 +20,7 @@ ENV = "renaissance/ReacherQuadrants-v0"
 
 
 def make_env(quadrants=(1,)):
-    return experiment.make_env(ENV, {"quadrants": quadrants})
+    return protocol.make_env(ENV, {"quadrants": quadrants})
 
 
 def ppo(seed, env=None):
@@ -71,18 +72,18 @@ def test_ot_fusing_a_policy_with_its_permuted_copy_keeps_actions_and_values():
     a1, v1 = outputs(shuffled, OBS)
     torch.testing.assert_close(a1, a0)  # the copy is the same policy ...
     assert not torch.equal(actor_layers(shuffled)[0][0], actor_layers(model)[0][0])  # ... with other indices
-    fused, stats = fuse_policies([model, shuffled], method="ot")
-    assert stats is None
+    fused = fuse_policies([model, shuffled], method="ot")
+    assert isinstance(fused, PPO) and fused.get_vec_normalize_env() is None
     a, v = outputs(fused, OBS)
     torch.testing.assert_close(a, a0)
     torch.testing.assert_close(v, v0)
-    naive, _ = fuse_policies([model, shuffled], method="average")
+    naive = fuse_policies([model, shuffled], method="average")
     assert (outputs(naive, OBS)[0] - a0).abs().max() > 1e-2
 
 
 def test_log_std_is_averaged_with_weights():
     a, b = randomize(ppo(0), 1), randomize(ppo(0), 2)
-    fused, _ = fuse_policies([a, b], method="average", weights=[0.25, 0.75])
+    fused = fuse_policies([a, b], method="average", weights=[0.25, 0.75])
     torch.testing.assert_close(fused.policy.log_std, 0.25 * a.policy.log_std + 0.75 * b.policy.log_std)
 
 
@@ -120,20 +121,24 @@ def test_fusion_under_different_normalizations_keeps_actions_in_raw_space():
     b = copy.deepcopy(a)
     set_actor(b, permute_hidden(unfold_normalization(fold_normalization(actor_layers(a), sa), sb), 9))
     set_critic(b, permute_hidden(unfold_normalization(fold_normalization(critic_layers(a), sa), sb), 10))
-    fused, merged = fuse_policies([a, b], method="ot", normalizers=[as_vecnormalize(sa), as_vecnormalize(sb)])
+    fused = fuse_policies([a, b], method="ot", normalizers=[as_vecnormalize(sa), as_vecnormalize(sb)],
+                          env=make_env((1, 2)))
+    venv = fused.get_vec_normalize_env()  # the merged statistics live where SB3 users look for them
+    merged = ObsStats.of(venv)
+    assert not venv.norm_reward and venv.clip_obs == sa.clip_obs
     expected_merge = merge_stats([sa, sb])
     np.testing.assert_allclose(merged.mean, expected_merge.mean)
     assert merged.count == sa.count + sb.count
     raw = OBS * 0.5
-    act_a, val_a = outputs(a, experiment.normalize_obs(raw, sa))
-    act_f, val_f = outputs(fused, experiment.normalize_obs(raw, merged))
+    act_a, val_a = outputs(a, protocol.normalize_obs(raw, sa))
+    act_f, val_f = outputs(fused, protocol.normalize_obs(raw, merged))
     torch.testing.assert_close(act_f, act_a, rtol=1e-4, atol=1e-4)
     torch.testing.assert_close(val_f, val_a, rtol=1e-4, atol=1e-4)
 
 
 def test_fused_zip_loads_and_learns(tmp_path):
     a, b = ppo(0), ppo(1)
-    fused, _ = fuse_policies([a, b], method="ot", env=make_env((1, 2)))
+    fused = fuse_policies([a, b], method="ot", env=make_env((1, 2)))
     fused.save(tmp_path / "fused.zip")
     loaded = load_ppo_zip(tmp_path / "fused.zip", env=make_env((1, 2)))
     torch.testing.assert_close(actor_layers(loaded)[0][0], actor_layers(fused)[0][0])
@@ -143,8 +148,8 @@ def test_fused_zip_loads_and_learns(tmp_path):
 
 def test_actor_only_variant_fuses_only_actor_weights():
     a, b = randomize(ppo(0), 5), randomize(ppo(1), 6)
-    full, _ = fuse_policies([a, b], method="ot")
-    only, _ = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
+    full = fuse_policies([a, b], method="ot")
+    only = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
     for (w, bias), (wf, bf) in zip(actor_layers(only), actor_layers(full)):
         torch.testing.assert_close(w, wf)
         assert not torch.allclose(bias, bf)  # biases stay at their fresh initialisation
@@ -176,7 +181,7 @@ def test_cli_fuses_zips_and_never_overwrites(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "fused 2 PPO parents with method=ot" in printed and "(64, 9) -> (64, 64) -> (2, 64)" in printed
     fused = load_ppo_zip(out)
-    expected, _ = fuse_policies([load_ppo_zip(tmp_path / "p1.zip"), load_ppo_zip(tmp_path / "p2.zip")])
+    expected = fuse_policies([load_ppo_zip(tmp_path / "p1.zip"), load_ppo_zip(tmp_path / "p2.zip")])
     torch.testing.assert_close(actor_layers(fused)[1][0], actor_layers(expected)[1][0])
     before = out.read_bytes()
     assert main(["fuse", *args]) == 2
@@ -205,3 +210,149 @@ def test_cli_rejects_non_models(tmp_path, capsys):
     assert main(["fuse", str(tmp_path / "ok.zip"), str(tmp_path / "a2c.zip"), "--out", str(tmp_path / "f.zip")]) == 2
     assert "not a PPO model" in capsys.readouterr().err
     assert not (tmp_path / "f.zip").exists()
+
+
+def test_fused_model_given_a_vecnormalize_env_updates_it_in_place():
+    a, b = randomize(ppo(0), 1), randomize(ppo(1), 2)
+    env = VecNormalize(DummyVecEnv([make_env]), norm_reward=False)
+    fused = fuse_policies([a, b], normalizers=[stats(1), stats(2)], env=env)
+    assert fused.get_vec_normalize_env() is env
+    np.testing.assert_allclose(env.obs_rms.mean, merge_stats([stats(1), stats(2)]).mean)
+    fused.learn(64)  # ready to learn as returned
+
+
+def test_api_rejects_non_finite_parents_and_mismatched_statistics():
+    a, b = ppo(0), ppo(1)
+    with torch.no_grad():
+        b.policy.log_std[0] = float("nan")
+    with pytest.raises(ValueError, match="^b.zip: parameter log_std contains NaN or infinite values$"):
+        fuse_policies([a, b], names=["a.zip", "b.zip"])
+    with pytest.raises(ValueError, match=r"parent 1: normalisation statistics have shape \(5,\) but the model observes \(9,\)"):
+        fuse_policies([a, ppo(2)], normalizers=[stats(1), stats(2, dim=5)])
+    bad = stats(3)
+    bad.var[0] = float("inf")
+    with pytest.raises(ValueError, match="parent 0: normalisation statistics contain NaN or infinite values"):
+        fuse_policies([a, ppo(2)], normalizers=[bad, stats(2)])
+    with pytest.raises(ValueError, match="either every parent or none"):
+        fuse_policies([a, ppo(2)], normalizers=[stats(1), None])
+    with pytest.raises(ValueError, match="parent 1: not a VecNormalize"):
+        fuse_policies([a, ppo(2)], normalizers=[stats(1), {"mean": 0}])
+
+
+# --- the command line on bad input: one line naming the file, exit 2, nothing written -----------
+
+@pytest.fixture
+def zips(tmp_path):
+    for i in (1, 2):
+        randomize(ppo(i), i).save(tmp_path / f"p{i}.zip")
+        as_vecnormalize(stats(i)).save(tmp_path / f"v{i}.pkl")
+    return tmp_path
+
+
+def fuse_cli(capsys, *args):
+    code = main(["fuse", *map(str, args)])
+    err = capsys.readouterr().err
+    return code, err
+
+
+def assert_one_line_error(code, err, *fragments):
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    for f in fragments:
+        assert f in lines[0], lines[0]
+    assert "Traceback" not in err and "weights_only" not in err
+
+
+def files(d):
+    return sorted(p.name for p in d.iterdir())
+
+
+def corrupt_member(src, dst, member):
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for n in zin.namelist():
+            zout.writestr(n, b"\x00garbage" * 10 if n == member else zin.read(n))
+
+
+def test_cli_corrupt_weights(zips, capsys):
+    corrupt_member(zips / "p2.zip", zips / "bad.zip", "policy.pth")
+    before = files(zips)
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "bad.zip", "--out", zips / "f.zip")
+    assert_one_line_error(code, err, "bad.zip", "corrupt model weights")
+    assert files(zips) == before
+
+
+def test_cli_corrupt_description(zips, capsys):
+    corrupt_member(zips / "p2.zip", zips / "bad.zip", "data")
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "bad.zip", "--out", zips / "f.zip")
+    assert_one_line_error(code, err, "bad.zip", "corrupt model description")
+
+
+def test_cli_vecnormalize_that_is_not_one(zips, capsys):
+    import pickle
+
+    (zips / "dict.pkl").write_bytes(pickle.dumps({"mean": [0.0]}))
+    (zips / "junk.pkl").write_bytes(b"not a pickle at all")
+    for bad, what in (("dict.pkl", "it holds a dict"), ("junk.pkl", "while unpickling")):
+        before = files(zips)
+        code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "f.zip",
+                             "--vecnormalize", zips / "v1.pkl", zips / bad, "--out-vecnormalize", zips / "f.pkl")
+        assert_one_line_error(code, err, bad, "not a VecNormalize pickle", what)
+        assert files(zips) == before
+
+
+def test_cli_statistics_of_another_size(zips, capsys):
+    as_vecnormalize_dim5 = VecNormalize(DummyVecEnv([lambda: __import__("gymnasium").make("Pendulum-v1")]))
+    as_vecnormalize_dim5.save(zips / "v5.pkl")
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "f.zip",
+                         "--vecnormalize", zips / "v1.pkl", zips / "v5.pkl", "--out-vecnormalize", zips / "f.pkl")
+    assert_one_line_error(code, err, "v5.pkl", "p2.zip", "shape (3,) but the model observes (9,)")
+
+
+def test_cli_nan_log_std(zips, capsys):
+    m = load_ppo_zip(zips / "p2.zip")
+    with torch.no_grad():
+        m.policy.log_std[1] = float("inf")
+    m.save(zips / "nan.zip")
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "nan.zip", "--out", zips / "f.zip")
+    assert_one_line_error(code, err, "nan.zip", "log_std contains NaN or infinite values")
+    assert not (zips / "f.zip").exists()
+
+
+def test_cli_out_stem_respects_existing_zip(zips, capsys):
+    (zips / "fused.zip").write_bytes(b"keep me")
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "fused")
+    assert_one_line_error(code, err, "fused.zip", "exists; pass --force")
+    assert (zips / "fused.zip").read_bytes() == b"keep me"
+    assert fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "fused", "--force")[0] == 0
+    load_ppo_zip(zips / "fused.zip")
+
+
+def test_cli_missing_output_folders_write_nothing(zips, capsys):
+    before = files(zips)
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "f.zip",
+                         "--vecnormalize", zips / "v1.pkl", zips / "v2.pkl",
+                         "--out-vecnormalize", zips / "missing" / "f.pkl")
+    assert_one_line_error(code, err, "missing", "does not exist")
+    assert files(zips) == before  # the zip was not written first
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "nowhere" / "f.zip")
+    assert_one_line_error(code, err, "nowhere", "--out does not create folders")
+    assert files(zips) == before
+
+
+def test_cli_same_path_twice_and_inputs_as_outputs(zips, capsys):
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "f.zip",
+                         "--vecnormalize", zips / "v1.pkl", zips / "v2.pkl", "--out-vecnormalize", zips / "f.zip")
+    assert_one_line_error(code, err, "f.zip", "are the same file")
+    before = (zips / "p1.zip").read_bytes()
+    code, err = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "p1.zip", "--force")
+    assert_one_line_error(code, err, "p1.zip", "would overwrite an input file")
+    assert (zips / "p1.zip").read_bytes() == before
+
+
+def test_cli_writes_both_outputs_without_temporaries(zips, capsys):
+    code, _ = fuse_cli(capsys, zips / "p1.zip", zips / "p2.zip", "--out", zips / "f.zip",
+                       "--vecnormalize", zips / "v1.pkl", zips / "v2.pkl", "--out-vecnormalize", zips / "f.pkl")
+    assert code == 0
+    assert not [n for n in files(zips) if n.endswith(".tmp")]
+    assert {"f.zip", "f.pkl"} <= set(files(zips))

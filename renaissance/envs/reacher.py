@@ -15,9 +15,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+
+from ._pybullet import QuietConnect  # first: silences pybullet's import
 from pybullet_envs_gymnasium.gym_manipulator_envs import ReacherBulletEnv
 from pybullet_envs_gymnasium.robot_manipulators import Reacher
 
+TARGET_RGBA = (0.9, 0.2, 0.2, 1.0)  # the MJCF's own target colour
 QUADRANT_SIGNS = {1: (1.0, 1.0), 2: (-1.0, 1.0), 3: (-1.0, -1.0), 4: (1.0, -1.0)}
 
 
@@ -43,9 +46,14 @@ class QuadrantReacher(Reacher):
         y = sy * self.np_random.uniform(0.0, self.TARG_LIMIT)
         self.jdict["target_x"].reset_current_position(x, 0)
         self.jdict["target_y"].reset_current_position(y, 0)
+        # pybullet drops the MJCF's red for the target, which then renders as green as the floor.
+        # Visual only: no physics, observation or reward changes.
+        target = self.parts["target"]
+        bullet_client.changeVisualShape(target.bodies[target.bodyIndex], target.bodyPartIndex,
+                                        rgbaColor=TARGET_RGBA)
 
 
-class ReacherQuadrantsEnv(ReacherBulletEnv):
+class ReacherQuadrantsEnv(QuietConnect, ReacherBulletEnv):
     """``ReacherBulletEnv`` with targets in ``quadrants`` (e.g. ``(1,)``, ``(2,)``, ``(1, 2)``)."""
 
     def __init__(self, quadrants: Sequence[int] = (1, 2), render_mode: str | None = None):
@@ -56,7 +64,13 @@ class ReacherQuadrantsEnv(ReacherBulletEnv):
         self.quadrants = quadrants
         # rgb_array renders: a close top-down view of the arena instead of the default camera 3 m away
         self._cam_dist, self._cam_yaw, self._cam_pitch = 0.65, 0.0, -89.0
+        self._render_width, self._render_height = 480, 360  # the target (a 1 cm sphere) needs the pixels
 
     def target_position(self) -> tuple[float, float]:
         """The current target's (x, y), as in observation[0:2]."""
         return (self.robot.jdict["target_x"].current_position()[0], self.robot.jdict["target_y"].current_position()[0])
+
+    def render_marks(self) -> np.ndarray:
+        """The target's world position ``(1, 3)``, circled in renders (``renaissance.render``)."""
+        x, y = self.target_position()  # the joints, not the link's pose: that lags until the next step
+        return np.array([[x, y, 0.01]])

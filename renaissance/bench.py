@@ -1,0 +1,143 @@
+"""``python -m renaissance bench TASK``: what PPO costs per environment step, against its ceiling.
+
+Four rows, measured interleaved in one process on one core (so a change in the machine's load
+touches them all alike), on the task's new-domain environment:
+
+- ``simulator``: the environment alone, random actions;
+- ``simulator_in_loop``: the environment in SB3's vectorised wrapper with one batch-1 policy
+  forward per step (what rollouts cannot avoid);
+- ``sb3_defaults``: plain ``stable_baselines3.PPO`` with its defaults (``PPOConfig``), ``learn``;
+- ``project``: the same PPO on the project's training path (``training.learn``).
+
+The two PPO rows train from the same seed, one rollout at a time in turn; each keeps its own
+copy of the global random streams (torch, numpy, python), swapped in around its turn, so that
+interleaving changes nothing. ``max_abs_param_diff`` is the largest absolute difference
+between their parameters at the end: 0.0 means the project's path computed exactly SB3's.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import random
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import stable_baselines3
+import torch
+from stable_baselines3.common.utils import obs_as_tensor
+
+from .protocol import TaskConfig, kw, make_env, make_vec_env
+from .training import exact_speedups, new_ppo
+
+
+class _Streams:
+    """A private copy of the global random streams, swapped in with ``with``."""
+
+    def __init__(self) -> None:
+        self.state = (torch.get_rng_state(), np.random.get_state(), random.getstate())
+
+    def __enter__(self) -> None:
+        self.saved = (torch.get_rng_state(), np.random.get_state(), random.getstate())
+        torch.set_rng_state(self.state[0])
+        np.random.set_state(self.state[1])
+        random.setstate(self.state[2])
+
+    def __exit__(self, *exc: Any) -> None:
+        self.state = (torch.get_rng_state(), np.random.get_state(), random.getstate())
+        torch.set_rng_state(self.saved[0])
+        np.random.set_state(self.saved[1])
+        random.setstate(self.saved[2])
+
+
+def _ppo_arm(task: TaskConfig, seed: int):
+    """A fresh PPO on the new domain from ``seed``, and its own random streams after seeding."""
+    saved = _Streams()  # whatever the caller had, restored below
+    with saved:
+        model = new_ppo(task.ppo, make_vec_env(task.env_id, kw(task.new_kwargs), seed, task.ppo.normalize_obs), seed)
+        streams = _Streams()
+    return model, streams
+
+
+def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0) -> dict[str, Any]:
+    """Steps per second of the four rows (module docstring) over ``steps`` steps each."""
+    n = task.ppo.n_steps
+    if steps < n or steps % n:
+        raise ValueError(f"--steps must be a positive multiple of the rollout length n_steps={n}, got {steps}")
+    torch.set_num_threads(1)
+    load_before = os.getloadavg()[0]
+    env_kwargs = kw(task.new_kwargs)
+
+    sim = make_env(task.env_id, env_kwargs)
+    sim.reset(seed=seed)
+    sim.action_space.seed(seed)
+    loop_model = new_ppo(task.ppo, make_vec_env(task.env_id, env_kwargs, seed, task.ppo.normalize_obs), seed)
+    loop_env = loop_model.get_env()
+    loop_obs = loop_env.reset()
+    sb3, sb3_streams = _ppo_arm(task, seed)
+    ours, our_streams = _ppo_arm(task, seed)
+
+    seconds = dict.fromkeys(("simulator", "simulator_in_loop", "sb3_defaults", "project"), 0.0)
+    for _ in range(steps // n):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            *_, terminated, truncated, _ = sim.step(sim.action_space.sample())
+            if terminated or truncated:
+                sim.reset()
+        seconds["simulator"] += time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        for _ in range(n):
+            with torch.no_grad():
+                actions, _, _ = loop_model.policy(obs_as_tensor(loop_obs, "cpu"))
+            actions = np.clip(actions.numpy(), loop_env.action_space.low, loop_env.action_space.high)
+            loop_obs, *_ = loop_env.step(actions)
+        seconds["simulator_in_loop"] += time.perf_counter() - t0
+
+        with sb3_streams:
+            t0 = time.perf_counter()
+            sb3.learn(n, reset_num_timesteps=False)
+            seconds["sb3_defaults"] += time.perf_counter() - t0
+        with our_streams, exact_speedups(ours):
+            t0 = time.perf_counter()
+            ours.learn(n, reset_num_timesteps=False)
+            seconds["project"] += time.perf_counter() - t0
+
+    diff = max((a - b).abs().max().item() for a, b in zip(sb3.policy.state_dict().values(),
+                                                           ours.policy.state_dict().values()))
+    rate = {k: steps / s for k, s in seconds.items()}
+    return {
+        "task": task.name, "env_id": task.env_id, "env_kwargs": env_kwargs, "steps": steps,
+        "simulator_steps_per_second": rate["simulator"],
+        "simulator_in_loop_steps_per_second": rate["simulator_in_loop"],
+        "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"]},
+        "max_abs_param_diff": diff,
+        "machine": {"python": platform.python_version(), "torch": torch.__version__,
+                    "stable_baselines3": stable_baselines3.__version__, "cpus": os.cpu_count(),
+                    "load_average_before": load_before, "load_average_after": os.getloadavg()[0]},
+    }
+
+
+def format_bench(report: dict[str, Any]) -> str:
+    """The report as a small table: steps/s, and each row against SB3's defaults and the simulator."""
+    sim = report["simulator_steps_per_second"]
+    sb3 = report["ppo_steps_per_second"]["sb3_defaults"]
+    rows = [("simulator (random actions)", sim), ("simulator + policy forward", report["simulator_in_loop_steps_per_second"])]
+    rows += [(f"PPO: {k}", v) for k, v in report["ppo_steps_per_second"].items()]
+    lines = [f"{report['task']} ({report['env_id']}), {report['steps']:,} steps a row, one core",
+             f"{'row':32s} {'steps/s':>9s} {'x sb3':>7s} {'x simulator':>12s}"]
+    lines += [f"{name:32s} {v:9.0f} {v / sb3:7.2f} {v / sim:12.2f}" for name, v in rows]
+    m = report["machine"]
+    lines.append(f"max |param(sb3_defaults) - param(project)| = {report['max_abs_param_diff']:.3g}")
+    lines.append(f"load average {m['load_average_before']:.2f} before, {m['load_average_after']:.2f} after "
+                 f"({m['cpus']} cpus): a busy machine slows every row")
+    return "\n".join(lines)
+
+
+def write_report(report: dict[str, Any], path: str | Path) -> None:
+    Path(path).write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+
+
+__all__ = ["format_bench", "run_bench", "write_report"]

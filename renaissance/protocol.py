@@ -1,0 +1,256 @@
+"""The paper's RL protocol, task-agnostic: parents, fusion, five retraining arms, evaluation.
+
+One function per step of the paper:
+
+1. ``train_parent``: PPO on one variant of the task (500k steps at full scale); evaluated
+   over 10 episodes on its own variant (Table IV) and on the new domain.
+2. ``make_arm``: the starting point of one retraining arm on the new domain: a new agent
+   from scratch, the OT-fused parents, parent 1, parent 2, or naive averaging.
+3. ``retrain_arm``: evaluate that start (the "before retraining" numbers), PPO on the new
+   domain for the same budget, recording every training episode's return, then evaluate
+   over 10 episodes (Table V).
+4. ``curve_on_grid``: a learning curve from the recorded training episodes.
+
+Nothing here touches the filesystem: a step takes its inputs (the task, a seed, the parents'
+``Artifact``) and returns its outputs (a JSON-able result and an ``Artifact``), so it can run
+in any process on any machine. ``renaissance.sweep`` schedules the steps and caches them.
+"""
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from . import cache
+from .policies import ObsStats, fresh_optimizer, fuse_policies
+from .training import PPOConfig, learn, new_ppo
+
+#: Parent-training jobs, and the retraining arms in the paper's order (Table V rows:
+#: new agent, fused agent, original agent 1, original agent 2, naive averaging).
+PARENTS = ("parent 1", "parent 2")
+ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
+ORIGINAL = {"original 1": 0, "original 2": 1}
+FUSION_METHOD = {"fused": "ot", "naive averaging": "average"}
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """One RL section of the paper: variants, budgets, evaluation, seeds."""
+
+    name: str
+    """short task name (results directory)"""
+    env_id: str
+    """registered gymnasium id (see renaissance.envs)"""
+    parent_kwargs: tuple[tuple[tuple[str, Any], ...], tuple[tuple[str, Any], ...]]
+    """keyword arguments of the two parents' variants, as sorted (key, value) tuples"""
+    new_kwargs: tuple[tuple[str, Any], ...]
+    """keyword arguments of the new domain"""
+    parent_steps: int = 500_000
+    """PPO steps per parent (paper: 500k)"""
+    retrain_steps: int = 500_000
+    """PPO steps per retraining arm (paper: 500k; FetchReach 200k)"""
+    eval_episodes: int = 10
+    """deterministic evaluation episodes (paper: 10)"""
+    curve_every: int = 10_000
+    """learning-curve grid step: mean return of training episodes ending in each window"""
+    threshold: float | None = None
+    """return threshold of the paper's speed claim, if any"""
+    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    """seeds; each trains its own parents"""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO hyperparameters"""
+
+    def key(self) -> str:
+        """Cache key of the task's jobs: every field but ``seeds``."""
+        d = dataclasses.asdict(self)
+        d.pop("seeds")
+        return cache.config_key(d)
+
+
+def kw(pairs: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
+    """A config's ``(key, value)`` pairs as keyword arguments (lists back to tuples)."""
+    return {k: (tuple(v) if isinstance(v, list) else v) for k, v in pairs}
+
+
+# ---------------------------------------------------------------------------
+# Environments and evaluation
+# ---------------------------------------------------------------------------
+
+def make_env(env_id: str, env_kwargs: dict[str, Any], render_mode: str | None = None) -> gym.Env:
+    """``gym.make`` of one of the project's registered variants."""
+    import renaissance.envs  # noqa: F401  (registers the variants)
+
+    return gym.make(env_id, render_mode=render_mode, **env_kwargs)
+
+
+def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, normalize: bool,
+                 stats: ObsStats | None = None) -> DummyVecEnv | VecNormalize:
+    """One Monitor-wrapped env in a DummyVecEnv (optionally VecNormalize, started from ``stats``)."""
+    venv = DummyVecEnv([lambda: Monitor(make_env(env_id, env_kwargs))])
+    venv.seed(seed)
+    if normalize:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
+        if stats is not None:
+            venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats.mean.copy(), stats.var.copy(), stats.count
+    return venv
+
+
+def normalize_obs(obs: np.ndarray, stats: ObsStats | None) -> np.ndarray:
+    """What a VecNormalize with ``stats`` would feed the policy (``obs`` unchanged for None)."""
+    if stats is None:
+        return obs
+    return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
+
+
+def evaluate(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
+             stats: ObsStats | None = None) -> list[float]:
+    """Returns of ``episodes`` deterministic episodes; episode ``k`` is reset with ``seed + k``."""
+    env = make_env(env_id, env_kwargs)
+    returns = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        total, done = 0.0, False
+        while not done:
+            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    env.close()
+    return returns
+
+
+def curve_on_grid(episodes: list[tuple[int, float, int]], total_steps: int, every: int) -> tuple[list[int], list[float]]:
+    """Mean return of training episodes ending in each window ``(g - every, g]``; NaN where none ended."""
+    grid = list(range(every, total_steps + 1, every))
+    t = np.array([e[0] for e in episodes], dtype=float)
+    r = np.array([e[1] for e in episodes], dtype=float)
+    means = []
+    for g in grid:
+        sel = (t > g - every) & (t <= g)
+        means.append(float(r[sel].mean()) if sel.any() else float("nan"))
+    return grid, means
+
+
+# ---------------------------------------------------------------------------
+# Artifacts: a trained agent as bytes, so that jobs can cross processes and machines
+# ---------------------------------------------------------------------------
+
+@dataclass
+class Artifact:
+    """A trained agent as files: ``model.zip`` (SB3's own format) and, when normalising,
+    ``vecnormalize.json`` (the observation statistics). ``files`` maps file name to bytes."""
+
+    files: dict[str, bytes]
+
+    @classmethod
+    def of(cls, model: PPO, stats: ObsStats | None) -> "Artifact":
+        buf = io.BytesIO()
+        model.save(buf)
+        files = {"model.zip": buf.getvalue()}
+        if stats is not None:
+            files["vecnormalize.json"] = (json.dumps(stats.to_json(), indent=1, sort_keys=True) + "\n").encode()
+        return cls(files)
+
+    def load(self, env=None) -> tuple[PPO, ObsStats | None]:
+        """The PPO (bound to ``env`` if given) and its observation statistics (None without)."""
+        model = PPO.load(io.BytesIO(self.files["model.zip"]), env=env, device="cpu")
+        stats = None
+        if "vecnormalize.json" in self.files:
+            stats = ObsStats.from_json(json.loads(self.files["vecnormalize.json"]))
+        return model, stats
+
+
+# ---------------------------------------------------------------------------
+# The steps
+# ---------------------------------------------------------------------------
+
+def seed_of(seed: int, name: str) -> int:
+    """The PPO seed of job ``name`` of sweep seed ``seed``."""
+    # parents get their own seeds; all arms of a seed share one (common random numbers)
+    return 1000 * seed + {"parent 1": 1, "parent 2": 2}.get(name, 100)
+
+
+def eval_seed_of(seed: int) -> int:
+    """First evaluation-episode seed of sweep seed ``seed`` (the new domain uses ``+ 50``)."""
+    return 10_000 * (seed + 1)
+
+
+def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], Artifact]:
+    """Train parent ``name`` on its variant; evaluate it on its own variant and on the new domain."""
+    i = PARENTS.index(name)
+    ppo_seed = seed_of(seed, name)
+    env_kwargs = kw(task.parent_kwargs[i])
+    venv = make_vec_env(task.env_id, env_kwargs, ppo_seed, task.ppo.normalize_obs)
+    model = new_ppo(task.ppo, venv, ppo_seed)
+    episodes, seconds = learn(model, task.parent_steps)
+    stats = ObsStats.of(venv) if task.ppo.normalize_obs else None
+    grid, curve = curve_on_grid(episodes, task.parent_steps, task.curve_every)
+    first = eval_seed_of(seed)
+    result = {
+        "job": name, "seed": seed, "env_kwargs": env_kwargs, "steps": task.parent_steps,
+        "seconds": seconds, "steps_per_second": task.parent_steps / seconds,
+        "eval_own": evaluate(model, task.env_id, env_kwargs, task.eval_episodes, first + i, stats),
+        "eval_new": evaluate(model, task.env_id, kw(task.new_kwargs), task.eval_episodes, first + 50, stats),
+        "episodes": episodes, "grid": grid, "curve": curve,
+    }
+    return result, Artifact.of(model, stats)
+
+
+def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[PPO, ObsStats | None]:
+    """The starting point of arm ``name`` on the new domain, bound to a new-domain env.
+
+    ``parents``: the two parents' artifacts (unused, and may be None, for the "new" arm).
+    """
+    if name not in ARMS:
+        raise ValueError(f"unknown arm {name!r}: expected one of {ARMS}")
+    ppo_seed, new_kwargs, normalize = seed_of(seed, name), kw(task.new_kwargs), task.ppo.normalize_obs
+    if name == "new":
+        return new_ppo(task.ppo, make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize), ppo_seed), None
+    if parents is None or len(parents) != len(PARENTS):
+        raise ValueError(f"arm {name!r} needs the artifacts of both parents")
+    loaded = [p.load() for p in parents]
+    if name in ORIGINAL:
+        model, stats = loaded[ORIGINAL[name]]
+        model.set_env(make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize, stats))
+        fresh_optimizer(model)  # every arm starts with a fresh Adam, as the fused ones do
+        model.set_random_seed(ppo_seed)
+        return model, stats
+    normalizers = [s for _, s in loaded] if normalize else None
+    # the raw env: fuse_policies wraps it in a VecNormalize holding the parents' merged statistics
+    venv = make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize=False)
+    fused = fuse_policies([m for m, _ in loaded], method=FUSION_METHOD[name], env=venv, normalizers=normalizers,
+                          seed=ppo_seed)
+    return fused, (ObsStats.of(fused.get_vec_normalize_env()) if normalize else None)
+
+
+def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[dict[str, Any], Artifact]:
+    """Evaluate arm ``name``'s start on the new domain, retrain it there, evaluate again."""
+    new_kwargs = kw(task.new_kwargs)
+    model, stats = make_arm(task, seed, name, parents)
+    first = eval_seed_of(seed) + 50  # same new-domain episodes for every arm (and parents)
+    before = evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats)
+    episodes, seconds = learn(model, task.retrain_steps)
+    stats = ObsStats.of(model.get_vec_normalize_env()) if task.ppo.normalize_obs else None
+    grid, curve = curve_on_grid(episodes, task.retrain_steps, task.curve_every)
+    result = {
+        "job": name, "seed": seed, "steps": task.retrain_steps, "seconds": seconds,
+        "steps_per_second": task.retrain_steps / seconds, "eval_before": before,
+        "eval_after": evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats),
+        "episodes": episodes, "grid": grid, "curve": curve,
+    }
+    return result, Artifact.of(model, stats)
+
+
+__all__ = [
+    "ARMS", "Artifact", "PARENTS", "PPOConfig", "TaskConfig", "curve_on_grid", "evaluate", "kw", "make_arm",
+    "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "train_parent",
+]

@@ -1,0 +1,214 @@
+"""Sweeps: every job of a task, cached on disk, run on a local process pool or a Dask cluster.
+
+A job is one step of the protocol for one seed (a parent, or a retraining arm). Its result
+goes to ``data/results/<task>/<scale>/<config key>/seed<k>/<job>/`` (``model.zip``,
+``vecnormalize.json`` when normalising, ``result.json``); a job is finished exactly when its
+``result.json`` exists, and finished jobs are skipped, so an interrupted sweep resumes where
+it stopped.
+
+Workers share no filesystem with the driver. The driver reads a job's inputs (the parents'
+model bytes) from the cache and sends them with the job; the worker runs ``execute`` (pure:
+bytes in, result and bytes out) and the driver alone writes the cache, each file atomically,
+``result.json`` last. Any ``concurrent.futures.Executor`` works: a local process pool over
+both cores by default, ``Client(address).get_executor()`` for a Dask cluster
+(``dask_executor``). A job that fails, or whose worker dies, is reported when the others
+have finished; every finished job stays on disk for the next run.
+"""
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from . import cache, protocol
+from .progress import progress_bar
+from .protocol import ARMS, PARENTS, Artifact, TaskConfig
+
+ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One unit of work of one seed: a parent (``PARENTS``) or a retraining arm (``ARMS``)."""
+
+    task: TaskConfig
+    scale: str
+    seed: int
+    name: str
+
+    @property
+    def dir(self) -> Path:
+        return job_dir(self.task, self.scale, self.seed, self.name)
+
+    @property
+    def done(self) -> bool:
+        return (self.dir / "result.json").exists()
+
+    @property
+    def needs(self) -> tuple["Job", ...]:
+        """The jobs whose artifacts this one starts from (an arm's two parents)."""
+        if self.name in PARENTS or self.name == "new":
+            return ()
+        return tuple(Job(self.task, self.scale, self.seed, p) for p in PARENTS)
+
+    def __str__(self) -> str:
+        return f"{self.task.name} seed {self.seed} {self.name}"
+
+
+def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
+    return cache.results_dir() / task.name / scale / task.key() / f"seed{seed}" / name.replace(" ", "_")
+
+
+def read_artifact(job: Job) -> Artifact:
+    """A finished job's files from the cache."""
+    files = {f: (job.dir / f).read_bytes() for f in ARTIFACT_FILES if (job.dir / f).exists()}
+    if "model.zip" not in files:
+        raise FileNotFoundError(f"{job}: no model.zip in {job.dir}")
+    return Artifact(files)
+
+
+def load_job_model(task: TaskConfig, scale: str, seed: int, name: str, env=None):
+    """A finished job's PPO (bound to ``env`` if given) and its observation statistics (None without)."""
+    return read_artifact(Job(task, scale, seed, name)).load(env=env)
+
+
+def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
+    """Run one job from its inputs alone (no filesystem): safe in any worker process or machine."""
+    torch.set_num_threads(1)  # one core per job; the executor provides the parallelism
+    if job.name in PARENTS:
+        return protocol.train_parent(job.task, job.seed, job.name)
+    return protocol.retrain_arm(job.task, job.seed, job.name, parents)
+
+
+def store(job: Job, result: dict[str, Any], artifact: Artifact) -> None:
+    """Write a job's outputs to the cache (driver side): files first, ``result.json`` last."""
+    for name, data in artifact.files.items():
+        cache.atomic_write_bytes(job.dir / name, data)
+    cache.atomic_write_json(job.dir / "result.json", result)  # its presence marks the job finished
+
+
+def inputs_of(job: Job) -> list[Artifact] | None:
+    return [read_artifact(p) for p in job.needs] or None
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Run one job in this process and cache it (or read it if finished)."""
+    if job.done:
+        return cache.read_json(job.dir / "result.json")
+    result, artifact = execute(job, inputs_of(job))
+    store(job, result, artifact)
+    return result
+
+
+def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
+    """All jobs of a task, seed-major: each seed's parents, then its arms."""
+    return [Job(task, scale, s, name) for s in task.seeds for name in PARENTS + ARMS]
+
+
+class SweepError(RuntimeError):
+    """Some jobs failed; every other job finished and is cached."""
+
+
+def _worker_init() -> None:
+    torch.set_num_threads(1)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
+              progress: bool = True) -> dict[int, dict[str, dict[str, Any]]]:
+    """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
+
+    Jobs go to ``executor`` (default: a local process pool of ``max_workers``), at most
+    ``max_workers`` at a time, lowest seed first; an arm waits for its two parents. Interrupt
+    it at any point: finished jobs are on disk and the next call skips them. If jobs fail,
+    the others still run; then ``SweepError`` names each failed job and its error.
+    """
+    if max_workers < 1:
+        raise ValueError(f"max_workers must be at least 1, got {max_workers}")
+    jobs = sweep_jobs(task, scale)
+    pending = [j for j in jobs if not j.done]
+    own = executor is None and bool(pending)
+    if own:
+        executor = ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"),
+                                       initializer=_worker_init)
+    bar = progress_bar(total=len(jobs), initial=len(jobs) - len(pending), desc=f"{task.name} jobs",
+                       disable=not progress)
+    running: dict[Future, Job] = {}
+    failed: dict[Job, str] = {}
+    try:
+        while pending or running:
+            blocked = [j for j in pending if any(p in failed for p in j.needs)]
+            for j in blocked:
+                failed[j] = "not run: a parent failed"
+                pending.remove(j)
+            ready = [j for j in pending if all(p.done for p in j.needs)]
+            for j in ready[: max(0, max_workers - len(running))]:
+                running[executor.submit(execute, j, inputs_of(j))] = j
+                pending.remove(j)
+            if not running:
+                break  # only jobs blocked by failures remain
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                j = running.pop(fut)
+                try:
+                    result, artifact = fut.result()
+                except Exception as e:  # a worker's error, or its death: this job alone is lost
+                    failed[j] = f"{type(e).__name__}: {e}".splitlines()[0]
+                    continue
+                store(j, result, artifact)
+                bar.update(1)
+                bar.set_postfix_str(f"seed {j.seed} {j.name} done")
+    finally:
+        bar.close()
+        if own:
+            executor.shutdown(cancel_futures=True)
+    if failed:
+        lines = "\n".join(f"  {j}: {why}" for j, why in failed.items())
+        raise SweepError(f"{len(failed)} of {len(jobs)} jobs failed (the others are cached; rerun to retry):\n{lines}")
+    return load_results(task, scale)
+
+
+def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, Any]]]:
+    """Finished results: ``{seed: {job name: result}}`` (seeds with every job finished only)."""
+    out = {}
+    for s in task.seeds:
+        jobs = [Job(task, scale, s, n) for n in PARENTS + ARMS]
+        if all(j.done for j in jobs):
+            out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
+    return out
+
+
+@contextlib.contextmanager
+def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, int]]:
+    """``(executor, threads)`` of a Dask cluster: ``address`` of a running scheduler
+    (``tcp://host:8786``), or ``"local"`` for a ``LocalCluster`` of ``n_workers`` single-threaded
+    worker processes on this machine. Closes what it opened on exit."""
+    from distributed import Client, LocalCluster
+
+    with contextlib.ExitStack() as stack:
+        if address == "local":
+            cluster = stack.enter_context(LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                                       dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+        else:
+            try:
+                client = stack.enter_context(Client(address, timeout=30))
+            except OSError as e:
+                raise ValueError(f"cannot reach a Dask scheduler at {address}: {e}") from e
+        threads = sum(client.nthreads().values())
+        if threads == 0:
+            raise ValueError(f"the Dask scheduler at {address} has no workers")
+        yield client.get_executor(), threads
+
+
+__all__ = [
+    "Job", "SweepError", "dask_executor", "execute", "job_dir", "load_job_model", "load_results", "read_artifact",
+    "run_job", "run_sweep", "store", "sweep_jobs",
+]

@@ -1,0 +1,146 @@
+"""The project's PPO training path: SB3's PPO, bit for bit, with the overheads that change no number removed.
+
+Inside SB3's loop most of an environment step's cost on CPU is Python and small-tensor overhead
+(a batch-1 policy forward per step, a minibatch update at tiny sizes), not the simulator. Three
+knobs remove part of it and leave every parameter bitwise equal to SB3's defaults at the same
+seed (``tests/test_training.py`` proves it; ``python -m renaissance bench`` measures it):
+
+- Adam with ``foreach=True``: the same per-parameter arithmetic, looped in C++ instead of Python;
+- ``torch.distributions`` argument validation off: checks only, no arithmetic;
+- rollouts' policy forwards under ``torch.inference_mode()`` instead of only ``no_grad``: no
+  autograd bookkeeping for tensors that never need it.
+
+``exact_speedups(model)`` applies them for the duration of a ``with`` block and restores
+everything after, so a saved model is the same zip SB3 would write. None of them is a config
+field, so none enters a cache key: a knob that changes no number changes no result.
+
+What is deliberately *not* here, because it changes the maths: ``fused=True`` Adam (rounding),
+more environments per rollout, other batch sizes, ``SubprocVecEnv``.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import functools
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyperparameters. Defaults are SB3's PPO defaults: the paper gives none beyond PPO and
+    2x64 MLPs, and its author's public notebook used SB3's defaults (whose MlpPolicy is 2x64 for
+    actor and critic). The RL zoo's tuned PyBullet settings are for 256x256 nets with gSDE, i.e.
+    another architecture than the paper's, so we do not use them."""
+
+    learning_rate: float = 3e-4
+    """Adam step size"""
+    n_steps: int = 2048
+    """environment steps per rollout"""
+    batch_size: int = 64
+    """minibatch size of each gradient step"""
+    n_epochs: int = 10
+    """passes over each rollout"""
+    gamma: float = 0.99
+    """discount"""
+    gae_lambda: float = 0.95
+    """GAE lambda"""
+    clip_range: float = 0.2
+    """PPO ratio clip"""
+    ent_coef: float = 0.0
+    """entropy bonus"""
+    vf_coef: float = 0.5
+    """value-loss weight"""
+    max_grad_norm: float = 0.5
+    """gradient clipping norm"""
+    net_arch: tuple[int, ...] = (64, 64)
+    """hidden widths of actor and critic (paper, Table I: 64, 64)"""
+    normalize_obs: bool = False
+    """train under VecNormalize (observations only). Off: SB3 defaults, as the author's notebook"""
+
+    def kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` (everything but the policy and env)."""
+        d = dataclasses.asdict(self)
+        arch = list(d.pop("net_arch"))
+        d.pop("normalize_obs")
+        return {**d, "policy_kwargs": {"net_arch": {"pi": arch, "vf": arch}}}
+
+
+def new_ppo(config: PPOConfig, env: Any, seed: int | None, policy: str = "MlpPolicy") -> PPO:
+    """A freshly initialised SB3 PPO on ``env`` (CPU, silent): exactly ``PPO(policy, env, seed=seed, ...)``."""
+    return PPO(policy, env, seed=seed, device="cpu", verbose=0, **config.kwargs())
+
+
+def _in_inference_mode(fn):
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        if torch.is_grad_enabled():  # called with autograd on: not a rollout forward, leave it alone
+            return fn(*args, **kwargs)
+        with torch.inference_mode():
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
+@contextlib.contextmanager
+def exact_speedups(model: PPO) -> Iterator[PPO]:
+    """Within the block, ``model.learn`` runs faster and computes exactly what it would without.
+
+    Restores the optimiser's settings, the policy's methods and torch's global validation flag
+    on exit (also on error), so nothing leaks into a saved model or into other code.
+    """
+    policy = model.policy
+    groups = policy.optimizer.param_groups
+    saved_foreach = [g.get("foreach") for g in groups]
+    saved_validate = torch.distributions.Distribution._validate_args
+    patched = ("forward", "predict_values")
+    try:
+        for g in groups:
+            g["foreach"] = True
+        torch.distributions.Distribution.set_default_validate_args(False)
+        for name in patched:
+            setattr(policy, name, _in_inference_mode(getattr(type(policy), name).__get__(policy)))
+        yield model
+    finally:
+        for g, f in zip(groups, saved_foreach):
+            g["foreach"] = f
+        torch.distributions.Distribution.set_default_validate_args(saved_validate)
+        for name in patched:
+            policy.__dict__.pop(name, None)
+
+
+class EpisodeRecorder(BaseCallback):
+    """Records (timestep, return, length) of every finished training episode: free learning curves."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.episodes: list[tuple[int, float, int]] = []
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            if "episode" in info:
+                self.episodes.append((int(self.num_timesteps), round(float(info["episode"]["r"]), 4),
+                                      int(info["episode"]["l"])))
+        return True
+
+
+def learn(model: PPO, steps: int, reset_num_timesteps: bool = True) -> tuple[list[tuple[int, float, int]], float]:
+    """``model.learn(steps)`` on the project's training path.
+
+    Returns every finished training episode as ``(timestep, return, length)`` and the seconds
+    spent. Bitwise the same parameters as SB3's own ``learn`` from the same state.
+    """
+    rec = EpisodeRecorder()
+    t0 = time.perf_counter()
+    with exact_speedups(model):
+        model.learn(steps, callback=rec, reset_num_timesteps=reset_num_timesteps)
+    return rec.episodes, time.perf_counter() - t0
+
+
+__all__ = ["EpisodeRecorder", "PPOConfig", "exact_speedups", "learn", "new_ppo"]

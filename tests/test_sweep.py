@@ -1,0 +1,175 @@
+"""Sweeps: tiny protocols end to end, resuming, failures, the process pool and Dask agreeing."""
+import dataclasses
+import json
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from renaissance import protocol, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS
+from renaissance.sweep import Job
+from renaissance.training import PPOConfig
+
+TINY = dataclasses.replace(
+    tasks.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
+    ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1),
+)
+
+
+@pytest.fixture
+def results_root(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    return tmp_path
+
+
+def mtimes(task, scale):
+    return {j.name: (j.dir / "result.json").stat().st_mtime_ns for j in sweep.sweep_jobs(task, scale) if j.done}
+
+
+def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
+    with ThreadPoolExecutor(1) as ex:
+        first = sweep.run_sweep(TINY, "test", executor=ex, max_workers=1, progress=False)
+    assert set(first[0]) == set(PARENTS + ARMS)
+    before = mtimes(TINY, "test")
+    # simulate an interruption: two jobs never finished, one left a half-written temp file
+    for name in ("fused", "naive averaging"):
+        (Job(TINY, "test", 0, name).dir / "result.json").unlink()
+    (Job(TINY, "test", 0, "fused").dir / ".result.json.x.tmp").write_text('{"half": ')
+    assert sweep.load_results(TINY, "test") == {}  # an incomplete seed is not a result
+    ran = []
+    original = protocol.retrain_arm
+
+    def spy(task, seed, name, parents):
+        ran.append(name)
+        return original(task, seed, name, parents)
+
+    protocol.retrain_arm = spy
+    try:
+        with ThreadPoolExecutor(1) as ex:
+            again = sweep.run_sweep(TINY, "test", executor=ex, max_workers=1, progress=False)
+    finally:
+        protocol.retrain_arm = original
+    assert sorted(ran) == ["fused", "naive averaging"]
+    after = mtimes(TINY, "test")
+    assert all(after[n] == before[n] for n in before if n not in ran)
+    assert set(again[0]) == set(PARENTS + ARMS)
+    r = again[0]["fused"]
+    assert len(r["eval_after"]) == 1 and r["grid"] == [64, 128]
+    json.dumps(r)  # plain JSON
+
+
+def test_process_pool_sweep_matches_in_process_results(results_root):
+    """The default executor (spawned processes) gives the same results as running in-process."""
+    task = dataclasses.replace(TINY, name="reacher-pool")
+    with ThreadPoolExecutor(1) as ex:
+        local = sweep.run_sweep(task, "a", executor=ex, max_workers=1, progress=False)
+    pooled = sweep.run_sweep(task, "b", progress=False)
+    for name in PARENTS + ARMS:
+        assert pooled[0][name]["episodes"] == local[0][name]["episodes"], name
+        assert pooled[0][name]["eval_after" if name in ARMS else "eval_own"] == \
+            local[0][name]["eval_after" if name in ARMS else "eval_own"], name
+
+
+def test_curve_on_grid_and_threshold():
+    episodes = [(50, 1.0, 50), (100, 3.0, 50), (150, 5.0, 50), (300, 9.0, 50)]
+    grid, curve = protocol.curve_on_grid(episodes, 300, 100)
+    assert grid == [100, 200, 300]
+    assert curve[0] == 2.0 and curve[1] == 5.0 and curve[2] == 9.0
+    assert summaries.steps_to_threshold(grid, curve, 4.0) == 200
+    assert summaries.steps_to_threshold(grid, curve, 10.0) is None
+    _, gap = protocol.curve_on_grid(episodes, 400, 100)
+    assert np.isnan(gap[3])
+
+
+def test_config_key_ignores_seeds_and_tracks_everything_else():
+    assert TINY.key() == dataclasses.replace(TINY, seeds=(3, 4)).key()
+    assert TINY.key() != dataclasses.replace(TINY, retrain_steps=256).key()
+    assert TINY.key() != dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, learning_rate=1e-3)).key()
+
+
+def test_unknown_scale_is_an_error():
+    with pytest.raises(ValueError, match="unknown scale"):
+        tasks.for_scale(tasks.ReacherConfig(), "medium")
+
+
+def test_sweep_with_observation_normalisation(results_root):
+    task = dataclasses.replace(TINY, name="reacher-norm", ppo=dataclasses.replace(TINY.ppo, normalize_obs=True))
+    with ThreadPoolExecutor(1) as ex:
+        res = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert set(res[0]) == set(PARENTS + ARMS)
+    p1 = sweep.load_job_model(task, "test", 0, "parent 1")[1]
+    p2 = sweep.load_job_model(task, "test", 0, "parent 2")[1]
+    assert p1 is not None and p2 is not None and not np.allclose(p1.mean, p2.mean)
+    # the fused arm's statistics started from the parents' pooled ones and kept updating
+    fused_stats = sweep.load_job_model(task, "test", 0, "fused")[1]
+    assert fused_stats.count > p1.count + p2.count
+
+
+def without_timings(results):
+    return {s: {n: {k: v for k, v in r.items() if k not in ("seconds", "steps_per_second")} for n, r in jobs.items()}
+            for s, jobs in results.items()}
+
+
+def cached_files(task, scale):
+    return {j.name: {f: (j.dir / f).read_bytes() for f in ("model.zip",) if (j.dir / f).exists()}
+            for j in sweep.sweep_jobs(task, scale)}
+
+
+def test_dask_local_cluster_sweep_matches_the_local_pool(results_root):
+    """Real worker processes with no filesystem of their own: same results and same models."""
+    task = dataclasses.replace(TINY, name="reacher-dask")
+    pooled = sweep.run_sweep(task, "pool", progress=False)
+    with sweep.dask_executor("local", n_workers=2) as (executor, threads):
+        assert threads == 2
+        on_dask = sweep.run_sweep(task, "dask", executor=executor, max_workers=threads, progress=False)
+    assert without_timings(on_dask) == without_timings(pooled)
+    from renaissance.policies import actor_layers
+
+    for name in PARENTS + ARMS:
+        a = sweep.load_job_model(task, "pool", 0, name)[0]
+        b = sweep.load_job_model(task, "dask", 0, name)[0]
+        for (wa, ba), (wb, bb) in zip(actor_layers(a), actor_layers(b)):
+            assert np.array_equal(wa, wb) and np.array_equal(ba, bb), name
+
+
+def test_unreachable_dask_scheduler_is_one_clear_error():
+    with pytest.raises(ValueError, match="cannot reach a Dask scheduler at tcp://127.0.0.1:9"):
+        with sweep.dask_executor("tcp://127.0.0.1:9"):
+            pass
+
+
+def test_a_failing_job_loses_only_itself_and_its_dependants(results_root, monkeypatch):
+    task = dataclasses.replace(TINY, name="reacher-fail")
+    original = protocol.train_parent
+
+    def parent_2_dies(task_, seed, name):
+        if name == "parent 2":
+            raise RuntimeError("simulated crash\nsecond line of a traceback")
+        return original(task_, seed, name)
+
+    monkeypatch.setattr(protocol, "train_parent", parent_2_dies)
+    with ThreadPoolExecutor(1) as ex, pytest.raises(sweep.SweepError) as err:
+        sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    message = str(err.value)
+    assert "reacher-fail seed 0 parent 2: RuntimeError: simulated crash" in message
+    assert "second line" not in message
+    assert "reacher-fail seed 0 fused: not run: a parent failed" in message
+    done = {j.name for j in sweep.sweep_jobs(task, "test") if j.done}
+    assert done == {"parent 1", "new"}  # what did not need parent 2 ran and is cached
+    monkeypatch.setattr(protocol, "train_parent", original)
+    with ThreadPoolExecutor(1) as ex:
+        res = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)  # the rerun resumes
+    assert set(res[0]) == set(PARENTS + ARMS)
+
+
+def test_execute_needs_no_filesystem_and_store_marks_done_last(results_root, tmp_path):
+    task = dataclasses.replace(TINY, name="reacher-pure")
+    result, artifact = sweep.execute(Job(task, "test", 0, "parent 1"))
+    assert not any(results_root.rglob("*.zip"))  # nothing written by the worker side
+    assert set(artifact.files) == {"model.zip"}
+    job = Job(task, "test", 0, "parent 1")
+    sweep.store(job, result, artifact)
+    assert job.done and (job.dir / "model.zip").read_bytes() == artifact.files["model.zip"]
+    with pytest.raises(ValueError, match="needs the artifacts of both parents"):
+        sweep.execute(Job(task, "test", 0, "fused"), None)
