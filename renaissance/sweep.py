@@ -21,6 +21,7 @@ import multiprocessing as mp
 import os
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -129,45 +130,73 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     ``max_workers`` at a time, lowest seed first; an arm waits for its two parents. Interrupt
     it at any point: finished jobs are on disk and the next call skips them. If jobs fail,
     the others still run; then ``SweepError`` names each failed job and its error.
+
+    A worker process that dies breaks a local pool and every job running in it: the pool is
+    rebuilt and those jobs rerun one at a time, so only the job that kills its worker again is
+    lost. (A Dask cluster does the same by itself: it retries a dead worker's task elsewhere.)
     """
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale)
     pending = [j for j in jobs if not j.done]
-    own = executor is None and bool(pending)
-    if own:
-        executor = ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"),
-                                       initializer=_worker_init)
+    own = executor is None
+
+    def new_pool() -> Executor:
+        return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=_worker_init)
+
+    if own and pending:
+        executor = new_pool()
     bar = progress_bar(total=len(jobs), initial=len(jobs) - len(pending), desc=f"{task.name} jobs",
                        disable=not progress)
     running: dict[Future, Job] = {}
     failed: dict[Job, str] = {}
+    suspects: set[Job] = set()  # were running when a local pool broke: rerun alone
     try:
         while pending or running:
-            blocked = [j for j in pending if any(p in failed for p in j.needs)]
-            for j in blocked:
+            for j in [j for j in pending if any(p in failed for p in j.needs)]:
                 failed[j] = "not run: a parent failed"
                 pending.remove(j)
             ready = [j for j in pending if all(p.done for p in j.needs)]
+            isolated = [j for j in ready if j in suspects]
+            if isolated:
+                ready = isolated[:1] if not running else []
+            elif any(j in suspects for j in running.values()):
+                ready = []
             for j in ready[: max(0, max_workers - len(running))]:
                 running[executor.submit(execute, j, inputs_of(j))] = j
                 pending.remove(j)
             if not running:
                 break  # only jobs blocked by failures remain
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            broken = False
             for fut in finished:
                 j = running.pop(fut)
                 try:
                     result, artifact = fut.result()
-                except Exception as e:  # a worker's error, or its death: this job alone is lost
+                except BrokenProcessPool as e:
+                    broken = True
+                    if own and j not in suspects:
+                        suspects.add(j)
+                        pending.insert(0, j)
+                    else:
+                        failed[j] = f"its worker process died ({e})".splitlines()[0]
+                    continue
+                except Exception as e:  # a worker's error (or a Dask worker lost for good): this job alone
                     failed[j] = f"{type(e).__name__}: {e}".splitlines()[0]
                     continue
                 store(j, result, artifact)
                 bar.update(1)
                 bar.set_postfix_str(f"seed {j.seed} {j.name} done")
+            if broken and own:
+                for fut, j in list(running.items()):  # the rest of the broken pool's jobs
+                    running.pop(fut)
+                    suspects.add(j)
+                    pending.insert(0, j)
+                executor.shutdown(cancel_futures=True)
+                executor = new_pool()
     finally:
         bar.close()
-        if own:
+        if own and executor is not None:
             executor.shutdown(cancel_futures=True)
     if failed:
         lines = "\n".join(f"  {j}: {why}" for j, why in failed.items())

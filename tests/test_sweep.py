@@ -173,3 +173,46 @@ def test_execute_needs_no_filesystem_and_store_marks_done_last(results_root, tmp
     assert job.done and (job.dir / "model.zip").read_bytes() == artifact.files["model.zip"]
     with pytest.raises(ValueError, match="needs the artifacts of both parents"):
         sweep.execute(Job(task, "test", 0, "fused"), None)
+
+
+CRASHY = '''
+import os
+from gymnasium.envs.classic_control.pendulum import PendulumEnv
+from gymnasium.envs.registration import register, registry
+
+
+class CrashEnv(PendulumEnv):
+    def __init__(self, die=False, render_mode=None):
+        if die:
+            os._exit(3)  # the worker process dies, as on a segfault or an out-of-memory kill
+        super().__init__(render_mode=render_mode)
+
+
+if "Crash-v0" not in registry:
+    register(id="Crash-v0", entry_point=CrashEnv, max_episode_steps=200)
+'''
+
+
+@pytest.fixture
+def crashing_task(tmp_path, monkeypatch):
+    """Parent 2's environment kills whatever process builds it; everything else is Pendulum."""
+    (tmp_path / "crashy_env.py").write_text(CRASHY)
+    monkeypatch.syspath_prepend(str(tmp_path))  # spawned workers inherit the parent's sys.path
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))  # and Dask's nannies the environment
+    return dataclasses.replace(TINY, name="crashy", env_id="crashy_env:Crash-v0", parent_kwargs=(
+        (("die", False),), (("die", True),)), new_kwargs=(("die", False),), threshold=None)
+
+
+@pytest.mark.parametrize("engine", ["pool", "dask"])
+def test_a_dying_worker_loses_its_job_alone(results_root, crashing_task, engine):
+    if engine == "pool":
+        with pytest.raises(sweep.SweepError) as err:
+            sweep.run_sweep(crashing_task, engine, progress=False)
+    else:
+        with sweep.dask_executor("local", n_workers=2) as (executor, threads), pytest.raises(sweep.SweepError) as err:
+            sweep.run_sweep(crashing_task, engine, executor=executor, max_workers=threads, progress=False)
+    message = str(err.value)
+    assert "crashy seed 0 parent 2: " in message, message
+    assert "crashy seed 0 parent 1" not in message and "crashy seed 0 new:" not in message
+    done = {j.name for j in sweep.sweep_jobs(crashing_task, engine) if j.done}
+    assert done == {"parent 1", "new"}
