@@ -21,6 +21,10 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scale", default=None, help="smoke or full (default: $RENAISSANCE_SCALE or full)")
     sw.add_argument("--workers", type=int, default=2,
                     help="parallel jobs (default 2: both cores); with --dask local, the number of worker processes")
+    sw.add_argument("--trainer", choices=["sb3", "population"], default=None,
+                    help="sb3: SB3's loop, one job per process (the default); population: a seed's parents and its "
+                         "arms each trained in lockstep in one process (the same PPO, several times faster; "
+                         "results go under their own cache key)")
     sw.add_argument("--dask", metavar="ADDRESS",
                     help="run the jobs on a Dask cluster: a scheduler's address (tcp://host:8786), or 'local' to "
                          "start a LocalCluster of --workers processes on this machine. Workers need this package "
@@ -31,6 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=int, default=16_384, help="steps per row (a multiple of n_steps=2048)")
     be.add_argument("--seed", type=int, default=0)
     be.add_argument("--json", metavar="FILE", help="also write the report as JSON")
+    be.add_argument("--population", type=int, nargs="*", default=[1, 5, 10], metavar="K",
+                    help="population trainer rows, K agents each (default: 1 5 10; none: skip them)")
 
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
@@ -92,7 +98,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .scale import get_scale
 
     scale = args.scale or get_scale()
-    config = tasks.task_config(args.task, scale)
+    config = tasks.task_config(args.task, scale, trainer=args.trainer)
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
     try:
@@ -114,7 +120,8 @@ def bench_command(args: argparse.Namespace) -> int:
 
     if args.json:
         _check_out_folder(Path(args.json), "--json")
-    report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed)
+    report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
+                             populations=tuple(args.population))
     print(bench.format_bench(report))
     if args.json:
         bench.write_report(report, args.json)

@@ -7,7 +7,9 @@ touches them all alike), on the task's new-domain environment:
 - ``simulator_in_loop``: the environment in SB3's vectorised wrapper with one batch-1 policy
   forward per step (what rollouts cannot avoid);
 - ``sb3_defaults``: plain ``stable_baselines3.PPO`` with its defaults (``PPOConfig``), ``learn``;
-- ``project``: the same PPO on the project's training path (``training.learn``).
+- ``project``: the same PPO on the project's training path (``training.learn``);
+- ``population_k<K>``: K agents trained in lockstep by ``renaissance.population`` (the same PPO,
+  not bitwise), as agent-steps per second: all K agents' steps over the population's time.
 
 The two PPO rows train from the same seed, one rollout at a time in turn; each keeps its own
 copy of the global random streams (torch, numpy, python), swapped in around its turn, so that
@@ -30,6 +32,7 @@ import torch
 from stable_baselines3.common.utils import obs_as_tensor
 
 from .protocol import TaskConfig, kw, make_env, make_vec_env
+from .population import Population
 from .training import exact_speedups, new_ppo
 
 
@@ -61,8 +64,9 @@ def _ppo_arm(task: TaskConfig, seed: int):
     return model, streams
 
 
-def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0) -> dict[str, Any]:
-    """Steps per second of the four rows (module docstring) over ``steps`` steps each."""
+def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
+              populations: tuple[int, ...] = (1, 5, 10)) -> dict[str, Any]:
+    """Steps per second of the rows (module docstring) over ``steps`` steps each (per agent)."""
     n = task.ppo.n_steps
     if steps < n or steps % n:
         raise ValueError(f"--steps must be a positive multiple of the rollout length n_steps={n}, got {steps}")
@@ -78,9 +82,16 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0) -> dict[str,
     loop_obs = loop_env.reset()
     sb3, sb3_streams = _ppo_arm(task, seed)
     ours, our_streams = _ppo_arm(task, seed)
+    pops = {}
+    for K in populations:
+        if K < 1:
+            raise ValueError(f"--population sizes must be at least 1, got {K}")
+        with _Streams():  # the population draws from its own generators; keep the globals untouched
+            agents = [_ppo_arm(task, seed + k)[0] for k in range(K)]
+        pops[f"population_k{K}"] = Population(agents, seeds=[seed + k for k in range(K)])
 
-    seconds = dict.fromkeys(("simulator", "simulator_in_loop", "sb3_defaults", "project"), 0.0)
-    for _ in range(steps // n):
+    seconds = dict.fromkeys(("simulator", "simulator_in_loop", "sb3_defaults", "project", *pops), 0.0)
+    for r in range(steps // n):
         t0 = time.perf_counter()
         for _ in range(n):
             *_, terminated, truncated, _ = sim.step(sim.action_space.sample())
@@ -104,15 +115,20 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0) -> dict[str,
             t0 = time.perf_counter()
             ours.learn(n, reset_num_timesteps=False)
             seconds["project"] += time.perf_counter() - t0
+        for name, pop in pops.items():
+            seconds[name] += pop.learn(n, reset_num_timesteps=(r == 0))[1]
 
     diff = max((a - b).abs().max().item() for a, b in zip(sb3.policy.state_dict().values(),
                                                            ours.policy.state_dict().values()))
     rate = {k: steps / s for k, s in seconds.items()}
+    for name, pop in pops.items():
+        rate[name] *= pop.K  # agent-steps per second: all K agents' steps
     return {
         "task": task.name, "env_id": task.env_id, "env_kwargs": env_kwargs, "steps": steps,
         "simulator_steps_per_second": rate["simulator"],
         "simulator_in_loop_steps_per_second": rate["simulator_in_loop"],
-        "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"]},
+        "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"],
+                                 **{name: rate[name] for name in pops}},
         "max_abs_param_diff": diff,
         "machine": {"python": platform.python_version(), "torch": torch.__version__,
                     "stable_baselines3": stable_baselines3.__version__, "cpus": os.cpu_count(),
@@ -126,9 +142,10 @@ def format_bench(report: dict[str, Any]) -> str:
     sb3 = report["ppo_steps_per_second"]["sb3_defaults"]
     rows = [("simulator (random actions)", sim), ("simulator + policy forward", report["simulator_in_loop_steps_per_second"])]
     rows += [(f"PPO: {k}", v) for k, v in report["ppo_steps_per_second"].items()]
+    in_loop = report["simulator_in_loop_steps_per_second"]
     lines = [f"{report['task']} ({report['env_id']}), {report['steps']:,} steps a row, one core",
-             f"{'row':32s} {'steps/s':>9s} {'x sb3':>7s} {'x simulator':>12s}"]
-    lines += [f"{name:32s} {v:9.0f} {v / sb3:7.2f} {v / sim:12.2f}" for name, v in rows]
+             f"{'row':32s} {'steps/s':>9s} {'x sb3':>7s} {'x simulator':>12s} {'x sim in loop':>14s}"]
+    lines += [f"{name:32s} {v:9.0f} {v / sb3:7.2f} {v / sim:12.2f} {v / in_loop:14.2f}" for name, v in rows]
     m = report["machine"]
     lines.append(f"max |param(sb3_defaults) - param(project)| = {report['max_abs_param_diff']:.3g}")
     lines.append(f"load average {m['load_average_before']:.2f} before, {m['load_average_after']:.2f} after "

@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,6 +40,7 @@ PARENTS = ("parent 1", "parent 2")
 ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
 ORIGINAL = {"original 1": 0, "original 2": 1}
 FUSION_METHOD = {"fused": "ot", "naive averaging": "average"}
+TRAINERS = ("sb3", "population")
 
 
 @dataclass(frozen=True)
@@ -67,11 +69,23 @@ class TaskConfig:
     """seeds; each trains its own parents"""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters"""
+    trainer: str = "sb3"
+    """"sb3": SB3's loop, one agent per process (bitwise SB3); "population": ``renaissance.population``,
+    a seed's parents and a seed's arms each trained in lockstep (the same PPO, not bitwise)"""
+
+    def __post_init__(self) -> None:
+        if self.trainer not in TRAINERS:
+            raise ValueError(f"unknown trainer {self.trainer!r}: expected one of {TRAINERS}")
 
     def key(self) -> str:
-        """Cache key of the task's jobs: every field but ``seeds``."""
+        """Cache key of the task's jobs: every field but ``seeds``.
+
+        ``trainer`` enters only when it is not "sb3": SB3's loop made the results committed
+        before the field existed, and their key must not move."""
         d = dataclasses.asdict(self)
         d.pop("seeds")
+        if d["trainer"] == "sb3":
+            d.pop("trainer")
         return cache.config_key(d)
 
 
@@ -184,27 +198,6 @@ def eval_seed_of(seed: int) -> int:
     return 10_000 * (seed + 1)
 
 
-def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], Artifact]:
-    """Train parent ``name`` on its variant; evaluate it on its own variant and on the new domain."""
-    i = PARENTS.index(name)
-    ppo_seed = seed_of(seed, name)
-    env_kwargs = kw(task.parent_kwargs[i])
-    venv = make_vec_env(task.env_id, env_kwargs, ppo_seed, task.ppo.normalize_obs)
-    model = new_ppo(task.ppo, venv, ppo_seed)
-    episodes, seconds = learn(model, task.parent_steps)
-    stats = ObsStats.of(venv) if task.ppo.normalize_obs else None
-    grid, curve = curve_on_grid(episodes, task.parent_steps, task.curve_every)
-    first = eval_seed_of(seed)
-    result = {
-        "job": name, "seed": seed, "env_kwargs": env_kwargs, "steps": task.parent_steps,
-        "seconds": seconds, "steps_per_second": task.parent_steps / seconds,
-        "eval_own": evaluate(model, task.env_id, env_kwargs, task.eval_episodes, first + i, stats),
-        "eval_new": evaluate(model, task.env_id, kw(task.new_kwargs), task.eval_episodes, first + 50, stats),
-        "episodes": episodes, "grid": grid, "curve": curve,
-    }
-    return result, Artifact.of(model, stats)
-
-
 def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[PPO, ObsStats | None]:
     """The starting point of arm ``name`` on the new domain, bound to a new-domain env.
 
@@ -232,25 +225,90 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
     return fused, (ObsStats.of(fused.get_vec_normalize_env()) if normalize else None)
 
 
-def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[dict[str, Any], Artifact]:
-    """Evaluate arm ``name``'s start on the new domain, retrain it there, evaluate again."""
+@dataclass
+class Start:
+    """A job's agent, bound to its training env and ready to train for ``steps``; ``finish``
+    turns the trained agent, its training episodes and the trainer's record into the job's
+    ``(result, artifact)``."""
+
+    model: PPO
+    steps: int
+    seed: int
+    finish: Callable[[list[tuple[int, float, int]], dict[str, Any]], tuple[dict[str, Any], Artifact]]
+
+
+def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
+    """Parent ``name``, fresh, on its variant; its finish evaluates it there and on the new domain."""
+    i = PARENTS.index(name)
+    ppo_seed = seed_of(seed, name)
+    env_kwargs = kw(task.parent_kwargs[i])
+    venv = make_vec_env(task.env_id, env_kwargs, ppo_seed, task.ppo.normalize_obs)
+    model = new_ppo(task.ppo, venv, ppo_seed)
+
+    def finish(episodes, record):
+        stats = ObsStats.of(venv) if task.ppo.normalize_obs else None
+        grid, curve = curve_on_grid(episodes, task.parent_steps, task.curve_every)
+        first = eval_seed_of(seed)
+        result = {
+            "job": name, "seed": seed, "env_kwargs": env_kwargs, "steps": task.parent_steps, **record,
+            "eval_own": evaluate(model, task.env_id, env_kwargs, task.eval_episodes, first + i, stats),
+            "eval_new": evaluate(model, task.env_id, kw(task.new_kwargs), task.eval_episodes, first + 50, stats),
+            "episodes": episodes, "grid": grid, "curve": curve,
+        }
+        return result, Artifact.of(model, stats)
+
+    return Start(model, task.parent_steps, ppo_seed, finish)
+
+
+def start_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> Start:
+    """Arm ``name``'s start on the new domain, evaluated there already ("before retraining");
+    its finish evaluates it again after retraining."""
     new_kwargs = kw(task.new_kwargs)
     model, stats = make_arm(task, seed, name, parents)
     first = eval_seed_of(seed) + 50  # same new-domain episodes for every arm (and parents)
     before = evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats)
-    episodes, seconds = learn(model, task.retrain_steps)
-    stats = ObsStats.of(model.get_vec_normalize_env()) if task.ppo.normalize_obs else None
-    grid, curve = curve_on_grid(episodes, task.retrain_steps, task.curve_every)
-    result = {
-        "job": name, "seed": seed, "steps": task.retrain_steps, "seconds": seconds,
-        "steps_per_second": task.retrain_steps / seconds, "eval_before": before,
-        "eval_after": evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats),
-        "episodes": episodes, "grid": grid, "curve": curve,
-    }
-    return result, Artifact.of(model, stats)
+
+    def finish(episodes, record):
+        stats = ObsStats.of(model.get_vec_normalize_env()) if task.ppo.normalize_obs else None
+        grid, curve = curve_on_grid(episodes, task.retrain_steps, task.curve_every)
+        result = {
+            "job": name, "seed": seed, "steps": task.retrain_steps, **record, "eval_before": before,
+            "eval_after": evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats),
+            "episodes": episodes, "grid": grid, "curve": curve,
+        }
+        return result, Artifact.of(model, stats)
+
+    return Start(model, task.retrain_steps, seed_of(seed, name), finish)
+
+
+def start_job(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None = None) -> Start:
+    """``start_parent`` or ``start_arm`` by ``name``."""
+    if name in PARENTS:
+        return start_parent(task, seed, name)
+    return start_arm(task, seed, name, parents)
+
+
+def sb3_record(steps: int, seconds: float) -> dict[str, Any]:
+    """What a result records of SB3's loop (``training.learn``) having trained it."""
+    return {"trainer": "sb3", "seconds": seconds, "steps_per_second": steps / seconds}
+
+
+def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], Artifact]:
+    """Train parent ``name`` on its variant in SB3's loop; evaluate it on its own variant and on the new domain."""
+    s = start_parent(task, seed, name)
+    episodes, seconds = learn(s.model, s.steps)
+    return s.finish(episodes, sb3_record(s.steps, seconds))
+
+
+def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[dict[str, Any], Artifact]:
+    """Evaluate arm ``name``'s start on the new domain, retrain it there in SB3's loop, evaluate again."""
+    s = start_arm(task, seed, name, parents)
+    episodes, seconds = learn(s.model, s.steps)
+    return s.finish(episodes, sb3_record(s.steps, seconds))
 
 
 __all__ = [
-    "ARMS", "Artifact", "PARENTS", "PPOConfig", "TaskConfig", "curve_on_grid", "evaluate", "kw", "make_arm",
-    "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "train_parent",
+    "ARMS", "Artifact", "PARENTS", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "kw", "make_arm",
+    "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
+    "train_parent",
 ]

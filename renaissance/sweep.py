@@ -113,6 +113,37 @@ def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
     return [Job(task, scale, s, name) for s in task.seeds for name in PARENTS + ARMS]
 
 
+Unit = tuple[Job, ...]
+
+
+def sweep_units(task: TaskConfig, scale: str) -> list[Unit]:
+    """What runs together: one job at a time in SB3's loop; with the population trainer, a
+    seed's two parents, then its five arms (fixed groups, so that a job's numbers never depend
+    on what else happened to be pending)."""
+    if task.trainer == "sb3":
+        return [(j,) for j in sweep_jobs(task, scale)]
+    return [tuple(Job(task, scale, s, n) for n in names) for s in task.seeds for names in (PARENTS, ARMS)]
+
+
+def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
+    """Run a unit's jobs from their inputs alone (no filesystem): SB3's loop for a single job of
+    an "sb3" task, else the population trainer over all of them in lockstep."""
+    torch.set_num_threads(1)
+    if unit[0].task.trainer == "sb3":
+        return [execute(j, inp) for j, inp in zip(unit, inputs)]
+    from .population import Population
+
+    starts = [protocol.start_job(j.task, j.seed, j.name, inp) for j, inp in zip(unit, inputs)]
+    steps = {s.steps for s in starts}
+    if len(steps) != 1:
+        raise ValueError(f"a population trains every agent for the same steps, got {sorted(steps)}")
+    steps = steps.pop()
+    episodes, seconds = Population([s.model for s in starts], seeds=[s.seed for s in starts]).learn(steps)
+    record = {"trainer": "population", "population_size": len(unit), "seconds": seconds,
+              "steps_per_second": steps / seconds, "population_steps_per_second": len(unit) * steps / seconds}
+    return [s.finish(e, record) for s, e in zip(starts, episodes)]
+
+
 class SweepError(RuntimeError):
     """Some jobs failed; every other job finished and is cached."""
 
@@ -122,23 +153,28 @@ def _worker_init() -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
+def _needs(unit: Unit) -> set[Job]:
+    return {p for j in unit for p in j.needs} - set(unit)
+
+
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
               progress: bool = True) -> dict[int, dict[str, dict[str, Any]]]:
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
 
-    Jobs go to ``executor`` (default: a local process pool of ``max_workers``), at most
-    ``max_workers`` at a time, lowest seed first; an arm waits for its two parents. Interrupt
-    it at any point: finished jobs are on disk and the next call skips them. If jobs fail,
-    the others still run; then ``SweepError`` names each failed job and its error.
+    Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
+    ``executor`` (default: a local process pool of ``max_workers``), at most ``max_workers`` at a
+    time, lowest seed first; arms wait for their parents. Interrupt it at any point: finished jobs
+    are on disk and the next call skips them. If jobs fail, the others still run; then
+    ``SweepError`` names each failed job and its error.
 
-    A worker process that dies breaks a local pool and every job running in it: the pool is
-    rebuilt and those jobs rerun one at a time, so only the job that kills its worker again is
+    A worker process that dies breaks a local pool and every unit running in it: the pool is
+    rebuilt and those units rerun one at a time, so only the unit that kills its worker again is
     lost. (A Dask cluster does the same by itself: it retries a dead worker's task elsewhere.)
     """
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale)
-    pending = [j for j in jobs if not j.done]
+    pending = [u for u in sweep_units(task, scale) if not all(j.done for j in u)]
     own = executor is None
 
     def new_pool() -> Executor:
@@ -146,52 +182,60 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
 
     if own and pending:
         executor = new_pool()
-    bar = progress_bar(total=len(jobs), initial=len(jobs) - len(pending), desc=f"{task.name} jobs",
-                       disable=not progress)
-    running: dict[Future, Job] = {}
+    n_done = sum(j.done for j in jobs)
+    bar = progress_bar(total=len(jobs), initial=n_done, desc=f"{task.name} jobs", disable=not progress)
+    running: dict[Future, Unit] = {}
     failed: dict[Job, str] = {}
-    suspects: set[Job] = set()  # were running when a local pool broke: rerun alone
+    suspects: set[Unit] = set()  # were running when a local pool broke: rerun alone
+
+    def fail(unit: Unit, why: str) -> None:
+        for j in unit:
+            if not j.done:
+                failed[j] = why
+
     try:
         while pending or running:
-            for j in [j for j in pending if any(p in failed for p in j.needs)]:
-                failed[j] = "not run: a parent failed"
-                pending.remove(j)
-            ready = [j for j in pending if all(p.done for p in j.needs)]
-            isolated = [j for j in ready if j in suspects]
+            for u in [u for u in pending if _needs(u) & set(failed)]:
+                fail(u, "not run: a parent failed")
+                pending.remove(u)
+            ready = [u for u in pending if all(p.done for p in _needs(u))]
+            isolated = [u for u in ready if u in suspects]
             if isolated:
                 ready = isolated[:1] if not running else []
-            elif any(j in suspects for j in running.values()):
+            elif any(u in suspects for u in running.values()):
                 ready = []
-            for j in ready[: max(0, max_workers - len(running))]:
-                running[executor.submit(execute, j, inputs_of(j))] = j
-                pending.remove(j)
+            for u in ready[: max(0, max_workers - len(running))]:
+                running[executor.submit(execute_unit, u, [inputs_of(j) for j in u])] = u
+                pending.remove(u)
             if not running:
-                break  # only jobs blocked by failures remain
+                break  # only units blocked by failures remain
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             broken = False
             for fut in finished:
-                j = running.pop(fut)
+                u = running.pop(fut)
                 try:
-                    result, artifact = fut.result()
+                    outputs = fut.result()
                 except BrokenProcessPool as e:
                     broken = True
-                    if own and j not in suspects:
-                        suspects.add(j)
-                        pending.insert(0, j)
+                    if own and u not in suspects:
+                        suspects.add(u)
+                        pending.insert(0, u)
                     else:
-                        failed[j] = f"its worker process died ({e})".splitlines()[0]
+                        fail(u, f"its worker process died ({e})".splitlines()[0])
                     continue
-                except Exception as e:  # a worker's error (or a Dask worker lost for good): this job alone
-                    failed[j] = f"{type(e).__name__}: {e}".splitlines()[0]
+                except Exception as e:  # a worker's error (or a Dask worker lost for good): this unit alone
+                    fail(u, f"{type(e).__name__}: {e}".splitlines()[0])
                     continue
-                store(j, result, artifact)
-                bar.update(1)
-                bar.set_postfix_str(f"seed {j.seed} {j.name} done")
+                for j, (result, artifact) in zip(u, outputs):
+                    if not j.done:  # a rerun unit: keep what had finished before
+                        store(j, result, artifact)
+                        bar.update(1)
+                bar.set_postfix_str(f"seed {u[0].seed} {', '.join(j.name for j in u)} done")
             if broken and own:
-                for fut, j in list(running.items()):  # the rest of the broken pool's jobs
+                for fut, u in list(running.items()):  # the rest of the broken pool's units
                     running.pop(fut)
-                    suspects.add(j)
-                    pending.insert(0, j)
+                    suspects.add(u)
+                    pending.insert(0, u)
                 executor.shutdown(cancel_futures=True)
                 executor = new_pool()
     finally:
@@ -238,6 +282,6 @@ def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, 
 
 
 __all__ = [
-    "Job", "SweepError", "dask_executor", "execute", "job_dir", "load_job_model", "load_results", "read_artifact",
+    "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "store", "sweep_jobs",
 ]

@@ -28,11 +28,12 @@ class ReacherConfig(TaskConfig):
 TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig}
 
 
-def task_config(name: str, scale: str = "full") -> TaskConfig:
-    """The config of section ``name`` (a key of ``TASKS``) at ``scale``."""
+def task_config(name: str, scale: str = "full", trainer: str | None = None) -> TaskConfig:
+    """The config of section ``name`` (a key of ``TASKS``) at ``scale``, with ``trainer`` if given."""
     if name not in TASKS:
         raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)}")
-    return for_scale(TASKS[name](), scale)
+    config = for_scale(TASKS[name](), scale)
+    return dataclasses.replace(config, trainer=trainer) if trainer is not None else config
 
 
 def for_scale(config: TaskConfig, scale: str) -> TaskConfig:

@@ -216,3 +216,39 @@ def test_a_dying_worker_loses_its_job_alone(results_root, crashing_task, engine)
     assert "crashy seed 0 parent 1" not in message and "crashy seed 0 new:" not in message
     done = {j.name for j in sweep.sweep_jobs(crashing_task, engine) if j.done}
     assert done == {"parent 1", "new"}
+
+
+def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(results_root):
+    task = dataclasses.replace(TINY, name="reacher-pop", trainer="population")
+    assert task.key() != dataclasses.replace(task, trainer="sb3").key()
+    assert dataclasses.replace(task, trainer="sb3").key() == dataclasses.replace(TINY, name="reacher-pop").key()
+    assert [len(u) for u in sweep.sweep_units(task, "test")] == [2, 5]
+    with ThreadPoolExecutor(1) as ex:
+        first = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert {r["trainer"] for r in first[0].values()} == {"population"}
+    assert first[0]["parent 1"]["population_size"] == 2 and first[0]["fused"]["population_size"] == 5
+    # an interrupted unit reruns whole, and reproduces exactly what it had made
+    fused_dir = Job(task, "test", 0, "fused").dir
+    before = {f: (fused_dir / f).read_bytes() for f in ("result.json", "model.zip")}
+    kept = (Job(task, "test", 0, "new").dir / "result.json").stat().st_mtime_ns
+    (fused_dir / "result.json").unlink()
+    with ThreadPoolExecutor(1) as ex:
+        again = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert (Job(task, "test", 0, "new").dir / "result.json").stat().st_mtime_ns == kept
+    strip = lambda r: {k: v for k, v in r.items() if "seconds" not in k and "per_second" not in k}  # noqa: E731
+    assert strip(again[0]["fused"]) == strip(json.loads(before["result.json"]))
+    from renaissance.policies import actor_layers
+
+    a = sweep.load_job_model(task, "test", 0, "fused")[0]
+    import io
+
+    from stable_baselines3 import PPO
+
+    b = PPO.load(io.BytesIO(before["model.zip"]), device="cpu")
+    for (wa, _), (wb, _) in zip(actor_layers(a), actor_layers(b)):
+        assert np.array_equal(wa, wb)
+
+
+def test_unknown_trainer_is_an_error():
+    with pytest.raises(ValueError, match="unknown trainer 'jax'"):
+        dataclasses.replace(TINY, trainer="jax")
