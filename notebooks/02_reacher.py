@@ -35,9 +35,12 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
+import dataclasses
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from IPython.display import display
 
 from renaissance import paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
@@ -226,3 +229,48 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
 #   does not: naive averaging passes 15 about as early in most seeds.
 # - *Before retraining*: no starting point does well on the new domain; the fused start is not
 #   a good policy by itself, it is a good initialisation.
+
+# %% [markdown]
+# ## The population trainer against SB3's loop
+# `renaissance.population` trains a seed's two parents, then its five arms, in lockstep in one
+# process: the same PPO per agent (its tests check losses, clipped gradients and Adam steps
+# against SB3's `PPO.train()` to float rounding), several times faster, but not bitwise SB3's
+# run, because its noise comes from per-agent generators instead of SB3's global streams. So
+# the check is in distribution: the whole section again with `trainer="population"` (its own
+# cache key), set beside the SB3 results above, job by job. Each row tests the per-seed means
+# of one evaluation with Welch's t-test and the Mann-Whitney U test. It counts as agreeing
+# when neither rejects at 5 % divided by the number of rows (Bonferroni). With 5 seeds a side,
+# only large differences can be detected, so the curves and the speed claim are shown as well.
+
+# %%
+pop_config = dataclasses.replace(config, trainer="population")
+pop_results = (sweep.run_sweep(pop_config, SCALE) if TRAIN_MISSING else sweep.load_results(pop_config, SCALE))
+rows = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + \
+       [(a, k) for a in ARMS for k in ("eval_before", "eval_after")]
+comparison = summaries.compare_runs(results, pop_results, rows) if pop_results else {}
+print(f"population trainer: {len(pop_results)} of {len(config.seeds)} seeds complete")
+pd.DataFrame(comparison).T.rename(columns={"mean a": "SB3 loop", "mean b": "population",
+                                           "std a": "SB3 std", "std b": "population std"}).round(3)
+
+# %%
+if pop_results:
+    _, pop_curves = summaries.curves_by_arm(pop_results)
+    fig, axes = plt.subplots(1, len(ARMS), figsize=(16, 3.2), sharey=True)
+    for ax, arm in zip(axes, ARMS):
+        plot_bands(ax, grid, {"SB3 loop": curves[arm], "population": pop_curves[arm]}, "", "timesteps")
+        ax.set_title(arm)
+    axes[0].set_ylabel("mean training-episode reward")
+    fig.tight_layout()
+    plt.show()
+    pop_reach = summaries.threshold_table(pop_results, claim["threshold"])
+    display(pd.concat({"SB3 loop": pd.DataFrame(summaries.threshold_summary(reach)).T,
+                       "population": pd.DataFrame(summaries.threshold_summary(pop_reach)).T}, axis=1))
+
+# %%
+pop_rate = {r["population_size"]: r["population_steps_per_second"] for s in pop_results.values() for r in s.values()}
+sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
+agree = [k for k, v in comparison.items() if v["agrees"]]
+print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "
+      f"{[k for k, v in comparison.items() if not v['agrees']] or 'none'}.")
+print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
+      + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(pop_rate.items())) + ".")

@@ -54,4 +54,45 @@ def threshold_table(results: Results, threshold: float) -> dict[str, list[int | 
             for arm in ARMS}
 
 
-__all__ = ["curves_by_arm", "eval_table", "steps_to_threshold", "threshold_table"]
+
+
+
+def threshold_summary(reach: dict[str, list[int | None]]) -> dict[str, dict[str, float]]:
+    """Per arm of ``threshold_table``'s output: the seeds reaching the threshold, and the median
+    step at which they did (NaN when none did)."""
+    out = {}
+    for arm, steps in reach.items():
+        hit = [s for s in steps if s is not None]
+        out[arm] = {"seeds reaching": len(hit), "of seeds": len(steps),
+                    "median steps (those reaching)": float(np.median(hit)) if hit else float("nan")}
+    return out
+
+
+def seed_means(results: Results, name: str, key: str) -> np.ndarray:
+    """Each seed's mean over its evaluation episodes of job ``name``'s ``key`` returns: ``(n_seeds,)``."""
+    return np.array([np.mean(r[name][key]) for r in results.values()], dtype=float)
+
+
+def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: float = 0.05) -> dict[str, dict[str, Any]]:
+    """Do two sweeps of one protocol (say, two trainers) agree? Per ``(job name, result key)`` row:
+    both means over seeds, their difference, Welch's t-test and the Mann-Whitney U test on the
+    per-seed means, and ``agrees``: neither test rejects equality at ``alpha`` divided by the
+    number of rows (Bonferroni: the rows are tested together)."""
+    from scipy import stats
+
+    level = alpha / len(rows)
+    out = {}
+    for name, key in rows:
+        x, y = seed_means(a, name, key), seed_means(b, name, key)
+        welch = stats.ttest_ind(x, y, equal_var=False).pvalue if len(x) > 1 and len(y) > 1 else float("nan")
+        mwu = stats.mannwhitneyu(x, y, alternative="two-sided").pvalue
+        out[f"{name}: {key}"] = {
+            "mean a": float(x.mean()), "mean b": float(y.mean()), "difference (b - a)": float(y.mean() - x.mean()),
+            "std a": float(x.std(ddof=1)) if len(x) > 1 else float("nan"),
+            "std b": float(y.std(ddof=1)) if len(y) > 1 else float("nan"),
+            "welch p": float(welch), "mann-whitney p": float(mwu), "level": level,
+            "agrees": bool(not (welch < level) and not (mwu < level)),
+        }
+    return out
+__all__ = ["compare_runs", "curves_by_arm", "eval_table", "seed_means", "steps_to_threshold", "threshold_summary",
+           "threshold_table"]
