@@ -68,4 +68,24 @@ def domain_picture(env_id: str, env_kwargs: dict[str, Any], resets: int = 200, s
     return Frames([image], [0], [np.concatenate(marks)])
 
 
-__all__ = ["Frames", "domain_picture", "render_episode"]
+__all__ = ["Frames", "animation_gif", "domain_picture", "render_episode"]
+
+
+def animation_gif(frames: Frames, every: int = 1, scale: float = 0.5, fps: int = 15) -> bytes:
+    """The frames as an animated GIF (bytes), every ``every``-th frame, resized by ``scale``:
+    ``IPython.display.Image(data=animation_gif(frames))`` plays it in a notebook."""
+    import io
+
+    import imageio.v3 as iio
+    from PIL import Image
+
+    if not frames.images:
+        raise ValueError("no frames to animate")
+    if every < 1 or not 0 < scale <= 1:
+        raise ValueError(f"every must be >= 1 and scale in (0, 1], got every={every}, scale={scale}")
+    h, w = frames.images[0].shape[:2]
+    size = (max(1, int(w * scale)), max(1, int(h * scale)))
+    images = [np.asarray(Image.fromarray(im).resize(size, Image.LANCZOS)) for im in frames.images[::every]]
+    buf = io.BytesIO()
+    iio.imwrite(buf, np.stack(images), extension=".gif", duration=1000 / fps, loop=0)
+    return buf.getvalue()

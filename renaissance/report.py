@@ -121,3 +121,73 @@ def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], c
         ax.set_title(title)
         ax.axis("off")
     ax_row[0].legend(loc="lower left", fontsize=7, framealpha=0.8)
+
+
+# ---------------------------------------------------------------------------
+# Section notebooks: the tables every RL section shows
+# ---------------------------------------------------------------------------
+
+def architecture_table(config, paper_name: str) -> "pd.DataFrame":
+    """Table I's column for ``paper_name`` beside our actor's and critic's widths (input, hidden..., output)."""
+    import pandas as pd
+
+    from . import paper
+    from .policies import actor_layers, critic_layers
+    from .protocol import kw, make_env
+    from .training import new_ppo
+
+    model = new_ppo(config.ppo, make_env(config.env_id, kw(config.new_kwargs)), seed=0)
+    widths = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
+    return pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE[paper_name], "ours, actor": widths(actor_layers(model)),
+                         "ours, critic": widths(critic_layers(model))}, index=["input", "hidden 1", "hidden 2", "output"])
+
+
+def coefficients_table(config) -> "pd.DataFrame":
+    """The power coefficient in force on each joint of each domain, read from the simulator after a reset."""
+    import pandas as pd
+
+    from .protocol import kw, make_env
+
+    domains = {"parent 1": config.parent_kwargs[0], "parent 2": config.parent_kwargs[1], "new domain": config.new_kwargs}
+    table = {}
+    for title, kwargs in domains.items():
+        env = make_env(config.env_id, kw(kwargs))
+        env.reset(seed=0)
+        table[title] = env.unwrapped.power_coefficients()
+        env.close()
+    return pd.DataFrame(table)
+
+
+def before_table(before: Mapping[str, Mapping[str, float]], digits: int = 1) -> "pd.DataFrame":
+    """``summaries.eval_table`` of the arms' starts as "mean ± episode std" and the std across seeds."""
+    import pandas as pd
+
+    return pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.{digits}f} ± {v['episode_std']:.{digits}f}",
+                               "std across seeds": f"{v['seed_std']:.{digits}f}"} for arm, v in before.items()}).T
+
+
+def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | None"]:
+    """Steps/s of each job as it ran (and of its population), and the committed ``bench.json`` of
+    the task against the simulator (None when there is none)."""
+    import json
+
+    import pandas as pd
+
+    from .cache import results_dir
+    from .protocol import ARMS, PARENTS
+
+    jobs = pd.DataFrame({name: {"steps/s of this job": np.mean([r[name]["steps_per_second"] for r in results.values()]),
+                                "agent-steps/s of its population": np.mean(
+                                    [r[name].get("population_steps_per_second", np.nan) for r in results.values()])}
+                         for name in PARENTS + ARMS}).T.round(0)
+    path = results_dir() / config.name / "bench.json"
+    if not path.exists():
+        return jobs, None
+    b = json.loads(path.read_text())
+    rows = {"simulator, random actions": b["simulator_steps_per_second"],
+            "simulator + a policy forward per step": b["simulator_in_loop_steps_per_second"],
+            **{f"PPO: {k}": v for k, v in b["ppo_steps_per_second"].items()}}
+    sim, sb3 = b["simulator_steps_per_second"], b["ppo_steps_per_second"]["sb3_defaults"]
+    bench = pd.DataFrame({"steps/s": rows, "x SB3 defaults": {k: v / sb3 for k, v in rows.items()},
+                          "x simulator": {k: v / sim for k, v in rows.items()}}).round(2)
+    return jobs, bench

@@ -68,6 +68,29 @@ def threshold_summary(reach: dict[str, list[int | None]]) -> dict[str, dict[str,
     return out
 
 
+def curve_end(results: Results, name: str, windows: int = 5) -> np.ndarray:
+    """Per seed, the mean of the last ``windows`` points of job ``name``'s training curve
+    ("by the end of the retraining period"): ``(n_seeds,)``."""
+    return np.array([np.nanmean(np.asarray(r[name]["curve"], dtype=float)[-windows:]) for r in results.values()])
+
+
+def curve_mean(results: Results, name: str) -> np.ndarray:
+    """Per seed, the mean of job ``name``'s whole training curve (the area under it over its
+    length: higher means it learned sooner or better): ``(n_seeds,)``."""
+    return np.array([np.nanmean(np.asarray(r[name]["curve"], dtype=float)) for r in results.values()])
+
+
+def episode_extremes(results: Results, names: tuple[str, ...], key: str) -> dict[str, dict[str, float]]:
+    """Per job: the mean over seeds of the minimum, maximum and mean of its ``key`` episodes
+    (the paper's "highest minimum, maximum and mean reward ... over 10 evaluation episodes")."""
+    out = {}
+    for name in names:
+        eps = [np.asarray(r[name][key], dtype=float) for r in results.values()]
+        out[name] = {"min": float(np.mean([e.min() for e in eps])), "max": float(np.mean([e.max() for e in eps])),
+                     "mean": float(np.mean([e.mean() for e in eps])), "std": float(np.mean([e.std() for e in eps]))}
+    return out
+
+
 def seed_means(results: Results, name: str, key: str) -> np.ndarray:
     """Each seed's mean over its evaluation episodes of job ``name``'s ``key`` returns: ``(n_seeds,)``."""
     return np.array([np.mean(r[name][key]) for r in results.values()], dtype=float)
@@ -94,5 +117,5 @@ def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: flo
             "agrees": bool(not (welch < level) and not (mwu < level)),
         }
     return out
-__all__ = ["compare_runs", "curves_by_arm", "eval_table", "seed_means", "steps_to_threshold", "threshold_summary",
+__all__ = ["compare_runs", "curve_end", "curve_mean", "curves_by_arm", "episode_extremes", "eval_table", "seed_means", "steps_to_threshold", "threshold_summary",
            "threshold_table"]

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import ClassVar
 
 from .protocol import TaskConfig
 from .training import PPOConfig
@@ -20,12 +21,60 @@ class ReacherConfig(TaskConfig):
     env_id: str = "renaissance/ReacherQuadrants-v0"
     parent_kwargs: tuple = ((("quadrants", (1,)),), (("quadrants", (2,)),))
     new_kwargs: tuple = (("quadrants", (1, 2)),)
+    CLAIM: ClassVar[str] = ("the fused agent surpasses 15 rewards per episode after 200,000 timesteps; it takes "
+                            "approximately 350,000 timesteps for the next best agent")
     threshold: float | None = 15.0
     """paper: "the fused agent surpasses 15 rewards per episode after 200,000 timesteps" """
 
 
+def _coefs(**c: float) -> tuple[tuple[str, float], ...]:
+    return tuple(sorted(c.items()))
+
+
+@dataclass(frozen=True)
+class Walker2dConfig(TaskConfig):
+    """Walker2d, feet of unequal power for the parents (paper: foot 40 / left foot 10, and
+    20 / 25), equal feet for the new domain (30 / 30, the simulator's default)."""
+
+    CLAIM: ClassVar[str] = ("the fused agent is the only one that achieves high consistent performance, "
+                            "surpassing 1000 rewards per episode by the end of the retraining period")
+    name: str = "walker2d"
+    env_id: str = "renaissance/Walker2DPower-v0"
+    parent_kwargs: tuple = ((("power_coefs", _coefs(foot_joint=40.0, foot_left_joint=10.0)),),
+                            (("power_coefs", _coefs(foot_joint=20.0, foot_left_joint=25.0)),))
+    new_kwargs: tuple = (("power_coefs", _coefs(foot_joint=30.0, foot_left_joint=30.0)),)
+    threshold: float | None = 1000.0
+    """the claim's "surpassing 1000 rewards per episode" """
+
+
+# The paper gives HalfCheetah no numbers: parent 1 has "greater thigh and shin power, but reduced
+# foot power", parent 2 "the opposite", the new domain "neutral power for all joints". Our reading,
+# mirroring Walker2d's 40 and 20 around its stock 30: parent 1 scales the stock thighs and shins
+# by 4/3 and the feet by 2/3, parent 2 the reverse, and "neutral" is the stock coefficients.
+_CHEETAH_STOCK = {"bthigh": 120.0, "bshin": 90.0, "bfoot": 60.0, "fthigh": 140.0, "fshin": 60.0, "ffoot": 30.0}
+_LEG, _FOOT = ("bthigh", "bshin", "fthigh", "fshin"), ("bfoot", "ffoot")
+
+
+def _cheetah(leg: float, foot: float) -> tuple[tuple[str, float], ...]:
+    return _coefs(**{j: c * (leg if j in _LEG else foot) for j, c in _CHEETAH_STOCK.items()})
+
+
+@dataclass(frozen=True)
+class HalfCheetahConfig(TaskConfig):
+    """HalfCheetah: parent 1 strong thighs and shins with weak feet, parent 2 the reverse, the new
+    domain the stock coefficients (the numbers are ours: see the comment above)."""
+
+    CLAIM: ClassVar[str] = ("the fused agent learns much faster than the new agent, and overtakes the parent "
+                            "agents by the end")
+    name: str = "halfcheetah"
+    env_id: str = "renaissance/HalfCheetahPower-v0"
+    parent_kwargs: tuple = ((("power_coefs", _cheetah(4 / 3, 2 / 3)),), (("power_coefs", _cheetah(2 / 3, 4 / 3)),))
+    new_kwargs: tuple = (("power_coefs", _cheetah(1.0, 1.0)),)
+
+
 #: Every RL section's config, by the name the command line takes.
-TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig}
+TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
+                                      "halfcheetah": HalfCheetahConfig}
 
 
 def task_config(name: str, scale: str = "full", trainer: str | None = None) -> TaskConfig:
@@ -45,4 +94,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["PPOConfig", "ReacherConfig", "TASKS", "for_scale", "task_config"]
+__all__ = ["HalfCheetahConfig", "PPOConfig", "ReacherConfig", "TASKS", "Walker2dConfig", "for_scale", "task_config"]

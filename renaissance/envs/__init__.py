@@ -2,13 +2,20 @@
 
 - ``renaissance/ReacherQuadrants-v0`` (``quadrants=(1,)``, ``(2,)``, ``(1, 2)``, ...): pybullet Reacher,
   targets in the given quadrants, 150 steps.
+- ``renaissance/Walker2DPower-v0``, ``renaissance/HalfCheetahPower-v0`` (``power_coefs={joint: c}``):
+  pybullet Walker2D / HalfCheetah with chosen joint power coefficients, 1000 steps.
 """
 from gymnasium.envs.registration import register, registry
 
-if "renaissance/ReacherQuadrants-v0" not in registry:
-    register(
-        id="renaissance/ReacherQuadrants-v0",
-        entry_point="renaissance.envs.reacher:ReacherQuadrantsEnv",
-        max_episode_steps=150,
-        reward_threshold=18.0,
-    )
+_IDS = {
+    "renaissance/ReacherQuadrants-v0": dict(entry_point="renaissance.envs.reacher:ReacherQuadrantsEnv",
+                                            max_episode_steps=150, reward_threshold=18.0),
+    # max_episode_steps as pybullet-envs-gymnasium's own ids: a HalfCheetah without it never ends
+    "renaissance/Walker2DPower-v0": dict(entry_point="renaissance.envs.locomotion:Walker2DPowerEnv",
+                                         max_episode_steps=1000, reward_threshold=2500.0),
+    "renaissance/HalfCheetahPower-v0": dict(entry_point="renaissance.envs.locomotion:HalfCheetahPowerEnv",
+                                            max_episode_steps=1000, reward_threshold=3000.0),
+}
+for _id, _spec in _IDS.items():
+    if _id not in registry:
+        register(id=_id, **_spec)

@@ -1,0 +1,196 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # HalfCheetah: fusing policies trained with stiff legs or stiff feet
+#
+# Paper section "Generalising over Changes in Robot Kinematics", HalfCheetah. A planar quadruped
+# (pybullet's `HalfCheetahBulletEnv`) runs forward. The paper trains parent 1 with "greater thigh
+# and shin power, but reduced foot power", parent 2 with "the opposite kinematics", and the new
+# domain with "neutral power for all joints", and gives no numbers. **Our choice** (in
+# `tasks.HalfCheetahConfig`) mirrors the Walker2d section's 40 and 20 around its stock 30:
+# parent 1 scales the simulator's stock thigh and shin coefficients by 4/3 and its feet by 2/3,
+# parent 2 the reverse, and "neutral" is the stock coefficients (bthigh 120, bshin 90, bfoot 60,
+# fthigh 140, fshin 60, ffoot 30). Another defensible reading, all six joints equal, would change
+# the new domain itself. The parents are fused with optimal transport, and five agents then train
+# on the new domain for the same budget: a new agent from scratch, the fused agent, each original
+# parent, and naive weight averaging.
+#
+# The paper ran one seed. We run several, each training its own parents. A number below is a mean
+# over seeds, and its spread is given each time.
+
+# %% tags=["parameters"]
+import os
+
+SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+# 0: only show the seeds already finished on disk, never start training (hours at full scale)
+TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
+
+# %%
+import matplotlib.pyplot as plt
+import pandas as pd
+from IPython.display import Image, display
+
+from renaissance import paper, render, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
+                                reward_table, throughput_tables)
+from renaissance.scale import SCALES
+
+assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
+config = tasks.task_config("halfcheetah", SCALE)
+config
+
+# %% [markdown]
+# ## Setup
+#
+# - **Environment**: `renaissance/HalfCheetahPower-v0`, pybullet-envs-gymnasium's
+#   `HalfCheetahBulletEnv` (observation 26, action 6, 1000 steps: the simulator never ends a
+#   HalfCheetah episode itself). The only change is the six joints' power coefficients: the torque
+#   on a joint is `robot.power * power_coef * action`. They are set after the simulator's own reset,
+#   on every reset. **Reward**: the simulator's own (progress, an alive bonus that turns negative
+#   when the body tips or a knee touches the ground, electricity and joint-limit costs).
+# - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
+#   normalisation, 500k steps per parent and per arm, as for Reacher. The trainer is shown in
+#   the config above (`trainer`). "population" is `renaissance.population`: the same PPO per
+#   agent, which the Reacher notebook checked against SB3's loop over the whole section.
+# - **Fusion**: as for Reacher. Actor and critic are aligned separately, `log_std` is averaged,
+#   and every arm starts with a fresh Adam.
+#
+# Table I's HalfCheetah column against our networks:
+
+# %%
+architecture_table(config, "HalfCheetah")
+
+# %% [markdown]
+# The three variants: the power coefficient in force on each joint, read from the simulator after
+# a reset:
+
+# %%
+coefficients_table(config)
+
+# %% [markdown]
+# ## Run the protocol
+# At full scale this reads the committed results under `data/results/halfcheetah/full/` and trains
+# only what is missing (`python -m renaissance sweep halfcheetah` runs the same sweep from a shell,
+# resumable; `RENAISSANCE_TRAIN_MISSING=0` shows the finished seeds only). At smoke scale it runs
+# the whole protocol with tiny budgets.
+
+# %%
+results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
+assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
+trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
+print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(results)}; trainer: {trainers}")
+
+# %% [markdown]
+# ## Table IV: the parents on their own variant
+# Mean episode reward over 10 deterministic evaluation episodes. The paper's "±" is the std over
+# its 10 episodes (one seed). Ours gives the mean over seeds of the 10-episode mean, the mean
+# within-seed episode std, and the std of the 10-episode means across seeds.
+
+# %%
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+reward_table(parents_own, paper.PARENTS["HalfCheetah"], [("parent 1", "first"), ("parent 2", "second")])
+
+# %% [markdown]
+# ## Before retraining: every starting point on the new domain
+
+# %%
+before = summaries.eval_table(results, ARMS, "eval_before")
+before_table(before)
+
+# %% [markdown]
+# ## Retraining curves (the paper's "Retraining curves for HalfCheetah environment")
+# Mean return of the training episodes that end in each window of the timestep grid, so
+# exploration noise is included. Lines are means over seeds, and the bands are 95% normal
+# intervals (± 1.96 standard errors across seeds).
+
+# %%
+grid, curves = summaries.curves_by_arm(results)
+fig, ax = plt.subplots(figsize=(9, 4.5))
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
+ax.set_title(f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)")
+plt.show()
+
+# %% [markdown]
+# ## Table V (HalfCheetah column): after retraining
+
+# %%
+after = summaries.eval_table(results, ARMS, "eval_after")
+reward_table(after, paper.RETRAINED["HalfCheetah"],
+             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
+              ("naive averaging", "naive averaging")])
+
+# %% [markdown]
+# The paper also says that the fused agent "exhibits the highest mean reward and lowest standard
+# deviation" over its 10 evaluation episodes. Ours, as means over seeds of each seed's minimum,
+# maximum, mean and std:
+
+# %%
+extremes = summaries.episode_extremes(results, ARMS, "eval_after")
+pd.DataFrame(extremes).T.round(1)
+
+# %% [markdown]
+# ## Renders of the fused agent after retraining
+# One deterministic evaluation episode of the retrained fused agent (first seed), from a camera
+# that follows the torso: a filmstrip, then the whole episode as an animation.
+
+# %%
+seed0 = next(iter(results))
+fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
+episode = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
+                                every=10)
+strip = render.Frames(episode.images[::10], episode.steps[::10], episode.marks[::10])
+plot_frames(strip)
+plt.show()
+display(Image(data=render.animation_gif(episode, every=2, scale=0.5)))
+
+# %% [markdown]
+# ## Throughput on this machine
+# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
+# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
+# with `python -m renaissance bench halfcheetah` on an idle core. It has the simulator alone, with a
+# policy forward per step, SB3's PPO, the exact path and the population trainer.
+
+# %%
+job_rates, bench = throughput_tables(results, config)
+display(job_rates)
+if bench is not None:
+    display(bench)
+
+# %% [markdown]
+# ## Verdict
+# Computed from the numbers above, claim by claim.
+
+# %%
+speed = {arm: summaries.curve_mean(results, arm) for arm in ARMS}  # per seed: mean over the whole curve
+end = {arm: summaries.curve_end(results, arm) for arm in ARMS}  # per seed: the last 5 windows
+faster = int((speed["fused"] > speed["new"]).sum())
+overtakes = {a: int((end["fused"] > end[a]).sum()) for a in ("original 1", "original 2")}
+best = max(ARMS, key=lambda a: after[a]["mean"])
+steadiest = min(ARMS, key=lambda a: extremes[a]["std"])
+n = len(results)
+print(f"Scale: {SCALE}, {n} seeds, trainer {trainers}.")
+print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
+      f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}.")
+print(f"2. Fused learns faster than new (mean of the whole training curve): in {faster}/{n} seeds "
+      f"(fused {speed['fused'].mean():.0f}, new {speed['new'].mean():.0f}).")
+print(f"3. Fused ahead of the retrained parents at the end (last 5 windows), seeds: {overtakes} "
+      f"(fused {end['fused'].mean():.0f}, originals {end['original 1'].mean():.0f} / {end['original 2'].mean():.0f}).")
+print(f"4. Highest mean evaluation reward after retraining (paper: fused): {best} ({after[best]['mean']:.0f}; "
+      f"fused {after['fused']['mean']:.0f} ± {after['fused']['seed_std']:.0f} across seeds).")
+print(f"5. Lowest evaluation std after retraining (paper: fused): {steadiest} ({extremes[steadiest]['std']:.0f}; "
+      f"fused {extremes['fused']['std']:.0f}).")
+print(f"6. Before retraining on the new domain: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")

@@ -1,0 +1,43 @@
+"""Each section's config holds the paper's values; the scale switch and the task names work."""
+import pytest
+
+from renaissance import tasks
+from renaissance.envs.locomotion import HALFCHEETAH_JOINTS
+from renaissance.protocol import kw
+
+
+def coefs(kwargs):
+    return dict(kw(kwargs)["power_coefs"])
+
+
+def test_walker2d_config_is_the_papers():
+    c = tasks.Walker2dConfig()
+    assert coefs(c.parent_kwargs[0]) == {"foot_joint": 40.0, "foot_left_joint": 10.0}
+    assert coefs(c.parent_kwargs[1]) == {"foot_joint": 20.0, "foot_left_joint": 25.0}
+    assert coefs(c.new_kwargs) == {"foot_joint": 30.0, "foot_left_joint": 30.0}
+    assert (c.parent_steps, c.retrain_steps, c.eval_episodes, c.threshold) == (500_000, 500_000, 10, 1000.0)
+    assert "surpassing 1000 rewards per episode" in c.CLAIM
+
+
+def test_halfcheetah_config_follows_the_papers_words():
+    c = tasks.HalfCheetahConfig()
+    p1, p2, new = coefs(c.parent_kwargs[0]), coefs(c.parent_kwargs[1]), coefs(c.new_kwargs)
+    assert new == HALFCHEETAH_JOINTS  # "neutral power for all joints": the simulator's own
+    for joint, stock in HALFCHEETAH_JOINTS.items():
+        leg = "thigh" in joint or "shin" in joint
+        assert (p1[joint] > stock) == leg and (p2[joint] < stock) == leg  # greater legs, reduced feet; the opposite
+        assert p1[joint] == pytest.approx(stock * (4 / 3 if leg else 2 / 3))
+    assert (c.parent_steps, c.retrain_steps, c.eval_episodes) == (500_000, 500_000, 10)
+
+
+def test_task_names_and_errors():
+    assert set(tasks.TASKS) >= {"reacher", "walker2d", "halfcheetah"}
+    assert tasks.task_config("walker2d", "smoke", trainer="population").trainer == "population"
+    assert tasks.task_config("walker2d", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
+    with pytest.raises(ValueError, match="unknown task 'hopper': expected one of"):
+        tasks.task_config("hopper")
+
+
+def test_the_reacher_cache_key_never_moves():
+    """The committed Reacher results live under this key: a change here orphans them."""
+    assert tasks.ReacherConfig().key() == "ed019e54d5a8"
