@@ -29,6 +29,10 @@ preserving, and it blurs neurons the more ``sinkhorn_reg`` grows.
 
 The output layer's neurons are never permuted: only its incoming side is re-ordered.
 ``fuse`` aligns every model to the first one and averages the aligned parameters.
+
+Unequal hidden widths (a 64-wide and a 128-wide model) fuse into the first model's widths:
+the coupling with uniform marginals gives each anchor neuron a share of the other model's
+neurons. That is not function preserving (``align_layers`` says exactly what it computes).
 """
 from __future__ import annotations
 
@@ -125,7 +129,7 @@ def with_layers(template: Model, layers: LayerList) -> Model:
     return [(w.clone(), None if b is None else b.clone()) for w, b in layers]
 
 
-def _check_compatible(layers: Sequence[LayerList], names: Sequence[str]) -> None:
+def _check_compatible(layers: Sequence[LayerList], names: Sequence[str], widths_may_differ: bool = False) -> None:
     ref, ref_name = layers[0], names[0]
     for other, name in zip(layers[1:], names[1:]):
         if len(other) != len(ref):
@@ -141,10 +145,10 @@ def _check_compatible(layers: Sequence[LayerList], names: Sequence[str]) -> None
                 f"(different output sizes)"
             )
         for k, ((w, b), (w0, b0)) in enumerate(zip(other, ref)):
-            if w.shape != w0.shape:
+            if w.shape != w0.shape and not widths_may_differ:
                 raise ValueError(
                     f"layer {k}: {name} has shape {tuple(w.shape)} but {ref_name} has {tuple(w0.shape)} "
-                    f"(different layer sizes)"
+                    f"(different layer sizes; only method='ot' fuses unequal widths)"
                 )
             if (b is None) != (b0 is None):
                 raise ValueError(f"layer {k}: {name} and {ref_name} disagree on having a bias")
@@ -154,19 +158,18 @@ def _check_compatible(layers: Sequence[LayerList], names: Sequence[str]) -> None
 # Optimal transport
 # ---------------------------------------------------------------------------
 
-def transport_map(
+def coupling(
     anchor: torch.Tensor,
     model: torch.Tensor,
     solver: Literal["emd", "sinkhorn"] = "emd",
     sinkhorn_reg: float = 0.05,
 ) -> torch.Tensor:
-    """Row-normalised transport map from ``model``'s neurons onto ``anchor``'s.
+    """Optimal coupling ``P`` ``(n, m)`` (float64) between ``anchor``'s ``n`` and ``model``'s ``m``
+    neurons, with uniform marginals: rows sum to ``1/n``, columns to ``1/m``.
 
-    ``anchor``: ``(n, d)`` and ``model``: ``(m, d)`` neuron feature vectors (incoming
-    weights, bias appended). Returns ``T`` of shape ``(n, m)``, float64, rows summing
-    to 1, so that ``T @ model`` re-expresses the model's neurons in the anchor's order.
-    Exact EMD with ``n == m`` gives a permutation matrix. ``sinkhorn_reg`` is relative
-    to the mean ground cost (the cost matrix is divided by its mean before Sinkhorn),
+    ``anchor``: ``(n, d)`` and ``model``: ``(m, d)`` neuron feature vectors (incoming weights,
+    bias appended); the ground cost is their squared Euclidean distance. ``sinkhorn_reg`` is
+    relative to the mean ground cost (the cost matrix is divided by its mean before Sinkhorn),
     so the same value means the same softness whatever the weights' scale.
     """
     a_np = anchor.detach().double().cpu().numpy()
@@ -175,16 +178,32 @@ def transport_map(
     mu = np.full(a_np.shape[0], 1.0 / a_np.shape[0])
     nu = np.full(m_np.shape[0], 1.0 / m_np.shape[0])
     if solver == "emd":
-        coupling = ot.emd(mu, nu, cost)
+        plan = ot.emd(mu, nu, cost)
     elif solver == "sinkhorn":
         if sinkhorn_reg <= 0:
             raise ValueError(f"sinkhorn_reg must be positive, got {sinkhorn_reg}")
         scale = cost.mean() if cost.mean() > 0 else 1.0
-        coupling = ot.sinkhorn(mu, nu, cost / scale, sinkhorn_reg)
+        plan = ot.sinkhorn(mu, nu, cost / scale, sinkhorn_reg)
     else:
         raise ValueError(f"unknown solver {solver!r}: expected 'emd' or 'sinkhorn'")
-    coupling = coupling / coupling.sum(axis=1, keepdims=True)
-    return torch.from_numpy(coupling)
+    return torch.from_numpy(plan)
+
+
+def transport_map(
+    anchor: torch.Tensor,
+    model: torch.Tensor,
+    solver: Literal["emd", "sinkhorn"] = "emd",
+    sinkhorn_reg: float = 0.05,
+) -> torch.Tensor:
+    """Row-normalised transport map from ``model``'s neurons onto ``anchor``'s.
+
+    Returns ``T`` of shape ``(n, m)``, float64, rows summing to 1 (``coupling`` divided by its
+    row sums), so that ``T @ model`` re-expresses the model's neurons in the anchor's order: each
+    anchor neuron becomes the barycentre of the model neurons it is coupled with. Exact EMD with
+    ``n == m`` gives a permutation matrix.
+    """
+    plan = coupling(anchor, model, solver=solver, sinkhorn_reg=sinkhorn_reg)
+    return plan / plan.sum(dim=1, keepdim=True)
 
 
 def align_layers(
@@ -193,9 +212,18 @@ def align_layers(
     solver: Literal["emd", "sinkhorn"] = "emd",
     sinkhorn_reg: float = 0.05,
 ) -> tuple[LayerList, list[torch.Tensor]]:
-    """Align ``layers`` onto ``anchor`` (both lists of ``(W, b)``, validated, same shapes).
+    """Align ``layers`` onto ``anchor`` (both lists of ``(W, b)``, validated, same depth, input
+    and output sizes; hidden widths may differ).
 
-    Returns the aligned layers and the per-hidden-layer transport maps (each ``(n, n)``).
+    Returns the aligned layers, in the anchor's widths, and the per-hidden-layer transport maps
+    ``T`` (each ``(n, m)``: anchor width by model width).
+
+    Unequal widths (``m != n``): each anchor neuron's own weights become the barycentre of the
+    model neurons coupled with it (``T @ W``, rows of ``T`` summing to 1), and the next layer's
+    incoming weights gather the model neurons' whole mass (``W @ Q.T`` with ``Q`` the coupling
+    divided by its column sums): two model neurons coupled with one anchor neuron send their
+    summed contribution through it. This is not function preserving: it is exact only where
+    the coupled neurons compute the same thing. With equal widths ``Q = T`` and nothing changes.
     """
     aligned: LayerList = []
     maps: list[torch.Tensor] = []
@@ -212,12 +240,13 @@ def align_layers(
             break
         feats = w if b is None else torch.cat([w, b.double()[:, None]], dim=1)
         feats0 = w0.double() if b0 is None else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
-        t = transport_map(feats0, feats, solver=solver, sinkhorn_reg=sinkhorn_reg)
+        plan = coupling(feats0, feats, solver=solver, sinkhorn_reg=sinkhorn_reg)
+        t = plan / plan.sum(dim=1, keepdim=True)
         new_w = t @ w
         new_b = None if b is None else (t @ b.double()).to(b.dtype)
         aligned.append((new_w.to(dtype), new_b))
         maps.append(t)
-        prev = t
+        prev = t if plan.shape[0] == plan.shape[1] else plan / plan.sum(dim=0, keepdim=True)
     return aligned, maps
 
 
@@ -230,13 +259,16 @@ def align(
     """Re-index ``model``'s hidden neurons onto ``to``'s (the anchor).
 
     Returns a new object of ``model``'s type. With ``solver="emd"`` and equal widths
-    the result computes exactly ``model``'s function, neurons in the anchor's order.
+    the result computes exactly ``model``'s function, neurons in the anchor's order. With
+    unequal hidden widths it takes the anchor's widths (and, for ``nn.Sequential``, the
+    anchor's modules) and is not function preserving (see ``align_layers``).
     """
     layers = linear_layers(model, "model")
     anchor = linear_layers(to, "anchor")
-    _check_compatible([anchor, layers], ["anchor", "model"])
+    _check_compatible([anchor, layers], ["anchor", "model"], widths_may_differ=True)
     aligned, _ = align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg)
-    return with_layers(model, aligned)
+    same = all(w.shape == w0.shape for (w, _), (w0, _) in zip(layers, anchor))
+    return with_layers(model if same else to, aligned)
 
 
 def _check_weights(weights: Sequence[float] | None, n: int) -> np.ndarray:
@@ -263,7 +295,8 @@ def fuse(
 ) -> Model:
     """Fuse ``models`` into one model of the first model's type and shapes.
 
-    ``method="ot"`` aligns every model onto the first with ``align`` and then averages;
+    ``method="ot"`` aligns every model onto the first with ``align`` and then averages (hidden
+    widths may differ: the result has the first model's widths; see ``align_layers``);
     ``method="average"`` is the paper's naive baseline: average the raw parameters.
     ``weights`` (non-negative, summing to 1) weight the average; uniform by default.
     """
@@ -274,7 +307,7 @@ def fuse(
     w = _check_weights(weights, len(models))
     names = [f"model {i}" for i in range(len(models))]
     layer_lists = [linear_layers(m, n) for m, n in zip(models, names)]
-    _check_compatible(layer_lists, names)
+    _check_compatible(layer_lists, names, widths_may_differ=method == "ot")
     anchor = layer_lists[0]
     if method == "ot":
         layer_lists = [anchor] + [

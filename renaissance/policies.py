@@ -181,7 +181,7 @@ def merge_stats(stats: Sequence[VecNormalize | ObsStats]) -> ObsStats:
 # ---------------------------------------------------------------------------
 
 def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | ObsStats | None] | None,
-                   names: Sequence[str]) -> list[ObsStats] | None:
+                   names: Sequence[str], method: str = "ot") -> list[ObsStats] | None:
     """Every check ``fuse_policies`` needs, before anything is computed; errors name the parent."""
     if isinstance(models, PPO) or len(models) < 2:
         raise ValueError("fuse_policies needs at least two parent models")
@@ -200,10 +200,11 @@ def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | O
         if m.action_space.shape != ref.action_space.shape:
             raise ValueError(f"{name} acts with shape {m.action_space.shape} but {ref_name} "
                              f"{ref.action_space.shape} (different action spaces)")
-        if m.policy.net_arch != ref.policy.net_arch or m.policy.activation_fn is not ref.policy.activation_fn:
+        if m.policy.activation_fn is not ref.policy.activation_fn or not _same_depth(m, ref) or (
+                method != "ot" and m.policy.net_arch != ref.policy.net_arch):
             raise ValueError(f"{name} has architecture {m.policy.net_arch} ({m.policy.activation_fn.__name__}) but "
                              f"{ref_name} has {ref.policy.net_arch} ({ref.policy.activation_fn.__name__}) "
-                             f"(different architectures)")
+                             f"(different architectures; method='ot' fuses unequal widths of the same depth)")
     if normalizers is None or all(n is None for n in normalizers):
         if normalizers is not None and len(normalizers) != len(models):
             raise ValueError(f"got {len(normalizers)} normalisation statistics for {len(models)} parents")
@@ -214,6 +215,12 @@ def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | O
         raise ValueError("either every parent or none has normalisation statistics")
     return [ObsStats.of(n, name).check(name, m.observation_space.shape)
             for n, m, name in zip(normalizers, models, names)]
+
+
+def _same_depth(a: PPO, b: PPO) -> bool:
+    """Actor and critic have as many hidden layers in ``a`` as in ``b`` (widths may differ)."""
+    depth = lambda m, net: len(linear_layers(getattr(m.policy.mlp_extractor, net)))  # noqa: E731
+    return all(depth(a, net) == depth(b, net) for net in ("policy_net", "value_net"))
 
 
 def copy_model(model: PPO, env=None) -> PPO:
@@ -277,7 +284,7 @@ def fuse_policies(
     Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
     names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
-    per_parent = _check_parents(models, normalizers, names)
+    per_parent = _check_parents(models, normalizers, names, method)
     stats = merge_stats(per_parent) if per_parent is not None else None
     actors = [actor_layers(m) for m in models]
     critics = [critic_layers(m) for m in models]

@@ -145,7 +145,7 @@ def test_error_different_depths():
 
 def test_error_different_layer_sizes_names_the_layer():
     with pytest.raises(ValueError, match=r"layer 0.*different layer sizes"):
-        fuse([mlp((4, 3, 2), 0), mlp((4, 5, 2), 0)])
+        fuse([mlp((4, 3, 2), 0), mlp((4, 5, 2), 0)], method="average")
 
 
 def test_error_different_input_and_output_sizes():
@@ -201,3 +201,47 @@ def test_error_malformed_pairs():
         linear_layers([(torch.zeros(3, 2), torch.zeros(3)), (torch.zeros(2, 4), torch.zeros(2))])
     with pytest.raises(ValueError, match="bias has shape"):
         linear_layers([(torch.zeros(3, 2), torch.zeros(2))])
+
+
+def test_unequal_widths_fuse_into_the_first_models_widths():
+    from renaissance.fusion import coupling
+
+    torch.manual_seed(0)
+    narrow = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 3), nn.Tanh(), nn.Linear(3, 2))
+    wide = nn.Sequential(nn.Linear(5, 8), nn.Tanh(), nn.Linear(8, 6), nn.Tanh(), nn.Linear(6, 2))
+    fused = fuse([narrow, wide], method="ot")
+    assert [m.weight.shape for m in fused if isinstance(m, nn.Linear)] == [(4, 5), (3, 4), (2, 3)]
+    x = torch.randn(7, 5)
+    assert torch.isfinite(fused(x)).all() and fused(x).shape == (7, 2)
+    # the coupling's marginals: every anchor neuron gets 1/4 of the mass, every wide neuron gives 1/8
+    plan = coupling(narrow[0].weight.detach(), wide[0].weight.detach())
+    assert plan.shape == (4, 8)
+    torch.testing.assert_close(plan.sum(1), torch.full((4,), 1 / 4, dtype=torch.float64))
+    torch.testing.assert_close(plan.sum(0), torch.full((8,), 1 / 8, dtype=torch.float64))
+    # the other way round the result takes the wide model's widths
+    assert [m.weight.shape for m in fuse([wide, narrow]) if isinstance(m, nn.Linear)] == [(8, 5), (6, 8), (2, 6)]
+
+
+def test_a_wide_copy_of_a_narrow_model_aligns_back_to_it():
+    """Each narrow neuron duplicated: the wide model computes the same function with every
+    neuron's outgoing weights halved, and aligning it onto the narrow one recovers the narrow one."""
+    torch.manual_seed(1)
+    narrow = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 2))
+    w1, b1, w2, b2 = (p.detach() for p in (narrow[0].weight, narrow[0].bias, narrow[2].weight, narrow[2].bias))
+    perm = torch.randperm(8)
+    wide_layers = [(torch.cat([w1, w1])[perm], torch.cat([b1, b1])[perm]), (torch.cat([w2, w2], 1)[:, perm] / 2, b2)]
+    x = torch.randn(9, 5)
+    wide_out = torch.tanh(x @ wide_layers[0][0].T + wide_layers[0][1]) @ wide_layers[1][0].T + wide_layers[1][1]
+    torch.testing.assert_close(wide_out, narrow(x))
+    aligned = align(wide_layers, to=narrow)
+    torch.testing.assert_close(aligned(x), narrow(x))
+
+
+def test_unequal_widths_are_an_error_for_naive_averaging_and_depths_must_match():
+    a = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 2))
+    b = nn.Sequential(nn.Linear(5, 8), nn.Tanh(), nn.Linear(8, 2))
+    with pytest.raises(ValueError, match="only method='ot' fuses unequal widths"):
+        fuse([a, b], method="average")
+    deep = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 4), nn.Tanh(), nn.Linear(4, 2))
+    with pytest.raises(ValueError, match="different depths"):
+        fuse([a, deep])

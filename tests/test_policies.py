@@ -165,9 +165,9 @@ def test_errors_on_mismatched_parents():
     other = PPO("MlpPolicy", gym.make("Pendulum-v1"), device="cpu")
     with pytest.raises(ValueError, match="different observation spaces"):
         fuse_policies([ppo(0), other])
-    wide = PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [32, 32]}, device="cpu")
+    narrow = PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [32, 32]}, device="cpu")
     with pytest.raises(ValueError, match="different architectures"):
-        fuse_policies([ppo(0), wide])
+        fuse_policies([ppo(0), narrow], method="average")
     with pytest.raises(ValueError, match="expected a stable-baselines3 PPO"):
         fuse_policies([ppo(0), A2C("MlpPolicy", make_env(), device="cpu")])
 
@@ -356,3 +356,20 @@ def test_cli_writes_both_outputs_without_temporaries(zips, capsys):
     assert code == 0
     assert not [n for n in files(zips) if n.endswith(".tmp")]
     assert {"f.zip", "f.pkl"} <= set(files(zips))
+
+
+def test_cli_fuses_parents_of_unequal_widths_into_the_first_ones(tmp_path, capsys):
+    narrow = randomize(ppo(0), 1)
+    wide = randomize(PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [128, 128]}, seed=1, device="cpu"), 2)
+    narrow.save(tmp_path / "n.zip")
+    wide.save(tmp_path / "w.zip")
+    assert main(["fuse", str(tmp_path / "n.zip"), str(tmp_path / "w.zip"), "--out", str(tmp_path / "f.zip")]) == 0
+    assert "(64, 9) -> (64, 64) -> (2, 64)" in capsys.readouterr().out
+    fused = load_ppo_zip(tmp_path / "f.zip")
+    assert [w.shape for w, _ in critic_layers(fused)] == [(64, 9), (64, 64), (1, 64)]
+    code = main(["fuse", str(tmp_path / "n.zip"), str(tmp_path / "w.zip"), "--method", "average",
+                 "--out", str(tmp_path / "g.zip")])
+    assert code == 2 and "different architectures" in capsys.readouterr().err
+    deep = PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [64, 64, 64]}, device="cpu")
+    with pytest.raises(ValueError, match="different architectures"):
+        fuse_policies([narrow, deep])
