@@ -37,7 +37,7 @@ neurons. That is not function preserving (``align_layers`` says exactly what it 
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Literal, Union
 
 import numpy as np
@@ -211,6 +211,7 @@ def align_layers(
     anchor: LayerList,
     solver: Literal["emd", "sinkhorn"] = "emd",
     sinkhorn_reg: float = 0.05,
+    features: Sequence[tuple[torch.Tensor, torch.Tensor]] | None = None,
 ) -> tuple[LayerList, list[torch.Tensor]]:
     """Align ``layers`` onto ``anchor`` (both lists of ``(W, b)``, validated, same depth, input
     and output sizes; hidden widths may differ).
@@ -224,6 +225,10 @@ def align_layers(
     divided by its column sums): two model neurons coupled with one anchor neuron send their
     summed contribution through it. This is not function preserving: it is exact only where
     the coupled neurons compute the same thing. With equal widths ``Q = T`` and nothing changes.
+
+    ``features``: per hidden layer, ``(model's, anchor's)`` neuron features ``(m, F)`` and
+    ``(n, F)`` to take the ground cost from instead of the incoming weights (for example the
+    neurons' activations on a batch of inputs: ``hidden_activations``).
     """
     aligned: LayerList = []
     maps: list[torch.Tensor] = []
@@ -238,8 +243,11 @@ def align_layers(
             # Output neurons have fixed meaning (class, action): never permuted.
             aligned.append((w.to(dtype), None if b is None else b.clone()))
             break
-        feats = w if b is None else torch.cat([w, b.double()[:, None]], dim=1)
-        feats0 = w0.double() if b0 is None else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
+        if features is not None:
+            feats, feats0 = (f.double() for f in features[k])
+        else:
+            feats = w if b is None else torch.cat([w, b.double()[:, None]], dim=1)
+            feats0 = w0.double() if b0 is None else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
         plan = coupling(feats0, feats, solver=solver, sinkhorn_reg=sinkhorn_reg)
         t = plan / plan.sum(dim=1, keepdim=True)
         new_w = t @ w
@@ -248,6 +256,52 @@ def align_layers(
         maps.append(t)
         prev = t if plan.shape[0] == plan.shape[1] else plan / plan.sum(dim=0, keepdim=True)
     return aligned, maps
+
+
+Activation = Callable[[torch.Tensor], torch.Tensor]
+
+
+def activations_of(model: Model, activation: Activation | None = None) -> list[Activation]:
+    """The elementwise function after each hidden layer: read from an ``nn.Sequential`` (the
+    modules between two ``nn.Linear``), or ``activation`` for every layer of a list of pairs."""
+    if isinstance(model, nn.Sequential):
+        modules = list(model)
+        idx = [k for k, m in enumerate(modules) if isinstance(m, nn.Linear)]
+        return [nn.Sequential(*modules[i + 1: j]).eval() for i, j in zip(idx, idx[1:])]
+    if activation is None:
+        raise ValueError("a model given as (weight, bias) pairs needs activation= (e.g. torch.tanh) to be run")
+    return [activation] * (len(model) - 1)
+
+
+def hidden_activations(layers: LayerList, acts: Sequence[Activation], inputs: torch.Tensor) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """``(pre, post)`` activations ``(N, width)`` of every hidden layer on ``inputs`` ``(N, in)``, float64."""
+    x, out = inputs.double(), []
+    with torch.no_grad():
+        for (w, b), act in zip(layers[:-1], acts):
+            pre = x @ w.double().T + (0 if b is None else b.double())
+            x = act(pre)
+            out.append((pre, x))
+    return out
+
+
+def repair(fused: LayerList, parents: Sequence[LayerList], weights: np.ndarray, acts: Sequence[Activation],
+           inputs: torch.Tensor, eps: float = 1e-8) -> LayerList:
+    """REPAIR-style correction (Jordan et al., 2023): each fused hidden neuron's pre-activation on
+    ``inputs`` is given the mean and std that are the weighted average of its matched parents'
+    neurons (``parents``: already aligned to the fused model's neuron order), by an affine change
+    of its incoming weights and bias, layer after layer (each layer sees the corrected ones below)."""
+    targets = [hidden_activations(p, acts, inputs) for p in parents]
+    out = [(w.double().clone(), None if b is None else b.double().clone()) for w, b in fused]
+    for k in range(len(out) - 1):
+        pres = [t[k][0] for t in targets]
+        mean = sum(float(wi) * z.mean(0) for wi, z in zip(weights, pres))
+        std = sum(float(wi) * z.std(0) for wi, z in zip(weights, pres))
+        z = hidden_activations(out, acts, inputs)[k][0]
+        scale = torch.where(z.std(0) > eps, std / z.std(0).clamp_min(eps), torch.ones_like(std))
+        w, b = out[k]
+        b = torch.zeros(w.shape[0], dtype=torch.float64) if b is None else b
+        out[k] = (w * scale[:, None], (b - z.mean(0)) * scale + mean)
+    return [(w.to(w0.dtype), None if b0 is None else b.to(b0.dtype)) for (w, b), (w0, b0) in zip(out, fused)]
 
 
 def align(
@@ -292,6 +346,10 @@ def fuse(
     weights: Sequence[float] | None = None,
     solver: Literal["emd", "sinkhorn"] = "emd",
     sinkhorn_reg: float = 0.05,
+    match: Literal["weights", "activations"] = "weights",
+    inputs: torch.Tensor | None = None,
+    correct: bool = False,
+    activation: Activation | None = None,
 ) -> Model:
     """Fuse ``models`` into one model of the first model's type and shapes.
 
@@ -299,6 +357,18 @@ def fuse(
     widths may differ: the result has the first model's widths; see ``align_layers``);
     ``method="average"`` is the paper's naive baseline: average the raw parameters.
     ``weights`` (non-negative, summing to 1) weight the average; uniform by default.
+
+    One-shot options (beyond the paper), both needing ``inputs`` ``(N, in)``, a batch the fused
+    model should work on (for example the new task's data):
+
+    - ``match="activations"``: the ground cost between two neurons is the squared distance of
+      their activations on ``inputs`` instead of their incoming weights, so neurons are paired
+      by what they compute;
+    - ``correct=True``: after averaging, the REPAIR-style correction (``repair``) restores each
+      fused neuron's pre-activation mean and std to the average of its matched parents'.
+
+    ``activation``: the elementwise function between layers, needed for lists of pairs (an
+    ``nn.Sequential`` carries its own).
     """
     if isinstance(models, (nn.Module,)) or not isinstance(models, Sequence) or len(models) < 2:
         raise ValueError("fuse needs a sequence of at least two models")
@@ -308,10 +378,28 @@ def fuse(
     names = [f"model {i}" for i in range(len(models))]
     layer_lists = [linear_layers(m, n) for m, n in zip(models, names)]
     _check_compatible(layer_lists, names, widths_may_differ=method == "ot")
+    if match not in ("weights", "activations"):
+        raise ValueError(f"unknown match {match!r}: expected 'weights' or 'activations'")
+    needs_inputs = match == "activations" or correct
+    if needs_inputs and inputs is None:
+        raise ValueError("match='activations' and correct=True need inputs= (a batch of the model's inputs)")
+    acts = activations_of(models[0], activation) if needs_inputs else None
+    if needs_inputs:
+        inputs = torch.as_tensor(inputs)
+        if inputs.ndim != 2 or inputs.shape[1] != layer_lists[0][0][0].shape[1] or len(inputs) < 2:
+            raise ValueError(f"inputs must have shape (N >= 2, {layer_lists[0][0][0].shape[1]}), "
+                             f"got {tuple(inputs.shape)}")
+        if not torch.isfinite(inputs).all():
+            raise ValueError("inputs contain NaN or infinite values")
     anchor = layer_lists[0]
     if method == "ot":
+        features = [None] * len(layer_lists)
+        if match == "activations":
+            posts = [[post.T for _, post in hidden_activations(ll, acts, inputs)] for ll in layer_lists]
+            features = [list(zip(p, posts[0])) for p in posts]
         layer_lists = [anchor] + [
-            align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg)[0] for layers in layer_lists[1:]
+            align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg, features=f)[0]
+            for layers, f in zip(layer_lists[1:], features[1:])
         ]
     fused: LayerList = []
     for k in range(len(anchor)):
@@ -320,4 +408,6 @@ def fuse(
         if anchor[k][1] is not None:
             fb = sum(float(wi) * layers[k][1].double() for wi, layers in zip(w, layer_lists)).to(anchor[k][1].dtype)
         fused.append((fw.to(anchor[k][0].dtype), fb))
+    if correct:
+        fused = repair(fused, layer_lists, w, acts, inputs)
     return with_layers(models[0], fused)

@@ -245,3 +245,46 @@ def test_unequal_widths_are_an_error_for_naive_averaging_and_depths_must_match()
     deep = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 4), nn.Tanh(), nn.Linear(4, 2))
     with pytest.raises(ValueError, match="different depths"):
         fuse([a, deep])
+
+
+# --- one-shot options: activation matching and the REPAIR-style correction ----------------------
+
+X = torch.randn(256, 6, generator=torch.Generator().manual_seed(5))
+
+
+def test_activation_matching_recovers_a_permuted_copy_exactly():
+    net = mlp((6, 16, 12, 3), 0, act=nn.Tanh)
+    fused = fuse([net, permuted_copy(net)], match="activations", inputs=X)
+    torch.testing.assert_close(fused(X), net(X))
+
+
+def test_correction_restores_each_neurons_statistics_to_the_parents_average():
+    from renaissance.fusion import activations_of, align, hidden_activations, linear_layers
+
+    a, b = mlp((6, 16, 12, 3), 2, act=nn.Tanh), mlp((6, 16, 12, 3), 3, act=nn.Tanh)
+    fused = fuse([a, b], inputs=X, correct=True)
+    acts = activations_of(a)
+    parents = [linear_layers(a), linear_layers(align(b, to=a))]
+    got = hidden_activations(linear_layers(fused), acts, X)
+    for k in range(2):
+        pres = [hidden_activations(p, acts, X)[k][0] for p in parents]
+        torch.testing.assert_close(got[k][0].mean(0), (pres[0].mean(0) + pres[1].mean(0)) / 2, atol=1e-5, rtol=1e-4)
+        torch.testing.assert_close(got[k][0].std(0), (pres[0].std(0) + pres[1].std(0)) / 2, atol=1e-5, rtol=1e-4)
+    plain = fuse([a, b])
+    assert not torch.allclose(plain(X), fused(X))
+    # a permuted copy needs no correction: the function is kept
+    torch.testing.assert_close(fuse([a, permuted_copy(a)], inputs=X, correct=True)(X), a(X), atol=1e-5, rtol=1e-4)
+
+
+def test_one_shot_options_need_inputs_and_an_activation():
+    a, b = mlp((6, 8, 3), 0), mlp((6, 8, 3), 1)
+    with pytest.raises(ValueError, match="need inputs="):
+        fuse([a, b], match="activations")
+    with pytest.raises(ValueError, match=r"inputs must have shape \(N >= 2, 6\), got \(10, 5\)"):
+        fuse([a, b], correct=True, inputs=torch.randn(10, 5))
+    pairs = [(m.weight.detach(), m.bias.detach()) for m in a if isinstance(m, nn.Linear)]
+    with pytest.raises(ValueError, match="needs activation="):
+        fuse([pairs, pairs], correct=True, inputs=X)
+    fuse([pairs, pairs], correct=True, inputs=X, activation=torch.relu)
+    with pytest.raises(ValueError, match="unknown match 'gradients'"):
+        fuse([a, b], match="gradients", inputs=X)
