@@ -265,6 +265,9 @@ def fuse_policies(
     actor_only: bool = False,
     seed: int | None = None,
     names: Sequence[str] | None = None,
+    match: str = "weights",
+    inputs: np.ndarray | torch.Tensor | None = None,
+    correct: bool = False,
 ) -> PPO:
     """Fuse PPO parents into a new PPO, ready to ``.learn()`` when ``env`` is given.
 
@@ -281,6 +284,9 @@ def fuse_policies(
     weight matrices are fused, into a freshly initialised PPO (biases, ``log_std`` and the
     critic stay at their random initialisation); ``seed`` seeds that fresh PPO.
     ``names`` label the parents in error messages (default ``"parent 0"``, ...).
+    ``match``, ``inputs``, ``correct``: the one-shot options of ``fusion.fuse`` (activation
+    matching, the REPAIR-style correction), with ``inputs`` raw observations ``(N, obs_dim)`` as
+    the env emits them (for example the new domain's, from the parents' own rollouts).
     Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
     names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
@@ -291,8 +297,10 @@ def fuse_policies(
     if stats is not None:
         actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
         critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
-    fused_actor = fuse(actors, method=method, weights=weights)
-    fused_critic = fuse(critics, method=method, weights=weights)
+    one_shot = dict(match=match, correct=correct, activation=models[0].policy.activation_fn(),
+                    inputs=None if inputs is None else torch.as_tensor(np.asarray(inputs), dtype=torch.float64))
+    fused_actor = fuse(actors, method=method, weights=weights, **one_shot)
+    fused_critic = fuse(critics, method=method, weights=weights, **one_shot)
     if stats is not None:
         fused_actor = unfold_normalization(fused_actor, stats)
         fused_critic = unfold_normalization(fused_critic, stats)

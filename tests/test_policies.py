@@ -373,3 +373,17 @@ def test_cli_fuses_parents_of_unequal_widths_into_the_first_ones(tmp_path, capsy
     deep = PPO("MlpPolicy", make_env(), policy_kwargs={"net_arch": [64, 64, 64]}, device="cpu")
     with pytest.raises(ValueError, match="different architectures"):
         fuse_policies([narrow, deep])
+
+
+def test_one_shot_options_reach_the_policy_fusion():
+    model = randomize(ppo(0), 11)
+    shuffled = permuted_copy(model)
+    raw = OBS * 0.5
+    fused = fuse_policies([model, shuffled], match="activations", inputs=raw, correct=True)
+    a0, v0 = outputs(model, raw)
+    a, v = outputs(fused, raw)
+    torch.testing.assert_close(a, a0, rtol=1e-4, atol=1e-4)
+    torch.testing.assert_close(v, v0, rtol=1e-4, atol=1e-4)
+    other = randomize(ppo(1), 12)
+    assert not torch.allclose(outputs(fuse_policies([model, other], inputs=raw, correct=True), raw)[0],
+                              outputs(fuse_policies([model, other]), raw)[0])
