@@ -1,0 +1,86 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # One-shot fusion: a fused model worth using before any retraining?
+#
+# Beyond the paper. The paper uses the OT-fused network as an *initialisation*: before
+# retraining, our MNIST fused model answers "no" to almost every image, and our Reacher fused
+# policy earns less on the new domain than either parent. The model-merging literature (OT
+# fusion, Git Re-Basin, REPAIR) offers two reasons. Matching neurons by their incoming weights
+# can pair neurons that compute different things. And the average of two unrelated neurons has
+# a smaller activation spread than either. `renaissance.fusion.fuse` has an option against each:
+#
+# - `match="activations"`: the ground cost between two neurons is the distance between their
+#   activations on a batch of inputs, not between their weights;
+# - `correct=True`: a REPAIR-style correction that rescales each fused neuron's pre-activation so
+#   its mean and std on those inputs are the average of its two matched parents' neurons.
+#
+# Inputs: for MNIST, 2,000 training images of the new task (0 or 1 vs the rest); for Reacher, the
+# new domain's observations from 10 deterministic episodes of each parent. We measure each variant
+# on the new task before any retraining, beside each parent. The bar for a one-shot fusion worth
+# using is at least the better parent's score. The section notebooks stay the paper's protocol.
+
+# %% tags=["parameters"]
+import os
+
+SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+
+# %%
+import pandas as pd
+
+from renaissance import mnist, oneshot, sweep, tasks
+from renaissance.scale import SCALES
+
+assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
+
+# %% [markdown]
+# ## MNIST: new-task test accuracy before retraining
+# The parents of the MNIST notebook (`data/results/mnist/`), one row per variant; means over seeds.
+# "recall of yes" is the share of 0s and 1s the model calls "yes".
+
+# %%
+mnist_config = mnist.MnistConfig.for_scale(SCALE)
+mnist.run_sweep(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
+data = mnist.load_mnist()
+mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
+mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
+mnist_table
+
+# %% [markdown]
+# ## Reacher: new-domain reward before retraining
+# The parents of the Reacher notebook, evaluated on the same 10 new-domain episodes as every arm
+# "before retraining" there (so the parents' rows equal their `eval_new` in that notebook).
+
+# %%
+reacher = tasks.task_config("reacher", SCALE)
+sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None
+seeds = [s for s in reacher.seeds if all(sweep.Job(reacher, SCALE, s, p).done for p in ("parent 1", "parent 2"))]
+reacher_results = {s: oneshot.rl_one_shot(reacher, SCALE, s) for s in seeds}
+reacher_table = pd.DataFrame(oneshot.bar(reacher_results, ("parent 1 alone", "parent 2 alone"))).T
+reacher_table
+
+# %% [markdown]
+# ## Verdict
+
+# %%
+for title, table, score in (("MNIST", mnist_table, "test accuracy (%)"), ("Reacher", reacher_table, "mean")):
+    alone = [i for i in table.index if i.endswith("alone")]
+    fused = table.drop(index=alone)
+    best = fused[score].astype(float).idxmax()
+    worth = [i for i in fused.index if fused.loc[i, "seeds at or above the better parent"] == fused.loc[i, "of seeds"]]
+    print(f"{title}: best one-shot variant {best!r} ({float(fused.loc[best, score]):.2f}); parents "
+          f"{table.loc[alone, score].astype(float).round(2).to_dict()}; at or above the better parent in every "
+          f"seed: {worth or 'none'}; the paper's weights-OT {float(fused.loc['weights-OT (paper)', score]):.2f}.")

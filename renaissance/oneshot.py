@@ -1,0 +1,127 @@
+"""One-shot fusion: how good is a fused model on the new task *before* any retraining?
+
+The paper's fusion matches neurons by their incoming weights and averages them (``"weights-OT"``).
+The model-merging literature knows two reasons why such a model can be poor on its own: weight
+matching can pair neurons that compute different things, and averaging two unrelated neurons
+shrinks their activations' spread. So beside the paper's fusion we measure activation matching
+(``fuse(match="activations")``), the REPAIR-style correction (``fuse(correct=True)``), both, and
+naive averaging with and without the correction, against each parent, on the new task.
+
+Inputs for matching and correction: for MNIST, a batch of the new task's training images; for
+an RL section, observations of the new domain from the parents' own deterministic rollouts
+(episodes seeded apart from the evaluation episodes). Evaluation is exactly the protocol's
+"before retraining" evaluation (same episodes), so the parents' numbers here equal their
+``eval_new`` in the sweep's results.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from . import cache, mnist
+from .fusion import fuse
+from .policies import fuse_policies, merge_stats
+from .protocol import PARENTS, TaskConfig, eval_seed_of, evaluate, kw, make_env, normalize_obs
+from .sweep import job_dir, load_job_model
+
+#: name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
+VARIANTS: dict[str, dict[str, Any]] = {
+    "weights-OT (paper)": dict(method="ot", match="weights", correct=False),
+    "weights-OT + correction": dict(method="ot", match="weights", correct=True),
+    "activations-OT": dict(method="ot", match="activations", correct=False),
+    "activations-OT + correction": dict(method="ot", match="activations", correct=True),
+    "naive averaging": dict(method="average", match="weights", correct=False),
+    "naive averaging + correction": dict(method="average", match="weights", correct=True),
+}
+VERSION = 1  # of the procedure; part of the cache file name
+INPUT_SEED = 90_000  # rollouts for the inputs start here, far from every evaluation seed
+
+
+def rollout_observations(model, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
+                         stats=None) -> np.ndarray:
+    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model``."""
+    env = make_env(env_id, env_kwargs)
+    out = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        done = False
+        while not done:
+            out.append(obs)
+            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+    env.close()
+    return np.asarray(out, dtype=np.float64)
+
+
+def rl_one_shot(task: TaskConfig, scale: str, seed: int, input_episodes: int = 10) -> dict[str, list[float]]:
+    """New-domain evaluation returns of each parent and each ``VARIANTS`` fusion of seed ``seed``'s
+    parents (cached next to the seed's jobs)."""
+    path = job_dir(task, scale, seed, "parent 1").parent / f"one_shot_v{VERSION}.json"
+    if path.exists():
+        return cache.read_json(path)
+    parents = [load_job_model(task, scale, seed, p) for p in PARENTS]
+    new_kwargs = kw(task.new_kwargs)
+    inputs = np.concatenate([rollout_observations(m, task.env_id, new_kwargs, input_episodes, INPUT_SEED + 100 * i, s)
+                             for i, (m, s) in enumerate(parents)])
+    first = eval_seed_of(seed) + 50  # the arms' "before retraining" episodes
+    out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
+           for p, (m, s) in zip(PARENTS, parents)}
+    normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
+    for name, options in VARIANTS.items():
+        fused = fuse_policies([m for m, _ in parents], normalizers=normalizers, inputs=inputs, **options)
+        stats = merge_stats(normalizers) if normalizers is not None else None
+        out[name] = evaluate(fused, task.env_id, new_kwargs, task.eval_episodes, first, stats)
+    cache.atomic_write_json(path, out)
+    return out
+
+
+def mnist_one_shot(config: mnist.MnistConfig, scale: str, seed: int, batch: int = 2000,
+                   data: dict[str, np.ndarray] | None = None) -> dict[str, dict[str, Any]]:
+    """New-task test accuracy, loss and confusion of each parent and each ``VARIANTS`` fusion of
+    seed ``seed``'s MNIST parents; matching and correction use ``batch`` new-task training images."""
+    data = mnist.load_mnist() if data is None else data
+    task = mnist.make_task(data, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
+    parents = mnist.load_parents(config, seed, scale)
+    names = ["".join(map(str, d)) + "s" for d in config.parent_digits]
+    inputs = task.x_train[torch.randperm(len(task.x_train), generator=torch.Generator().manual_seed(seed))[:batch]]
+    out = {f"parent {n} alone": mnist.evaluate(p, task.x_test, task.y_test) for n, p in zip(names, parents)}
+    for name, options in VARIANTS.items():
+        out[name] = mnist.evaluate(fuse(parents, inputs=inputs, **options), task.x_test, task.y_test)
+    return out
+
+
+def mnist_bar(results: dict[int, dict[str, dict[str, Any]]]) -> dict[str, dict[str, float]]:
+    """Per row of ``mnist_one_shot``: mean test accuracy, recall of "yes" and loss (percent) over
+    seeds, and in how many seeds the accuracy reaches the better parent's of that seed."""
+    names = list(next(iter(results.values())))
+    parents = [n for n in names if n.endswith("alone")]
+    out = {}
+    for n in names:
+        rows = list(results.values())
+        out[n] = {"test accuracy (%)": 100 * float(np.mean([r[n]["acc"] for r in rows])),
+                  "recall of yes (%)": 100 * float(np.mean([r[n]["confusion"][0][0] for r in rows])),
+                  "test loss (%)": 100 * float(np.mean([r[n]["loss"] for r in rows])),
+                  "seeds at or above the better parent": int(sum(r[n]["acc"] >= max(r[p]["acc"] for p in parents)
+                                                                 for r in rows)),
+                  "of seeds": len(rows)}
+    return out
+
+
+def bar(results: dict[int, dict[str, list[float]]], parent_names: tuple[str, str]) -> dict[str, dict[str, float]]:
+    """Per variant: the mean new-domain return over seeds, and in how many seeds it reaches the
+    better parent's return of that seed (the bar for a one-shot fusion worth using)."""
+    out = {}
+    names = next(iter(results.values())).keys()
+    for name in names:
+        per_seed = np.array([np.mean(r[name]) for r in results.values()])
+        better = np.array([max(np.mean(r[p]) for p in parent_names) for r in results.values()])
+        out[name] = {"mean": float(per_seed.mean()), "std across seeds": float(per_seed.std(ddof=1)) if len(per_seed) > 1
+                     else float("nan"), "seeds at or above the better parent": int((per_seed >= better).sum()),
+                     "of seeds": len(per_seed)}
+    return out
+
+
+__all__ = ["VARIANTS", "bar", "mnist_bar", "mnist_one_shot", "rl_one_shot", "rollout_observations"]
