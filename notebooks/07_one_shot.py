@@ -57,7 +57,7 @@ mnist.run_sweep(mnist_config, SCALE)  # reads the cached parents (trains them at
 data = mnist.load_mnist()
 mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
 mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
-mnist_table
+mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int})
 
 # %% [markdown]
 # ## Reacher: new-domain reward before retraining
@@ -70,7 +70,7 @@ sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None
 seeds = [s for s in reacher.seeds if all(sweep.Job(reacher, SCALE, s, p).done for p in ("parent 1", "parent 2"))]
 reacher_results = {s: oneshot.rl_one_shot(reacher, SCALE, s) for s in seeds}
 reacher_table = pd.DataFrame(oneshot.bar(reacher_results, ("parent 1 alone", "parent 2 alone"))).T
-reacher_table
+reacher_table.astype({"seeds at or above the better parent": int, "of seeds": int}).round(2)
 
 # %% [markdown]
 # ## Verdict
@@ -84,3 +84,19 @@ for title, table, score in (("MNIST", mnist_table, "test accuracy (%)"), ("Reach
     print(f"{title}: best one-shot variant {best!r} ({float(fused.loc[best, score]):.2f}); parents "
           f"{table.loc[alone, score].astype(float).round(2).to_dict()}; at or above the better parent in every "
           f"seed: {worth or 'none'}; the paper's weights-OT {float(fused.loc['weights-OT (paper)', score]):.2f}.")
+
+# %% [markdown]
+# **Reading the verdict at full scale** (5 seeds each; the printed lines above are the evidence,
+# and where they disagree with this paragraph, they win).
+#
+# - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79 %
+#   (near the share of "no" in the test set: it says "no" to almost everything) to about 86.5 %,
+#   and it helps naive averaging as much. Matching by activations instead of weights changes
+#   little. No variant reaches the better parent (parent 1s, about 89.5 %) in any seed, so none
+#   is a one-shot fusion worth using here.
+# - *Reacher*: no variant clears the bar either. The returns before retraining are small and
+#   vary a lot across seeds, the parents' included (a parent trained on one quadrant earns 2 to 5
+#   on the two-quadrant domain). Naive averaging with the correction has the best mean, and the
+#   paper's weights-OT fusion is close to parent 1.
+# - *Still to do*: retraining the best one-shot variant on Reacher (5 seeds, a sixth arm beside the
+#   five), to see whether a better start also learns faster. It is not run yet.

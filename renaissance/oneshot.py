@@ -114,7 +114,8 @@ def bar(results: dict[int, dict[str, list[float]]], parent_names: tuple[str, str
     """Per variant: the mean new-domain return over seeds, and in how many seeds it reaches the
     better parent's return of that seed (the bar for a one-shot fusion worth using)."""
     out = {}
-    names = next(iter(results.values())).keys()
+    present = next(iter(results.values())).keys()
+    names = [p for p in parent_names if p in present] + [v for v in VARIANTS if v in present]
     for name in names:
         per_seed = np.array([np.mean(r[name]) for r in results.values()])
         better = np.array([max(np.mean(r[p]) for p in parent_names) for r in results.values()])
