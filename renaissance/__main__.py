@@ -159,7 +159,7 @@ def _load_vecnormalize(path: str, model, name: str):
         raise ValueError(f"{path}: not a VecNormalize pickle ({type(e).__name__} while unpickling)") from None
     if not isinstance(obj, VecNormalize):
         raise ValueError(f"{path}: not a VecNormalize pickle (it holds a {type(obj).__name__})")
-    ObsStats.of(obj, path).check(f"{path} (statistics of {name})", model.observation_space.shape)
+    ObsStats.of(obj, path).check(f"{path} (statistics of {name})", model.observation_space)
     return obj
 
 
@@ -215,8 +215,7 @@ def fuse_command(args: argparse.Namespace) -> int:
     stats = None
     if normalizers is not None:
         stats = merge_stats(normalizers)
-        merged = normalizers[0]
-        merged.obs_rms.mean, merged.obs_rms.var, merged.obs_rms.count = stats.mean, stats.var, stats.count
+        merged = stats.apply_to(normalizers[0])
         # An unpickled VecNormalize lacks what its __getstate__ drops; restore placeholders so that
         # it pickles again exactly as VecNormalize.save writes it.
         for attr, value in (("venv", None), ("class_attributes", {}), ("returns", None)):

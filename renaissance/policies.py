@@ -33,6 +33,7 @@ import torch
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.torch_layers import CombinedExtractor, FlattenExtractor
 from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
 
@@ -45,12 +46,27 @@ Method = Literal["ot", "average"]
 # Policy <-> layer lists
 # ---------------------------------------------------------------------------
 
+def obs_layout(space: spaces.Space) -> tuple[tuple[str, int], ...] | None:
+    """For a Dict observation space, its keys and flat sizes in the order SB3's ``CombinedExtractor``
+    concatenates them (the space's own order); None for a Box."""
+    if isinstance(space, spaces.Dict):
+        return tuple((k, int(np.prod(sub.shape))) for k, sub in space.spaces.items())
+    return None
+
+
 def _check_mlp_policy(model: PPO, name: str) -> None:
     if not isinstance(model, PPO):
         raise ValueError(f"{name}: expected a stable-baselines3 PPO model, got {type(model).__name__}")
-    if not isinstance(model.observation_space, spaces.Box) or len(model.observation_space.shape) != 1:
-        raise ValueError(f"{name}: only flat Box observations (MlpPolicy) are supported, "
-                         f"got {model.observation_space}")
+    space, extractor = model.observation_space, model.policy.features_extractor
+    if isinstance(space, spaces.Dict):
+        flat = all(isinstance(s, spaces.Box) and len(s.shape) == 1 for s in space.spaces.values())
+        if not flat or not isinstance(extractor, CombinedExtractor) or not all(
+                isinstance(e, nn.Flatten) for e in extractor.extractors.values()):
+            raise ValueError(f"{name}: only MultiInputPolicy over flat Box keys is supported for Dict observations, "
+                             f"got {space}")
+    elif not isinstance(space, spaces.Box) or len(space.shape) != 1 or not isinstance(extractor, FlattenExtractor):
+        raise ValueError(f"{name}: only flat Box observations (MlpPolicy) or Dicts of them (MultiInputPolicy) "
+                         f"are supported, got {space} with {type(extractor).__name__}")
     if not isinstance(model.action_space, spaces.Box):
         raise ValueError(f"{name}: only Box (Gaussian) action spaces are supported, got {model.action_space}")
 
@@ -91,13 +107,39 @@ def set_critic(model: PPO, layers: LayerList) -> None:
 
 @dataclass
 class ObsStats:
-    """Running observation statistics of a VecNormalize: ``mean``, ``var`` of shape ``(obs_dim,)``."""
+    """Running observation statistics of a VecNormalize: ``mean``, ``var`` of shape ``(obs_dim,)``.
+
+    For Dict observations ``keys`` holds the layout ``((key, size), ...)`` in the order the policy
+    concatenates them, and ``mean``/``var`` are the per-key statistics concatenated the same way
+    (a Dict VecNormalize normalises each key with its own statistics: folding them into the first
+    layer is exact exactly as for a Box)."""
 
     mean: np.ndarray
     var: np.ndarray
     count: float
     epsilon: float = 1e-8
     clip_obs: float = 10.0
+    keys: tuple[tuple[str, int], ...] | None = None
+
+    def per_key(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """``{key: (mean, var)}`` slices for Dict statistics."""
+        if self.keys is None:
+            raise ValueError("these statistics are for a Box observation, not a Dict")
+        out, start = {}, 0
+        for k, n in self.keys:
+            out[k] = (self.mean[start: start + n], self.var[start: start + n])
+            start += n
+        return out
+
+    def apply_to(self, venv: VecNormalize) -> VecNormalize:
+        """Start ``venv``'s observation statistics from these (per key for a Dict)."""
+        if self.keys is None:
+            venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = self.mean.copy(), self.var.copy(), self.count
+            return venv
+        for k, (m, v) in self.per_key().items():
+            rms = venv.obs_rms[k]
+            rms.mean, rms.var, rms.count = m.reshape(rms.mean.shape).copy(), v.reshape(rms.var.shape).copy(), self.count
+        return venv
 
     @classmethod
     def of(cls, venv: VecNormalize | "ObsStats", name: str = "statistics") -> "ObsStats":
@@ -109,16 +151,33 @@ class ObsStats:
         if not venv.norm_obs:
             raise ValueError(f"{name}: this VecNormalize does not normalise observations (norm_obs=False)")
         rms = venv.obs_rms
-        if not isinstance(rms, RunningMeanStd):
-            raise ValueError(f"{name}: dict observation statistics are not supported yet")
+        if isinstance(rms, dict):
+            layout = obs_layout(venv.observation_space)
+            missing = [k for k, _ in layout if k not in rms]
+            if missing:
+                raise ValueError(f"{name}: every Dict key must be normalised, but {missing} are not (norm_obs_keys)")
+            counts = {float(rms[k].count) for k, _ in layout}
+            if len(counts) != 1:
+                raise ValueError(f"{name}: the Dict keys' statistics have different counts {sorted(counts)}")
+            mean = np.concatenate([np.ravel(rms[k].mean) for k, _ in layout])
+            var = np.concatenate([np.ravel(rms[k].var) for k, _ in layout])
+            return cls(mean, var, counts.pop(), float(venv.epsilon), float(venv.clip_obs), layout)
         return cls(rms.mean.copy(), rms.var.copy(), float(rms.count), float(venv.epsilon), float(venv.clip_obs))
 
-    def check(self, name: str, obs_shape: tuple[int, ...] | None = None) -> "ObsStats":
-        """Raise a one-line ``ValueError`` naming ``name`` unless these statistics are usable."""
+    def check(self, name: str, space: spaces.Space | tuple[int, ...] | None = None) -> "ObsStats":
+        """Raise a one-line ``ValueError`` naming ``name`` unless these statistics are usable for
+        observations of ``space`` (a Box's shape, or the space itself)."""
         mean, var = np.asarray(self.mean, dtype=float), np.asarray(self.var, dtype=float)
-        if obs_shape is not None and (mean.shape != tuple(obs_shape) or var.shape != tuple(obs_shape)):
-            raise ValueError(f"{name}: normalisation statistics have shape {mean.shape} but the model observes "
-                             f"{tuple(obs_shape)}")
+        layout = obs_layout(space) if isinstance(space, spaces.Space) else None
+        if layout is not None or self.keys is not None:
+            if layout != self.keys:
+                raise ValueError(f"{name}: normalisation statistics are for observations {self.keys} but the model "
+                                 f"observes {layout}")
+        else:
+            obs_shape = space.shape if isinstance(space, spaces.Space) else space
+            if obs_shape is not None and (mean.shape != tuple(obs_shape) or var.shape != tuple(obs_shape)):
+                raise ValueError(f"{name}: normalisation statistics have shape {mean.shape} but the model observes "
+                                 f"{tuple(obs_shape)}")
         if not (np.isfinite(mean).all() and np.isfinite(var).all()):
             raise ValueError(f"{name}: normalisation statistics contain NaN or infinite values")
         if (var < 0).any():
@@ -131,12 +190,16 @@ class ObsStats:
         return self
 
     def to_json(self) -> dict:
-        return {"mean": np.asarray(self.mean).tolist(), "var": np.asarray(self.var).tolist(), "count": self.count,
-                "epsilon": self.epsilon, "clip_obs": self.clip_obs}
+        d = {"mean": np.asarray(self.mean).tolist(), "var": np.asarray(self.var).tolist(), "count": self.count,
+             "epsilon": self.epsilon, "clip_obs": self.clip_obs}
+        if self.keys is not None:  # only then: Box statistics keep the exact file they always had
+            d["keys"] = [list(k) for k in self.keys]
+        return d
 
     @classmethod
     def from_json(cls, d: dict) -> "ObsStats":
-        return cls(np.array(d["mean"]), np.array(d["var"]), d["count"], d["epsilon"], d["clip_obs"])
+        keys = tuple((k, int(n)) for k, n in d["keys"]) if "keys" in d else None
+        return cls(np.array(d["mean"]), np.array(d["var"]), d["count"], d["epsilon"], d["clip_obs"], keys)
 
     @property
     def std(self) -> np.ndarray:
@@ -169,11 +232,13 @@ def merge_stats(stats: Sequence[VecNormalize | ObsStats]) -> ObsStats:
     Accepts ``VecNormalize`` wrappers or ``ObsStats``: what the fused model normalises with.
     """
     stats = [ObsStats.of(s, f"parent {i}") for i, s in enumerate(stats)]
+    if len({s.keys for s in stats}) != 1:
+        raise ValueError("the parents' normalisation statistics are for different observation layouts")
     rms = RunningMeanStd(shape=stats[0].mean.shape)
     rms.mean, rms.var, rms.count = stats[0].mean.copy(), stats[0].var.copy(), stats[0].count
     for st in stats[1:]:
         rms.update_from_moments(st.mean, st.var, st.count)
-    return ObsStats(rms.mean, rms.var, rms.count, stats[0].epsilon, stats[0].clip_obs)
+    return ObsStats(rms.mean, rms.var, rms.count, stats[0].epsilon, stats[0].clip_obs, stats[0].keys)
 
 
 # ---------------------------------------------------------------------------
@@ -194,9 +259,10 @@ def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | O
                 raise ValueError(f"{name}: parameter {pname} contains NaN or infinite values")
     ref, ref_name = models[0], names[0]
     for m, name in zip(models[1:], names[1:]):
-        if m.observation_space.shape != ref.observation_space.shape:
-            raise ValueError(f"{name} observes shape {m.observation_space.shape} but {ref_name} "
-                             f"{ref.observation_space.shape} (different observation spaces)")
+        if obs_layout(m.observation_space) != obs_layout(ref.observation_space) or (
+                m.observation_space.shape != ref.observation_space.shape):
+            what = lambda x: obs_layout(x.observation_space) or x.observation_space.shape  # noqa: E731
+            raise ValueError(f"{name} observes {what(m)} but {ref_name} {what(ref)} (different observation spaces)")
         if m.action_space.shape != ref.action_space.shape:
             raise ValueError(f"{name} acts with shape {m.action_space.shape} but {ref_name} "
                              f"{ref.action_space.shape} (different action spaces)")
@@ -213,8 +279,7 @@ def _check_parents(models: Sequence[PPO], normalizers: Sequence[VecNormalize | O
         raise ValueError(f"got {len(normalizers)} normalisation statistics for {len(models)} parents")
     if any(n is None for n in normalizers):
         raise ValueError("either every parent or none has normalisation statistics")
-    return [ObsStats.of(n, name).check(name, m.observation_space.shape)
-            for n, m, name in zip(normalizers, models, names)]
+    return [ObsStats.of(n, name).check(name, m.observation_space) for n, m, name in zip(normalizers, models, names)]
 
 
 def _same_depth(a: PPO, b: PPO) -> bool:
@@ -252,8 +317,7 @@ def _normalized_env(env, stats: ObsStats, parents: Sequence[VecNormalize | ObsSt
         gamma = first.gamma if isinstance(first, VecNormalize) else 0.99
         venv = VecNormalize(venv, norm_obs=True, norm_reward=norm_reward, clip_obs=stats.clip_obs,
                             epsilon=stats.epsilon, gamma=gamma)
-    venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats.mean.copy(), stats.var.copy(), stats.count
-    return venv
+    return stats.apply_to(venv)
 
 
 def fuse_policies(

@@ -113,14 +113,18 @@ def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, normalize: 
     if normalize:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
         if stats is not None:
-            venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = stats.mean.copy(), stats.var.copy(), stats.count
+            stats.apply_to(venv)
     return venv
 
 
-def normalize_obs(obs: np.ndarray, stats: ObsStats | None) -> np.ndarray:
-    """What a VecNormalize with ``stats`` would feed the policy (``obs`` unchanged for None)."""
+def normalize_obs(obs: np.ndarray | dict[str, np.ndarray], stats: ObsStats | None) -> np.ndarray | dict[str, np.ndarray]:
+    """What a VecNormalize with ``stats`` would feed the policy (``obs`` unchanged for None; a
+    Dict observation key by key)."""
     if stats is None:
         return obs
+    if stats.keys is not None:
+        return {k: np.clip((np.asarray(obs[k]) - m) / np.sqrt(v + stats.epsilon), -stats.clip_obs,
+                           stats.clip_obs).astype(np.float32) for k, (m, v) in stats.per_key().items()}
     return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
 
 

@@ -387,3 +387,94 @@ def test_one_shot_options_reach_the_policy_fusion():
     other = randomize(ppo(1), 12)
     assert not torch.allclose(outputs(fuse_policies([model, other], inputs=raw, correct=True), raw)[0],
                               outputs(fuse_policies([model, other]), raw)[0])
+
+
+# --- Dict observations (MultiInputPolicy, as FetchReach's) --------------------------------------
+
+class DictEnv(__import__("gymnasium").Env):
+    """A goal-style Dict observation (keys in FetchReach's order) and a Box action."""
+
+    def __init__(self, sizes=(("achieved_goal", 3), ("desired_goal", 3), ("observation", 4))):
+        from gymnasium import spaces as sp
+
+        self.observation_space = sp.Dict({k: sp.Box(-5, 5, (n,)) for k, n in sizes})
+        self.action_space = sp.Box(-1, 1, (2,))
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        return self.observation_space.sample(), {}
+
+    def step(self, action):
+        return self.observation_space.sample(), 0.0, False, False, {}
+
+
+def dict_ppo(seed, sizes=None):
+    env = DictEnv() if sizes is None else DictEnv(sizes)
+    return randomize(PPO("MultiInputPolicy", env, seed=seed, n_steps=64, batch_size=32, device="cpu"), seed + 50)
+
+
+DICT_OBS = {k: np.random.default_rng(3).normal(size=(16, n)).astype(np.float32)
+            for k, n in (("achieved_goal", 3), ("desired_goal", 3), ("observation", 4))}
+
+
+def dict_outputs(model, obs):
+    with torch.no_grad():
+        t = {k: torch.as_tensor(v) for k, v in obs.items()}
+        return model.policy.get_distribution(t).distribution.mean, model.policy.predict_values(t)
+
+
+def test_multi_input_policy_permuted_copy_fuses_back():
+    model = dict_ppo(0)
+    fused = fuse_policies([model, permuted_copy(model)])
+    for got, want in zip(dict_outputs(fused, DICT_OBS), dict_outputs(model, DICT_OBS)):
+        torch.testing.assert_close(got, want)
+
+
+def dict_vecnormalize(seed):
+    venv = VecNormalize(DummyVecEnv([DictEnv]), norm_reward=False)
+    rng = np.random.default_rng(seed)
+    for k, rms in venv.obs_rms.items():
+        rms.mean, rms.var, rms.count = rng.normal(size=rms.mean.shape), rng.uniform(0.2, 3, size=rms.var.shape), 500.0
+    return venv
+
+
+def test_multi_input_policy_under_per_key_normalisation_keeps_actions_in_raw_space():
+    a = dict_ppo(1)
+    va, vb = dict_vecnormalize(1), dict_vecnormalize(2)
+    sa, sb = ObsStats.of(va), ObsStats.of(vb)
+    assert sa.keys == (("achieved_goal", 3), ("desired_goal", 3), ("observation", 4))
+    b = copy.deepcopy(a)
+    set_actor(b, permute_hidden(unfold_normalization(fold_normalization(actor_layers(a), sa), sb), 3))
+    set_critic(b, permute_hidden(unfold_normalization(fold_normalization(critic_layers(a), sa), sb), 4))
+    fused = fuse_policies([a, b], normalizers=[va, vb], env=DummyVecEnv([DictEnv]))
+    merged = fused.get_vec_normalize_env()
+    assert set(merged.obs_rms) == {"achieved_goal", "desired_goal", "observation"}
+    stats = ObsStats.of(merged)
+    raw = {k: v * 0.5 for k, v in DICT_OBS.items()}
+    for got, want in zip(dict_outputs(fused, protocol.normalize_obs(raw, stats)),
+                         dict_outputs(a, protocol.normalize_obs(raw, sa))):
+        torch.testing.assert_close(got, want, rtol=1e-4, atol=1e-4)
+
+
+def test_multi_input_parents_must_share_keys_and_shapes():
+    with pytest.raises(ValueError, match="different observation spaces"):
+        fuse_policies([dict_ppo(0), dict_ppo(1, sizes=(("achieved_goal", 3), ("goal", 3), ("observation", 4)))])
+    with pytest.raises(ValueError, match="different observation spaces"):
+        fuse_policies([dict_ppo(0), dict_ppo(1, sizes=(("achieved_goal", 3), ("desired_goal", 3), ("observation", 5)))])
+    with pytest.raises(ValueError, match="different observation spaces"):
+        fuse_policies([dict_ppo(0), ppo(0)])
+    with pytest.raises(ValueError, match="normalisation statistics are for observations"):
+        fuse_policies([dict_ppo(0), dict_ppo(1)], normalizers=[stats(1, dim=10), stats(2, dim=10)])
+
+
+def test_cli_fuses_multi_input_zips_with_dict_vecnormalize(tmp_path, capsys):
+    for i in (1, 2):
+        dict_ppo(i).save(tmp_path / f"p{i}.zip")
+        dict_vecnormalize(i).save(tmp_path / f"v{i}.pkl")
+    assert main(["fuse", str(tmp_path / "p1.zip"), str(tmp_path / "p2.zip"), "--out", str(tmp_path / "f.zip"),
+                 "--vecnormalize", str(tmp_path / "v1.pkl"), str(tmp_path / "v2.pkl"),
+                 "--out-vecnormalize", str(tmp_path / "f.pkl")]) == 0
+    merged = VecNormalize.load(str(tmp_path / "f.pkl"), DummyVecEnv([DictEnv]))
+    expected = merge_stats([ObsStats.of(dict_vecnormalize(1)), ObsStats.of(dict_vecnormalize(2))])
+    np.testing.assert_allclose(ObsStats.of(merged).mean, expected.mean)
+    assert "(64, 10) -> (64, 64) -> (2, 64)" in capsys.readouterr().out
