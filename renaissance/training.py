@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import torch
+from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -72,8 +73,13 @@ class PPOConfig:
         return {**d, "policy_kwargs": {"net_arch": {"pi": arch, "vf": arch}}}
 
 
-def new_ppo(config: PPOConfig, env: Any, seed: int | None, policy: str = "MlpPolicy") -> PPO:
-    """A freshly initialised SB3 PPO on ``env`` (CPU, silent): exactly ``PPO(policy, env, seed=seed, ...)``."""
+def new_ppo(config: PPOConfig, env: Any, seed: int | None, policy: str | None = None) -> PPO:
+    """A freshly initialised SB3 PPO on ``env`` (CPU, silent): exactly ``PPO(policy, env, seed=seed, ...)``.
+
+    ``policy`` defaults to ``MlpPolicy``, or ``MultiInputPolicy`` for Dict observations (FetchReach):
+    the same 2x64 MLPs, reading the Dict's keys concatenated."""
+    if policy is None:
+        policy = "MultiInputPolicy" if isinstance(env.observation_space, spaces.Dict) else "MlpPolicy"
     return PPO(policy, env, seed=seed, device="cpu", verbose=0, **config.kwargs())
 
 

@@ -4,6 +4,8 @@
   targets in the given quadrants, 150 steps.
 - ``renaissance/Walker2DPower-v0``, ``renaissance/HalfCheetahPower-v0`` (``power_coefs={joint: c}``):
   pybullet Walker2D / HalfCheetah with chosen joint power coefficients, 1000 steps.
+- ``renaissance/FetchReachRegions-v0`` (``include=((h0, h1), (v0, v1)), ...``, ``exclude=...``):
+  gymnasium-robotics' FetchReach-v4 with goals in a region of the camera's view, 50 steps.
 """
 from gymnasium.envs.registration import register, registry
 
@@ -15,6 +17,8 @@ _IDS = {
                                          max_episode_steps=1000, reward_threshold=2500.0),
     "renaissance/HalfCheetahPower-v0": dict(entry_point="renaissance.envs.locomotion:HalfCheetahPowerEnv",
                                             max_episode_steps=1000, reward_threshold=3000.0),
+    "renaissance/FetchReachRegions-v0": dict(entry_point="renaissance.envs.fetch:FetchReachRegionsEnv",
+                                             max_episode_steps=50),
 }
 for _id, _spec in _IDS.items():
     if _id not in registry:
