@@ -72,9 +72,38 @@ class HalfCheetahConfig(TaskConfig):
     new_kwargs: tuple = (("power_coefs", _cheetah(1.0, 1.0)),)
 
 
+# FetchReach regions, in the default camera's view (renaissance.envs.fetch): h to the right, v up,
+# both in [-1, 1] over the stock goal cube. The paper gives no coordinates. Parent 1: "bottom left
+# of the workspace", the lower-left quadrant. Parent 2: "top right", the upper-right quadrant.
+# New domain: "anywhere over the workspace, excluding the corners": the whole view minus its four
+# corner squares (|h| > 0.5 and |v| > 0.5), so it overlaps the parents' quadrants except at their corners.
+_WHOLE = (((-1.0, 1.0), (-1.0, 1.0)),)
+_CORNERS = tuple(((h0, h1), (v0, v1)) for h0, h1 in ((-1.0, -0.5), (0.5, 1.0)) for v0, v1 in ((-1.0, -0.5), (0.5, 1.0)))
+
+
+@dataclass(frozen=True)
+class FetchReachConfig(TaskConfig):
+    """FetchReach (MuJoCo, Dict observations, sparse reward): goals bottom left / top right of the
+    workspace for the parents, anywhere but the corners for the new domain (regions: see above)."""
+
+    CLAIM: ClassVar[str] = ("the fused agent ... surpassing -2.5 rewards per episode by 25,000 timesteps ... it takes "
+                            "approximately 100,000 timesteps for the next best agent")
+    name: str = "fetchreach"
+    env_id: str = "renaissance/FetchReachRegions-v0"
+    parent_kwargs: tuple = ((("include", (((-1.0, 0.0), (-1.0, 0.0)),)),),
+                            (("include", (((0.0, 1.0), (0.0, 1.0)),)),))
+    new_kwargs: tuple = (("exclude", _CORNERS), ("include", _WHOLE))
+    retrain_steps: int = 200_000
+    """paper: 200k steps per retraining arm on FetchReach"""
+    curve_every: int = 5_000
+    """the claim is at 25k steps: a 5k grid resolves it"""
+    threshold: float | None = -2.5
+    """the claim's "surpassing -2.5 rewards per episode" """
+
+
 #: Every RL section's config, by the name the command line takes.
 TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
-                                      "halfcheetah": HalfCheetahConfig}
+                                      "halfcheetah": HalfCheetahConfig, "fetchreach": FetchReachConfig}
 
 
 def task_config(name: str, scale: str = "full", trainer: str | None = None) -> TaskConfig:
@@ -94,4 +123,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["HalfCheetahConfig", "PPOConfig", "ReacherConfig", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
+__all__ = ["FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
