@@ -25,7 +25,8 @@ takes them (fresh, or loaded from zips) and ``learn`` writes back parameters, Ad
 ``num_timesteps`` and the last observations, so each saves as a normal zip that ``PPO.load``
 reads and ``.learn()`` continues.
 
-Supported: ``MlpPolicy`` PPO with Box observations and actions, no gSDE, no ``target_kl``, no
+Supported: ``MlpPolicy`` PPO with Box observations, or ``MultiInputPolicy`` over Dicts of flat
+Boxes (the keys concatenated as SB3 does), Box actions, no gSDE, no ``target_kl``, no
 ``clip_range_vf``, one env per agent, identical hyperparameters and architectures.
 """
 from __future__ import annotations
@@ -42,10 +43,12 @@ import torch
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
-from stable_baselines3.common.policies import ActorCriticPolicy
-from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.common.policies import ActorCriticPolicy, MultiInputActorCriticPolicy
+from stable_baselines3.common.torch_layers import CombinedExtractor, FlattenExtractor
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
+
+from .policies import obs_layout
 
 #: hyperparameters every agent of a population must share
 SHARED = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef", "vf_coef", "max_grad_norm",
@@ -83,11 +86,14 @@ def _check(models: Sequence[PPO]) -> None:
         name = f"agent {k}"
         if not isinstance(m, PPO):
             raise ValueError(f"{name}: expected a stable-baselines3 PPO, got {type(m).__name__}")
-        if type(m.policy) is not ActorCriticPolicy or not isinstance(m.policy.features_extractor, FlattenExtractor):
-            raise ValueError(f"{name}: only MlpPolicy (ActorCriticPolicy with FlattenExtractor) is supported, "
-                             f"got {type(m.policy).__name__}")
-        if not isinstance(m.observation_space, spaces.Box) or not isinstance(m.action_space, spaces.Box):
-            raise ValueError(f"{name}: only Box observations and actions are supported")
+        extractor = m.policy.features_extractor
+        flat = isinstance(extractor, FlattenExtractor) or (
+            isinstance(extractor, CombinedExtractor) and all(isinstance(e, nn.Flatten) for e in extractor.extractors.values()))
+        if type(m.policy) not in (ActorCriticPolicy, MultiInputActorCriticPolicy) or not flat:
+            raise ValueError(f"{name}: only MlpPolicy, or MultiInputPolicy over flat Box keys, is supported, "
+                             f"got {type(m.policy).__name__} with {type(extractor).__name__}")
+        if not isinstance(m.action_space, spaces.Box):
+            raise ValueError(f"{name}: only Box actions are supported")
         if m.get_env() is None or m.get_env().num_envs != 1:
             raise ValueError(f"{name}: needs its own env with exactly one environment (model.set_env)")
         if m.use_sde or m.target_kl is not None or m.clip_range_vf is not None or m.policy.squash_output:
@@ -100,7 +106,8 @@ def _check(models: Sequence[PPO]) -> None:
                                  f"a population shares its hyperparameters")
         if m.policy.optimizer_kwargs != ref.policy.optimizer_kwargs:
             raise ValueError(f"{name}: Adam settings {m.policy.optimizer_kwargs} differ from agent 0's")
-        if m.observation_space.shape != ref.observation_space.shape or m.action_space.shape != ref.action_space.shape:
+        if (obs_layout(m.observation_space) != obs_layout(ref.observation_space)
+                or m.observation_space.shape != ref.observation_space.shape or m.action_space.shape != ref.action_space.shape):
             raise ValueError(f"{name}: observation/action shapes differ from agent 0's")
         if m.policy.net_arch != ref.policy.net_arch or m.policy.activation_fn is not ref.policy.activation_fn:
             raise ValueError(f"{name}: architecture {m.policy.net_arch} differs from agent 0's {ref.policy.net_arch}")
@@ -135,6 +142,10 @@ class Population:
         self.K = len(models)
         ref = models[0]
         self.act = ref.policy.activation_fn()
+        # Dict observations (MultiInputPolicy): the keys concatenated as SB3's CombinedExtractor does
+        self.layout = obs_layout(ref.observation_space)
+        n_obs = sum(n for _, n in self.layout) if self.layout else int(np.prod(ref.observation_space.shape))
+        self.flat_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         seeds = list(seeds) if seeds is not None else [m.seed if m.seed is not None else k for k, m in enumerate(models)]
         if len(seeds) != self.K:
             raise ValueError(f"got {len(seeds)} seeds for {self.K} agents")
@@ -225,7 +236,7 @@ class Population:
         """One step of a one-env VecEnv: ``(obs, reward, done, info)`` as SB3's VecEnv gives them."""
         if type(venv) is not DummyVecEnv:  # VecNormalize and others: their own step
             o, r, d, infos = venv.step(action)
-            return o[0], r[0], d[0], infos[0]
+            return ({k: v[0] for k, v in o.items()} if isinstance(o, dict) else o[0]), r[0], d[0], infos[0]
         # DummyVecEnv.step_wait for one env, without its deep copy of the info dicts
         env = venv.envs[0]
         obs, reward, terminated, truncated, info = env.step(action[0])
@@ -236,6 +247,17 @@ class Population:
             obs, venv.reset_infos[0] = env.reset()
         return obs, reward, done, info
 
+    def _flat(self, obs) -> np.ndarray:
+        """One observation (a Box's array, or a Dict's arrays) as the flat ``(obs_dim,)`` float32 vector."""
+        if self.layout is None:
+            return np.asarray(obs, dtype=np.float32).reshape(-1)
+        return np.concatenate([np.asarray(obs[k], dtype=np.float32).reshape(-1) for k, _ in self.layout])
+
+    @staticmethod
+    def _batched(obs):
+        """One observation in a one-env VecEnv's layout (``model._last_obs``)."""
+        return {k: np.asarray(v)[None] for k, v in obs.items()} if isinstance(obs, dict) else np.asarray(obs)[None]
+
     def collect(self, buffer: RolloutBuffer, episodes: list[Episodes]) -> None:
         """One rollout of ``n_steps`` per agent into ``buffer`` (``n_envs=K``), with GAE."""
         envs = [m.get_env() for m in self.models]
@@ -243,7 +265,9 @@ class Population:
         low, high = ref.action_space.low, ref.action_space.high
         act_dim = ref.action_space.shape[0]
         buffer.reset()
-        obs = np.concatenate([m._last_obs for m in self.models]).astype(np.float32)
+        unbatch = lambda o: {k: v[0] for k, v in o.items()} if isinstance(o, dict) else o[0]  # noqa: E731
+        raw = [unbatch(m._last_obs) for m in self.models]
+        obs = np.stack([self._flat(o) for o in raw])
         starts = np.concatenate([m._last_episode_starts for m in self.models])
         dones = np.zeros(self.K, dtype=bool)
         for _ in range(ref.n_steps):
@@ -261,7 +285,8 @@ class Population:
             new_obs = np.empty_like(obs)
             terminal: list[tuple[int, np.ndarray]] = []
             for k, (m, env) in enumerate(zip(self.models, envs)):
-                new_obs[k], rewards[k], dones[k], info = self._step(env, clipped[k: k + 1])
+                raw[k], rewards[k], dones[k], info = self._step(env, clipped[k: k + 1])
+                new_obs[k] = self._flat(raw[k])
                 m.num_timesteps += 1
                 if "episode" in info:
                     episodes[k].append((int(m.num_timesteps), round(float(info["episode"]["r"]), 4),
@@ -271,7 +296,7 @@ class Population:
                     terminal.append((k, info["terminal_observation"]))
             for k, t_obs in terminal:  # SB3's bootstrap of a truncated episode (its issue #633)
                 with torch.inference_mode():
-                    x = torch.as_tensor(np.asarray(t_obs, dtype=np.float32)).view(1, 1, -1).expand(self.K, 1, -1)
+                    x = torch.as_tensor(self._flat(t_obs)).view(1, 1, -1).expand(self.K, 1, -1)
                     rewards[k] += ref.gamma * float(self.values(x)[k, 0])
             buffer.add(obs, actions_np, rewards, starts, values, log_probs)
             obs, starts = new_obs, dones.copy()
@@ -279,7 +304,7 @@ class Population:
             last_values = self.values(torch.as_tensor(obs).unsqueeze(1)).squeeze(1)
         buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
         for k, m in enumerate(self.models):
-            m._last_obs, m._last_episode_starts = obs[k: k + 1].copy(), starts[k: k + 1].copy()
+            m._last_obs, m._last_episode_starts = self._batched(raw[k]), starts[k: k + 1].copy()
 
     # ------------------------------------------------------------------
     # updates
@@ -348,7 +373,7 @@ class Population:
                 m.num_timesteps, m._episode_num, m._n_updates = 0, 0, 0
             self._reset()
         target = ref.num_timesteps + total_timesteps
-        buffer = RolloutBuffer(ref.n_steps, ref.observation_space, ref.action_space, device="cpu",
+        buffer = RolloutBuffer(ref.n_steps, self.flat_space, ref.action_space, device="cpu",
                                gamma=ref.gamma, gae_lambda=ref.gae_lambda, n_envs=self.K)
         episodes: list[Episodes] = [[] for _ in range(self.K)]
         t0 = time.perf_counter()

@@ -185,3 +185,26 @@ def test_population_rejects_mismatched_agents():
         Population([a, no_env])
     with pytest.raises(ValueError, match="at least one agent"):
         Population([])
+
+
+def test_dict_observation_agents_train_export_and_continue(tmp_path):
+    """MultiInputPolicy agents (FetchReach's Dict observations), one of them under VecNormalize."""
+    config = PPOConfig(n_steps=64, batch_size=32, n_epochs=1)
+    fetch = "renaissance/FetchReachRegions-v0"
+    models = [new_ppo(config, protocol.make_vec_env(fetch, {}, s, normalize=n), s) for s, n in ((0, False), (1, True))]
+    pop = Population(models)
+    assert pop.flat_space.shape == (16,)
+    episodes, _ = pop.learn(128)
+    assert [len(e) for e in episodes] == [2, 2]  # 50-step episodes
+    obs = models[0].get_env().reset()
+    flat = torch.as_tensor(np.concatenate([obs[k] for k in ("achieved_goal", "desired_goal", "observation")], 1),
+                           dtype=torch.float32)
+    with torch.no_grad():
+        mean, _ = pop.forward(flat.unsqueeze(0).expand(2, -1, -1))
+    models[0].save(tmp_path / "a.zip")
+    loaded = PPO.load(tmp_path / "a.zip", device="cpu")
+    with torch.no_grad():
+        got = loaded.policy.get_distribution({k: torch.as_tensor(v) for k, v in obs.items()}).distribution.mean
+    torch.testing.assert_close(got, mean[0], rtol=1e-5, atol=1e-6)
+    assert models[1].get_vec_normalize_env().obs_rms["desired_goal"].count > 128
+    models[0].learn(64, reset_num_timesteps=False)  # SB3 continues from the population's last (Dict) observation
