@@ -128,22 +128,41 @@ def normalize_obs(obs: np.ndarray | dict[str, np.ndarray], stats: ObsStats | Non
     return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
 
 
-def evaluate(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-             stats: ObsStats | None = None) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes; episode ``k`` is reset with ``seed + k``."""
+def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
+                      stats: ObsStats | None = None) -> tuple[list[float], list[float] | None]:
+    """Returns of ``episodes`` deterministic episodes (episode ``k`` is reset with ``seed + k``), and
+    each episode's final ``info["is_success"]`` where the env reports one (FetchReach), else None."""
     env = make_env(env_id, env_kwargs)
-    returns = []
+    returns, successes = [], []
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
-        total, done = 0.0, False
+        total, done, info = 0.0, False, {}
         while not done:
             action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-            obs, reward, terminated, truncated, _ = env.step(action)
+            obs, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
             done = terminated or truncated
         returns.append(total)
+        if "is_success" in info:
+            successes.append(float(info["is_success"]))
     env.close()
-    return returns
+    return returns, (successes if len(successes) == episodes else None)
+
+
+def evaluate(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
+             stats: ObsStats | None = None) -> list[float]:
+    """Returns of ``episodes`` deterministic episodes; episode ``k`` is reset with ``seed + k``."""
+    return evaluate_episodes(model, env_id, env_kwargs, episodes, seed, stats)[0]
+
+
+def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs: tuple[dict[str, Any], int]) -> dict[str, Any]:
+    """``{name: returns}`` of each ``name=(env_kwargs, first seed)``, plus ``name_success`` where reported."""
+    out = {}
+    for name, (env_kwargs, first) in runs.items():
+        out[name], success = evaluate_episodes(model, task.env_id, env_kwargs, task.eval_episodes, first, stats)
+        if success is not None:
+            out[f"{name}_success"] = success
+    return out
 
 
 def curve_on_grid(episodes: list[tuple[int, float, int]], total_steps: int, every: int) -> tuple[list[int], list[float]]:
@@ -255,8 +274,7 @@ def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
         first = eval_seed_of(seed)
         result = {
             "job": name, "seed": seed, "env_kwargs": env_kwargs, "steps": task.parent_steps, **record,
-            "eval_own": evaluate(model, task.env_id, env_kwargs, task.eval_episodes, first + i, stats),
-            "eval_new": evaluate(model, task.env_id, kw(task.new_kwargs), task.eval_episodes, first + 50, stats),
+            **_evaluations(model, task, stats, eval_own=(env_kwargs, first + i), eval_new=(kw(task.new_kwargs), first + 50)),
             "episodes": episodes, "grid": grid, "curve": curve,
         }
         return result, Artifact.of(model, stats)
@@ -270,14 +288,14 @@ def start_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | 
     new_kwargs = kw(task.new_kwargs)
     model, stats = make_arm(task, seed, name, parents)
     first = eval_seed_of(seed) + 50  # same new-domain episodes for every arm (and parents)
-    before = evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats)
+    before = _evaluations(model, task, stats, eval_before=(new_kwargs, first))
 
     def finish(episodes, record):
         stats = ObsStats.of(model.get_vec_normalize_env()) if task.ppo.normalize_obs else None
         grid, curve = curve_on_grid(episodes, task.retrain_steps, task.curve_every)
         result = {
-            "job": name, "seed": seed, "steps": task.retrain_steps, **record, "eval_before": before,
-            "eval_after": evaluate(model, task.env_id, new_kwargs, task.eval_episodes, first, stats),
+            "job": name, "seed": seed, "steps": task.retrain_steps, **record, **before,
+            **_evaluations(model, task, stats, eval_after=(new_kwargs, first)),
             "episodes": episodes, "grid": grid, "curve": curve,
         }
         return result, Artifact.of(model, stats)
@@ -312,7 +330,7 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 
 __all__ = [
-    "ARMS", "Artifact", "PARENTS", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "kw", "make_arm",
+    "ARMS", "Artifact", "PARENTS", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
     "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]
