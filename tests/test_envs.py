@@ -81,3 +81,35 @@ def test_target_mark_lands_on_the_rendered_target():
         rows, cols = np.nonzero(red)
         assert len(rows) > 3, "target not visible"
         assert abs(rows.mean() - row) < 3 and abs(cols.mean() - col) < 3
+
+
+def test_a_collected_copy_of_an_env_leaves_other_envs_connected():
+    """gymnasium's env checker and SB3 copies deep-copy envs: the copy must not disconnect anyone."""
+    import copy
+    import gc
+
+    env = gym.make(ID, quadrants=(1,))
+    env.reset(seed=0)
+    clone = copy.deepcopy(env)
+    env.close()  # frees the client id ...
+    other = gym.make(ID, quadrants=(2,), render_mode="rgb_array")
+    other.reset(seed=0)  # ... which the next env may get again
+    del clone
+    gc.collect()
+    assert other.render().shape == (360, 480, 3)  # still connected
+    other.step(other.action_space.sample())
+
+
+def test_renders_survive_the_first_env_of_the_session_closing():
+    """pybullet's debug camera fails for every client once client 0 is gone; renders must not need it."""
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym, renaissance.envs\n"
+            "first = gym.make('renaissance/ReacherQuadrants-v0', quadrants=(1,)); first.reset(seed=0); first.close()\n"
+            "for env_id in ('renaissance/ReacherQuadrants-v0', 'renaissance/Walker2DPower-v0'):\n"
+            "    env = gym.make(env_id, render_mode='rgb_array'); env.reset(seed=0)\n"
+            "    assert env.render().std() > 0\n"
+            "print('rendered')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "rendered", out.stderr[-500:]

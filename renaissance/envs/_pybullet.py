@@ -41,15 +41,45 @@ def quiet_c_output(fds: tuple[int, ...] = (1, 2)) -> Iterator[None]:
 
 with quiet_c_output():
     import pybullet  # noqa: E402,F401  (prints its build time on import)
+from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 
-class QuietConnect:
-    """Mixin for pybullet-envs-gymnasium envs: the reset that connects a client prints nothing."""
+class OwnedBulletClient(BulletClient):
+    """A ``BulletClient`` that disconnects only its own connection when garbage collected.
+
+    A copy of an env (``copy.deepcopy``, as gymnasium's env checker and SB3 model copies make)
+    copies its ``BulletClient`` with the same client id; when the copy is collected, the stock
+    ``__del__`` disconnects that id, which by then may belong to another env. This one remembers
+    which object connected and lets copies go quietly.
+    """
+
+    def __del__(self):
+        if self.__dict__.get("_owner") == id(self):
+            super().__del__()
+
+
+class PybulletFixes:
+    """Mixin for pybullet-envs-gymnasium envs, fixing what breaks a long session or a notebook:
+
+    - the reset that connects a client prints nothing (no ``argv[0]=`` lines);
+    - its client is an ``OwnedBulletClient`` (a collected copy disconnects nobody);
+    - ``camera_adjust`` runs only for ``render_mode="human"``: it only moves the GUI's debug camera
+      (``rgb_array`` renders compute their own view matrix), and pybullet's
+      ``getDebugVisualizerCamera`` raises "Not connected to physics server" for every client once
+      client 0 has disconnected, i.e. as soon as a session's first env is closed.
+    """
+
+    def camera_adjust(self):
+        if getattr(self, "render_mode", None) == "human":
+            super().camera_adjust()
 
     def reset(self, *args, **kwargs):
         if getattr(self, "physicsClientId", 0) < 0:  # this reset connects
             with quiet_c_output((1,)):
-                return super().reset(*args, **kwargs)
+                out = super().reset(*args, **kwargs)
+            self._p.__class__ = OwnedBulletClient
+            self._p._owner = id(self._p)
+            return out
         return super().reset(*args, **kwargs)
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 
-from ._pybullet import QuietConnect  # first: silences pybullet's import
+from ._pybullet import PybulletFixes  # first: silences pybullet's import
 from pybullet_envs_gymnasium.gym_locomotion_envs import HalfCheetahBulletEnv, Walker2DBulletEnv
 from pybullet_envs_gymnasium.robot_locomotors import HalfCheetah, Walker2D
 
@@ -80,7 +80,7 @@ class _FollowCamera:
         return {j.joint_name: j.power_coef for j in self.robot.ordered_joints}
 
 
-class Walker2DPowerEnv(QuietConnect, _FollowCamera, Walker2DBulletEnv):
+class Walker2DPowerEnv(PybulletFixes, _FollowCamera, Walker2DBulletEnv):
     """``Walker2DBulletEnv`` whose joints have ``power_coefs`` (paper: feet 40/10 and 20/25; new 30/30)."""
 
     def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None):
@@ -91,7 +91,7 @@ class Walker2DPowerEnv(QuietConnect, _FollowCamera, Walker2DBulletEnv):
         self._follow()
 
 
-class HalfCheetahPowerEnv(QuietConnect, _FollowCamera, HalfCheetahBulletEnv):
+class HalfCheetahPowerEnv(PybulletFixes, _FollowCamera, HalfCheetahBulletEnv):
     """``HalfCheetahBulletEnv`` whose joints have ``power_coefs``."""
 
     def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None):

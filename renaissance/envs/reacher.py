@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._pybullet import QuietConnect  # first: silences pybullet's import
+from ._pybullet import PybulletFixes  # first: silences pybullet's import
 from pybullet_envs_gymnasium.gym_manipulator_envs import ReacherBulletEnv
 from pybullet_envs_gymnasium.robot_manipulators import Reacher
 
@@ -53,7 +53,7 @@ class QuadrantReacher(Reacher):
                                         rgbaColor=TARGET_RGBA)
 
 
-class ReacherQuadrantsEnv(QuietConnect, ReacherBulletEnv):
+class ReacherQuadrantsEnv(PybulletFixes, ReacherBulletEnv):
     """``ReacherBulletEnv`` with targets in ``quadrants`` (e.g. ``(1,)``, ``(2,)``, ``(1, 2)``)."""
 
     def __init__(self, quadrants: Sequence[int] = (1, 2), render_mode: str | None = None):
