@@ -1,6 +1,7 @@
 """Tables and figures shared by the notebooks: mean +- spread, learning-curve bands, confusion matrices."""
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
@@ -30,11 +31,13 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
     colors = arm_colors(list(runs))
     for arm, y in runs.items():
         y = np.asarray(y, dtype=float)
-        m = np.nanmean(y, axis=0)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # windows where no episode ended: NaN, not drawn
+            m = np.nanmean(y, axis=0)
+            se = np.nanstd(y, axis=0, ddof=1) / np.sqrt(len(y)) if len(y) > 1 else None
         label = f"{arm} (ours)" if arm in ours else arm
         ax.plot(x, m, color=colors[arm], ls="--" if arm in ours else "-", label=label)
-        if len(y) > 1:
-            se = np.nanstd(y, axis=0, ddof=1) / np.sqrt(len(y))
+        if se is not None:
             ax.fill_between(x, m - 1.96 * se, m + 1.96 * se, color=colors[arm], alpha=0.2, lw=0)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)

@@ -204,13 +204,19 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                 ready = isolated[:1] if not running else []
             elif any(u in suspects for u in running.values()):
                 ready = []
-            for u in ready[: max(0, max_workers - len(running))]:
-                running[executor.submit(execute_unit, u, [inputs_of(j) for j in u])] = u
-                pending.remove(u)
-            if not running:
-                break  # only units blocked by failures remain
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
             broken = False
+            for u in ready[: max(0, max_workers - len(running))]:
+                try:
+                    running[executor.submit(execute_unit, u, [inputs_of(j) for j in u])] = u
+                except BrokenProcessPool:  # a worker died since the last wait: rebuild below
+                    if not own:
+                        raise
+                    broken = True
+                    break
+                pending.remove(u)
+            if not running and not broken:
+                break  # only units blocked by failures remain
+            finished = wait(running, return_when=FIRST_COMPLETED)[0] if running else set()
             for fut in finished:
                 u = running.pop(fut)
                 try:

@@ -8,6 +8,12 @@ from typing import ClassVar
 from .protocol import TaskConfig
 from .training import PPOConfig
 
+#: The trainer of the sections that came after the population trainer's check: it ran the whole
+#: Reacher section again and agreed with SB3's loop on every evaluation of every job (5 seeds a
+#: side; notebooks/02_reacher.py, tests/test_trainer_agreement.py), several times faster.
+#: Reacher itself keeps SB3's loop: its committed results are SB3's.
+LATER_SECTIONS_TRAINER = "population"
+
 #: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).
 SMOKE = dict(parent_steps=2048, retrain_steps=2048, eval_episodes=2, curve_every=512, seeds=(0,))
 SMOKE_PPO = dict(n_steps=512)
@@ -38,6 +44,8 @@ class Walker2dConfig(TaskConfig):
 
     CLAIM: ClassVar[str] = ("the fused agent is the only one that achieves high consistent performance, "
                             "surpassing 1000 rewards per episode by the end of the retraining period")
+    trainer: str = LATER_SECTIONS_TRAINER
+    """the population trainer (see LATER_SECTIONS_TRAINER): the same PPO as SB3's loop, checked on Reacher"""
     name: str = "walker2d"
     env_id: str = "renaissance/Walker2DPower-v0"
     parent_kwargs: tuple = ((("power_coefs", _coefs(foot_joint=40.0, foot_left_joint=10.0)),),
@@ -66,6 +74,8 @@ class HalfCheetahConfig(TaskConfig):
 
     CLAIM: ClassVar[str] = ("the fused agent learns much faster than the new agent, and overtakes the parent "
                             "agents by the end")
+    trainer: str = LATER_SECTIONS_TRAINER
+    """the population trainer (see LATER_SECTIONS_TRAINER): the same PPO as SB3's loop, checked on Reacher"""
     name: str = "halfcheetah"
     env_id: str = "renaissance/HalfCheetahPower-v0"
     parent_kwargs: tuple = ((("power_coefs", _cheetah(4 / 3, 2 / 3)),), (("power_coefs", _cheetah(2 / 3, 4 / 3)),))
@@ -88,6 +98,8 @@ class FetchReachConfig(TaskConfig):
 
     CLAIM: ClassVar[str] = ("the fused agent ... surpassing -2.5 rewards per episode by 25,000 timesteps ... it takes "
                             "approximately 100,000 timesteps for the next best agent")
+    trainer: str = LATER_SECTIONS_TRAINER
+    """the population trainer (see LATER_SECTIONS_TRAINER): the same PPO as SB3's loop, checked on Reacher"""
     name: str = "fetchreach"
     env_id: str = "renaissance/FetchReachRegions-v0"
     parent_kwargs: tuple = ((("include", (((-1.0, 0.0), (-1.0, 0.0)),)),),

@@ -41,3 +41,9 @@ def test_task_names_and_errors():
 def test_the_reacher_cache_key_never_moves():
     """The committed Reacher results live under this key: a change here orphans them."""
     assert tasks.ReacherConfig().key() == "ed019e54d5a8"
+
+
+def test_sections_after_the_reacher_check_use_the_population_trainer():
+    assert tasks.ReacherConfig().trainer == "sb3"  # its committed results are SB3's loop
+    for name in ("walker2d", "halfcheetah", "fetchreach"):
+        assert tasks.task_config(name).trainer == tasks.LATER_SECTIONS_TRAINER == "population"

@@ -68,14 +68,14 @@ def test_rollout_forwards_run_in_inference_mode_and_training_keeps_autograd():
 
 def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert main(["bench", "reacher", "--steps", "2048", "--json", str(out)]) == 0
+    assert main(["bench", "reacher", "--steps", "2048", "--population", "1", "3", "--json", str(out)]) == 0
     import json
 
     report = json.loads(out.read_text())
     assert report["simulator_steps_per_second"] > 0 and report["simulator_in_loop_steps_per_second"] > 0
-    assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project"}
+    assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3"}
     assert report["max_abs_param_diff"] == 0.0
     printed = capsys.readouterr().out
-    assert "PPO: project" in printed and "x sb3" in printed
+    assert "PPO: project" in printed and "PPO: population_k3" in printed and "x sim in loop" in printed
     assert main(["bench", "reacher", "--steps", "1000"]) == 2
     assert "multiple of the rollout length n_steps=2048" in capsys.readouterr().err
