@@ -267,10 +267,32 @@ if pop_results:
                        "population": pd.DataFrame(summaries.threshold_summary(pop_reach)).T}, axis=1))
 
 # %%
-pop_rate = {r["population_size"]: r["population_steps_per_second"] for s in pop_results.values() for r in s.values()}
+pop_rate = pd.DataFrame([r for s in pop_results.values() for r in s.values()]).groupby("population_size")[
+    "population_steps_per_second"].mean().to_dict() if pop_results else {}
 sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
 agree = [k for k, v in comparison.items() if v["agrees"]]
 print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "
       f"{[k for k, v in comparison.items() if not v['agrees']] or 'none'}.")
 print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
       + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(pop_rate.items())) + ".")
+
+# %% [markdown]
+# **Reading the check at full scale** (5 seeds a side; the printed lines above are the evidence,
+# and where they disagree with this paragraph, they win).
+#
+# - *Agreement*: all 14 rows agree, for the parents on their own and on the new domain, and for
+#   every arm before and after retraining. One thing to watch: the fused arm's training curve runs
+#   below SB3's for most of the budget, inside the bands, and it still ends at about 14 after
+#   retraining against SB3's 15.6. The row closest to the level is the fused start before
+#   retraining (Welch p ≈ 0.05, against a level of 0.0036). Those starts depend on which parents
+#   each trainer produced, and one seed's fused start is much better under SB3. "new: eval_before"
+#   is the same in both columns (to 1e-6), as it must be: a fresh PPO from the same seed, before
+#   any training.
+# - *Power*: with 5 seeds a side, only large differences can be detected. The Mann-Whitney U test
+#   cannot reach a level of 0.0036 at all (its smallest two-sided p for 5 against 5 is 0.008), so
+#   Welch's test carries the check. The steps to 15 tell the same story as SB3's: the fused and
+#   naive arms get there first (median 90k-105k steps), in 4 of 5 seeds here against 5 of 5.
+# - *Decision*: the Walker2d, HalfCheetah and FetchReach sweeps use the population trainer
+#   (`tasks.LATER_SECTIONS_TRAINER`). Reacher's own section stays on the SB3 results above.
+# - *Cost*: this rerun took about 46 minutes of wall time on both cores, evaluations included. The
+#   SB3 sweep's jobs trained for 4.3 core-hours (about 2.2 hours on both cores).

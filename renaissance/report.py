@@ -41,6 +41,8 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
             ax.fill_between(x, m - 1.96 * se, m + 1.96 * se, color=colors[arm], alpha=0.2, lw=0)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    if np.nanmax(np.abs(x)) >= 10_000:  # timesteps: 100k, not 100000
+        ax.xaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v / 1000:.0f}k"))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
 
