@@ -42,7 +42,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import display
 
-from renaissance import paper, protocol, render, summaries, sweep, tasks, training
+from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import plot_bands, plot_domains, plot_frames, reward_table
@@ -211,6 +211,12 @@ print(f"4. Fused passes {claim['threshold']} by {claim['fused_steps']:,} steps i
 print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.2f}, naive averaging "
       f"{before['naive averaging']['mean']:.2f}, originals {before['original 1']['mean']:.2f} / "
       f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
+
+# %% [markdown]
+# The paper's claims as a table (`renaissance.claims`: the same rows the cross-task notebook shows):
+
+# %%
+pd.DataFrame(claims.rows(claims.reacher(results, claim["threshold"]))).drop(columns="section")
 
 # %% [markdown]
 # **Reading the verdict at full scale** (committed results; the printed lines above are the

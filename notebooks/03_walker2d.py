@@ -38,7 +38,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, display
 
-from renaissance import paper, render, summaries, sweep, tasks
+from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
                                 reward_table, throughput_tables)
@@ -171,16 +171,8 @@ if bench is not None:
 # Computed from the numbers above, claim by claim.
 
 # %%
-end = {arm: summaries.curve_end(results, arm) for arm in ARMS}
-above = {arm: int((v > config.threshold).sum()) for arm, v in end.items()}
-best = max(ARMS, key=lambda a: after[a]["mean"])
-top = {k: max(ARMS, key=lambda a: extremes[a][k]) for k in ("min", "max", "mean")}
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
-print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
-      f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}.")
-print(f"2. Training curve above {config.threshold:.0f} at the end (mean of the last 5 windows), seeds per arm: {above}; "
-      f"the paper: only the fused agent.")
-print(f"3. Highest mean evaluation reward after retraining (paper: fused): {best} ({after[best]['mean']:.0f}; "
-      f"fused {after['fused']['mean']:.0f} ± {after['fused']['seed_std']:.0f} across seeds).")
-print(f"4. Highest min / max / mean episode reward (paper: fused for all three): {top}.")
-print(f"5. Before retraining on the new domain: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
+      f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "
+      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(columns="section")

@@ -43,7 +43,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, display
 
-from renaissance import paper, render, summaries, sweep, tasks
+from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
                                 reward_table, throughput_tables)
@@ -175,22 +175,8 @@ if bench is not None:
 # Computed from the numbers above, claim by claim.
 
 # %%
-speed = {arm: summaries.curve_mean(results, arm) for arm in ARMS}  # per seed: mean over the whole curve
-end = {arm: summaries.curve_end(results, arm) for arm in ARMS}  # per seed: the last 5 windows
-faster = int((speed["fused"] > speed["new"]).sum())
-overtakes = {a: int((end["fused"] > end[a]).sum()) for a in ("original 1", "original 2")}
-best = max(ARMS, key=lambda a: after[a]["mean"])
-steadiest = min(ARMS, key=lambda a: extremes[a]["std"])
-n = len(results)
-print(f"Scale: {SCALE}, {n} seeds, trainer {trainers}.")
-print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
-      f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}.")
-print(f"2. Fused learns faster than new (mean of the whole training curve): in {faster}/{n} seeds "
-      f"(fused {speed['fused'].mean():.0f}, new {speed['new'].mean():.0f}).")
-print(f"3. Fused ahead of the retrained parents at the end (last 5 windows), seeds: {overtakes} "
-      f"(fused {end['fused'].mean():.0f}, originals {end['original 1'].mean():.0f} / {end['original 2'].mean():.0f}).")
-print(f"4. Highest mean evaluation reward after retraining (paper: fused): {best} ({after[best]['mean']:.0f}; "
-      f"fused {after['fused']['mean']:.0f} ± {after['fused']['seed_std']:.0f} across seeds).")
-print(f"5. Lowest evaluation std after retraining (paper: fused): {steadiest} ({extremes[steadiest]['std']:.0f}; "
-      f"fused {extremes['fused']['std']:.0f}).")
-print(f"6. Before retraining on the new domain: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
+print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
+      f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
+      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+pd.DataFrame(claims.rows(claims.halfcheetah(results))).drop(columns="section")

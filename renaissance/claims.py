@@ -1,0 +1,128 @@
+"""The paper's text claims, checked against our results: one function per RL section.
+
+Each returns ``Claim`` rows (what the paper says, its number, ours, and a verdict) computed from
+``summaries`` of a sweep's results. The section notebooks print them, and the cross-task notebook
+tabulates the same rows, so a verdict is computed in one place only.
+
+Verdicts over seeds: a claim about "the" run holds for our seeds when it holds in a majority of
+them ("reproduced"), in some but not most ("partly"), or in none ("not reproduced"). A claim with
+several parts is "partly" when only some parts hold.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from . import paper, summaries
+from .protocol import ARMS
+
+REPRODUCED, PARTLY, NOT = "reproduced", "partly", "not reproduced"
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and our verdict on it."""
+
+    section: str
+    claim: str
+    paper: str
+    ours: str
+    verdict: str
+
+    def row(self) -> dict[str, str]:
+        return asdict(self)
+
+
+def by_seeds(hits: int, n: int) -> str:
+    """"reproduced" in a majority of ``n`` seeds, "partly" in some, else "not reproduced"."""
+    return REPRODUCED if hits > n / 2 else PARTLY if hits > 0 else NOT
+
+
+def by_parts(parts: Sequence[bool]) -> str:
+    return REPRODUCED if all(parts) else PARTLY if any(parts) else NOT
+
+
+def _table_v(section: str, results: summaries.Results) -> tuple[str, dict, Claim]:
+    """The arm with the highest mean after retraining, the episode extremes, and the claim row."""
+    after = summaries.eval_table(results, ARMS, "eval_after")
+    best = max(ARMS, key=lambda a: after[a]["mean"])
+    row = Claim(section, "Table V: the fused agent has the highest mean reward after retraining",
+                f"fused {paper.RETRAINED[section]['fused'][0]:.2f}",
+                f"{best} {after[best]['mean']:.2f} (fused {after['fused']['mean']:.2f})",
+                REPRODUCED if best == "fused" else NOT)
+    return best, summaries.episode_extremes(results, ARMS, "eval_after"), row
+
+
+def reacher(results: summaries.Results, threshold: float = 15.0) -> list[Claim]:
+    """Table V's top row and spread; "fused surpasses 15 after 200,000 timesteps; the next best ~350,000"."""
+    claim = paper.SPEED_CLAIMS["Reacher"]
+    _, extremes, best = _table_v("Reacher", results)
+    steadiest = min(ARMS, key=lambda a: extremes[a]["std"])
+    reach = summaries.threshold_table(results, threshold)
+    n = len(results)
+    fused_by = sum(s is not None and s <= claim["fused_steps"] for s in reach["fused"])
+    others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
+    rival = max(others_by, key=others_by.get)
+    return [
+        best,
+        Claim("Reacher", "Table V: the fused agent has the smallest episode std after retraining", "fused 7.37",
+              f"{steadiest} {extremes[steadiest]['std']:.2f} (fused {extremes['fused']['std']:.2f})",
+              REPRODUCED if steadiest == "fused" else NOT),
+        Claim("Reacher", "the fused agent surpasses 15 rewards per episode by 200,000 timesteps", "200k",
+              f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
+        Claim("Reacher", "the next best agent needs about 350,000 timesteps", "350k",
+              f"{rival}: {others_by[rival]} of {n} seeds by 200k", by_seeds(n - others_by[rival], n)),
+    ]
+
+
+def walker2d(results: summaries.Results, threshold: float = 1000.0) -> list[Claim]:
+    """"The fused agent is the only one ... surpassing 1000 ... by the end"; "the highest minimum,
+    maximum and mean reward" over 10 evaluation episodes."""
+    _, extremes, best = _table_v("Walker2d", results)
+    n = len(results)
+    above = {a: int((summaries.curve_end(results, a) > threshold).sum()) for a in ARMS}
+    others = max(v for a, v in above.items() if a != "fused")
+    top = {k: max(ARMS, key=lambda a: extremes[a][k]) for k in ("min", "max", "mean")}
+    only = REPRODUCED if above["fused"] > n / 2 and others <= n / 2 else PARTLY if above["fused"] > 0 else NOT
+    return [
+        best,
+        Claim("Walker2d", "the fused agent is the only one surpassing 1000 per episode by the end of retraining",
+              "fused only", f"seeds above 1000 at the end: {above}", only),
+        Claim("Walker2d", "the fused agent has the highest minimum, maximum and mean evaluation reward",
+              "fused, all three", f"highest: {top}", by_parts([v == "fused" for v in top.values()])),
+    ]
+
+
+def halfcheetah(results: summaries.Results) -> list[Claim]:
+    """"The fused agent learns much faster than the new agent, and overtakes the parent agents by the
+    end"; "the highest mean reward and lowest standard deviation"."""
+    best_arm, extremes, best = _table_v("HalfCheetah", results)
+    n = len(results)
+    speed = {a: summaries.curve_mean(results, a) for a in ARMS}
+    end = {a: summaries.curve_end(results, a) for a in ARMS}
+    faster = int((speed["fused"] > speed["new"]).sum())
+    ahead = [int((end["fused"] > end[a]).sum()) for a in ("original 1", "original 2")]
+    steadiest = min(ARMS, key=lambda a: extremes[a]["std"])
+    return [
+        best,
+        Claim("HalfCheetah", "the fused agent learns much faster than the new agent", "faster",
+              f"whole-curve mean higher in {faster} of {n} seeds", by_seeds(faster, n)),
+        Claim("HalfCheetah", "the fused agent overtakes the parent agents by the end of retraining", "overtakes both",
+              f"ahead of original 1 / 2 at the end in {ahead[0]} / {ahead[1]} of {n} seeds",
+              by_parts([h > n / 2 for h in ahead])),
+        Claim("HalfCheetah", "the fused agent has the highest mean and the lowest std of evaluation reward",
+              "fused, both", f"highest mean {best_arm}, lowest std {steadiest}",
+              by_parts([best.verdict == REPRODUCED, steadiest == "fused"])),
+    ]
+
+
+SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah}
+
+
+def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
+    return [c.row() for c in claims]
+
+
+__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "halfcheetah", "reacher",
+           "rows", "walker2d"]

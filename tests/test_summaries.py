@@ -1,0 +1,42 @@
+"""Summaries and claims over seeds: the verdict rules on made-up results."""
+import numpy as np
+
+from renaissance import claims, summaries
+from renaissance.protocol import ARMS, PARENTS
+
+
+def fake(seed_curves, after):
+    """{seed: {job: result}} with given per-arm curves and evaluation returns."""
+    out = {}
+    for s, (curves, evals) in enumerate(zip(seed_curves, after)):
+        jobs = {p: {"eval_own": [1.0], "eval_new": [1.0]} for p in PARENTS}
+        for a in ARMS:
+            jobs[a] = {"curve": curves[a], "grid": list(range(1, len(curves[a]) + 1)), "eval_before": [0.0],
+                       "eval_after": evals[a]}
+        out[s] = jobs
+    return out
+
+
+def test_walker_claim_verdicts():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    curves["fused"] = [1200.0] * 5
+    evals = {a: [100.0, 200.0] for a in ARMS}
+    evals["fused"] = [300.0, 1500.0]
+    res = fake([curves] * 3, [evals] * 3)
+    c = {x.claim: x.verdict for x in claims.walker2d(res)}
+    assert c["the fused agent is the only one surpassing 1000 per episode by the end of retraining"] == claims.REPRODUCED
+    assert c["the fused agent has the highest minimum, maximum and mean evaluation reward"] == claims.REPRODUCED
+    curves2 = dict(curves, new=[1100.0] * 5)
+    c2 = {x.claim: x.verdict for x in claims.walker2d(fake([curves2] * 3, [evals] * 3))}
+    assert c2["the fused agent is the only one surpassing 1000 per episode by the end of retraining"] == claims.PARTLY
+
+
+def test_by_seeds_and_parts():
+    assert [claims.by_seeds(h, 5) for h in (0, 2, 3)] == [claims.NOT, claims.PARTLY, claims.REPRODUCED]
+    assert claims.by_parts([True, False]) == claims.PARTLY and claims.by_parts([False]) == claims.NOT
+
+
+def test_curve_end_and_mean_ignore_empty_windows():
+    res = fake([{a: [1.0, float("nan"), 3.0, 5.0] for a in ARMS}], [{a: [0.0] for a in ARMS}])
+    assert summaries.curve_end(res, "fused", windows=2)[0] == 4.0
+    assert summaries.curve_mean(res, "fused")[0] == 3.0
