@@ -117,5 +117,64 @@ def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: flo
             "agrees": bool(not (welch < level) and not (mwu < level)),
         }
     return out
-__all__ = ["compare_runs", "curve_end", "curve_mean", "curves_by_arm", "episode_extremes", "eval_table", "seed_means", "steps_to_threshold", "threshold_summary",
-           "threshold_table"]
+
+
+
+# ---------------------------------------------------------------------------
+# Statistics across seeds and tasks (the cross-task notebook)
+# ---------------------------------------------------------------------------
+
+def bootstrap_ci(values: np.ndarray, confidence: float = 0.95, resamples: int = 10_000, seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of ``values`` (one per seed); NaN for fewer than 2."""
+    from scipy import stats
+
+    values = np.asarray(values, dtype=float)
+    if len(values) < 2 or np.all(values == values[0]):
+        return (float("nan"), float("nan")) if len(values) < 2 else (float(values[0]), float(values[0]))
+    ci = stats.bootstrap((values,), np.mean, confidence_level=confidence, n_resamples=resamples, method="percentile",
+                         random_state=np.random.default_rng(seed)).confidence_interval
+    return float(ci.low), float(ci.high)
+
+
+def normalized_finals(results_by_task: dict[str, Results], names: tuple[str, ...] = ARMS, key: str = "eval_after") -> dict[str, dict[str, np.ndarray]]:
+    """Per task, per arm, each seed's mean ``key`` return scaled to [0, 1] by the task's range: 0 is
+    the lowest per-seed mean of any arm on that task, 1 the highest (so tasks weigh alike)."""
+    out = {}
+    for task, results in results_by_task.items():
+        raw = {n: seed_means(results, n, key) for n in names}
+        lo, hi = min(v.min() for v in raw.values()), max(v.max() for v in raw.values())
+        out[task] = {n: (v - lo) / (hi - lo) if hi > lo else np.zeros_like(v) for n, v in raw.items()}
+    return out
+
+
+def iqm(x: np.ndarray) -> float:
+    """Interquartile mean: the mean of the middle 50 % (robust, and efficient with few runs)."""
+    from scipy import stats
+
+    return float(stats.trim_mean(np.asarray(x, dtype=float), 0.25))
+
+
+def aggregate_iqm(scores: dict[str, dict[str, np.ndarray]], name: str, resamples: int = 5_000, seed: int = 0,
+                  confidence: float = 0.95) -> tuple[float, float, float]:
+    """IQM of arm ``name``'s normalised scores pooled over tasks, with a stratified bootstrap interval
+    (seeds resampled within each task)."""
+    rng = np.random.default_rng(seed)
+    pooled = np.concatenate([s[name] for s in scores.values()])
+    boots = [iqm(np.concatenate([rng.choice(s[name], len(s[name])) for s in scores.values()])) for _ in range(resamples)]
+    a = (1 - confidence) / 2
+    return iqm(pooled), float(np.quantile(boots, a)), float(np.quantile(boots, 1 - a))
+
+
+def probability_of_improvement(scores: dict[str, dict[str, np.ndarray]], x: str, y: str) -> float:
+    """P(a run of ``x`` beats a run of ``y``) on a random task: per task the Mann-Whitney U
+    statistic over all seed pairs (ties count half), averaged over tasks."""
+    per_task = []
+    for s in scores.values():
+        a, b = s[x][:, None], s[y][None, :]
+        per_task.append(float(((a > b) + 0.5 * (a == b)).mean()))
+    return float(np.mean(per_task))
+
+
+__all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "probability_of_improvement", "seed_means",
+           "steps_to_threshold", "threshold_summary", "threshold_table"]

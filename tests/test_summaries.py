@@ -40,3 +40,14 @@ def test_curve_end_and_mean_ignore_empty_windows():
     res = fake([{a: [1.0, float("nan"), 3.0, 5.0] for a in ARMS}], [{a: [0.0] for a in ARMS}])
     assert summaries.curve_end(res, "fused", windows=2)[0] == 4.0
     assert summaries.curve_mean(res, "fused")[0] == 3.0
+
+
+def test_statistics_across_tasks():
+    scores = {"a": {"x": np.array([1.0, 1.0, 1.0]), "y": np.array([0.0, 0.0, 0.0])},
+              "b": {"x": np.array([0.5, 0.5]), "y": np.array([0.5, 0.5])}}
+    assert summaries.probability_of_improvement(scores, "x", "y") == (1.0 + 0.5) / 2
+    assert summaries.iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0, -100.0, 1.5, 2.5])) == np.mean([1.0, 1.5, 2.0, 2.5])
+    mid, lo, hi = summaries.aggregate_iqm(scores, "x", resamples=200)
+    assert lo <= mid <= hi
+    lo, hi = summaries.bootstrap_ci(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    assert 1.0 <= lo < 3.0 < hi <= 5.0

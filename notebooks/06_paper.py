@@ -1,0 +1,124 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # The paper as a whole: Tables I, IV and V across tasks, every claim, statistics over seeds
+#
+# Each section notebook makes one column of the paper's tables. This one puts the columns side by
+# side, as the paper lays its tables out, with ours beside the paper's. It reads the committed
+# results and trains nothing, so a section whose results are not committed yet shows as pending.
+# The claims come from `renaissance.claims`, the same functions the section notebooks print.
+
+# %% tags=["parameters"]
+import os
+
+SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI) or "full" (the paper)
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import display
+
+from renaissance import claims, mnist, paper, protocol, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance.report import architecture_table
+from renaissance.scale import SCALES
+
+assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
+SECTIONS = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah", "FetchReach": "fetchreach"}
+configs = {title: tasks.task_config(name, SCALE) for title, name in SECTIONS.items()}
+results = {title: sweep.load_results(c, SCALE) for title, c in configs.items()}
+pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
+          name="committed results").to_frame()
+
+# %% [markdown]
+# ## Table I: network widths (input, hidden 1, hidden 2, output)
+
+# %%
+widths = {"MNIST": [784] + [m.out_features for m in mnist.make_mlp() if hasattr(m, "out_features")],
+          **{t: architecture_table(c, t)["ours, actor"].tolist() for t, c in configs.items()}}
+pd.DataFrame({t: {"paper": paper.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")} for t in paper.ARCHITECTURE
+              if t in widths}).T
+
+# %% [markdown]
+# ## Fig. 2: the RL environments (one render of each new domain)
+
+# %%
+fig, axes = plt.subplots(1, len(configs), figsize=(16, 3.6))
+for ax, (title, c) in zip(axes, configs.items()):
+    env = protocol.make_env(c.env_id, kw(c.new_kwargs), render_mode="rgb_array")
+    env.reset(seed=0)
+    ax.imshow(env.render())
+    ax.set_title(title)
+    ax.axis("off")
+    env.close()
+plt.show()
+
+# %% [markdown]
+# ## Table IV (parents on their own variant) and Table V (after retraining)
+# Each cell is the paper's mean, then ours as the mean over seeds with a 95 % percentile bootstrap
+# interval over seeds in brackets.
+
+# %%
+def cell(t: str, name: str, key: str, paper_value) -> str:
+    r = results[t]
+    ours = "pending"
+    if r:
+        v = summaries.seed_means(r, name, key)
+        lo, hi = summaries.bootstrap_ci(v)
+        ours = f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]" if len(v) > 1 else f"{v.mean():.2f}"
+    return f"{paper_value[0]:.2f} | {ours}"
+
+
+table_iv = pd.DataFrame({t: {p: cell(t, p, "eval_own", paper.PARENTS[t][k]) for p, k in zip(PARENTS, ("first", "second"))}
+                         for t in configs})
+paper_rows = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
+              "naive averaging": "naive averaging"}
+table_v = pd.DataFrame({t: {a: cell(t, a, "eval_after", paper.RETRAINED[t][paper_rows[a]]) for a in ARMS}
+                        for t in configs})
+display(table_iv.rename_axis("Table IV: paper | ours"))
+table_v.rename_axis("Table V: paper | ours")
+
+# %% [markdown]
+# ## Every claim of the paper's RL sections
+
+# %%
+rows = []
+for t, name in SECTIONS.items():
+    if name in claims.SECTIONS and results[t]:
+        rows += claims.rows(claims.SECTIONS[name](results[t]))
+    else:
+        rows.append({"section": t, "claim": "(all)", "paper": "", "ours": "", "verdict": "pending"})
+pd.DataFrame(rows)
+
+# %% [markdown]
+# ## Across tasks: normalised final returns, IQM and probability of improvement
+# Each task's per-seed final returns (after retraining) are scaled to [0, 1] by that task's range
+# over every arm and seed, so the tasks weigh alike. The interquartile mean (IQM) pools all tasks'
+# runs of an arm. Its 95 % interval comes from a stratified bootstrap: seeds are resampled within
+# each task. P(fused > arm) is the chance that a fused run beats a run of the other arm on a task
+# drawn at random (per task the Mann-Whitney statistic; ties count half). These statistics follow
+# Agarwal et al. (2021), computed with `scipy` rather than `rliable`, whose pins clash with this
+# environment's pandas.
+
+# %%
+done = {t: r for t, r in results.items() if r}
+scores = summaries.normalized_finals(done)
+aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
+aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, "fused", a) if a != "fused" else np.nan
+                               for a in ARMS]
+print(f"tasks pooled: {list(done)}")
+aggregate.round(3)
