@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 import torch
 
-from renaissance import mnist, paper
+from renaissance import claims, mnist, paper
 from renaissance.fusion import fuse
 from renaissance.report import mean_std, plot_bands, plot_confusion, plot_predictions
 from renaissance.scale import SCALES
@@ -200,6 +200,12 @@ print(f"3. Lowest final test loss (Table III, paper: fused): {best_loss} "
 print(f"4. Fused meets 95%/90% by epoch {claim['fused_epochs']} in {fused_by_2}/{len(results)} seeds; "
       f"seeds in which another arm meets it before epoch {claim['next_best_epochs']}: {others_before_4}.")
 print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averaging']:.2%}.")
+
+# %% [markdown]
+# The paper's claims as a table (`renaissance.claims`: the same rows the cross-task notebook shows):
+
+# %%
+pd.DataFrame(claims.rows(claims.mnist(results))).drop(columns="section")
 
 # %% [markdown]
 # **Reading the verdict at full scale** (committed results, 5 seeds; the printed lines above

@@ -93,10 +93,11 @@ display(table_iv.rename_axis("Table IV: paper | ours"))
 table_v.rename_axis("Table V: paper | ours")
 
 # %% [markdown]
-# ## Every claim of the paper's RL sections
+# ## Every claim of the paper's sections
 
 # %%
-rows = []
+mnist_results = mnist.run_sweep(mnist.MnistConfig.for_scale(SCALE), SCALE)  # reads the cache at full scale
+rows = claims.rows(claims.mnist(mnist_results))
 for t, name in SECTIONS.items():
     if name in claims.SECTIONS and results[t]:
         rows += claims.rows(claims.SECTIONS[name](results[t]))

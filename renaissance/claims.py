@@ -14,6 +14,8 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import numpy as np
+
 from . import paper, summaries
 from .protocol import ARMS
 
@@ -117,6 +119,36 @@ def halfcheetah(results: summaries.Results) -> list[Claim]:
     ]
 
 
+def mnist(results: list[dict[str, Any]]) -> list[Claim]:
+    """Table III ("the fused model exhibits the highest final test accuracy as well as the lowest
+    final test loss") and the speed claim ("surpassing 95 % / 90 % after only 2 epochs ... at
+    least 4 epochs for the next best"), from ``renaissance.mnist.run_sweep``'s results."""
+    from . import mnist as mn
+
+    arms = [a for a in mn.ARMS if a in paper.MNIST_RETRAINED]
+    acc = {a: float(np.mean([r["arms"][a]["test"]["acc"] for r in results])) for a in arms}
+    loss = {a: float(np.mean([r["arms"][a]["test"]["loss"] for r in results])) for a in arms}
+    best_acc, best_loss = max(arms, key=acc.get), min(arms, key=loss.get)
+    c = paper.MNIST_CLAIM
+    reach = mn.epochs_to_claim(results, c["train_acc"], c["val_acc"])
+    n = len(results)
+    fused_by = sum(e is not None and e <= c["fused_epochs"] for e in reach["fused"])
+    early = {a: sum(e is not None and e < c["next_best_epochs"] for e in reach[a]) for a in arms if a != "fused"}
+    rival = max(early, key=early.get)
+    return [
+        Claim("MNIST", "Table III: the fused model has the highest final test accuracy", "fused 98.3 %",
+              f"{best_acc} {100 * acc[best_acc]:.2f} % (fused {100 * acc['fused']:.2f} %)",
+              REPRODUCED if best_acc == "fused" else NOT),
+        Claim("MNIST", "Table III: the fused model has the lowest final test loss", "fused 7.96 %",
+              f"{best_loss} {100 * loss[best_loss]:.2f} % (fused {100 * loss['fused']:.2f} %)",
+              REPRODUCED if best_loss == "fused" else NOT),
+        Claim("MNIST", "the fused model passes 95 % training and 90 % validation accuracy after 2 epochs",
+              "2 epochs", f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
+        Claim("MNIST", "the next best model needs at least 4 epochs", "4 epochs",
+              f"{rival}: before epoch 4 in {early[rival]} of {n} seeds", by_seeds(n - early[rival], n)),
+    ]
+
+
 SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah}
 
 
@@ -124,5 +156,5 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
-__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "halfcheetah", "reacher",
+__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "halfcheetah", "mnist", "reacher",
            "rows", "walker2d"]
