@@ -149,12 +149,31 @@ def mnist(results: list[dict[str, Any]]) -> list[Claim]:
     ]
 
 
-SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah}
+def fetchreach(results: summaries.Results, threshold: float = -2.5) -> list[Claim]:
+    """Table V's top row; "surpassing -2.5 rewards per episode by 25,000 timesteps ... approximately
+    100,000 timesteps for the next best agent"."""
+    c = paper.SPEED_CLAIMS["FetchReach"]
+    _, _, best = _table_v("FetchReach", results)
+    reach = summaries.threshold_table(results, threshold)
+    n = len(results)
+    fused_by = sum(s is not None and s <= c["fused_steps"] for s in reach["fused"])
+    others_by = {a: sum(s is not None and s <= c["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
+    rival = max(others_by, key=others_by.get)
+    return [
+        best,
+        Claim("FetchReach", "the fused agent surpasses -2.5 rewards per episode by 25,000 timesteps", "25k",
+              f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
+        Claim("FetchReach", "the next best agent needs about 100,000 timesteps", "100k",
+              f"{rival}: {others_by[rival]} of {n} seeds by 25k", by_seeds(n - others_by[rival], n)),
+    ]
+
+
+SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah, "fetchreach": fetchreach}
 
 
 def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
-__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "halfcheetah", "mnist", "reacher",
+__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "fetchreach", "halfcheetah", "mnist", "reacher",
            "rows", "walker2d"]

@@ -196,3 +196,34 @@ def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | 
     bench = pd.DataFrame({"steps/s": rows, "x SB3 defaults": {k: v / sb3 for k, v in rows.items()},
                           "x simulator": {k: v / sim for k, v in rows.items()}}).round(2)
     return jobs, bench
+
+
+def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> None:
+    """FetchReach: per domain, the goals of ``resets`` resets in the camera's view coordinates
+    (h to the right, v up; ``renaissance.envs.fetch``), with the domain's region drawn."""
+    from matplotlib.patches import Rectangle
+
+    from .envs.fetch import view_coordinates
+    from .protocol import kw, make_env
+
+    domains = {"parent 1": config.parent_kwargs[0], "parent 2": config.parent_kwargs[1], "new domain": config.new_kwargs}
+    for ax, (title, kwargs) in zip(ax_row, domains.items()):
+        env = make_env(config.env_id, kw(kwargs))
+        goals = []
+        for s in range(resets):
+            obs, _ = env.reset(seed=s)
+            goals.append(obs["desired_goal"] - env.unwrapped.initial_gripper_xpos)
+        u = env.unwrapped
+        hv = view_coordinates(np.array(goals))
+        for (h0, h1), (v0, v1) in u.include:
+            ax.add_patch(Rectangle((h0, v0), h1 - h0, v1 - v0, color="tab:green", alpha=0.15, lw=0))
+        for (h0, h1), (v0, v1) in u.exclude:
+            ax.add_patch(Rectangle((h0, v0), h1 - h0, v1 - v0, color="tab:red", alpha=0.15, lw=0))
+        ax.scatter(hv[:, 0], hv[:, 1], s=5, color="black")
+        ax.set_xlim(-1, 1)
+        ax.set_ylim(-1, 1)
+        ax.set_aspect("equal")
+        ax.set_title(title)
+        ax.set_xlabel("h: left to right in the camera's view")
+        env.close()
+    ax_row[0].set_ylabel("v: bottom to top (z)")

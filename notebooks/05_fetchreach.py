@@ -1,0 +1,191 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # FetchReach: fusing policies trained on goals in different regions
+#
+# Paper section "Generalising over Changes in the Environment", FetchReach: a 7-DoF arm moves its
+# gripper to a goal (gymnasium-robotics' `FetchReach-v4`, MuJoCo, Dict observations, sparse
+# reward: 0 at the goal, -1 otherwise, 50 steps). Parent 1 trains with goals at the "bottom left of
+# the workspace", parent 2 at the "top right", and the new domain has goals "anywhere over the
+# workspace, excluding the corners". The paper gives no coordinates. **Our regions** are in
+# `tasks.FetchReachConfig`. "Left/right" and "top/bottom" are read off the default camera's view:
+# `h` is the offset along the image's right direction and `v` the height, both scaled to [-1, 1]
+# over the stock goal cube, with depth left free. Parent 1 gets the lower-left quadrant, parent 2
+# the upper-right one, and the new domain the whole view minus its four corner squares.
+#
+# The paper ran one seed. We run several, each training its own parents. A number below is a mean
+# over seeds, and its spread is given each time.
+
+# %% tags=["parameters"]
+import os
+
+SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+# 0: only show the seeds already finished on disk, never start training (hours at full scale)
+TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Image, display
+
+from renaissance import claims, paper, protocol, render, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance.report import (architecture_table, before_table, plot_bands, plot_frames, plot_goal_regions,
+                                reward_table, throughput_tables)
+from renaissance.scale import SCALES
+
+assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
+config = tasks.task_config("fetchreach", SCALE)
+config
+
+# %% [markdown]
+# ## Setup
+#
+# - **Environment**: `renaissance/FetchReachRegions-v0`, gymnasium-robotics' `FetchReach-v4` with
+#   only the goal's sampling changed. Goals come from the stock offset cube with the env's own
+#   random generator until one falls in the region, so seeds reproduce. **Reward**: the env's own
+#   sparse reward; the paper's returns (about -2 to -8 per 50 steps) are on this scale.
+# - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
+#   normalisation. 500k steps per parent and 200k per arm (the paper), `MultiInputPolicy` (the same
+#   2x64 MLPs, reading the Dict's keys concatenated: Table I's 16 inputs). The trainer is shown in
+#   the config above (`trainer`). "population" is `renaissance.population`: the same PPO per
+#   agent, which the Reacher notebook checked against SB3's loop over the whole section.
+# - **Fusion**: as for Reacher. Actor and critic are aligned separately, `log_std` is averaged,
+#   and every arm starts with a fresh Adam.
+#
+# Table I's FetchReach column against our networks:
+
+# %%
+architecture_table(config, "FetchReach")
+
+# %% [markdown]
+# The three domains: 300 sampled goals each in the view coordinates (green: the region's boxes,
+# red: the boxes taken out of it), and the workspace as the camera sees it.
+
+# %%
+fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
+plot_goal_regions(axes[:3], config)
+env = protocol.make_env(config.env_id, kw(config.new_kwargs), render_mode="rgb_array")
+env.reset(seed=0)
+axes[3].imshow(env.render())
+axes[3].set_title("the default camera's view")
+axes[3].axis("off")
+env.close()
+plt.show()
+
+# %% [markdown]
+# ## Run the protocol
+# At full scale this reads the committed results under `data/results/fetchreach/full/` and trains
+# only what is missing (`python -m renaissance sweep fetchreach` runs the same sweep from a shell,
+# resumable; `RENAISSANCE_TRAIN_MISSING=0` shows the finished seeds only). At smoke scale it runs
+# the whole protocol with tiny budgets.
+
+# %%
+results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
+assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
+trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
+print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(results)}; trainer: {trainers}")
+
+# %% [markdown]
+# ## Table IV: the parents on their own variant
+# Mean episode reward over 10 deterministic evaluation episodes. The paper's "±" is the std over
+# its 10 episodes (one seed). Ours gives the mean over seeds of the 10-episode mean, the mean
+# within-seed episode std, and the std of the 10-episode means across seeds.
+
+# %%
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+reward_table(parents_own, paper.PARENTS["FetchReach"], [("parent 1", "first"), ("parent 2", "second")])
+
+# %% [markdown]
+# ## Before retraining: every starting point on the new domain
+
+# %%
+before = summaries.eval_table(results, ARMS, "eval_before")
+before_table(before, digits=2)
+
+# %% [markdown]
+# ## Retraining curves
+# Mean return of the training episodes that end in each window of the timestep grid, so
+# exploration noise is included. Lines are means over seeds, and the bands are 95% normal
+# intervals (± 1.96 standard errors across seeds).
+
+# %%
+grid, curves = summaries.curves_by_arm(results)
+fig, ax = plt.subplots(figsize=(9, 4.5))
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
+ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
+ax.axvline(25_000, color="grey", lw=0.8, ls=":")
+ax.set_title(f"FetchReach, retraining on the new domain ({len(results)} seeds); dotted: -2.5 and 25k steps")
+plt.show()
+
+# %% [markdown]
+# ## Table V (FetchReach column): after retraining
+
+# %%
+after = summaries.eval_table(results, ARMS, "eval_after")
+reward_table(after, paper.RETRAINED["FetchReach"],
+             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
+              ("naive averaging", "naive averaging")])
+
+# %% [markdown]
+# Success rates (the env's `is_success` at an episode's end), beside the returns: the share of the
+# 10 evaluation episodes that end at the goal, as means over seeds.
+
+# %%
+success = lambda name, key: np.mean([np.mean(r[name].get(f"{key}_success", np.nan)) for r in results.values()])  # noqa: E731
+pd.DataFrame({**{p: {"own variant": success(p, "eval_own"), "new domain": success(p, "eval_new")} for p in PARENTS},
+              **{a: {"before retraining": success(a, "eval_before"), "after retraining": success(a, "eval_after")}
+                 for a in ARMS}}).T.round(2)
+
+# %% [markdown]
+# ## Renders of the fused agent after retraining
+# One deterministic evaluation episode of the retrained fused agent (first seed), from the default
+# camera: a filmstrip, then the whole episode as an animation.
+
+# %%
+seed0 = next(iter(results))
+fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
+episode = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
+                                every=2)
+strip = render.Frames(episode.images[::5], episode.steps[::5], episode.marks[::5])
+plot_frames(strip)
+plt.show()
+display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
+
+# %% [markdown]
+# ## Throughput on this machine
+# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
+# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
+# with `python -m renaissance bench fetchreach` on an idle core. It has the simulator alone, with a
+# policy forward per step, SB3's PPO, the exact path and the population trainer.
+
+# %%
+job_rates, bench = throughput_tables(results, config)
+display(job_rates)
+if bench is not None:
+    display(bench)
+
+# %% [markdown]
+# ## Verdict
+# Computed from the numbers above, claim by claim.
+
+# %%
+print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
+print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
+      f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
+      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(columns="section")
