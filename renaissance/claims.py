@@ -56,25 +56,34 @@ def _table_v(section: str, results: summaries.Results) -> tuple[str, dict, Claim
     return best, summaries.episode_extremes(results, ARMS, "eval_after"), row
 
 
+def _speed(section: str, results: summaries.Results, threshold: float) -> list[Claim]:
+    """The speed claim of ``paper.SPEED_CLAIMS[section]``: the fused arm's training curve passes
+    ``threshold`` by the paper's step, and no other arm does (the next best needs longer)."""
+    c = paper.SPEED_CLAIMS[section]
+    reach = summaries.threshold_table(results, threshold)
+    n, by = len(results), c["fused_steps"]
+    fused_by = sum(s is not None and s <= by for s in reach["fused"])
+    others_by = {a: sum(s is not None and s <= by for s in reach[a]) for a in ARMS if a != "fused"}
+    rival = max(others_by, key=others_by.get)
+    return [
+        Claim(section, f"the fused agent surpasses {threshold:g} rewards per episode by {by:,} timesteps",
+              f"{by // 1000}k", f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
+        Claim(section, f"the next best agent needs about {c['next_best_steps']:,} timesteps",
+              f"{c['next_best_steps'] // 1000}k", f"{rival}: {others_by[rival]} of {n} seeds by {by // 1000}k",
+              by_seeds(n - others_by[rival], n)),
+    ]
+
+
 def reacher(results: summaries.Results, threshold: float = 15.0) -> list[Claim]:
     """Table V's top row and spread; "fused surpasses 15 after 200,000 timesteps; the next best ~350,000"."""
-    claim = paper.SPEED_CLAIMS["Reacher"]
     _, extremes, best = _table_v("Reacher", results)
     steadiest = min(ARMS, key=lambda a: extremes[a]["std"])
-    reach = summaries.threshold_table(results, threshold)
-    n = len(results)
-    fused_by = sum(s is not None and s <= claim["fused_steps"] for s in reach["fused"])
-    others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
-    rival = max(others_by, key=others_by.get)
     return [
         best,
         Claim("Reacher", "Table V: the fused agent has the smallest episode std after retraining", "fused 7.37",
               f"{steadiest} {extremes[steadiest]['std']:.2f} (fused {extremes['fused']['std']:.2f})",
               REPRODUCED if steadiest == "fused" else NOT),
-        Claim("Reacher", "the fused agent surpasses 15 rewards per episode by 200,000 timesteps", "200k",
-              f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
-        Claim("Reacher", "the next best agent needs about 350,000 timesteps", "350k",
-              f"{rival}: {others_by[rival]} of {n} seeds by 200k", by_seeds(n - others_by[rival], n)),
+        *_speed("Reacher", results, threshold),
     ]
 
 
@@ -152,20 +161,7 @@ def mnist(results: list[dict[str, Any]]) -> list[Claim]:
 def fetchreach(results: summaries.Results, threshold: float = -2.5) -> list[Claim]:
     """Table V's top row; "surpassing -2.5 rewards per episode by 25,000 timesteps ... approximately
     100,000 timesteps for the next best agent"."""
-    c = paper.SPEED_CLAIMS["FetchReach"]
-    _, _, best = _table_v("FetchReach", results)
-    reach = summaries.threshold_table(results, threshold)
-    n = len(results)
-    fused_by = sum(s is not None and s <= c["fused_steps"] for s in reach["fused"])
-    others_by = {a: sum(s is not None and s <= c["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
-    rival = max(others_by, key=others_by.get)
-    return [
-        best,
-        Claim("FetchReach", "the fused agent surpasses -2.5 rewards per episode by 25,000 timesteps", "25k",
-              f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
-        Claim("FetchReach", "the next best agent needs about 100,000 timesteps", "100k",
-              f"{rival}: {others_by[rival]} of {n} seeds by 25k", by_seeds(n - others_by[rival], n)),
-    ]
+    return [_table_v("FetchReach", results)[2], *_speed("FetchReach", results, threshold)]
 
 
 SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah, "fetchreach": fetchreach}
