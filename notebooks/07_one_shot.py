@@ -37,11 +37,17 @@
 import os
 
 SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or "full" (the paper)
+# 0: only show what is finished on disk, never start training (the sixth arm: 2.5M steps at full scale)
+TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
+import dataclasses
+
+import matplotlib.pyplot as plt
 import pandas as pd
 
-from renaissance import mnist, oneshot, sweep, tasks
+from renaissance import mnist, oneshot, summaries, sweep, tasks
+from renaissance.report import plot_bands
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -86,6 +92,36 @@ for title, table, score in (("MNIST", mnist_table, "test accuracy (%)"), ("Reach
           f"seed: {worth or 'none'}; the paper's weights-OT {float(fused.loc['weights-OT (paper)', score]):.2f}.")
 
 # %% [markdown]
+# ## The best one-shot start, retrained
+# A sixth Reacher arm beside the paper's five: it starts from the fusion with the best mean in the
+# Reacher table above ("naive averaging + correction" at full scale) and is retrained exactly as the
+# others are (500k steps, SB3's loop, the same seeds and evaluation episodes). Does a better start
+# learn faster than the paper's fused agent? It runs from the committed parents and leaves the other
+# jobs alone (`TaskConfig.extra_arms`).
+
+# %%
+SIXTH = "one-shot: naive averaging + correction"
+config6 = dataclasses.replace(reacher, extra_arms=(SIXTH,))
+results6 = sweep.run_sweep(config6, SCALE, progress=False) if TRAIN_MISSING else sweep.load_results(config6, SCALE)
+if results6:
+    names = ("fused", "naive averaging", SIXTH)
+    after6 = summaries.eval_table(results6, names, "eval_after")
+    before6 = summaries.eval_table(results6, names, "eval_before")
+    reach6 = summaries.threshold_summary(summaries.threshold_table(results6, 15.0, names))
+    display_table = pd.DataFrame({n: {"before retraining": before6[n]["mean"], "after retraining": after6[n]["mean"],
+                                      "std across seeds (after)": after6[n]["seed_std"],
+                                      "seeds reaching 15": reach6[n]["seeds reaching"],
+                                      "median steps to 15": reach6[n]["median steps (those reaching)"]}
+                                  for n in names}).T.round(2)
+    grid6, curves6 = summaries.curves_by_arm(results6, names)
+    fig, ax = plt.subplots(figsize=(9, 4))
+    plot_bands(ax, grid6, curves6, "mean training-episode reward", "timesteps on the new domain", ours=(SIXTH,))
+    plt.show()
+else:
+    display_table = "pending: run with RENAISSANCE_TRAIN_MISSING=1 (about 15 minutes on both cores at full scale)"
+display_table
+
+# %% [markdown]
 # **Reading the verdict at full scale** (5 seeds each; the printed lines above are the evidence,
 # and where they disagree with this paragraph, they win).
 #
@@ -98,5 +134,4 @@ for title, table, score in (("MNIST", mnist_table, "test accuracy (%)"), ("Reach
 #   vary a lot across seeds, the parents' included (a parent trained on one quadrant earns 2 to 5
 #   on the two-quadrant domain). Naive averaging with the correction has the best mean, and the
 #   paper's weights-OT fusion is close to parent 1.
-# - *Still to do*: retraining the best one-shot variant on Reacher (5 seeds, a sixth arm beside the
-#   five), to see whether a better start also learns faster. It is not run yet.
+# - *The sixth arm*: see its table. Where it says pending, the arm has not been trained yet.

@@ -23,40 +23,14 @@ import torch
 from . import cache, mnist
 from .fusion import fuse
 from .policies import fuse_policies, merge_stats
-from .protocol import PARENTS, TaskConfig, eval_seed_of, evaluate, kw, make_env, normalize_obs
+from .protocol import ONE_SHOT_VARIANTS, PARENTS, TaskConfig, eval_seed_of, evaluate, kw, one_shot_inputs
 from .sweep import job_dir, load_job_model
 
-#: name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
-VARIANTS: dict[str, dict[str, Any]] = {
-    "weights-OT (paper)": dict(method="ot", match="weights", correct=False),
-    "weights-OT + correction": dict(method="ot", match="weights", correct=True),
-    "activations-OT": dict(method="ot", match="activations", correct=False),
-    "activations-OT + correction": dict(method="ot", match="activations", correct=True),
-    "naive averaging": dict(method="average", match="weights", correct=False),
-    "naive averaging + correction": dict(method="average", match="weights", correct=True),
-}
+VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
 VERSION = 1  # of the procedure; part of the cache file name
-INPUT_SEED = 90_000  # rollouts for the inputs start here, far from every evaluation seed
 
 
-def rollout_observations(model, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-                         stats=None) -> np.ndarray:
-    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model``."""
-    env = make_env(env_id, env_kwargs)
-    out = []
-    for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        done = False
-        while not done:
-            out.append(obs)
-            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
-            done = terminated or truncated
-    env.close()
-    return np.asarray(out, dtype=np.float64)
-
-
-def rl_one_shot(task: TaskConfig, scale: str, seed: int, input_episodes: int = 10) -> dict[str, list[float]]:
+def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float]]:
     """New-domain evaluation returns of each parent and each ``VARIANTS`` fusion of seed ``seed``'s
     parents (cached next to the seed's jobs)."""
     path = job_dir(task, scale, seed, "parent 1").parent / f"one_shot_v{VERSION}.json"
@@ -64,8 +38,7 @@ def rl_one_shot(task: TaskConfig, scale: str, seed: int, input_episodes: int = 1
         return cache.read_json(path)
     parents = [load_job_model(task, scale, seed, p) for p in PARENTS]
     new_kwargs = kw(task.new_kwargs)
-    inputs = np.concatenate([rollout_observations(m, task.env_id, new_kwargs, input_episodes, INPUT_SEED + 100 * i, s)
-                             for i, (m, s) in enumerate(parents)])
+    inputs = one_shot_inputs(task, parents)
     first = eval_seed_of(seed) + 50  # the arms' "before retraining" episodes
     out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
            for p, (m, s) in zip(PARENTS, parents)}
@@ -125,4 +98,4 @@ def bar(results: dict[int, dict[str, list[float]]], parent_names: tuple[str, str
     return out
 
 
-__all__ = ["VARIANTS", "bar", "mnist_bar", "mnist_one_shot", "rl_one_shot", "rollout_observations"]
+__all__ = ["VARIANTS", "bar", "mnist_bar", "mnist_one_shot", "rl_one_shot"]

@@ -42,6 +42,24 @@ ORIGINAL = {"original 1": 0, "original 2": 1}
 FUSION_METHOD = {"fused": "ot", "naive averaging": "average"}
 TRAINERS = ("sb3", "population")
 
+#: One-shot fusion variants (beyond the paper): name -> options of ``policies.fuse_policies``.
+ONE_SHOT_VARIANTS: dict[str, dict[str, Any]] = {
+    "weights-OT (paper)": dict(method="ot", match="weights", correct=False),
+    "weights-OT + correction": dict(method="ot", match="weights", correct=True),
+    "activations-OT": dict(method="ot", match="activations", correct=False),
+    "activations-OT + correction": dict(method="ot", match="activations", correct=True),
+    "naive averaging": dict(method="average", match="weights", correct=False),
+    "naive averaging + correction": dict(method="average", match="weights", correct=True),
+}
+ONE_SHOT = "one-shot: "
+INPUT_SEED = 90_000  # the one-shot inputs' rollouts start here, far from every evaluation seed
+INPUT_EPISODES = 10
+
+
+def arms_of(task: "TaskConfig") -> tuple[str, ...]:
+    """The paper's five arms, then the task's extra arms."""
+    return ARMS + tuple(task.extra_arms)
+
 
 @dataclass(frozen=True)
 class TaskConfig:
@@ -72,18 +90,26 @@ class TaskConfig:
     trainer: str = "sb3"
     """"sb3": SB3's loop, one agent per process (bitwise SB3); "population": ``renaissance.population``,
     a seed's parents and a seed's arms each trained in lockstep (the same PPO, not bitwise)"""
+    extra_arms: tuple[str, ...] = ()
+    """arms beyond the paper's five, run beside them from the same parents: ``"one-shot: <variant>"``
+    starts from a ``ONE_SHOT_VARIANTS`` fusion (beyond the paper; see renaissance.oneshot)"""
 
     def __post_init__(self) -> None:
         if self.trainer not in TRAINERS:
             raise ValueError(f"unknown trainer {self.trainer!r}: expected one of {TRAINERS}")
+        for arm in self.extra_arms:
+            if not arm.startswith(ONE_SHOT) or arm[len(ONE_SHOT):] not in ONE_SHOT_VARIANTS:
+                raise ValueError(f"unknown extra arm {arm!r}: expected {ONE_SHOT!r} and one of {list(ONE_SHOT_VARIANTS)}")
 
     def key(self) -> str:
         """Cache key of the task's jobs: every field but ``seeds``.
 
         ``trainer`` enters only when it is not "sb3": SB3's loop made the results committed
-        before the field existed, and their key must not move."""
+        before the field existed, and their key must not move. ``extra_arms`` never enters: an
+        added arm changes no other job's numbers, so it sits beside them, from the same parents."""
         d = dataclasses.asdict(self)
         d.pop("seeds")
+        d.pop("extra_arms")
         if d["trainer"] == "sb3":
             d.pop("trainer")
         return cache.config_key(d)
@@ -165,6 +191,31 @@ def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs:
     return out
 
 
+def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
+                         stats: ObsStats | None = None) -> np.ndarray:
+    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model``."""
+    env = make_env(env_id, env_kwargs)
+    out = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        done = False
+        while not done:
+            out.append(obs)
+            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+    env.close()
+    return np.asarray(out, dtype=np.float64)
+
+
+def one_shot_inputs(task: "TaskConfig", parents: list[tuple[PPO, ObsStats | None]]) -> np.ndarray:
+    """Observations of the new domain from the parents' own deterministic rollouts: what the
+    one-shot variants match and correct on."""
+    new_kwargs = kw(task.new_kwargs)
+    return np.concatenate([rollout_observations(m, task.env_id, new_kwargs, INPUT_EPISODES, INPUT_SEED + 100 * i, s)
+                           for i, (m, s) in enumerate(parents)])
+
+
 def curve_on_grid(episodes: list[tuple[int, float, int]], total_steps: int, every: int) -> tuple[list[int], list[float]]:
     """Mean return of training episodes ending in each window ``(g - every, g]``; NaN where none ended."""
     grid = list(range(every, total_steps + 1, every))
@@ -226,8 +277,8 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
 
     ``parents``: the two parents' artifacts (unused, and may be None, for the "new" arm).
     """
-    if name not in ARMS:
-        raise ValueError(f"unknown arm {name!r}: expected one of {ARMS}")
+    if name not in arms_of(task):
+        raise ValueError(f"unknown arm {name!r}: expected one of {arms_of(task)}")
     ppo_seed, new_kwargs, normalize = seed_of(seed, name), kw(task.new_kwargs), task.ppo.normalize_obs
     if name == "new":
         return new_ppo(task.ppo, make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize), ppo_seed), None
@@ -241,10 +292,13 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
         model.set_random_seed(ppo_seed)
         return model, stats
     normalizers = [s for _, s in loaded] if normalize else None
+    if name.startswith(ONE_SHOT):
+        options = dict(ONE_SHOT_VARIANTS[name[len(ONE_SHOT):]], inputs=one_shot_inputs(task, loaded))
+    else:
+        options = dict(method=FUSION_METHOD[name])
     # the raw env: fuse_policies wraps it in a VecNormalize holding the parents' merged statistics
     venv = make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize=False)
-    fused = fuse_policies([m for m, _ in loaded], method=FUSION_METHOD[name], env=venv, normalizers=normalizers,
-                          seed=ppo_seed)
+    fused = fuse_policies([m for m, _ in loaded], env=venv, normalizers=normalizers, seed=ppo_seed, **options)
     return fused, (ObsStats.of(fused.get_vec_normalize_env()) if normalize else None)
 
 
@@ -330,7 +384,7 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 
 __all__ = [
-    "ARMS", "Artifact", "PARENTS", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
+    "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
     "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]

@@ -48,10 +48,10 @@ def steps_to_threshold(grid: list[int], curve: list[float], threshold: float) ->
     return None
 
 
-def threshold_table(results: Results, threshold: float) -> dict[str, list[int | None]]:
+def threshold_table(results: Results, threshold: float, names: tuple[str, ...] = ARMS) -> dict[str, list[int | None]]:
     """Per arm, per seed: first grid timestep at which the training curve reaches ``threshold``."""
     return {arm: [steps_to_threshold(r[arm]["grid"], r[arm]["curve"], threshold) for r in results.values()]
-            for arm in ARMS}
+            for arm in names}
 
 
 

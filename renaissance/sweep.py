@@ -30,7 +30,7 @@ import torch
 
 from . import cache, protocol
 from .progress import progress_bar
-from .protocol import ARMS, PARENTS, Artifact, TaskConfig
+from .protocol import ARMS, PARENTS, Artifact, TaskConfig, arms_of
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
 
@@ -110,7 +110,7 @@ def run_job(job: Job) -> dict[str, Any]:
 
 def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
     """All jobs of a task, seed-major: each seed's parents, then its arms."""
-    return [Job(task, scale, s, name) for s in task.seeds for name in PARENTS + ARMS]
+    return [Job(task, scale, s, name) for s in task.seeds for name in PARENTS + arms_of(task)]
 
 
 Unit = tuple[Job, ...]
@@ -118,11 +118,12 @@ Unit = tuple[Job, ...]
 
 def sweep_units(task: TaskConfig, scale: str) -> list[Unit]:
     """What runs together: one job at a time in SB3's loop; with the population trainer, a
-    seed's two parents, then its five arms (fixed groups, so that a job's numbers never depend
-    on what else happened to be pending)."""
+    seed's two parents, then its five arms, then its extra arms (fixed groups, so that a job's
+    numbers never depend on what else happened to be pending, or on arms added later)."""
     if task.trainer == "sb3":
         return [(j,) for j in sweep_jobs(task, scale)]
-    return [tuple(Job(task, scale, s, n) for n in names) for s in task.seeds for names in (PARENTS, ARMS)]
+    groups = (PARENTS, ARMS) + ((tuple(task.extra_arms),) if task.extra_arms else ())
+    return [tuple(Job(task, scale, s, n) for n in names) for s in task.seeds for names in groups]
 
 
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
@@ -258,7 +259,7 @@ def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, 
     """Finished results: ``{seed: {job name: result}}`` (seeds with every job finished only)."""
     out = {}
     for s in task.seeds:
-        jobs = [Job(task, scale, s, n) for n in PARENTS + ARMS]
+        jobs = [Job(task, scale, s, n) for n in PARENTS + arms_of(task)]
         if all(j.done for j in jobs):
             out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
     return out

@@ -252,3 +252,19 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
 def test_unknown_trainer_is_an_error():
     with pytest.raises(ValueError, match="unknown trainer 'jax'"):
         dataclasses.replace(TINY, trainer="jax")
+
+
+def test_an_extra_arm_runs_beside_finished_jobs_from_the_same_parents(results_root):
+    base = dataclasses.replace(TINY, name="reacher-extra")
+    with ThreadPoolExecutor(1) as ex:
+        sweep.run_sweep(base, "test", executor=ex, max_workers=1, progress=False)
+    before = mtimes(base, "test")
+    extra = dataclasses.replace(base, extra_arms=("one-shot: naive averaging + correction",))
+    assert extra.key() == base.key()  # the same directory: the other jobs are reused
+    with ThreadPoolExecutor(1) as ex:
+        res = sweep.run_sweep(extra, "test", executor=ex, max_workers=1, progress=False)
+    arm = res[0]["one-shot: naive averaging + correction"]
+    assert len(arm["eval_after"]) == 1 and arm["eval_before"] != res[0]["naive averaging"]["eval_before"]
+    assert all(mtimes(base, "test")[n] == t for n, t in before.items())  # nothing else ran again
+    with pytest.raises(ValueError, match="unknown extra arm 'one-shot: magic'"):
+        dataclasses.replace(base, extra_arms=("one-shot: magic",))
