@@ -176,3 +176,18 @@ print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parent
       f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
 pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(columns="section")
+
+# %% [markdown]
+# **Reading the verdict at full scale** (the seeds committed so far; the printed lines above are the
+# evidence, and where they disagree with this paragraph, they win). *Preliminary: written with 2 of
+# 5 seeds; the sweep goes on.*
+#
+# - *Parents (Table IV)*: in the paper's range (ours about 800 and 600 against its 661 and 728),
+#   with the population trainer and SB3's default PPO.
+# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is already a fair walker on
+#   the new domain (about 750, near the parents' own 780 and 650 there). Naive averaging falls at
+#   once (about 30): here matching the neurons first matters.
+# - *After retraining*: not reproduced so far. No arm's training curve ends above 1000, and the
+#   fused agent is not the best after retraining (about 600, against 750 for the retrained
+#   parent 1 and for naive averaging). Its 10 evaluation episodes spread widely (std about 430),
+#   so some episodes walk and some fall early. The filmstrip's episode is one of the short ones.

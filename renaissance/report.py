@@ -189,9 +189,10 @@ def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | 
     if not path.exists():
         return jobs, None
     b = json.loads(path.read_text())
+    order = lambda k: (k != "sb3_defaults", k != "project", int(k.split("_k")[-1]) if "_k" in k else 0)  # noqa: E731
     rows = {"simulator, random actions": b["simulator_steps_per_second"],
             "simulator + a policy forward per step": b["simulator_in_loop_steps_per_second"],
-            **{f"PPO: {k}": v for k, v in b["ppo_steps_per_second"].items()}}
+            **{f"PPO: {k}": b["ppo_steps_per_second"][k] for k in sorted(b["ppo_steps_per_second"], key=order)}}
     sim, sb3 = b["simulator_steps_per_second"], b["ppo_steps_per_second"]["sb3_defaults"]
     bench = pd.DataFrame({"steps/s": rows, "x SB3 defaults": {k: v / sb3 for k, v in rows.items()},
                           "x simulator": {k: v / sim for k, v in rows.items()}}).round(2)
