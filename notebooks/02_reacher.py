@@ -273,8 +273,7 @@ if pop_results:
                        "population": pd.DataFrame(summaries.threshold_summary(pop_reach)).T}, axis=1))
 
 # %%
-pop_rate = pd.DataFrame([r for s in pop_results.values() for r in s.values()]).groupby("population_size")[
-    "population_steps_per_second"].mean().to_dict() if pop_results else {}
+pop_rate = summaries.population_rates(pop_results)
 sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
 agree = [k for k, v in comparison.items() if v["agrees"]]
 print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "

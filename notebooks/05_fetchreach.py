@@ -38,7 +38,6 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 from IPython.display import Image, display
 
@@ -146,10 +145,7 @@ reward_table(after, paper.RETRAINED["FetchReach"],
 # 10 evaluation episodes that end at the goal, as means over seeds.
 
 # %%
-success = lambda name, key: np.mean([np.mean(r[name].get(f"{key}_success", np.nan)) for r in results.values()])  # noqa: E731
-pd.DataFrame({**{p: {"own variant": success(p, "eval_own"), "new domain": success(p, "eval_new")} for p in PARENTS},
-              **{a: {"before retraining": success(a, "eval_before"), "after retraining": success(a, "eval_after")}
-                 for a in ARMS}}).T.round(2)
+pd.DataFrame(summaries.success_table(results)).T.round(2)
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining

@@ -82,14 +82,12 @@ reacher_table.astype({"seeds at or above the better parent": int, "of seeds": in
 # ## Verdict
 
 # %%
-for title, table, score in (("MNIST", mnist_table, "test accuracy (%)"), ("Reacher", reacher_table, "mean")):
-    alone = [i for i in table.index if i.endswith("alone")]
-    fused = table.drop(index=alone)
-    best = fused[score].astype(float).idxmax()
-    worth = [i for i in fused.index if fused.loc[i, "seeds at or above the better parent"] == fused.loc[i, "of seeds"]]
-    print(f"{title}: best one-shot variant {best!r} ({float(fused.loc[best, score]):.2f}); parents "
-          f"{table.loc[alone, score].astype(float).round(2).to_dict()}; at or above the better parent in every "
-          f"seed: {worth or 'none'}; the paper's weights-OT {float(fused.loc['weights-OT (paper)', score]):.2f}.")
+for title, rows, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test accuracy (%)"),
+                           ("Reacher", oneshot.bar(reacher_results, ("parent 1 alone", "parent 2 alone")), "mean")):
+    v = oneshot.best_variant(rows, score)
+    print(f"{title}: best one-shot variant {v['best']!r} ({v['score']:.2f}); parents "
+          f"{ {k: round(x, 2) for k, x in v['parents'].items()} }; at or above the better parent in every "
+          f"seed: {v['worth using'] or 'none'}; the paper's weights-OT {v['paper']:.2f}.")
 
 # %% [markdown]
 # ## The best one-shot start, retrained
@@ -118,7 +116,7 @@ if results6:
     plot_bands(ax, grid6, curves6, "mean training-episode reward", "timesteps on the new domain", ours=(SIXTH,))
     plt.show()
 else:
-    display_table = "pending: run with RENAISSANCE_TRAIN_MISSING=1 (about 15 minutes on both cores at full scale)"
+    display_table = "pending: run with RENAISSANCE_TRAIN_MISSING=1 (5 seeds x 500k PPO steps at full scale)"
 display_table
 
 # %% [markdown]

@@ -43,9 +43,9 @@ def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float
     out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
            for p, (m, s) in zip(PARENTS, parents)}
     normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
+    stats = merge_stats(normalizers) if normalizers is not None else None  # what every fusion reads with
     for name, options in VARIANTS.items():
         fused = fuse_policies([m for m, _ in parents], normalizers=normalizers, inputs=inputs, **options)
-        stats = merge_stats(normalizers) if normalizers is not None else None
         out[name] = evaluate(fused, task.env_id, new_kwargs, task.eval_episodes, first, stats)
     cache.atomic_write_json(path, out)
     return out
@@ -98,4 +98,15 @@ def bar(results: dict[int, dict[str, list[float]]], parent_names: tuple[str, str
     return out
 
 
-__all__ = ["VARIANTS", "bar", "mnist_bar", "mnist_one_shot", "rl_one_shot"]
+def best_variant(table: dict[str, dict[str, float]], score: str) -> dict[str, Any]:
+    """Of a ``bar`` / ``mnist_bar`` table: the fusion with the highest ``score``, its score, the
+    parents' scores, and the fusions at or above the better parent in every seed."""
+    alone = {n: v[score] for n, v in table.items() if n.endswith("alone")}
+    fused = {n: v for n, v in table.items() if n not in alone}
+    best = max(fused, key=lambda n: fused[n][score])
+    worth = [n for n, v in fused.items() if v["seeds at or above the better parent"] == v["of seeds"]]
+    return {"best": best, "score": fused[best][score], "parents": alone, "worth using": worth,
+            "paper": fused["weights-OT (paper)"][score]}
+
+
+__all__ = ["VARIANTS", "bar", "best_variant", "mnist_bar", "mnist_one_shot", "rl_one_shot"]

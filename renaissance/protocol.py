@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -154,6 +154,20 @@ def normalize_obs(obs: np.ndarray | dict[str, np.ndarray], stats: ObsStats | Non
     return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
 
 
+def play_episode(env: gym.Env, model: PPO, seed: int, stats: ObsStats | None = None
+                 ) -> Iterator[tuple[Any, float, bool, dict[str, Any]]]:
+    """One deterministic episode of ``model`` in ``env``, reset with ``seed``: yields, step by step,
+    ``(observation acted on, reward, done, info)``."""
+    obs, _ = env.reset(seed=seed)
+    done = False
+    while not done:
+        action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        yield obs, float(reward), done, info
+        obs = next_obs
+
+
 def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
                       stats: ObsStats | None = None) -> tuple[list[float], list[float] | None]:
     """Returns of ``episodes`` deterministic episodes (episode ``k`` is reset with ``seed + k``), and
@@ -161,13 +175,9 @@ def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episo
     env = make_env(env_id, env_kwargs)
     returns, successes = [], []
     for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        total, done, info = 0.0, False, {}
-        while not done:
-            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            done = terminated or truncated
+        total, info = 0.0, {}
+        for _, reward, _, info in play_episode(env, model, seed + k, stats):
+            total += reward
         returns.append(total)
         if "is_success" in info:
             successes.append(float(info["is_success"]))
@@ -195,15 +205,7 @@ def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], ep
                          stats: ObsStats | None = None) -> np.ndarray:
     """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model``."""
     env = make_env(env_id, env_kwargs)
-    out = []
-    for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        done = False
-        while not done:
-            out.append(obs)
-            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
-            done = terminated or truncated
+    out = [obs for k in range(episodes) for obs, *_ in play_episode(env, model, seed + k, stats)]
     env.close()
     return np.asarray(out, dtype=np.float64)
 
@@ -385,6 +387,6 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 __all__ = [
     "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
-    "make_env", "make_vec_env", "normalize_obs", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
+    "make_env", "make_vec_env", "normalize_obs", "play_episode", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]

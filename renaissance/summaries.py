@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .protocol import ARMS
+from .protocol import ARMS, PARENTS
 
 Results = dict[int, dict[str, dict[str, Any]]]
 
@@ -89,6 +89,26 @@ def episode_extremes(results: Results, names: tuple[str, ...], key: str) -> dict
         out[name] = {"min": float(np.mean([e.min() for e in eps])), "max": float(np.mean([e.max() for e in eps])),
                      "mean": float(np.mean([e.mean() for e in eps])), "std": float(np.mean([e.std() for e in eps]))}
     return out
+
+
+def success_table(results: Results) -> dict[str, dict[str, float]]:
+    """Per job, the mean over seeds of the share of evaluation episodes ending in success
+    (``<key>_success``, where the env reports ``is_success``; NaN where it does not)."""
+    keys = {p: ("eval_own", "eval_new") for p in PARENTS} | {a: ("eval_before", "eval_after") for a in ARMS}
+    names = {"eval_own": "own variant", "eval_new": "new domain", "eval_before": "before retraining",
+             "eval_after": "after retraining"}
+    return {job: {names[k]: float(np.mean([np.mean(r[job].get(f"{k}_success", np.nan)) for r in results.values()]))
+                  for k in ks} for job, ks in keys.items()}
+
+
+def population_rates(results: Results) -> dict[int, float]:
+    """Mean agent-steps/s of the population trainer's units, by population size (K)."""
+    rates: dict[int, list[float]] = {}
+    for jobs in results.values():
+        for r in jobs.values():
+            if "population_size" in r:
+                rates.setdefault(r["population_size"], []).append(r["population_steps_per_second"])
+    return {k: float(np.mean(v)) for k, v in sorted(rates.items())}
 
 
 def seed_means(results: Results, name: str, key: str) -> np.ndarray:
@@ -176,5 +196,5 @@ def probability_of_improvement(scores: dict[str, dict[str, np.ndarray]], x: str,
 
 
 __all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
-           "episode_extremes", "eval_table", "iqm", "normalized_finals", "probability_of_improvement", "seed_means",
-           "steps_to_threshold", "threshold_summary", "threshold_table"]
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "seed_means",
+           "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

@@ -51,3 +51,13 @@ def test_statistics_across_tasks():
     assert lo <= mid <= hi
     lo, hi = summaries.bootstrap_ci(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
     assert 1.0 <= lo < 3.0 < hi <= 5.0
+
+
+def test_success_table_and_population_rates():
+    res = {0: {**{p: {"eval_own": [0.0], "eval_own_success": [1.0, 0.0], "eval_new": [0.0]} for p in PARENTS},
+               **{a: {"eval_before": [0.0], "eval_after_success": [1.0], "population_size": 5,
+                      "population_steps_per_second": 100.0 + i} for i, a in enumerate(ARMS)}}}
+    table = summaries.success_table(res)
+    assert table["parent 1"]["own variant"] == 0.5 and np.isnan(table["parent 1"]["new domain"])
+    assert table["fused"]["after retraining"] == 1.0
+    assert summaries.population_rates(res) == {5: 102.0}
