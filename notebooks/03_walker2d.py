@@ -179,15 +179,16 @@ pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(colum
 
 # %% [markdown]
 # **Reading the verdict at full scale** (the seeds committed so far; the printed lines above are the
-# evidence, and where they disagree with this paragraph, they win). *Preliminary: written with 2 of
+# evidence, and where they disagree with this paragraph, they win). *Preliminary: written with 4 of
 # 5 seeds; the sweep goes on.*
 #
-# - *Parents (Table IV)*: in the paper's range (ours about 800 and 600 against its 661 and 728),
+# - *Parents (Table IV)*: in the paper's range (ours about 780 and 690 against its 661 and 728),
 #   with the population trainer and SB3's default PPO.
-# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is already a fair walker on
-#   the new domain (about 750, near the parents' own 780 and 650 there). Naive averaging falls at
-#   once (about 30): here matching the neurons first matters.
-# - *After retraining*: not reproduced so far. No arm's training curve ends above 1000, and the
-#   fused agent is not the best after retraining (about 600, against 750 for the retrained
-#   parent 1 and for naive averaging). Its 10 evaluation episodes spread widely (std about 430),
-#   so some episodes walk and some fall early. The filmstrip's episode is one of the short ones.
+# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is often already a walker on
+#   the new domain (about 560 on average, but with a large spread across seeds). Naive averaging
+#   falls at once (about 40): here, matching the neurons first matters.
+# - *After retraining*: not reproduced so far. Only one run's training curve ends above 1000 (a
+#   retrained parent 1, in one seed). The fused agent is not the best after retraining: it reaches
+#   about 660, against about 940 for the retrained parent 1 and 780 for parent 2. Its 10 evaluation
+#   episodes spread widely (std about 390), so some episodes walk and some fall early. The
+#   filmstrip's episode is one of the short ones.
