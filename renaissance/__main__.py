@@ -6,11 +6,13 @@ status 2; nothing is written unless everything checked out.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .protocol import ONE_SHOT_VARIANTS
     from .tasks import TASKS
 
     parser = argparse.ArgumentParser(prog="python -m renaissance", description=__doc__.splitlines()[0])
@@ -22,9 +24,13 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--workers", type=int, default=2,
                     help="parallel jobs (default 2: both cores); with --dask local, the number of worker processes")
     sw.add_argument("--trainer", choices=["sb3", "population"], default=None,
-                    help="sb3: SB3's loop, one job per process (the default); population: a seed's parents and its "
-                         "arms each trained in lockstep in one process (the same PPO, several times faster; "
-                         "results go under their own cache key)")
+                    help="sb3: SB3's loop, one job per process; population: a seed's parents and its arms each "
+                         "trained in lockstep in one process (the same PPO, several times faster; results go under "
+                         "their own cache key). Default: the task config's (sb3 for reacher, population for the "
+                         "later sections)")
+    sw.add_argument("--extra-arm", action="append", default=[], metavar="VARIANT", choices=sorted(ONE_SHOT_VARIANTS),
+                    help="also retrain an arm that starts from this one-shot fusion (beyond the paper; repeatable; "
+                         f"one of: {', '.join(sorted(ONE_SHOT_VARIANTS))}). The five arms' finished jobs are reused")
     sw.add_argument("--dask", metavar="ADDRESS",
                     help="run the jobs on a Dask cluster: a scheduler's address (tcp://host:8786), or 'local' to "
                          "start a LocalCluster of --workers processes on this machine. Workers need this package "
@@ -43,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     mf.add_argument("--check", action="store_true", help="verify instead of writing")
 
     fu = sub.add_parser("fuse", help="fuse SB3 PPO zips into one PPO zip")
-    fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips (MlpPolicy)")
+    fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips (MlpPolicy or MultiInputPolicy)")
     fu.add_argument("--method", choices=["ot", "average"], default="ot")
     fu.add_argument("--weights", type=float, nargs="+", help="one non-negative weight per parent, summing to 1")
     fu.add_argument("--vecnormalize", nargs="+", metavar="PKL",
@@ -95,10 +101,13 @@ def manifest_command(args: argparse.Namespace) -> int:
 
 def sweep_command(args: argparse.Namespace) -> int:
     from . import sweep, tasks
+    from .protocol import ONE_SHOT
     from .scale import get_scale
 
     scale = args.scale or get_scale()
     config = tasks.task_config(args.task, scale, trainer=args.trainer)
+    if args.extra_arm:
+        config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
     try:

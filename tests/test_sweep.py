@@ -268,3 +268,17 @@ def test_an_extra_arm_runs_beside_finished_jobs_from_the_same_parents(results_ro
     assert all(mtimes(base, "test")[n] == t for n, t in before.items())  # nothing else ran again
     with pytest.raises(ValueError, match="unknown extra arm 'one-shot: magic'"):
         dataclasses.replace(base, extra_arms=("one-shot: magic",))
+
+
+def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatch, capsys):
+    from renaissance.__main__ import main
+
+    seen = []
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers: seen.append(config) or {})
+    assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
+                 "--extra-arm", "activations-OT"]) == 0
+    assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
+    assert seen[0].key() == tasks.task_config("reacher", "smoke").key()  # the five arms' jobs are reused
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", "reacher", "--extra-arm", "magic"])
+    assert exit_.value.code == 2 and "invalid choice: 'magic'" in capsys.readouterr().err
