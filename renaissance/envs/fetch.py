@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import mujoco
 import numpy as np
 
 from . import _mujoco  # noqa: F401  (first: headless rendering and a quiet import)
@@ -81,6 +82,7 @@ class FetchReachRegionsEnv(MujocoFetchReachEnv):
         if not in_region(view_coordinates(grid), self.include, self.exclude).any():
             raise ValueError(f"the region include={self.include} minus exclude={self.exclude} holds no goal")
         super().__init__(**kwargs)
+        self._utils = CachedJointReads.wrap(self._utils, self.model, self._model_names.joint_names)
 
     def _sample_goal(self):
         for _ in range(MAX_TRIES):
@@ -88,3 +90,33 @@ class FetchReachRegionsEnv(MujocoFetchReachEnv):
             if in_region(view_coordinates(offset), self.include, self.exclude)[0]:
                 return (self.initial_gripper_xpos[:3] + offset).copy()
         raise RuntimeError(f"no goal inside the region after {MAX_TRIES} draws")
+
+
+class CachedJointReads:
+    """gymnasium-robotics' ``mujoco_utils`` with a ``robot_get_obs`` that reads precomputed addresses.
+
+    The stock one looks up each of the robot's 15 joints by name, twice, on every step: a quarter
+    of a FetchReach step's time. This one returns the same arrays (``qpos``, ``qvel`` of the
+    ``robot*`` joints, float64, shape ``(n,)``), bit for bit; every other function is the stock one.
+    """
+
+    def __init__(self, utils, qpos_index: np.ndarray, qvel_index: np.ndarray):
+        self._utils, self._qpos_index, self._qvel_index = utils, qpos_index, qvel_index
+
+    @classmethod
+    def wrap(cls, utils, model, joint_names: Sequence[str]):
+        """``utils`` wrapped, or ``utils`` itself when the robot has a joint of more than one
+        coordinate or a single joint (the stock function's arrays would then have other shapes)."""
+        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joint_names if n.startswith("robot")]
+        one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        if len(ids) < 2 or min(ids) < 0 or any(model.jnt_type[i] not in one_dof for i in ids):
+            return utils
+        return cls(utils, np.asarray(model.jnt_qposadr[ids]), np.asarray(model.jnt_dofadr[ids]))
+
+    def robot_get_obs(self, model, data, joint_names):
+        return data.qpos[self._qpos_index], data.qvel[self._qvel_index]  # fancy indexing: copies
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):  # never recurse before __init__ has run (copy, pickle)
+            raise AttributeError(name)
+        return getattr(self._utils, name)
