@@ -113,3 +113,17 @@ def test_renders_survive_the_first_env_of_the_session_closing():
             "print('rendered')\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.strip() == "rendered", out.stderr[-500:]
+
+
+def test_the_client_keeps_its_bound_functions_until_it_disconnects():
+    import functools
+
+    env = gym.make(ID, quadrants=(1,))
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    client = env.unwrapped._p
+    kept = {k: v for k, v in vars(client).items() if isinstance(v, functools.partial)}
+    assert "stepSimulation" in kept and "getJointState" in kept
+    assert all(f.keywords == {"physicsClientId": client._client} for f in kept.values())
+    env.close()
+    assert not any(isinstance(v, functools.partial) for v in vars(client).values())

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import functools
 import os
 import sys
 from collections.abc import Iterator
@@ -51,11 +52,24 @@ class OwnedBulletClient(BulletClient):
     copies its ``BulletClient`` with the same client id; when the copy is collected, the stock
     ``__del__`` disconnects that id, which by then may belong to another env. This one remembers
     which object connected and lets copies go quietly.
+
+    It also keeps each pybullet function it hands out (the function bound to this client's id):
+    the stock ``__getattr__`` builds a new ``functools.partial`` on every call, several hundred
+    times per step. ``disconnect`` drops them all, so none outlives the connection it was bound to.
     """
 
     def __del__(self):
         if self.__dict__.get("_owner") == id(self):
             super().__del__()
+
+    def __getattr__(self, name: str):
+        attribute = super().__getattr__(name)
+        if name == "disconnect":
+            for key in [k for k, v in self.__dict__.items() if isinstance(v, functools.partial)]:
+                del self.__dict__[key]
+        elif isinstance(attribute, functools.partial) and self._client >= 0:
+            self.__dict__[name] = attribute  # found before __getattr__ from now on
+        return attribute
 
 
 class PybulletFixes:
