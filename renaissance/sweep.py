@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import re
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -64,7 +65,13 @@ class Job:
 
 
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
-    return cache.results_dir() / task.name / scale / task.key() / f"seed{seed}" / name.replace(" ", "_")
+    return cache.results_dir() / task.name / scale / task.key() / f"seed{seed}" / job_folder(name)
+
+
+def job_folder(name: str) -> str:
+    """A job's folder name: spaces become ``_``, and characters a Windows checkout cannot hold
+    (``<>:"/\\|?*``) are dropped ("one-shot: naive averaging" -> "one-shot_naive_averaging")."""
+    return re.sub(r'[<>:"/\\|?*]', "", name).replace(" ", "_")
 
 
 def read_artifact(job: Job) -> Artifact:

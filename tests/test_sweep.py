@@ -282,3 +282,13 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", "reacher", "--extra-arm", "magic"])
     assert exit_.value.code == 2 and "invalid choice: 'magic'" in capsys.readouterr().err
+
+
+def test_job_folders_are_distinct_and_portable():
+    from renaissance.protocol import ONE_SHOT, ONE_SHOT_VARIANTS
+
+    names = PARENTS + ARMS + tuple(ONE_SHOT + v for v in ONE_SHOT_VARIANTS)
+    folders = [sweep.job_folder(n) for n in names]
+    assert len(set(folders)) == len(names)
+    assert not any(set(f) & set('<>:"/\\|?* ') for f in folders)  # a Windows checkout holds them
+    assert sweep.job_folder("original 1") == "original_1"  # committed results' folders did not move
