@@ -178,17 +178,25 @@ print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parent
 pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(columns="section")
 
 # %% [markdown]
-# **Reading the verdict at full scale** (the seeds committed so far; the printed lines above are the
-# evidence, and where they disagree with this paragraph, they win). *Preliminary: written with 4 of
-# 5 seeds; the sweep goes on.*
+# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
+# where they disagree with this paragraph, they win).
 #
-# - *Parents (Table IV)*: in the paper's range (ours about 780 and 690 against its 661 and 728),
+# - *Parents (Table IV)*: in the paper's range (ours about 740 and 680 against its 661 and 728),
 #   with the population trainer and SB3's default PPO.
 # - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is often already a walker on
-#   the new domain (about 560 on average, but with a large spread across seeds). Naive averaging
-#   falls at once (about 40): here, matching the neurons first matters.
-# - *After retraining*: not reproduced so far. Only one run's training curve ends above 1000 (a
-#   retrained parent 1, in one seed). The fused agent is not the best after retraining: it reaches
-#   about 660, against about 940 for the retrained parent 1 and 780 for parent 2. Its 10 evaluation
-#   episodes spread widely (std about 390), so some episodes walk and some fall early. The
-#   filmstrip's episode is one of the short ones.
+#   the new domain: about 500 on average, against about 40 for naive averaging and for a fresh
+#   network. Matching the neurons before averaging is what keeps the gait. But the spread across
+#   seeds is large (std about 330), and the fused start is below both parents' own starts (about
+#   770 and 690 on the new domain).
+# - *After retraining*: not reproduced. The paper's fused agent ends at 1521, far above every other
+#   arm. Ours ends at about 645, below the retrained parents (about 930 and 840) and below naive
+#   averaging (about 780). It is the lowest arm but one, above only the agent trained from scratch
+#   (about 540). Its across-seed spread (about 140) is the smallest of the five, but its evaluation
+#   episodes spread widely (std about 400): some walk the whole 1000 steps and some fall early. The
+#   filmstrip's episode is one of the short ones: it falls after about 120 steps. Only one run's
+#   training curve ends above 1000 (a retrained parent 1, in one seed), so nobody "surpasses 1000"
+#   the way the paper says. Naive averaging starts at about 40 and still ends above the fused agent:
+#   here a better start did not make a better end.
+# - With 5 seeds and across-seed spreads of 140 to 350, most of these differences are within
+#   noise. The cross-task notebook (`06_paper`) has bootstrap intervals. What the data does rule
+#   out is the paper's picture of a fused agent clearly above every other arm.
