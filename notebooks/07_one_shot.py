@@ -109,7 +109,9 @@ if results6:
     display_table = pd.DataFrame({n: {"before retraining": before6[n]["mean"], "after retraining": after6[n]["mean"],
                                       "std across seeds (after)": after6[n]["seed_std"],
                                       "seeds reaching 15": reach6[n]["seeds reaching"],
-                                      "median steps to 15": reach6[n]["median steps (those reaching)"]}
+                                      "median steps to 15": reach6[n]["median steps (those reaching)"],
+                                      "mean curve, first 100k": summaries.curve_mean(results6, n, until=100_000).mean(),
+                                      "mean curve, all 500k": summaries.curve_mean(results6, n).mean()}
                                   for n in names}).T.round(2)
     grid6, curves6 = summaries.curves_by_arm(results6, names)
     fig, ax = plt.subplots(figsize=(9, 4))
@@ -132,4 +134,11 @@ display_table
 #   vary a lot across seeds, the parents' included (a parent trained on one quadrant earns 2 to 5
 #   on the two-quadrant domain). Naive averaging with the correction has the best mean, and the
 #   paper's weights-OT fusion is close to parent 1.
-# - *The sixth arm*: see its table. Where it says pending, the arm has not been trained yet.
+# - *The sixth arm* (naive averaging + correction, retrained): a better start did not learn
+#   faster. It starts higher than the paper's fused agent (about 2.7 against 2.0), but its mean
+#   training curve over the first 100k steps is lower (about 8.4 against 9.5), and so is its mean
+#   over the whole 500k (about 13.8 against 15.3). It ends a little lower (about 14.9 against 15.6
+#   after retraining, with across-seed stds of 3.1 and 2.1), and one of its 5 seeds never reaches
+#   15 (the fused agent's all do). Both arms reach 15 at the same median (90k steps). With 5 seeds
+#   these gaps are within noise. The honest summary: on Reacher the one-shot correction buys a
+#   slightly better zero-shot policy, and nothing measurable after retraining.

@@ -74,10 +74,19 @@ def curve_end(results: Results, name: str, windows: int = 5) -> np.ndarray:
     return np.array([np.nanmean(np.asarray(r[name]["curve"], dtype=float)[-windows:]) for r in results.values()])
 
 
-def curve_mean(results: Results, name: str) -> np.ndarray:
-    """Per seed, the mean of job ``name``'s whole training curve (the area under it over its
-    length: higher means it learned sooner or better): ``(n_seeds,)``."""
-    return np.array([np.nanmean(np.asarray(r[name]["curve"], dtype=float)) for r in results.values()])
+def curve_mean(results: Results, name: str, until: int | None = None) -> np.ndarray:
+    """Per seed, the mean of job ``name``'s training curve (the area under it over its length:
+    higher means it learned sooner or better), over the grid points up to ``until`` timesteps if
+    given, else over the whole curve: ``(n_seeds,)``."""
+    out = []
+    for r in results.values():
+        curve, grid = np.asarray(r[name]["curve"], dtype=float), np.asarray(r[name]["grid"])
+        if until is not None:
+            if until < grid[0]:
+                raise ValueError(f"until={until} is before the curve's first point ({grid[0]} timesteps)")
+            curve = curve[grid <= until]
+        out.append(np.nanmean(curve))
+    return np.array(out)
 
 
 def episode_extremes(results: Results, names: tuple[str, ...], key: str) -> dict[str, dict[str, float]]:

@@ -1,5 +1,6 @@
 """Summaries and claims over seeds: the verdict rules on made-up results."""
 import numpy as np
+import pytest
 
 from renaissance import claims, summaries
 from renaissance.protocol import ARMS, PARENTS
@@ -40,6 +41,9 @@ def test_curve_end_and_mean_ignore_empty_windows():
     res = fake([{a: [1.0, float("nan"), 3.0, 5.0] for a in ARMS}], [{a: [0.0] for a in ARMS}])
     assert summaries.curve_end(res, "fused", windows=2)[0] == 4.0
     assert summaries.curve_mean(res, "fused")[0] == 3.0
+    assert summaries.curve_mean(res, "fused", until=3)[0] == 2.0  # grid 1, 2, 3: the NaN window is skipped
+    with pytest.raises(ValueError, match="before the curve's first point"):
+        summaries.curve_mean(res, "fused", until=0)
 
 
 def test_statistics_across_tasks():
