@@ -232,7 +232,8 @@ pd.DataFrame(claims.rows(claims.reacher(results, claim["threshold"]))).drop(colu
 #   retrained originals land in between, each good in some seeds and poor in others.
 # - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half
 #   reproduces, on the training-episode curve, which includes exploration noise. The second
-#   does not: naive averaging passes 15 about as early in most seeds.
+#   holds in only 2 of 5 seeds: in the others, naive averaging passes 15 about as early as the
+#   fused agent (60k to 90k steps).
 # - *Before retraining*: no starting point does well on the new domain; the fused start is not
 #   a good policy by itself, it is a good initialisation.
 

@@ -56,21 +56,32 @@ def _table_v(section: str, results: summaries.Results) -> tuple[str, dict, Claim
     return best, summaries.episode_extremes(results, ARMS, "eval_after"), row
 
 
+#: "about N timesteps" holds within this factor of N either way
+ABOUT = 2.0
+
+
 def _speed(section: str, results: summaries.Results, threshold: float) -> list[Claim]:
     """The speed claim of ``paper.SPEED_CLAIMS[section]``: the fused arm's training curve passes
-    ``threshold`` by the paper's step, and no other arm does (the next best needs longer)."""
+    ``threshold`` by the paper's step; and the next best agent (per seed, the first other arm to
+    pass it) needs "about" the paper's step for it: between ``1 / ABOUT`` and ``ABOUT`` times it.
+    An arm that never passes it does not need "about" anything."""
     c = paper.SPEED_CLAIMS[section]
     reach = summaries.threshold_table(results, threshold)
-    n, by = len(results), c["fused_steps"]
+    n, by, about = len(results), c["fused_steps"], c["next_best_steps"]
     fused_by = sum(s is not None and s <= by for s in reach["fused"])
-    others_by = {a: sum(s is not None and s <= by for s in reach[a]) for a in ARMS if a != "fused"}
-    rival = max(others_by, key=others_by.get)
+    lo, hi = about / ABOUT, about * ABOUT
+    next_best = []  # per seed: (steps, arm) of the first other arm to pass, or None
+    for i in range(n):
+        passed = [(reach[a][i], a) for a in ARMS if a != "fused" and reach[a][i] is not None]
+        next_best.append(min(passed) if passed else None)
+    near = sum(nb is not None and lo <= nb[0] <= hi for nb in next_best)
+    seen = ", ".join("never" if nb is None else f"{nb[1]} {nb[0] // 1000}k" for nb in next_best)
     return [
         Claim(section, f"the fused agent surpasses {threshold:g} rewards per episode by {by:,} timesteps",
               f"{by // 1000}k", f"{fused_by} of {n} seeds", by_seeds(fused_by, n)),
-        Claim(section, f"the next best agent needs about {c['next_best_steps']:,} timesteps",
-              f"{c['next_best_steps'] // 1000}k", f"{rival}: {others_by[rival]} of {n} seeds by {by // 1000}k",
-              by_seeds(n - others_by[rival], n)),
+        Claim(section, f"the next best agent needs about {about:,} timesteps",
+              f"{about // 1000}k", f"{near} of {n} seeds within {lo / 1000:g}k-{hi / 1000:g}k (per seed: {seen})",
+              by_seeds(near, n)),
     ]
 
 

@@ -65,3 +65,24 @@ def test_success_table_and_population_rates():
     assert table["parent 1"]["own variant"] == 0.5 and np.isnan(table["parent 1"]["new domain"])
     assert table["fused"]["after retraining"] == 1.0
     assert summaries.population_rates(res) == {5: 102.0}
+
+
+def test_next_best_needs_about_the_papers_steps_and_never_is_not_about():
+    grid = [5_000 * k for k in range(1, 41)]  # FetchReach's 5k grid up to 200k
+
+    def passing_at(steps):  # a curve that passes -2.5 at ``steps`` (None: never)
+        return [-1.0 if steps is not None and g >= steps else -10.0 for g in grid]
+
+    def verdict(others_at):
+        curves = {a: passing_at(others_at) for a in ARMS}
+        curves["fused"] = passing_at(25_000)
+        res = fake([curves] * 3, [{a: [0.0] for a in ARMS}] * 3)
+        for r in res.values():
+            for a in ARMS:
+                r[a]["grid"] = grid
+        return {c.claim: c for c in claims.fetchreach(res)}["the next best agent needs about 100,000 timesteps"]
+
+    assert verdict(100_000).verdict == claims.REPRODUCED
+    assert verdict(30_000).verdict == claims.NOT  # nearly as fast as the fused agent: not "about 100k"
+    never = verdict(None)
+    assert never.verdict == claims.NOT and "never" in never.ours
