@@ -110,13 +110,17 @@ def sweep_command(args: argparse.Namespace) -> int:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
+
+    def log(line: str) -> None:  # one line per finished unit: what a background run's log file shows
+        print(line, flush=True)
+
     try:
         if args.dask:
             with sweep.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
                 print(f"Dask: {args.dask}, {threads} worker threads")
-                results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads)
+                results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads, log=log)
         else:
-            results = sweep.run_sweep(config, scale, max_workers=args.workers)
+            results = sweep.run_sweep(config, scale, max_workers=args.workers, log=log)
     except sweep.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

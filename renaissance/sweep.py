@@ -20,7 +20,8 @@ import contextlib
 import multiprocessing as mp
 import os
 import re
-from collections.abc import Iterator
+import time
+from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -62,6 +63,10 @@ class Job:
 
     def __str__(self) -> str:
         return f"{self.task.name} seed {self.seed} {self.name}"
+
+
+def _names(unit: tuple[Job, ...]) -> str:
+    return ", ".join(j.name for j in unit)
 
 
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
@@ -166,13 +171,14 @@ def _needs(unit: Unit) -> set[Job]:
 
 
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
-              progress: bool = True) -> dict[int, dict[str, dict[str, Any]]]:
+              progress: bool = True, log: Callable[[str], None] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
 
     Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
     ``executor`` (default: a local process pool of ``max_workers``), at most ``max_workers`` at a
-    time, lowest seed first; arms wait for their parents. Interrupt it at any point: finished jobs
-    are on disk and the next call skips them. If jobs fail, the others still run; then
+    time, lowest seed first; arms wait for their parents. ``log``, if given, gets one line per
+    finished or failed unit (for a background run's log file). Interrupt it at any point: finished
+    jobs are on disk and the next call skips them. If jobs fail, the others still run; then
     ``SweepError`` names each failed job and its error.
 
     A worker process that dies breaks a local pool and every unit running in it: the pool is
@@ -239,12 +245,17 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                     continue
                 except Exception as e:  # a worker's error (or a Dask worker lost for good): this unit alone
                     fail(u, f"{type(e).__name__}: {e}".splitlines()[0])
+                    if log:
+                        log(f"{time.strftime('%H:%M:%S')} {task.name} seed {u[0].seed}: {_names(u)} FAILED: {failed[u[0]]}")
                     continue
                 for j, (result, artifact) in zip(u, outputs):
                     if not j.done:  # a rerun unit: keep what had finished before
                         store(j, result, artifact)
                         bar.update(1)
-                bar.set_postfix_str(f"seed {u[0].seed} {', '.join(j.name for j in u)} done")
+                bar.set_postfix_str(f"seed {u[0].seed} {_names(u)} done")
+                if log:
+                    log(f"{time.strftime('%H:%M:%S')} {task.name} seed {u[0].seed}: {_names(u)} done "
+                        f"({sum(j.done for j in jobs)}/{len(jobs)} jobs)")
             if broken and own:
                 for fut, u in list(running.items()):  # the rest of the broken pool's units
                     running.pop(fut)

@@ -149,8 +149,14 @@ def test_a_failing_job_loses_only_itself_and_its_dependants(results_root, monkey
         return original(task_, seed, name)
 
     monkeypatch.setattr(protocol, "train_parent", parent_2_dies)
+    lines = []
     with ThreadPoolExecutor(1) as ex, pytest.raises(sweep.SweepError) as err:
-        sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+        sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False, log=lines.append)
+    assert [line.split(" ", 1)[1] for line in lines] == [  # a background run's log: one line per unit
+        "reacher-fail seed 0: parent 1 done (1/7 jobs)",
+        "reacher-fail seed 0: parent 2 FAILED: RuntimeError: simulated crash",
+        "reacher-fail seed 0: new done (2/7 jobs)",
+    ]
     message = str(err.value)
     assert "reacher-fail seed 0 parent 2: RuntimeError: simulated crash" in message
     assert "second line" not in message
@@ -274,7 +280,7 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     from renaissance.__main__ import main
 
     seen = []
-    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers: seen.append(config) or {})
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log: seen.append(config) or {})
     assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
                  "--extra-arm", "activations-OT"]) == 0
     assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
