@@ -43,10 +43,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, display
 
-from renaissance import claims, paper, render, summaries, sweep, tasks
+from renaissance import claims, kinematics, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
-                                reward_table, throughput_tables)
+                                plot_joint_motion, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -158,6 +158,33 @@ plt.show()
 display(Image(data=render.animation_gif(episode, every=2, scale=0.5)))
 
 # %% [markdown]
+# ## Kinematics: how much each joint moves
+# The paper says that "the retrained parent agents still exhibit very similar kinematics to what
+# they learned from their original training domain", while "both the fused agent and the new agent
+# display the desired kinematics of the new domain, which has less joint rigidity". It shows this
+# with renders only. We measure it (`renaissance.kinematics`): a policy's joint-motion profile is,
+# per joint, the std of the joint's scaled position over two deterministic evaluation episodes
+# (a rigid joint moves little). Parents are measured on their own variant and the arms after
+# retraining on the new domain. Bars are means over seeds, and dots are seeds.
+
+# %%
+motion = {s: kinematics.seed_motion(config, SCALE, s) for s in results}
+fig, ax = plt.subplots(figsize=(10, 4))
+plot_joint_motion(ax, motion)
+ax.set_title("Joint motion: parents on their own variant, arms on the new domain after retraining")
+plt.show()
+
+# %% [markdown]
+# The claims, per seed: the retrained parents keep their kinematics when each retrained original's
+# profile is closer (Euclidean distance over the six joints) to its parent's than the new agent's
+# is; the fused agent shows the new domain's kinematics when its profile is closer to the new
+# agent's than to either retrained original's. The distances, as means over seeds:
+
+# %%
+distances = pd.DataFrame({s: summaries.profile_distances(m) for s, m in motion.items()})
+pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": distances.std(axis=1)}).round(3)
+
+# %% [markdown]
 # ## Throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
@@ -179,4 +206,4 @@ print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-pd.DataFrame(claims.rows(claims.halfcheetah(results))).drop(columns="section")
+pd.DataFrame(claims.rows(claims.halfcheetah(results) + claims.halfcheetah_kinematics(motion))).drop(columns="section")

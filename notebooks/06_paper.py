@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import display
 
-from renaissance import claims, mnist, paper, protocol, summaries, sweep, tasks
+from renaissance import claims, kinematics, mnist, paper, protocol, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import architecture_table
 from renaissance.scale import SCALES
@@ -101,6 +101,9 @@ rows = claims.rows(claims.mnist(mnist_results))
 for t, name in SECTIONS.items():
     if name in claims.SECTIONS and results[t]:
         rows += claims.rows(claims.SECTIONS[name](results[t]))
+        if name == "halfcheetah":  # joint-motion profiles from rollouts of the committed models (cached)
+            motion = {s: kinematics.seed_motion(configs[t], SCALE, s) for s in results[t]}
+            rows += claims.rows(claims.halfcheetah_kinematics(motion))
     else:
         rows.append({"section": t, "claim": "(all)", "paper": "", "ours": "", "verdict": "pending"})
 pd.DataFrame(rows)

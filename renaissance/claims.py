@@ -139,6 +139,29 @@ def halfcheetah(results: summaries.Results) -> list[Claim]:
     ]
 
 
+def halfcheetah_kinematics(motion: dict[int, dict[str, dict[str, float]]]) -> list[Claim]:
+    """"The retrained parent agents still exhibit very similar kinematics to what they learned from
+    their original training domain"; "both the fused agent and the new agent display the desired
+    kinematics of the new domain". ``motion``: per seed, ``kinematics.seed_motion``'s profiles.
+
+    Per seed, the first holds when each retrained original's profile is closer to its parent's (on
+    the parent's own variant) than the new agent's is; the second when the fused agent's profile is
+    closer to the new agent's than to either retrained original's."""
+    n = len(motion)
+    dist = [summaries.profile_distances(m) for m in motion.values()]
+    kept = sum(d["original 1 - parent 1"] < d["new - parent 1"] and d["original 2 - parent 2"] < d["new - parent 2"]
+               for d in dist)
+    like_new = sum(d["fused - new"] < min(d["fused - original 1"], d["fused - original 2"]) for d in dist)
+    return [
+        Claim("HalfCheetah", "the retrained parents keep the kinematics of their own training domain", "kept",
+              f"each retrained original closer to its parent's joint motion than the new agent, in {kept} of {n} seeds",
+              by_seeds(kept, n)),
+        Claim("HalfCheetah", "the fused agent shows the new domain's kinematics, as the new agent does", "as new",
+              f"fused closer to the new agent's joint motion than to either retrained original, in {like_new} of {n} seeds",
+              by_seeds(like_new, n)),
+    ]
+
+
 def mnist(results: list[dict[str, Any]]) -> list[Claim]:
     """Table III ("the fused model exhibits the highest final test accuracy as well as the lowest
     final test loss") and the speed claim ("surpassing 95 % / 90 % after only 2 epochs ... at
@@ -182,5 +205,5 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
-__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "fetchreach", "halfcheetah", "mnist", "reacher",
+__all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "fetchreach", "halfcheetah", "halfcheetah_kinematics", "mnist", "reacher",
            "rows", "walker2d"]

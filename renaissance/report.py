@@ -128,6 +128,28 @@ def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], c
     ax_row[0].legend(loc="lower left", fontsize=7, framealpha=0.8)
 
 
+def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[str, float]]],
+                      jobs: Sequence[str] = ("parent 1", "parent 2", "new", "fused", "original 1", "original 2")) -> None:
+    """Grouped bars: per joint, each job's joint-motion std (``kinematics.seed_motion``), mean over
+    seeds with each seed's value as a dot. Parents are on their own variant, arms on the new domain."""
+    import pandas as pd
+
+    rows = [{"joint": joint, "job": job, "std": v, "seed": s}
+            for s, m in motion.items() for job in jobs for joint, v in m[job].items()]
+    df = pd.DataFrame(rows)
+    from .protocol import ARMS
+
+    palette = {**dict(zip(("parent 1", "parent 2"), ("0.25", "0.6"))), **arm_colors(ARMS)}  # arms as in the curves
+    palette = {j: palette[j] for j in jobs}
+    sns.barplot(df, x="joint", y="std", hue="job", hue_order=list(jobs), palette=palette, errorbar=None, ax=ax, alpha=0.8)
+    sns.stripplot(df, x="joint", y="std", hue="job", hue_order=list(jobs), palette=palette, dodge=True, size=3,
+                  color="k", legend=False, ax=ax, edgecolor="k", linewidth=0.5)
+    ax.set_ylabel("std of scaled joint position")
+    ax.set_xlabel("")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8, ncols=len(jobs) // 2)
+
+
 # ---------------------------------------------------------------------------
 # Section notebooks: the tables every RL section shows
 # ---------------------------------------------------------------------------

@@ -204,6 +204,21 @@ def probability_of_improvement(scores: dict[str, dict[str, np.ndarray]], x: str,
     return float(np.mean(per_task))
 
 
+def profile_distances(motion: dict[str, dict[str, float]]) -> dict[str, float]:
+    """The distances (Euclidean, between joint-motion profiles ``{job: {joint: std}}``, see
+    ``renaissance.kinematics``) the kinematics claims compare, in one seed: each retrained original to its parent and the new agent to that parent; the fused
+    agent to the new agent and to each retrained original."""
+    v = {k: np.array(list(p.values())) for k, p in motion.items()}
+
+    def d(a: str, b: str) -> float:
+        return float(np.linalg.norm(v[a] - v[b]))
+
+    return {"original 1 - parent 1": d("original 1", "parent 1"), "new - parent 1": d("new", "parent 1"),
+            "original 2 - parent 2": d("original 2", "parent 2"), "new - parent 2": d("new", "parent 2"),
+            "fused - new": d("fused", "new"), "fused - original 1": d("fused", "original 1"),
+            "fused - original 2": d("fused", "original 2")}
+
+
 __all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
-           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "seed_means",
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "seed_means",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

@@ -88,3 +88,18 @@ def test_headless_render_follows_the_robot_and_check_env(env_id):
 def test_same_seed_same_start():
     env = gym.make(WALKER, power_coefs={"foot_joint": 20.0})
     assert np.array_equal(env.reset(seed=4)[0], env.reset(seed=4)[0])
+
+
+@pytest.mark.parametrize("env_id, n", [(WALKER, 6), (CHEETAH, 6)])
+def test_joint_positions_read_the_simulators_joints_from_the_observation(env_id, n):
+    from renaissance.envs.locomotion import joint_positions
+
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    for _ in range(20):
+        obs, *_ = env.step(env.action_space.sample())
+    truth = [j.current_relative_position()[0] for j in env.unwrapped.robot.ordered_joints]
+    np.testing.assert_array_equal(joint_positions(obs, n)[0], np.float32(truth))
+    with pytest.raises(ValueError, match="cannot hold 10 joints"):
+        joint_positions(obs, 10)

@@ -86,3 +86,17 @@ def test_next_best_needs_about_the_papers_steps_and_never_is_not_about():
     assert verdict(30_000).verdict == claims.NOT  # nearly as fast as the fused agent: not "about 100k"
     never = verdict(None)
     assert never.verdict == claims.NOT and "never" in never.ours
+
+
+def test_kinematics_claims_compare_joint_motion_profiles():
+    def profile(*v):
+        return dict(zip(("a", "b", "c"), v))
+
+    kept = {"parent 1": profile(1, 0, 0), "parent 2": profile(0, 1, 0), "original 1": profile(0.9, 0, 0),
+            "original 2": profile(0, 0.9, 0), "new": profile(0, 0, 1), "fused": profile(0, 0.1, 0.9)}
+    verdicts = [c.verdict for c in claims.halfcheetah_kinematics({0: kept, 1: kept})]
+    assert verdicts == [claims.REPRODUCED, claims.REPRODUCED]
+    lost = dict(kept, **{"original 1": profile(0, 0, 1), "fused": profile(0.9, 0.05, 0)})  # forgot parent 1; fused like it
+    verdicts = [c.verdict for c in claims.halfcheetah_kinematics({0: kept, 1: lost, 2: lost})]
+    assert verdicts == [claims.PARTLY, claims.PARTLY]
+    assert summaries.profile_distances(kept)["fused - new"] == pytest.approx(np.sqrt(0.01 + 0.01))

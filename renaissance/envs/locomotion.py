@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 
+import numpy as np
+
 from ._pybullet import PybulletFixes  # first: silences pybullet's import
 from pybullet_envs_gymnasium.gym_locomotion_envs import HalfCheetahBulletEnv, Walker2DBulletEnv
 from pybullet_envs_gymnasium.robot_locomotors import HalfCheetah, Walker2D
@@ -27,6 +29,19 @@ WALKER2D_JOINTS = {"thigh_joint": 100.0, "leg_joint": 100.0, "foot_joint": 30.0,
 HALFCHEETAH_JOINTS = {"bthigh": 120.0, "bshin": 90.0, "bfoot": 60.0, "fthigh": 140.0, "fshin": 60.0, "ffoot": 30.0}
 
 PowerCoefs = Mapping[str, float] | Iterable[tuple[str, float]]
+
+#: pybullet's locomotor observations: 8 body entries (height, heading, velocity, roll, pitch), then
+#: each joint's (position, speed) in action order, then the feet contacts
+BODY_ENTRIES = 8
+
+
+def joint_positions(observations: np.ndarray, n_joints: int) -> np.ndarray:
+    """Each joint's position, scaled to ``[-1, 1]`` between its limits, from raw observations
+    ``(T, obs_dim)``: ``(T, n_joints)``, joints in action order."""
+    observations = np.atleast_2d(observations)
+    if observations.shape[1] < BODY_ENTRIES + 2 * n_joints:
+        raise ValueError(f"observations of {observations.shape[1]} entries cannot hold {n_joints} joints")
+    return observations[:, BODY_ENTRIES:BODY_ENTRIES + 2 * n_joints:2]
 
 
 def check_power_coefs(power_coefs: PowerCoefs, joints: Mapping[str, float], robot: str) -> dict[str, float]:
