@@ -54,6 +54,20 @@ def obs_layout(space: spaces.Space) -> tuple[tuple[str, int], ...] | None:
     return None
 
 
+def flatten_obs(obs: np.ndarray | dict[str, np.ndarray], space: spaces.Space) -> np.ndarray:
+    """One observation (or a batch) as the policy's flat input ``(..., obs_dim)``: a Dict's keys
+    concatenated in ``obs_layout`` order, as ``CombinedExtractor`` does; a Box's as it is."""
+    layout = obs_layout(space)
+    if layout is None:
+        return np.asarray(obs)
+    if not isinstance(obs, dict) or set(obs) != {k for k, _ in layout}:
+        raise ValueError(f"expected a Dict observation with keys {[k for k, _ in layout]}, got "
+                         f"{sorted(obs) if isinstance(obs, dict) else type(obs).__name__}")
+    parts = [np.asarray(obs[k]) for k, _ in layout]
+    lead = parts[0].shape[:-1] if parts[0].ndim > 1 else ()
+    return np.concatenate([x.reshape(*lead, n) for x, (_, n) in zip(parts, layout)], axis=-1)
+
+
 def _check_mlp_policy(model: PPO, name: str) -> None:
     if not isinstance(model, PPO):
         raise ValueError(f"{name}: expected a stable-baselines3 PPO model, got {type(model).__name__}")
@@ -350,7 +364,8 @@ def fuse_policies(
     ``names`` label the parents in error messages (default ``"parent 0"``, ...).
     ``match``, ``inputs``, ``correct``: the one-shot options of ``fusion.fuse`` (activation
     matching, the REPAIR-style correction), with ``inputs`` raw observations ``(N, obs_dim)`` as
-    the env emits them (for example the new domain's, from the parents' own rollouts).
+    the env emits them (for example the new domain's, from the parents' own rollouts); Dict
+    observations flattened by ``flatten_obs``.
     Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
     names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
@@ -440,5 +455,5 @@ def load_ppo_zip(path: str | Path, env=None) -> PPO:
 
 __all__ = [
     "ObsStats", "actor_layers", "critic_layers", "copy_model", "fold_normalization", "fresh_optimizer",
-    "fuse_policies", "load_ppo_zip", "merge_stats", "set_actor", "set_critic", "unfold_normalization",
+    "flatten_obs", "fuse_policies", "load_ppo_zip", "merge_stats", "set_actor", "set_critic", "unfold_normalization",
 ]

@@ -31,7 +31,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from . import cache
-from .policies import ObsStats, fresh_optimizer, fuse_policies
+from .policies import ObsStats, flatten_obs, fresh_optimizer, fuse_policies
 from .training import PPOConfig, learn, new_ppo
 
 #: Parent-training jobs, and the retraining arms in the paper's order (Table V rows:
@@ -203,9 +203,11 @@ def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs:
 
 def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
                          stats: ObsStats | None = None) -> np.ndarray:
-    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model``."""
+    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model`` (Dict
+    observations flattened as the policy reads them, ``policies.flatten_obs``)."""
     env = make_env(env_id, env_kwargs)
-    out = [obs for k in range(episodes) for obs, *_ in play_episode(env, model, seed + k, stats)]
+    out = [flatten_obs(obs, env.observation_space)
+           for k in range(episodes) for obs, *_ in play_episode(env, model, seed + k, stats)]
     env.close()
     return np.asarray(out, dtype=np.float64)
 

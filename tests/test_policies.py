@@ -478,3 +478,20 @@ def test_cli_fuses_multi_input_zips_with_dict_vecnormalize(tmp_path, capsys):
     expected = merge_stats([ObsStats.of(dict_vecnormalize(1)), ObsStats.of(dict_vecnormalize(2))])
     np.testing.assert_allclose(ObsStats.of(merged).mean, expected.mean)
     assert "(64, 10) -> (64, 64) -> (2, 64)" in capsys.readouterr().out
+
+
+def test_dict_observations_flatten_as_the_policy_reads_them_and_fuse_one_shot():
+    from renaissance.policies import flatten_obs
+
+    model = dict_ppo(5)
+    flat = flatten_obs(DICT_OBS, model.observation_space)
+    with torch.no_grad():
+        seen = model.policy.extract_features({k: torch.as_tensor(v) for k, v in DICT_OBS.items()},
+                                             model.policy.features_extractor)
+    np.testing.assert_array_equal(flat, seen.numpy())  # CombinedExtractor's order and sizes
+    np.testing.assert_array_equal(flatten_obs({k: v[0] for k, v in DICT_OBS.items()}, model.observation_space), flat[0])
+    fused = fuse_policies([model, permuted_copy(model)], match="activations", inputs=flat, correct=True)
+    for got, want in zip(dict_outputs(fused, DICT_OBS), dict_outputs(model, DICT_OBS)):
+        torch.testing.assert_close(got, want, rtol=1e-4, atol=1e-4)
+    with pytest.raises(ValueError, match="expected a Dict observation with keys"):
+        flatten_obs({"observation": DICT_OBS["observation"]}, model.observation_space)
