@@ -157,8 +157,10 @@ display(Image(data=render.animation_gif(episode, every=2, scale=0.5)))
 # ## Throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench walker2d` on an idle core. It has the simulator alone, with a
-# policy forward per step, SB3's PPO, the exact path and the population trainer.
+# with `python -m renaissance bench walker2d` on one core, while the other core ran the same bench
+# for HalfCheetah. It has the simulator alone, with a policy forward per step, SB3's PPO, the
+# exact path and the population trainer. Its jobs and its bench both predate the pybullet client's
+# kept functions (README, Speed), so they compare with each other.
 
 # %%
 job_rates, bench = throughput_tables(results, config)

@@ -166,8 +166,9 @@ display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
 # ## Throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench fetchreach` on an idle core. It has the simulator alone, with a
-# policy forward per step, SB3's PPO, the exact path and the population trainer.
+# with `python -m renaissance bench fetchreach` on one core, while the other core trained a
+# HalfCheetah population. It has the simulator alone, with a policy forward per step, SB3's PPO,
+# the exact path and the population trainer.
 
 # %%
 job_rates, bench = throughput_tables(results, config)
