@@ -28,8 +28,8 @@
 # - `correct=True`: a REPAIR-style correction that rescales each fused neuron's pre-activation so
 #   its mean and std on those inputs are the average of its two matched parents' neurons.
 #
-# Inputs: for MNIST, 2,000 training images of the new task (0 or 1 vs the rest); for Reacher, the
-# new domain's observations from 10 deterministic episodes of each parent. We measure each variant
+# Inputs: for MNIST, 2,000 training images of the new task (0 or 1 vs the rest); for each RL
+# section, the new domain's observations from 10 deterministic episodes of each parent. We measure each variant
 # on the new task before any retraining, beside each parent. The bar for a one-shot fusion worth
 # using is at least the better parent's score. The section notebooks stay the paper's protocol.
 
@@ -47,6 +47,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from renaissance import mnist, oneshot, summaries, sweep, tasks
+from renaissance.protocol import PARENTS
 from renaissance.report import plot_bands
 from renaissance.scale import SCALES
 
@@ -66,25 +67,41 @@ mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
 mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int})
 
 # %% [markdown]
-# ## Reacher: new-domain reward before retraining
-# The parents of the Reacher notebook, evaluated on the same 10 new-domain episodes as every arm
-# "before retraining" there (so the parents' rows equal their `eval_new` in that notebook).
+# ## The RL sections: new-domain reward before retraining
+# Every RL section whose parents are committed, evaluated on the same 10 new-domain episodes as
+# every arm "before retraining" in its notebook (so the parents' rows equal their `eval_new`
+# there). Each cell is the mean return over seeds, then in how many seeds the variant reaches the
+# better parent of that seed. A section whose parents are not committed yet shows as pending.
 
 # %%
-reacher = tasks.task_config("reacher", SCALE)
-sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None
-seeds = [s for s in reacher.seeds if all(sweep.Job(reacher, SCALE, s, p).done for p in ("parent 1", "parent 2"))]
-reacher_results = {s: oneshot.rl_one_shot(reacher, SCALE, s) for s in seeds}
-reacher_table = pd.DataFrame(oneshot.bar(reacher_results, ("parent 1 alone", "parent 2 alone"))).T
-reacher_table.astype({"seeds at or above the better parent": int, "of seeds": int}).round(2)
+RL_SECTIONS = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah", "FetchReach": "fetchreach"}
+rl_configs = {title: tasks.task_config(name, SCALE) for title, name in RL_SECTIONS.items()}
+reacher = rl_configs["Reacher"]
+sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
+rl_results, rl_bars = {}, {}
+for title, config in rl_configs.items():
+    seeds = [s for s in config.seeds if all(sweep.Job(config, SCALE, s, p).done for p in PARENTS)]
+    rl_results[title] = {s: oneshot.rl_one_shot(config, SCALE, s) for s in seeds}
+    if seeds:
+        rl_bars[title] = oneshot.bar(rl_results[title], ("parent 1 alone", "parent 2 alone"))
+rows = list(next(iter(rl_bars.values())))
+pd.DataFrame({title: {r: f"{b[r]['mean']:.2f} [{b[r]['seeds at or above the better parent']}/{b[r]['of seeds']}]"
+                      for r in rows} if (b := rl_bars.get(title)) else {r: "pending" for r in rows}
+              for title in RL_SECTIONS})
+
+# %% [markdown]
+# The spread of each section's rows: the std across seeds of the mean return.
+
+# %%
+pd.DataFrame({title: {r: b[r]["std across seeds"] for r in rows} for title, b in rl_bars.items()}).round(2)
 
 # %% [markdown]
 # ## Verdict
 
 # %%
-for title, rows, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test accuracy (%)"),
-                           ("Reacher", oneshot.bar(reacher_results, ("parent 1 alone", "parent 2 alone")), "mean")):
-    v = oneshot.best_variant(rows, score)
+for title, table, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test accuracy (%)"),
+                            *((t, b, "mean") for t, b in rl_bars.items())):
+    v = oneshot.best_variant(table, score)
     print(f"{title}: best one-shot variant {v['best']!r} ({v['score']:.2f}); parents "
           f"{ {k: round(x, 2) for k, x in v['parents'].items()} }; at or above the better parent in every "
           f"seed: {v['worth using'] or 'none'}; the paper's weights-OT {v['paper']:.2f}.")
@@ -122,8 +139,9 @@ else:
 display_table
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds each; the printed lines above are the evidence,
-# and where they disagree with this paragraph, they win).
+# **Reading the verdict at full scale** (5 seeds each; FetchReach is pending until its parents are
+# committed; the printed lines above are the evidence, and where they disagree with this
+# paragraph, they win).
 #
 # - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79 %
 #   (near the share of "no" in the test set: it says "no" to almost everything) to about 86.5 %,
@@ -134,6 +152,19 @@ display_table
 #   vary a lot across seeds, the parents' included (a parent trained on one quadrant earns 2 to 5
 #   on the two-quadrant domain). Naive averaging with the correction has the best mean, and the
 #   paper's weights-OT fusion is close to parent 1.
+# - *Walker2d*: here matching by weights is what matters. The paper's weights-OT fusion keeps a
+#   gait (about 500), and the correction lifts it to about 650, the best variant. Matching by
+#   activations does worse (about 250, and 320 with the correction), and naive averaging falls
+#   at once (about 40; 155 with the correction). No variant reaches the better parent (about
+#   770 on the new domain) in more than one seed of five.
+# - *HalfCheetah*: every fusion fails. Parent 1 (stiff legs) already runs on the new domain
+#   (about 1330), parent 2 less so (about 430), and the best fusion, the paper's, earns about
+#   -100. The correction and activation matching do not help. Naive averaging is the worst
+#   (about -770).
+# - *Across sections*: no one-shot fusion is worth using in the sense of the bar. It reaches the
+#   better parent in every seed in no section. The correction helps where the fusion is already
+#   close to a working policy (MNIST, Walker2d), and it does little where the fusion is far from
+#   one. Activation matching never beats weight matching on the RL tasks.
 # - *The sixth arm* (naive averaging + correction, retrained): a better start did not learn
 #   faster. It starts higher than the paper's fused agent (about 2.7 against 2.0), but its mean
 #   training curve over the first 100k steps is lower (about 8.4 against 9.5), and so is its mean
