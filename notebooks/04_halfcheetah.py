@@ -208,3 +208,34 @@ print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parent
       f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
 pd.DataFrame(claims.rows(claims.halfcheetah(results) + claims.halfcheetah_kinematics(motion))).drop(columns="section")
+
+# %% [markdown]
+# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
+# where they disagree with this paragraph, they win).
+#
+# - *Parents (Table IV)*: parent 1 (thighs and shins at 4/3 of stock, feet at 2/3) learns to run
+#   (about 2480, against the paper's 2258). Parent 2 (the reverse) is much weaker than the
+#   paper's (about 1010 against 2013) and varies a lot across seeds (std about 630). With our
+#   reading of "reduced thigh and shin power", parent 2's strongest joint has 93 of the stock 140,
+#   and 500k steps of PPO often do not find a fast gait with it. This is a consequence of our
+#   coefficients (the paper gives none), and another reading would give other parents.
+# - *Before retraining*: the fused start is far better than a fresh network (about -100 against
+#   -1410) but far below parent 1 on the new domain (about 1330). Parent 1 runs on the stock
+#   robot almost as it is. Naive averaging is in between (about -770).
+# - *Learning speed*: reproduced against the new agent. The fused agent's training curve lies
+#   above the new agent's in 4 of 5 seeds (whole-curve mean), most clearly in the first 100k
+#   steps. But the retrained parent 1 is ahead of every arm from the first step to the last.
+# - *After retraining (Table V)*: not reproduced. The paper's fused agent ends highest (2810).
+#   Ours ends at about 2120, below the retrained parent 1 (about 2630), and level with naive
+#   averaging (about 2240) and the new agent (about 2170). It beats only the retrained parent 2
+#   (about 1360), so "overtakes the parent agents" holds for one parent of two. The lowest
+#   episode std is the retrained parent 1's, not the fused agent's.
+# - *Kinematics*: the retrained parents keep their parents' joint motion (4 of 5 seeds, the
+#   first half of the paper's claim). The fused agent's joint motion is not closer to the new
+#   agent's than to the retrained originals' in any seed, so the second half is not reproduced
+#   on our measure. In 5 seeds, the new agents' own profiles differ a lot from seed to seed:
+#   independent runs find different gaits, which makes "the new domain's kinematics" a loose
+#   target.
+# - *Our choice of coefficients*: the verdicts above hold for the 4/3, 2/3 reading. It is the
+#   reading that mirrors Walker2d's 40 and 20 around 30, and it is a config field
+#   (`HalfCheetahConfig.parent_kwargs`), so another reading is one sweep away.

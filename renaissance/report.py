@@ -182,7 +182,7 @@ def coefficients_table(config) -> "pd.DataFrame":
         env.reset(seed=0)
         table[title] = env.unwrapped.power_coefficients()
         env.close()
-    return pd.DataFrame(table)
+    return pd.DataFrame(table).round(2)  # 140 x 4/3 = 186.67
 
 
 def before_table(before: Mapping[str, Mapping[str, float]], digits: int = 1) -> "pd.DataFrame":
