@@ -41,10 +41,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, display
 
-from renaissance import claims, paper, protocol, render, summaries, sweep, tasks
+from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, plot_bands, plot_frames, plot_goal_regions,
-                                reward_table, throughput_tables)
+                                plot_reach, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -148,6 +148,23 @@ reward_table(after, paper.RETRAINED["FetchReach"],
 pd.DataFrame(summaries.success_table(results)).T.round(2)
 
 # %% [markdown]
+# ## Where the gripper goes
+# The sparse reward only says whether an episode ended within 5 cm of the goal. The reach profile
+# (`kinematics.seed_reach`, cached per seed) says where each policy took the gripper instead, over
+# the same 10 evaluation episodes: the final and the closest distance to the goal, how far the
+# gripper ended from where it started, and the share of action components at the bounds of the
+# action box. Parents are on their own region and the arms after retraining on the new domain.
+# Means over seeds; `seeds reaching` counts the seeds with at least half the episodes successful.
+
+# %%
+reach = {s: kinematics.seed_reach(config, SCALE, s) for s in results}
+display(pd.DataFrame(summaries.reach_summary(reach)).T.round(3).astype({"seeds reaching": int, "seeds": int}))
+fig, ax = plt.subplots(figsize=(9, 3.8))
+plot_reach(ax, reach)
+ax.set_title("final gripper-goal distance, one dot per seed; dotted: the env's 5 cm success distance")
+plt.show()
+
+# %% [markdown]
 # ## Renders of the fused agent after retraining
 # One deterministic evaluation episode of the retrained fused agent (first seed), from the default
 # camera: a filmstrip, then the whole episode as an animation.
@@ -182,7 +199,7 @@ if bench is not None:
 
 # %%
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
-print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
+print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
       f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
-      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
+      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.2f}" for a in ARMS) + ".")
 pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(columns="section")

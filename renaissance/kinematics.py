@@ -1,5 +1,7 @@
-"""How much each joint moves: the paper's kinematics claims on HalfCheetah, made measurable.
+"""How the trained policies move: joint motion (HalfCheetah's kinematics claims) and where a
+FetchReach policy takes the gripper.
 
+**Joint motion.** 
 The paper says of HalfCheetah that "the retrained parent agents still exhibit very similar
 kinematics to what they learned from their original training domain", while "both the fused agent
 and the new agent display the desired kinematics of the new domain, which has less joint
@@ -9,12 +11,23 @@ to ``[-1, 1]`` between the joint's limits) over deterministic evaluation episode
 moves little. Parents are measured on their own variant and the arms after retraining on the new
 domain, on the episodes of the protocol's own evaluation (the same seeds).
 ``summaries.profile_distances`` and ``claims.halfcheetah_kinematics`` compare the profiles.
+
+**Reach.** FetchReach's sparse reward says only whether the gripper ended within 5 cm of the goal.
+A policy's reach profile says where it went instead: the gripper's distance to the goal at the
+episode's end and at its closest, how far the gripper travelled from where it started, and the
+share of action components at the bounds of the action box (a policy pushing every joint to its
+limit is not reaching for anything). Parents and arms are measured as for joint motion.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
 from . import cache
 from .envs.locomotion import joint_positions
-from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw, make_env, rollout_observations
+from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw, make_env, normalize_obs, rollout_observations
 from .sweep import job_dir, load_job_model
 
 VERSION = 1  # of the procedure; part of the cache file name
@@ -32,24 +45,74 @@ def joint_motion(model, env_id: str, env_kwargs: dict, episodes: int, seed: int,
     return dict(zip(names, positions.std(axis=0).astype(float).tolist()))
 
 
-def seed_motion(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:
-    """Joint-motion profiles of seed ``seed``'s parents (own variant) and arms after retraining
-    (new domain): ``{job name: {joint: std}}``, cached next to the seed's jobs."""
-    path = job_dir(task, scale, seed, "parent 1").parent / f"kinematics_v{VERSION}.json"
-    if path.exists():  # stored as lists: JSON files here sort their keys; jobs and joints keep their order
+def reach_profile(model, env_id: str, env_kwargs: dict, episodes: int, seed: int, stats=None) -> dict[str, float]:
+    """Means over ``episodes`` deterministic episodes (episode ``k`` reset with ``seed + k``) of a
+    goal env (FetchReach): ``final distance`` and ``closest distance`` of the gripper
+    (``achieved_goal``) to the goal, in m; ``travel``, the gripper's distance from its start at the
+    end, in m; ``success``, the final ``is_success``; ``saturated``, the share of action components
+    (``model.predict``'s, clipped to the action box) within 1e-3 of a bound."""
+    env = make_env(env_id, env_kwargs)
+    low, high = env.action_space.low, env.action_space.high
+    rows = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        start = np.asarray(obs["achieved_goal"], dtype=np.float64)
+        closest, at_bound, components, done, info = np.inf, 0, 0, False, {}
+        while not done:
+            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+            action = np.clip(np.asarray(action, dtype=np.float64), low, high)
+            at_bound += int(np.sum((action <= low + 1e-3) | (action >= high - 1e-3)))
+            components += action.size
+            obs, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            distance = float(np.linalg.norm(obs["achieved_goal"] - obs["desired_goal"]))
+            closest = min(closest, distance)
+        rows.append([distance, closest, float(np.linalg.norm(obs["achieved_goal"] - start)),
+                     float(info.get("is_success", np.nan)), at_bound / components])
+    env.close()
+    means = np.mean(rows, axis=0)
+    return dict(zip(REACH_MEASURES, means.astype(float).tolist()))
+
+
+REACH_MEASURES = ("final distance", "closest distance", "travel", "success", "saturated")
+
+
+def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..., dict[str, float]],
+                   path_name: str, labels: tuple[str, str], episodes: int) -> dict[str, dict[str, float]]:
+    """``measure`` of seed ``seed``'s parents (own variant) and arms after retraining (new domain),
+    on the first ``episodes`` of their evaluation episodes: ``{job name: {key: value}}``, cached as
+    ``path_name`` next to the seed's jobs (``labels`` name the stored key and value lists)."""
+    path = job_dir(task, scale, seed, "parent 1").parent / path_name
+    keys_label, values_label = labels
+    if path.exists():  # stored as lists: JSON files here sort their keys; jobs and keys keep their order
         stored = cache.read_json(path)
-        return {job: dict(zip(stored["joints"], stds)) for job, stds in stored["std"]}
+        return {job: dict(zip(stored[keys_label], values)) for job, values in stored[values_label]}
     first = eval_seed_of(seed)
-    out = {}
+    out: dict[str, Any] = {}
     for i, name in enumerate(PARENTS):
         model, stats = load_job_model(task, scale, seed, name)
-        out[name] = joint_motion(model, task.env_id, kw(task.parent_kwargs[i]), EPISODES, first + i, stats)
+        out[name] = measure(model, task.env_id, kw(task.parent_kwargs[i]), episodes, first + i, stats)
     for name in ARMS:
         model, stats = load_job_model(task, scale, seed, name)
-        out[name] = joint_motion(model, task.env_id, kw(task.new_kwargs), EPISODES, first + 50, stats)
-    joints = list(out["parent 1"])
-    cache.atomic_write_json(path, {"joints": joints, "std": [[job, [p[j] for j in joints]] for job, p in out.items()]})
+        out[name] = measure(model, task.env_id, kw(task.new_kwargs), episodes, first + 50, stats)
+    keys = list(out["parent 1"])
+    cache.atomic_write_json(path, {keys_label: keys, values_label: [[job, [p[k] for k in keys]] for job, p in out.items()]})
     return out
 
 
-__all__ = ["EPISODES", "joint_motion", "seed_motion"]
+def seed_motion(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:
+    """Joint-motion profiles of seed ``seed``'s parents (own variant) and arms after retraining
+    (new domain): ``{job name: {joint: std}}``, cached next to the seed's jobs."""
+    return _seed_profiles(task, scale, seed, lambda *a: joint_motion(*a), f"kinematics_v{VERSION}.json",
+                          ("joints", "std"), EPISODES)
+
+
+def seed_reach(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:
+    """Reach profiles of seed ``seed``'s parents (own variant) and arms after retraining (new
+    domain): ``{job name: {measure: mean}}`` (``REACH_MEASURES``) over all ``task.eval_episodes`` of
+    the protocol's evaluation episodes (50 steps each: cheap), cached next to the seed's jobs."""
+    return _seed_profiles(task, scale, seed, lambda *a: reach_profile(*a), f"reach_v{VERSION}.json",
+                          ("measures", "mean"), task.eval_episodes)
+
+
+__all__ = ["EPISODES", "REACH_MEASURES", "joint_motion", "reach_profile", "seed_motion", "seed_reach"]

@@ -150,6 +150,24 @@ def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[st
     ax.legend(fontsize=8, ncols=len(jobs) // 2)
 
 
+def plot_reach(ax: plt.Axes, reach: Mapping[int, Mapping[str, Mapping[str, float]]], threshold: float = 0.05) -> None:
+    """FetchReach: per job, the gripper's mean final distance to the goal in each seed
+    (``kinematics.seed_reach``; a dot per seed, log scale), against the env's success distance."""
+    jobs = list(next(iter(reach.values())))
+    from .protocol import ARMS
+
+    palette = {**dict(zip(("parent 1", "parent 2"), ("0.25", "0.6"))), **arm_colors(ARMS)}
+    rng = np.random.default_rng(0)  # horizontal jitter only, so dots of equal value do not hide each other
+    for i, job in enumerate(jobs):
+        d = np.array([r[job]["final distance"] for r in reach.values()])
+        ax.scatter(i + rng.uniform(-0.12, 0.12, len(d)), d, color=palette.get(job, "k"), s=25, edgecolor="k", lw=0.4)
+    ax.axhline(threshold, color="grey", lw=0.8, ls=":")
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(jobs)), jobs, rotation=20)
+    ax.set_ylabel("final gripper-goal distance (m)")
+    ax.grid(alpha=0.3, axis="y")
+
+
 # ---------------------------------------------------------------------------
 # Section notebooks: the tables every RL section shows
 # ---------------------------------------------------------------------------

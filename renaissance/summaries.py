@@ -219,6 +219,20 @@ def profile_distances(motion: dict[str, dict[str, float]]) -> dict[str, float]:
             "fused - original 2": d("fused", "original 2")}
 
 
+def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: float = 0.5) -> dict[str, dict[str, float]]:
+    """Per job, the mean over seeds of each reach measure (``{seed: {job: {measure: mean}}}`` from
+    ``kinematics.seed_reach``), and ``seeds reaching``: the seeds whose success share is at least
+    ``success_at``."""
+    jobs = list(next(iter(reach.values())))
+    out = {}
+    for job in jobs:
+        measures = list(reach[next(iter(reach))][job])
+        out[job] = {m: float(np.mean([r[job][m] for r in reach.values()])) for m in measures}
+        out[job]["seeds reaching"] = sum(r[job]["success"] >= success_at for r in reach.values())
+        out[job]["seeds"] = len(reach)
+    return out
+
+
 __all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
-           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "seed_means",
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

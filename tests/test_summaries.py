@@ -100,3 +100,16 @@ def test_kinematics_claims_compare_joint_motion_profiles():
     verdicts = [c.verdict for c in claims.halfcheetah_kinematics({0: kept, 1: lost, 2: lost})]
     assert verdicts == [claims.PARTLY, claims.PARTLY]
     assert summaries.profile_distances(kept)["fused - new"] == pytest.approx(np.sqrt(0.01 + 0.01))
+
+
+def test_reach_summary_averages_over_seeds_and_counts_the_seeds_that_reach():
+    def profile(distance, success):
+        return {"final distance": distance, "closest distance": distance / 2, "travel": 0.1, "success": success,
+                "saturated": 0.0}
+
+    reach = {0: {"parent 1": profile(1.0, 0.0), "new": profile(0.01, 1.0)},
+             3: {"parent 1": profile(0.02, 0.6), "new": profile(0.03, 0.4)}}
+    out = summaries.reach_summary(reach)
+    assert list(out) == ["parent 1", "new"]
+    assert out["parent 1"]["final distance"] == pytest.approx(0.51) and out["new"]["success"] == pytest.approx(0.7)
+    assert out["parent 1"]["seeds reaching"] == 1 and out["new"]["seeds reaching"] == 1 and out["new"]["seeds"] == 2
