@@ -165,6 +165,18 @@ ax.set_title("final gripper-goal distance, one dot per seed; dotted: the env's 5
 plt.show()
 
 # %% [markdown]
+# A parent that never reaches its own goals hands the fusion a policy that reaches for nothing.
+# Table V again, split by seed: the seeds in which both parents reach their own goals (at least
+# half of the evaluation episodes successful) and the others.
+
+# %%
+both = summaries.seeds_with_parents_reaching(reach)
+split = {"both parents reach": both, "a parent does not": [s for s in results if s not in both]}
+pd.DataFrame({f"{label} (seeds {seeds})": {a: summaries.eval_table({s: results[s] for s in seeds}, ARMS, "eval_after")[a]["mean"]
+                                           for a in ARMS}
+              for label, seeds in split.items() if seeds}).round(2)
+
+# %% [markdown]
 # ## Renders of the fused agent after retraining
 # One deterministic evaluation episode of the retrained fused agent (first seed), from the default
 # camera: a filmstrip, then the whole episode as an animation.

@@ -233,6 +233,12 @@ def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: flo
     return out
 
 
+def seeds_with_parents_reaching(reach: dict[int, dict[str, dict[str, float]]], success_at: float = 0.5) -> list[int]:
+    """The seeds of ``reach`` (``kinematics.seed_reach`` per seed) in which both parents succeed in
+    at least ``success_at`` of their own-region episodes."""
+    return [s for s, r in reach.items() if all(r[p]["success"] >= success_at for p in PARENTS)]
+
+
 __all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
-           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means",
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means", "seeds_with_parents_reaching",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

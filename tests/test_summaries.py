@@ -113,3 +113,14 @@ def test_reach_summary_averages_over_seeds_and_counts_the_seeds_that_reach():
     assert list(out) == ["parent 1", "new"]
     assert out["parent 1"]["final distance"] == pytest.approx(0.51) and out["new"]["success"] == pytest.approx(0.7)
     assert out["parent 1"]["seeds reaching"] == 1 and out["new"]["seeds reaching"] == 1 and out["new"]["seeds"] == 2
+
+
+def test_seeds_with_parents_reaching_needs_both_parents():
+    def job(success):
+        return {"success": success}
+
+    reach = {0: {"parent 1": job(0.0), "parent 2": job(1.0), "fused": job(1.0)},
+             1: {"parent 1": job(0.5), "parent 2": job(0.9), "fused": job(0.0)},
+             2: {"parent 1": job(1.0), "parent 2": job(0.4), "fused": job(1.0)}}
+    assert summaries.seeds_with_parents_reaching(reach) == [1]
+    assert summaries.seeds_with_parents_reaching(reach, success_at=0.4) == [1, 2]
