@@ -177,19 +177,49 @@ pd.DataFrame({f"{label} (seeds {seeds})": {a: summaries.eval_table({s: results[s
               for label, seeds in split.items() if seeds}).round(2)
 
 # %% [markdown]
-# ## Renders of the fused agent after retraining
-# One deterministic evaluation episode of the retrained fused agent (first seed), from the default
-# camera: a filmstrip, then the whole episode as an animation.
+# The retraining curves, split the same way (with both groups pooled, the bands above span the
+# two modes).
 
 # %%
-seed0 = next(iter(results))
-fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
-episode = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
-                                every=2)
-strip = render.Frames(episode.images[::5], episode.steps[::5], episode.marks[::5])
-plot_frames(strip)
+groups = {label: seeds for label, seeds in split.items() if seeds}
+fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
+for ax, (label, seeds) in zip(axes[0], groups.items()):
+    g, c = summaries.curves_by_arm({s: results[s] for s in seeds})
+    plot_bands(ax, g, c, "mean training-episode reward", "timesteps on the new domain")
+    ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
+    ax.axvline(25_000, color="grey", lw=0.8, ls=":")
+    ax.set_title(f"{label}: seeds {seeds}")
 plt.show()
-display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
+
+# %% [markdown]
+# Timesteps until each arm's curve first reaches -2.5, per seed (the claim's grid is 5k steps).
+
+# %%
+pd.DataFrame(summaries.threshold_table(results, config.threshold)).rename_axis("seed").map(
+    lambda x: "never" if pd.isna(x) else f"{int(x):,}")
+
+# %% [markdown]
+# ## Renders of the fused agent after retraining
+# One deterministic evaluation episode of the retrained fused agent from the default camera (the
+# red dot is the goal): a filmstrip and an animation of the first seed in which both parents
+# reach, then a filmstrip of the first seed in which one does not, where there is one.
+
+# %%
+def fused_episode(seed: int) -> render.Frames:
+    model, stats = sweep.load_job_model(config, SCALE, seed, "fused")
+    return render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=123, stats=stats, every=2)
+
+
+shown = {"both parents reach": (both or list(results))[0]}
+if split["a parent does not"]:
+    shown["a parent does not"] = split["a parent does not"][0]
+for k, (label, seed) in enumerate(shown.items()):
+    episode = fused_episode(seed)
+    plot_frames(render.Frames(episode.images[::5], episode.steps[::5], episode.marks[::5]))
+    plt.suptitle(f"fused agent after retraining, seed {seed} ({label if both else 'first seed'})", y=1.02)
+    plt.show()
+    if k == 0:
+        display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
 
 # %% [markdown]
 # ## Throughput on this machine
@@ -215,3 +245,40 @@ print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parent
       f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.2f}" for a in ARMS) + ".")
 pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(columns="section")
+
+# %% [markdown]
+# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
+# where they disagree with this paragraph, they win).
+#
+# - *Parents (Table IV)*: parent 2 (top right) learns in every seed: about -1.7 on its own
+#   region with 100 % success, close to the paper's -1.48. Parent 1 (bottom left) learns in 3 of
+#   5 seeds (about -1.5 to -1.9, 100 % success). In seeds 0 and 1 it never does: -50, 0 %
+#   success, and a training curve flat at about -49.7 for all 500k steps. Its reach profile shows
+#   what it learned instead: it drives the gripper more than a metre away from the goal, with
+#   most of its action components at the bounds. The goals are reachable (a scripted
+#   proportional controller reaches all of them), so this is PPO with SB3's defaults failing to
+#   find the sparse reward from that start, not a broken region. We did not tune anything to
+#   rescue it. The paper's single seed (-2.69) learned.
+# - *The two modes*: every arm that starts from a failed parent 1 fails with it. In seeds 0 and
+#   1, the fused agent, the retrained parent 1 and naive averaging all end at about -49 to -50
+#   after 200k steps, while the new agent (-1.6) and the retrained parent 2 (-1.55) reach the
+#   goal. Neither fusion can undo a parent that points the arm away from the table. So the pooled
+#   Table V (fused about -20.6, with a std across seeds of about 26) is the mix of two modes, and
+#   the split table is the better reading.
+# - *Table V, seeds where both parents reach (2, 3, 4)*: the fused agent has the highest mean
+#   (-1.60, against -1.73 for new and naive averaging, -1.77 for the retrained parent 1 and -1.93
+#   for the retrained parent 2). The gaps are a few tenths of a reward on 50-step episodes, well
+#   inside one episode's std (about 1), and every arm succeeds in every evaluation episode.
+#   Pooled over all 5 seeds, the claim is not reproduced (the new agent is highest, at -1.68).
+#   Where our arms reach the goal, their returns after retraining are better than the paper's
+#   (about -1.2 to -2.7 per seed, against -5 to -8): they get there 3 to 6 steps sooner. The paper does not say how it
+#   evaluated, so we leave this gap unexplained.
+# - *Speed (-2.5 by 25k steps)*: partly. The fused agent's curve is at -2.5 by 25k in 2 of 5
+#   seeds (5k and 25k), at 55k in a third, and never in the 2 failed seeds. "The next best
+#   needs about 100k" is not reproduced in any seed: the retrained parent 2 is at -2.5 from its
+#   first 5k to 10k, because parent 2 already solves most of the new domain (about -1.9 before
+#   retraining). In seeds 2 to 4, naive averaging does get there at 90k to 100k, and the new agent
+#   takes 140k to 180k.
+# - *Before retraining*: with both parents working, the OT fusion starts better than naive
+#   averaging in 2 of 3 seeds (-8.7 / -5.9 / -2.2 against -15.8 / -4.5 / -8.9). A new network
+#   starts at about -49.

@@ -134,20 +134,25 @@ aggregate.round(3)
 pd.DataFrame(rows).groupby(["section", "verdict"]).size().unstack(fill_value=0)
 
 # %% [markdown]
-# **Reading the paper as a whole** (MNIST, Reacher, Walker2d and HalfCheetah at 5 seeds each;
-# FetchReach pending; the tables above are the evidence, and where they disagree with this
-# paragraph, they win).
+# **Reading the paper as a whole** (MNIST, Reacher, Walker2d, HalfCheetah and FetchReach at 5
+# seeds each; the tables above are the evidence, and where they disagree with this paragraph,
+# they win).
 #
 # - The paper's central claim is that the OT-fused network is the best starting point for the new
 #   task: it ends highest in every Table V column. That holds here only on Reacher, where naive
-#   averaging ties with it. On Walker2d and HalfCheetah a retrained parent 1 ends highest.
+#   averaging ties with it. On Walker2d and HalfCheetah a retrained parent 1 ends highest. On
+#   FetchReach the new agent is highest pooled over seeds, and the fused agent only in the 3 seeds
+#   where both parents learned (by a few tenths of a reward; see its notebook).
 # - Across the RL tasks, the fused arm's IQM of normalised final returns has a 95 % interval that
-#   overlaps naive averaging's and the retrained parent 1's. It beats the new agent more often
-#   than not (P(fused > new) is above 0.5), and it is at even odds or worse against naive
-#   averaging and parent 1.
+#   overlaps every other arm's. It beats the new agent a little more often than not (P(fused >
+#   new) is above 0.5), is at even odds against naive averaging and the retrained parent 2, and
+#   is behind the retrained parent 1.
 # - What does reproduce is narrower than the paper's text. The fused start learns faster than a
-#   fresh network (Reacher, HalfCheetah), and weight matching matters before retraining on the
-#   locomotion tasks: naive averaging of two walkers falls at once.
-# - Our Table IV parents are close to the paper's (Reacher's somewhat lower), except HalfCheetah's
-#   parent 2, whose coefficients the paper does not give (see its notebook). So weaker parents do
-#   not explain most of the gaps in Table V.
+#   fresh network (Reacher, HalfCheetah, and FetchReach when its parents work), and weight
+#   matching matters before retraining on the locomotion tasks: naive averaging of two walkers
+#   falls at once.
+# - Our Table IV parents are close to the paper's (Reacher's somewhat lower), with two
+#   exceptions. HalfCheetah's parent 2 is weaker, and its coefficients are not given in the paper
+#   (see its notebook). FetchReach's parent 1 never learns in 2 of 5 seeds, and every arm built
+#   on it fails with it. Outside FetchReach, weaker parents do not explain most of the gaps in
+#   Table V.

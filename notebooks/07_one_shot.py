@@ -139,9 +139,8 @@ else:
 display_table
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds each; FetchReach is pending until its parents are
-# committed; the printed lines above are the evidence, and where they disagree with this
-# paragraph, they win).
+# **Reading the verdict at full scale** (5 seeds each; the printed lines above are the evidence,
+# and where they disagree with this paragraph, they win).
 #
 # - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79 %
 #   (near the share of "no" in the test set: it says "no" to almost everything) to about 86.5 %,
@@ -161,6 +160,11 @@ display_table
 #   (about 1330), parent 2 less so (about 430), and the best fusion, the paper's, earns about
 #   -100. The correction and activation matching do not help. Naive averaging is the worst
 #   (about -770).
+# - *FetchReach*: parent 2 alone (about -1.9 on the new domain) is the better parent in every
+#   seed, and no fusion comes close. In seeds 0 and 1 parent 1 never learned, and every fusion
+#   with it ends at about -50. In the other seeds the fusions earn about -1.3 to -19. The
+#   correction helps a little on average (about -21, against -23 to -26 without it), and it
+#   reaches the better parent in one seed only (weights-OT + correction).
 # - *Across sections*: no one-shot fusion is worth using in the sense of the bar. It reaches the
 #   better parent in every seed in no section. The correction helps where the fusion is already
 #   close to a working policy (MNIST, Walker2d), and it does little where the fusion is far from
