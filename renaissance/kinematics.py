@@ -1,8 +1,7 @@
 """How the trained policies move: joint motion (HalfCheetah's kinematics claims) and where a
 FetchReach policy takes the gripper.
 
-**Joint motion.** 
-The paper says of HalfCheetah that "the retrained parent agents still exhibit very similar
+**Joint motion.** The paper says of HalfCheetah that "the retrained parent agents still exhibit very similar
 kinematics to what they learned from their original training domain", while "both the fused agent
 and the new agent display the desired kinematics of the new domain, which has less joint
 rigidity". It shows renders and gives no number. Here a policy's kinematics is its **joint-motion
@@ -15,8 +14,8 @@ domain, on the episodes of the protocol's own evaluation (the same seeds).
 **Reach.** FetchReach's sparse reward says only whether the gripper ended within 5 cm of the goal.
 A policy's reach profile says where it went instead: the gripper's distance to the goal at the
 episode's end and at its closest, how far the gripper travelled from where it started, and the
-share of action components at the bounds of the action box (a policy pushing every joint to its
-limit is not reaching for anything). Parents and arms are measured as for joint motion.
+share of action components at the bounds of the action box (a policy that keeps its actions at their
+bounds is not reaching for anything). Parents and arms are measured as for joint motion.
 """
 from __future__ import annotations
 
@@ -32,6 +31,7 @@ from .sweep import job_dir, load_job_model
 
 VERSION = 1  # of the procedure; part of the cache file name
 EPISODES = 2  # per policy: the first two of its evaluation episodes
+REACH_MEASURES = ("final distance", "closest distance", "travel", "success", "saturated")
 
 
 def joint_motion(model, env_id: str, env_kwargs: dict, episodes: int, seed: int, stats=None) -> dict[str, float]:
@@ -72,9 +72,6 @@ def reach_profile(model, env_id: str, env_kwargs: dict, episodes: int, seed: int
     env.close()
     means = np.mean(rows, axis=0)
     return dict(zip(REACH_MEASURES, means.astype(float).tolist()))
-
-
-REACH_MEASURES = ("final distance", "closest distance", "travel", "success", "saturated")
 
 
 def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..., dict[str, float]],

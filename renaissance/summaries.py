@@ -223,10 +223,9 @@ def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: flo
     """Per job, the mean over seeds of each reach measure (``{seed: {job: {measure: mean}}}`` from
     ``kinematics.seed_reach``), and ``seeds reaching``: the seeds whose success share is at least
     ``success_at``."""
-    jobs = list(next(iter(reach.values())))
+    first = next(iter(reach.values()))
     out = {}
-    for job in jobs:
-        measures = list(reach[next(iter(reach))][job])
+    for job, measures in first.items():
         out[job] = {m: float(np.mean([r[job][m] for r in reach.values()])) for m in measures}
         out[job]["seeds reaching"] = sum(r[job]["success"] >= success_at for r in reach.values())
         out[job]["seeds"] = len(reach)
