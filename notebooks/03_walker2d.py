@@ -157,10 +157,11 @@ display(Image(data=render.animation_gif(episode, every=2, scale=0.5)))
 # ## Throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench walker2d` on one core, while the other core ran the same bench
-# for HalfCheetah. It has the simulator alone, with a policy forward per step, SB3's PPO, the
-# exact path and the population trainer. Its jobs and its bench both predate the pybullet client's
-# kept functions (README, Speed), so they compare with each other.
+# with `python -m renaissance bench walker2d` on one core, with the other core idle. It has the
+# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
+# trainer. The jobs ran two to a machine and before the pybullet client kept the functions it
+# binds (README, Speed); the bench came after. So the jobs' rates are lower than the bench's for
+# both reasons.
 
 # %%
 job_rates, bench = throughput_tables(results, config)

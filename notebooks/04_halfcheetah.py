@@ -188,9 +188,9 @@ pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": dis
 # ## Throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench halfcheetah` on one core, while the other core trained this
-# sweep's last population. It has the simulator alone, with a policy forward per step, SB3's PPO,
-# the exact path and the population trainer.
+# with `python -m renaissance bench halfcheetah` on one core, with the other core idle. It has the
+# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
+# trainer.
 
 # %%
 job_rates, bench = throughput_tables(results, config)
