@@ -165,44 +165,48 @@ ax.set_title("final gripper-goal distance, one dot per seed; dotted: the env's 5
 plt.show()
 
 # %% [markdown]
+# Are the goals reachable? The same profile of a scripted controller (`envs.fetch.TowardGoal`:
+# each step moves the gripper toward the goal, no learning) on each domain's first evaluation
+# episodes.
+
+# %%
+pd.DataFrame(kinematics.scripted_reach(config)).T.round(3)
+
+# %% [markdown]
 # A parent that never reaches its own goals hands the fusion a policy that reaches for nothing.
 # Table V again, split by seed: the seeds in which both parents reach their own goals (at least
 # half of the evaluation episodes successful) and the others.
 
 # %%
-both = summaries.seeds_with_parents_reaching(reach)
-split = {"both parents reach": both, "a parent does not": [s for s in results if s not in both]}
-pd.DataFrame({f"{label} (seeds {seeds})": {a: summaries.eval_table({s: results[s] for s in seeds}, ARMS, "eval_after")[a]["mean"]
-                                           for a in ARMS}
-              for label, seeds in split.items() if seeds}).round(2)
+groups = summaries.by_parents_reaching(results, reach)
+pd.DataFrame({f"{label} (seeds {list(g)})": {a: v["mean"] for a, v in summaries.eval_table(g, ARMS, "eval_after").items()}
+              for label, g in groups.items()}).round(2)
 
 # %% [markdown]
 # The retraining curves, split the same way (with both groups pooled, the bands above span the
 # two modes).
 
 # %%
-groups = {label: seeds for label, seeds in split.items() if seeds}
 fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
-for ax, (label, seeds) in zip(axes[0], groups.items()):
-    g, c = summaries.curves_by_arm({s: results[s] for s in seeds})
-    plot_bands(ax, g, c, "mean training-episode reward", "timesteps on the new domain")
+for ax, (label, g) in zip(axes[0], groups.items()):
+    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain")
     ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
     ax.axvline(25_000, color="grey", lw=0.8, ls=":")
-    ax.set_title(f"{label}: seeds {seeds}")
+    ax.set_title(f"{label}: seeds {list(g)}")
 plt.show()
 
 # %% [markdown]
-# Timesteps until each arm's curve first reaches -2.5, per seed (the claim's grid is 5k steps).
+# First grid timestep at which each arm's training curve reaches -2.5, per seed (the grid is 5k
+# steps; `None`: not within the budget).
 
 # %%
-pd.DataFrame(summaries.threshold_table(results, config.threshold)).rename_axis("seed").map(
-    lambda x: "never" if pd.isna(x) else f"{int(x):,}")
+pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
 # One deterministic evaluation episode of the retrained fused agent from the default camera (the
-# red dot is the goal): a filmstrip and an animation of the first seed in which both parents
-# reach, then a filmstrip of the first seed in which one does not, where there is one.
+# red dot is the goal): a filmstrip and an animation of the first seed of each group above (both
+# parents reach / a parent does not), the animation for the first group only.
 
 # %%
 def fused_episode(seed: int) -> render.Frames:
@@ -210,13 +214,11 @@ def fused_episode(seed: int) -> render.Frames:
     return render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=123, stats=stats, every=2)
 
 
-shown = {"both parents reach": (both or list(results))[0]}
-if split["a parent does not"]:
-    shown["a parent does not"] = split["a parent does not"][0]
-for k, (label, seed) in enumerate(shown.items()):
+for k, (label, g) in enumerate(groups.items()):
+    seed = next(iter(g))
     episode = fused_episode(seed)
     plot_frames(render.Frames(episode.images[::5], episode.steps[::5], episode.marks[::5]))
-    plt.suptitle(f"fused agent after retraining, seed {seed} ({label if both else 'first seed'})", y=1.02)
+    plt.suptitle(f"fused agent after retraining, seed {seed} ({label})", y=1.02)
     plt.show()
     if k == 0:
         display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
@@ -255,12 +257,12 @@ pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(col
 #   5 seeds (about -1.5 to -1.9, 100 % success). In seeds 0 and 1 it never does: -50, 0 %
 #   success, and a training curve flat at about -49.7 for all 500k steps. Its reach profile shows
 #   what it learned instead: it drives the gripper more than a metre away from the goal, with
-#   most of its action components at the bounds. The goals are reachable (a scripted
-#   proportional controller reaches all of them), so this is PPO with SB3's defaults failing to
-#   find the sparse reward from that start, not a broken region. We did not tune anything to
+#   most of its action components at the bounds. The goals are reachable (the scripted
+#   controller above succeeds in every episode of every domain), so this is PPO with SB3's
+#   defaults failing to find the sparse reward from that start, not a broken region. We did not tune anything to
 #   rescue it. The paper's single seed (-2.69) learned.
 # - *The two modes*: every arm that starts from a failed parent 1 fails with it. In seeds 0 and
-#   1, the fused agent, the retrained parent 1 and naive averaging all end at about -49 to -50
+#   1, the fused agent, the retrained parent 1 and naive averaging all end at about -48 to -50
 #   after 200k steps, while the new agent (-1.6) and the retrained parent 2 (-1.55) reach the
 #   goal. Neither fusion can undo a parent that points the arm away from the table. So the pooled
 #   Table V (fused about -20.6, with a std across seeds of about 26) is the mix of two modes, and

@@ -26,7 +26,7 @@ import numpy as np
 
 from . import cache
 from .envs.locomotion import joint_positions
-from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw, make_env, normalize_obs, rollout_observations
+from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw, make_env, play_episode, rollout_observations
 from .sweep import job_dir, load_job_model
 
 VERSION = 1  # of the procedure; part of the cache file name
@@ -55,23 +55,24 @@ def reach_profile(model, env_id: str, env_kwargs: dict, episodes: int, seed: int
     low, high = env.action_space.low, env.action_space.high
     rows = []
     for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        start = np.asarray(obs["achieved_goal"], dtype=np.float64)
-        closest, at_bound, components, done, info = np.inf, 0, 0, False, {}
-        while not done:
-            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-            action = np.clip(np.asarray(action, dtype=np.float64), low, high)
-            at_bound += int(np.sum((action <= low + 1e-3) | (action >= high - 1e-3)))
-            components += action.size
-            obs, _, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-            distance = float(np.linalg.norm(obs["achieved_goal"] - obs["desired_goal"]))
-            closest = min(closest, distance)
-        rows.append([distance, closest, float(np.linalg.norm(obs["achieved_goal"] - start)),
-                     float(info.get("is_success", np.nan)), at_bound / components])
+        steps = list(play_episode(env, model, seed + k, stats))
+        distances = [float(np.linalg.norm(s.next_obs["achieved_goal"] - s.next_obs["desired_goal"])) for s in steps]
+        actions = np.clip(np.array([s.action for s in steps], dtype=np.float64), low, high)
+        start = np.asarray(steps[0].obs["achieved_goal"], dtype=np.float64)
+        rows.append([distances[-1], min(distances), float(np.linalg.norm(steps[-1].next_obs["achieved_goal"] - start)),
+                     float(steps[-1].info.get("is_success", np.nan)),
+                     np.mean((actions <= low + 1e-3) | (actions >= high - 1e-3))])
     env.close()
-    means = np.mean(rows, axis=0)
-    return dict(zip(REACH_MEASURES, means.astype(float).tolist()))
+    return dict(zip(REACH_MEASURES, np.mean(rows, axis=0).astype(float).tolist()))
+
+
+def scripted_reach(task: TaskConfig, episodes: int | None = None, seed: int = 0) -> dict[str, dict[str, float]]:
+    """Reach profiles of the scripted ``envs.fetch.TowardGoal`` controller on each domain of ``task``
+    (``parent 1``, ``parent 2``, ``new domain``), over ``episodes`` (default ``task.eval_episodes``)."""
+    from .envs.fetch import TowardGoal  # here: importing this module should not load MuJoCo
+
+    episodes = task.eval_episodes if episodes is None else episodes
+    return {name: reach_profile(TowardGoal(), task.env_id, kwargs, episodes, seed) for name, kwargs in task.domains().items()}
 
 
 def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..., dict[str, float]],
@@ -100,6 +101,7 @@ def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..
 def seed_motion(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:
     """Joint-motion profiles of seed ``seed``'s parents (own variant) and arms after retraining
     (new domain): ``{job name: {joint: std}}``, cached next to the seed's jobs."""
+    # late-bound (a lambda, not the function): a test's monkeypatch of the module's name reaches it
     return _seed_profiles(task, scale, seed, lambda *a: joint_motion(*a), f"kinematics_v{VERSION}.json",
                           ("joints", "std"), EPISODES)
 
@@ -112,4 +114,4 @@ def seed_reach(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, f
                           ("measures", "mean"), task.eval_episodes)
 
 
-__all__ = ["EPISODES", "REACH_MEASURES", "joint_motion", "reach_profile", "seed_motion", "seed_reach"]
+__all__ = ["EPISODES", "REACH_MEASURES", "joint_motion", "reach_profile", "scripted_reach", "seed_motion", "seed_reach"]

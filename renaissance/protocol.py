@@ -22,7 +22,7 @@ import io
 import json
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -101,6 +101,10 @@ class TaskConfig:
             if not arm.startswith(ONE_SHOT) or arm[len(ONE_SHOT):] not in ONE_SHOT_VARIANTS:
                 raise ValueError(f"unknown extra arm {arm!r}: expected {ONE_SHOT!r} and one of {list(ONE_SHOT_VARIANTS)}")
 
+    def domains(self) -> dict[str, dict[str, Any]]:
+        """``{"parent 1": kwargs, "parent 2": kwargs, "new domain": kwargs}``: each variant's env keyword arguments."""
+        return {"parent 1": kw(self.parent_kwargs[0]), "parent 2": kw(self.parent_kwargs[1]), "new domain": kw(self.new_kwargs)}
+
     def key(self) -> str:
         """Cache key of the task's jobs: every field but ``seeds``.
 
@@ -154,17 +158,26 @@ def normalize_obs(obs: np.ndarray | dict[str, np.ndarray], stats: ObsStats | Non
     return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
 
 
-def play_episode(env: gym.Env, model: PPO, seed: int, stats: ObsStats | None = None
-                 ) -> Iterator[tuple[Any, float, bool, dict[str, Any]]]:
-    """One deterministic episode of ``model`` in ``env``, reset with ``seed``: yields, step by step,
-    ``(observation acted on, reward, done, info)``."""
+class Step(NamedTuple):
+    """One step of an episode: the observation acted on, the action, what the env returned."""
+    obs: Any
+    action: np.ndarray
+    reward: float
+    done: bool
+    info: dict[str, Any]
+    next_obs: Any
+
+
+def play_episode(env: gym.Env, model: PPO, seed: int, stats: ObsStats | None = None) -> Iterator[Step]:
+    """One deterministic episode of ``model`` (anything with SB3's ``predict``) in ``env``, reset
+    with ``seed``: its ``Step``s, one at a time."""
     obs, _ = env.reset(seed=seed)
     done = False
     while not done:
         action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
         next_obs, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
-        yield obs, float(reward), done, info
+        yield Step(obs, action, float(reward), done, info, next_obs)
         obs = next_obs
 
 
@@ -176,8 +189,8 @@ def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episo
     returns, successes = [], []
     for k in range(episodes):
         total, info = 0.0, {}
-        for _, reward, _, info in play_episode(env, model, seed + k, stats):
-            total += reward
+        for step in play_episode(env, model, seed + k, stats):
+            total, info = total + step.reward, step.info
         returns.append(total)
         if "is_success" in info:
             successes.append(float(info["is_success"]))
@@ -206,8 +219,8 @@ def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], ep
     """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model`` (Dict
     observations flattened as the policy reads them, ``policies.flatten_obs``)."""
     env = make_env(env_id, env_kwargs)
-    out = [flatten_obs(obs, env.observation_space)
-           for k in range(episodes) for obs, *_ in play_episode(env, model, seed + k, stats)]
+    out = [flatten_obs(step.obs, env.observation_space)
+           for k in range(episodes) for step in play_episode(env, model, seed + k, stats)]
     env.close()
     return np.asarray(out, dtype=np.float64)
 
@@ -389,6 +402,6 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 __all__ = [
     "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
-    "make_env", "make_vec_env", "normalize_obs", "play_episode", "retrain_arm", "seed_of", "start_arm", "start_job", "start_parent",
+    "make_env", "make_vec_env", "normalize_obs", "play_episode", "retrain_arm", "Step", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]

@@ -128,6 +128,13 @@ def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], c
     ax_row[0].legend(loc="lower left", fontsize=7, framealpha=0.8)
 
 
+def job_colors() -> dict[str, object]:
+    """Colours of every job: the parents in greys, the arms as in the retraining curves."""
+    from .protocol import ARMS
+
+    return {"parent 1": "0.25", "parent 2": "0.6", **arm_colors(ARMS)}
+
+
 def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[str, float]]],
                       jobs: Sequence[str] = ("parent 1", "parent 2", "new", "fused", "original 1", "original 2")) -> None:
     """Grouped bars: per joint, each job's joint-motion std (``kinematics.seed_motion``), mean over
@@ -137,10 +144,7 @@ def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[st
     rows = [{"joint": joint, "job": job, "std": v, "seed": s}
             for s, m in motion.items() for job in jobs for joint, v in m[job].items()]
     df = pd.DataFrame(rows)
-    from .protocol import ARMS
-
-    palette = {**dict(zip(("parent 1", "parent 2"), ("0.25", "0.6"))), **arm_colors(ARMS)}  # arms as in the curves
-    palette = {j: palette[j] for j in jobs}
+    palette = {j: job_colors()[j] for j in jobs}
     sns.barplot(df, x="joint", y="std", hue="job", hue_order=list(jobs), palette=palette, errorbar=None, ax=ax, alpha=0.8)
     sns.stripplot(df, x="joint", y="std", hue="job", hue_order=list(jobs), palette=palette, dodge=True, size=3,
                   color="k", legend=False, ax=ax, edgecolor="k", linewidth=0.5)
@@ -153,10 +157,7 @@ def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[st
 def plot_reach(ax: plt.Axes, reach: Mapping[int, Mapping[str, Mapping[str, float]]], threshold: float = 0.05) -> None:
     """FetchReach: per job, the gripper's mean final distance to the goal in each seed
     (``kinematics.seed_reach``; a dot per seed, log scale), against the env's success distance."""
-    jobs = list(next(iter(reach.values())))
-    from .protocol import ARMS
-
-    palette = {**dict(zip(("parent 1", "parent 2"), ("0.25", "0.6"))), **arm_colors(ARMS)}
+    jobs, palette = list(next(iter(reach.values()))), job_colors()
     rng = np.random.default_rng(0)  # horizontal jitter only, so dots of equal value do not hide each other
     for i, job in enumerate(jobs):
         d = np.array([r[job]["final distance"] for r in reach.values()])
@@ -191,12 +192,11 @@ def coefficients_table(config) -> "pd.DataFrame":
     """The power coefficient in force on each joint of each domain, read from the simulator after a reset."""
     import pandas as pd
 
-    from .protocol import kw, make_env
+    from .protocol import make_env
 
-    domains = {"parent 1": config.parent_kwargs[0], "parent 2": config.parent_kwargs[1], "new domain": config.new_kwargs}
     table = {}
-    for title, kwargs in domains.items():
-        env = make_env(config.env_id, kw(kwargs))
+    for title, kwargs in config.domains().items():
+        env = make_env(config.env_id, kwargs)
         env.reset(seed=0)
         table[title] = env.unwrapped.power_coefficients()
         env.close()
@@ -245,11 +245,10 @@ def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> 
     from matplotlib.patches import Rectangle
 
     from .envs.fetch import view_coordinates
-    from .protocol import kw, make_env
+    from .protocol import make_env
 
-    domains = {"parent 1": config.parent_kwargs[0], "parent 2": config.parent_kwargs[1], "new domain": config.new_kwargs}
-    for ax, (title, kwargs) in zip(ax_row, domains.items()):
-        env = make_env(config.env_id, kw(kwargs))
+    for ax, (title, kwargs) in zip(ax_row, config.domains().items()):
+        env = make_env(config.env_id, kwargs)
         goals = []
         for s in range(resets):
             obs, _ = env.reset(seed=s)

@@ -238,6 +238,16 @@ def seeds_with_parents_reaching(reach: dict[int, dict[str, dict[str, float]]], s
     return [s for s, r in reach.items() if all(r[p]["success"] >= success_at for p in PARENTS)]
 
 
-__all__ = ["aggregate_iqm", "bootstrap_ci", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
+def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, float]]],
+                        success_at: float = 0.5) -> dict[str, Results]:
+    """``results`` split into ``"both parents reach"`` (``seeds_with_parents_reaching``) and ``"a
+    parent does not"``, each group's seeds in order; empty groups are left out."""
+    both = set(seeds_with_parents_reaching(reach, success_at))
+    groups = {"both parents reach": {s: r for s, r in results.items() if s in both},
+              "a parent does not": {s: r for s, r in results.items() if s not in both}}
+    return {label: g for label, g in groups.items() if g}
+
+
+__all__ = ["aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
            "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means", "seeds_with_parents_reaching",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

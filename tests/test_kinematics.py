@@ -3,6 +3,7 @@ profile tells a policy that reaches from one that pushes at the action bounds.""
 import numpy as np
 
 from renaissance import kinematics, tasks
+from renaissance.envs.fetch import TowardGoal
 from renaissance.protocol import kw
 
 
@@ -35,15 +36,10 @@ class _Scripted:
         return self.act(obs), None
 
 
-def _toward_goal(obs):
-    step = np.clip(10 * (obs["desired_goal"] - obs["achieved_goal"]), -1, 1)
-    return np.r_[step, 0.0].astype(np.float32)
-
-
 def test_reach_profile_tells_a_reaching_policy_from_one_pushing_at_the_bounds():
     config = tasks.task_config("fetchreach", "smoke")
     new = kw(config.new_kwargs)
-    reaching = kinematics.reach_profile(_Scripted(_toward_goal), config.env_id, new, 3, 7)
+    reaching = kinematics.reach_profile(TowardGoal(), config.env_id, new, 3, 7)
     pushing = kinematics.reach_profile(_Scripted(lambda obs: np.array([1.0, -1.0, 1.0, 1.0], np.float32)),
                                        config.env_id, new, 3, 7)
     assert tuple(reaching) == kinematics.REACH_MEASURES
@@ -70,3 +66,10 @@ def test_seed_reach_is_cached_per_seed(tmp_path, monkeypatch):
     assert {e for _, e in calls} == {config.eval_episodes}  # every evaluation episode, not two
     assert all(tuple(p) == kinematics.REACH_MEASURES for p in first.values())
     assert kinematics.seed_reach(config, "smoke", 2) != first  # another seed, its own file
+
+
+def test_the_scripted_controller_reaches_every_domain():
+    config = tasks.task_config("fetchreach", "smoke")
+    profiles = kinematics.scripted_reach(config, episodes=3)
+    assert list(profiles) == ["parent 1", "parent 2", "new domain"]
+    assert all(p["success"] == 1.0 for p in profiles.values())

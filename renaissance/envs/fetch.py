@@ -68,6 +68,19 @@ def in_region(hv: np.ndarray, include: tuple[Box, ...], exclude: tuple[Box, ...]
     return inside(include) & ~inside(exclude)
 
 
+class TowardGoal:
+    """A scripted reference controller with SB3's ``predict``: each step moves the gripper
+    ``gain`` times its offset to the goal (an action box of ±1 is ±5 cm a step), gripper still.
+    It shows that a region's goals are reachable within 50 steps."""
+
+    def __init__(self, gain: float = 10.0):
+        self.gain = gain
+
+    def predict(self, obs: dict[str, np.ndarray], deterministic: bool = True) -> tuple[np.ndarray, None]:
+        step = np.clip(self.gain * (obs["desired_goal"] - obs["achieved_goal"]), -1.0, 1.0)
+        return np.r_[step, 0.0].astype(np.float32), None
+
+
 class FetchReachRegionsEnv(MujocoFetchReachEnv):
     """``FetchReach-v4`` whose goals fall in ``include`` minus ``exclude`` (view coordinates, see the module)."""
 
