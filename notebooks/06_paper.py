@@ -38,8 +38,7 @@ from renaissance.report import architecture_table
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-SECTIONS = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah", "FetchReach": "fetchreach"}
-configs = {title: tasks.task_config(name, SCALE) for title, name in SECTIONS.items()}
+configs = {title: tasks.task_config(name, SCALE) for title, name in tasks.SECTION_TITLES.items()}
 results = {title: sweep.load_results(c, SCALE) for title, c in configs.items()}
 pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
           name="committed results").to_frame()
@@ -98,7 +97,7 @@ table_v.rename_axis("Table V: paper | ours")
 # %%
 mnist_results = mnist.run_sweep(mnist.MnistConfig.for_scale(SCALE), SCALE)  # reads the cache at full scale
 rows = claims.rows(claims.mnist(mnist_results))
-for t, name in SECTIONS.items():
+for t, name in tasks.SECTION_TITLES.items():
     if name in claims.SECTIONS and results[t]:
         rows += claims.rows(claims.SECTIONS[name](results[t]))
         if name == "halfcheetah":  # joint-motion profiles from rollouts of the committed models (cached)

@@ -47,7 +47,6 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from renaissance import mnist, oneshot, summaries, sweep, tasks
-from renaissance.protocol import PARENTS
 from renaissance.report import plot_bands
 from renaissance.scale import SCALES
 
@@ -74,20 +73,19 @@ mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int}
 # better parent of that seed. A section whose parents are not committed yet shows as pending.
 
 # %%
-RL_SECTIONS = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah", "FetchReach": "fetchreach"}
-rl_configs = {title: tasks.task_config(name, SCALE) for title, name in RL_SECTIONS.items()}
+rl_configs = {title: tasks.task_config(name, SCALE) for title, name in tasks.SECTION_TITLES.items()}
 reacher = rl_configs["Reacher"]
 sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
 rl_results, rl_bars = {}, {}
 for title, config in rl_configs.items():
-    seeds = [s for s in config.seeds if all(sweep.Job(config, SCALE, s, p).done for p in PARENTS)]
+    seeds = sweep.seeds_with_parents(config, SCALE)
     rl_results[title] = {s: oneshot.rl_one_shot(config, SCALE, s) for s in seeds}
     if seeds:
         rl_bars[title] = oneshot.bar(rl_results[title], ("parent 1 alone", "parent 2 alone"))
 rows = list(next(iter(rl_bars.values())))
 pd.DataFrame({title: {r: f"{b[r]['mean']:.2f} [{b[r]['seeds at or above the better parent']}/{b[r]['of seeds']}]"
                       for r in rows} if (b := rl_bars.get(title)) else {r: "pending" for r in rows}
-              for title in RL_SECTIONS})
+              for title in rl_configs})
 
 # %% [markdown]
 # The spread of each section's rows: the std across seeds of the mean return.

@@ -283,6 +283,11 @@ def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, 
     return out
 
 
+def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
+    """The seeds of ``task`` whose two parents are finished on disk (their arms may not be)."""
+    return [s for s in task.seeds if all(Job(task, scale, s, p).done for p in PARENTS)]
+
+
 @contextlib.contextmanager
 def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, int]]:
     """``(executor, threads)`` of a Dask cluster: ``address`` of a running scheduler
@@ -308,5 +313,5 @@ def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, 
 
 __all__ = [
     "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
-    "run_job", "run_sweep", "store", "sweep_jobs",
+    "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]

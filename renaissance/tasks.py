@@ -117,6 +117,10 @@ class FetchReachConfig(TaskConfig):
 TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
                                       "halfcheetah": HalfCheetahConfig, "fetchreach": FetchReachConfig}
 
+#: The RL sections as the paper titles them (its tables' columns), to the names ``TASKS`` takes.
+SECTION_TITLES: dict[str, str] = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah",
+                                  "FetchReach": "fetchreach"}
+
 
 def task_config(name: str, scale: str = "full", trainer: str | None = None) -> TaskConfig:
     """The config of section ``name`` (a key of ``TASKS``) at ``scale``, with ``trainer`` if given."""
@@ -135,4 +139,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
+__all__ = ["FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]

@@ -298,3 +298,14 @@ def test_job_folders_are_distinct_and_portable():
     assert len(set(folders)) == len(names)
     assert not any(set(f) & set('<>:"/\\|?* ') for f in folders)  # a Windows checkout holds them
     assert sweep.job_folder("original 1") == "original_1"  # committed results' folders did not move
+
+
+def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = dataclasses.replace(tasks.task_config("reacher", "smoke"), seeds=(0, 1, 2))
+    for seed, parents in ((0, ("parent 1", "parent 2")), (1, ("parent 1",))):
+        for name in parents:
+            d = sweep.job_dir(config, "smoke", seed, name)
+            d.mkdir(parents=True)
+            (d / "result.json").write_text("{}")
+    assert sweep.seeds_with_parents(config, "smoke") == [0]
