@@ -24,10 +24,13 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--workers", type=int, default=2,
                     help="parallel jobs (default 2: both cores); with --dask local, the number of worker processes")
     sw.add_argument("--trainer", choices=["sb3", "population"], default=None,
-                    help="sb3: SB3's loop, one job per process; population: a seed's parents and its arms each "
-                         "trained in lockstep in one process (the same PPO, several times faster; results go under "
-                         "their own cache key). Default: the task config's (sb3 for reacher, population for the "
-                         "later sections)")
+                    help="sb3: SB3's loop, one job per process; population: the pending parents, then the pending "
+                         "arms, trained in lockstep populations split over the workers (the same PPO, several times "
+                         "faster; results go under their own cache key). Default: the task config's (sb3 for "
+                         "reacher's own protocol, population otherwise)")
+    sw.add_argument("--protocol", choices=["ours", "published"], default="ours",
+                    help="ours (default), or published: the paper's own protocol as reconstructed from the "
+                         "author's notebook and the printed numbers (renaissance.tasks.as_published)")
     sw.add_argument("--extra-arm", action="append", default=[], metavar="VARIANT", choices=sorted(ONE_SHOT_VARIANTS),
                     help="also retrain an arm that starts from this one-shot fusion (beyond the paper; repeatable; "
                          f"one of: {', '.join(sorted(ONE_SHOT_VARIANTS))}). The five arms' finished jobs are reused")
@@ -41,8 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=int, default=16_384, help="steps per row (a multiple of n_steps=2048)")
     be.add_argument("--seed", type=int, default=0)
     be.add_argument("--json", metavar="FILE", help="also write the report as JSON")
-    be.add_argument("--population", type=int, nargs="*", default=[1, 5, 10], metavar="K",
-                    help="population trainer rows, K agents each (default: 1 5 10; none: skip them)")
+    be.add_argument("--population", type=int, nargs="*", default=[1, 5, 10, 25], metavar="K",
+                    help="population trainer rows, K agents each (default: 1 5 10 25; none: skip them)")
 
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
@@ -105,7 +108,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .scale import get_scale
 
     scale = args.scale or get_scale()
-    config = tasks.task_config(args.task, scale, trainer=args.trainer)
+    config = tasks.task_config(args.task, scale, trainer=args.trainer, protocol=args.protocol)
     if args.extra_arm:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
     if args.workers < 1:

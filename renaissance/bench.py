@@ -1,9 +1,13 @@
 """``python -m renaissance bench TASK``: what PPO costs per environment step, against its ceiling.
 
-Four rows, measured interleaved in one process on one core (so a change in the machine's load
+Rows measured interleaved in one process on one core (so a change in the machine's load
 touches them all alike), on the task's new-domain environment:
 
-- ``simulator``: the environment alone, random actions;
+- ``physics``: the physics engine's own calls within the ``simulator`` row (pybullet's
+  ``stepSimulation``; MuJoCo's ``mj_step`` and the step callback's ``mj_forward``), as a rate:
+  the floor no Python-side work can pass;
+- ``simulator``: the environment alone, random actions (``fast=True``, the default);
+- ``simulator_stock``: the same with the stock per-joint calls (``fast=False``: the same numbers);
 - ``simulator_in_loop``: the environment in SB3's vectorised wrapper with one batch-1 policy
   forward per step (what rollouts cannot avoid);
 - ``sb3_defaults``: plain ``stable_baselines3.PPO`` with its defaults (``PPOConfig``), ``learn``;
@@ -64,8 +68,35 @@ def _ppo_arm(task: TaskConfig, seed: int):
     return model, streams
 
 
+class _PhysicsClock:
+    """Seconds spent in an env's physics calls, by wrapping them on the instance."""
+
+    def __init__(self, env) -> None:
+        self.seconds = 0.0
+        u = env.unwrapped
+        if hasattr(u, "scene") and hasattr(u.scene, "global_step"):  # pybullet-envs-gymnasium
+            self._wrap(u.scene, "global_step")
+        elif hasattr(u, "_mujoco_step"):  # gymnasium-robotics
+            self._wrap(u, "_mujoco_step")
+            self._wrap(u, "_step_callback")  # the blocked gripper's mj_forward
+        else:
+            raise ValueError(f"no known physics call to time in {type(u).__name__}")
+
+    def _wrap(self, obj, name: str) -> None:
+        inner = getattr(obj, name)
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        setattr(obj, name, timed)
+
+
 def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
-              populations: tuple[int, ...] = (1, 5, 10)) -> dict[str, Any]:
+              populations: tuple[int, ...] = (1, 5, 10, 25)) -> dict[str, Any]:
     """Steps per second of the rows (module docstring) over ``steps`` steps each (per agent)."""
     n = task.ppo.n_steps
     if steps < n or steps % n:
@@ -77,6 +108,10 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
     sim = make_env(task.env_id, env_kwargs)
     sim.reset(seed=seed)
     sim.action_space.seed(seed)
+    physics = _PhysicsClock(sim)
+    stock = make_env(task.env_id, {**env_kwargs, "fast": False})
+    stock.reset(seed=seed)
+    stock.action_space.seed(seed)
     loop_model = new_ppo(task.ppo, make_vec_env(task.env_id, env_kwargs, seed, task.ppo.normalize_obs), seed)
     loop_env = loop_model.get_env()
     loop_obs = loop_env.reset()
@@ -90,14 +125,15 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
             agents = [_ppo_arm(task, seed + k)[0] for k in range(K)]
         pops[f"population_k{K}"] = Population(agents, seeds=[seed + k for k in range(K)])
 
-    seconds = dict.fromkeys(("simulator", "simulator_in_loop", "sb3_defaults", "project", *pops), 0.0)
+    seconds = dict.fromkeys(("simulator", "simulator_stock", "simulator_in_loop", "sb3_defaults", "project", *pops), 0.0)
     for r in range(steps // n):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            *_, terminated, truncated, _ = sim.step(sim.action_space.sample())
-            if terminated or truncated:
-                sim.reset()
-        seconds["simulator"] += time.perf_counter() - t0
+        for name, env in (("simulator", sim), ("simulator_stock", stock)):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                *_, terminated, truncated, _ = env.step(env.action_space.sample())
+                if terminated or truncated:
+                    env.reset()
+            seconds[name] += time.perf_counter() - t0
 
         t0 = time.perf_counter()
         for _ in range(n):
@@ -125,7 +161,10 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
         rate[name] *= pop.K  # agent-steps per second: all K agents' steps
     return {
         "task": task.name, "env_id": task.env_id, "env_kwargs": env_kwargs, "steps": steps,
+        "physics_steps_per_second": steps / physics.seconds,
+        "physics_share_of_simulator": physics.seconds / seconds["simulator"],
         "simulator_steps_per_second": rate["simulator"],
+        "simulator_stock_steps_per_second": rate["simulator_stock"],
         "simulator_in_loop_steps_per_second": rate["simulator_in_loop"],
         "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"],
                                  **{name: rate[name] for name in pops}},
@@ -140,14 +179,18 @@ def format_bench(report: dict[str, Any]) -> str:
     """The report as a small table: steps/s, and each row against SB3's defaults and the simulator."""
     sim = report["simulator_steps_per_second"]
     sb3 = report["ppo_steps_per_second"]["sb3_defaults"]
-    rows = [("simulator (random actions)", sim), ("simulator + policy forward", report["simulator_in_loop_steps_per_second"])]
+    rows = [("physics alone (in the simulator)", report["physics_steps_per_second"]),
+            ("simulator (random actions)", sim),
+            ("simulator, stock calls", report["simulator_stock_steps_per_second"]),
+            ("simulator + policy forward", report["simulator_in_loop_steps_per_second"])]
     rows += [(f"PPO: {k}", v) for k, v in report["ppo_steps_per_second"].items()]
     in_loop = report["simulator_in_loop_steps_per_second"]
     lines = [f"{report['task']} ({report['env_id']}), {report['steps']:,} steps a row, one core",
              f"{'row':32s} {'steps/s':>9s} {'x sb3':>7s} {'x simulator':>12s} {'x sim in loop':>14s}"]
     lines += [f"{name:32s} {v:9.0f} {v / sb3:7.2f} {v / sim:12.2f} {v / in_loop:14.2f}" for name, v in rows]
     m = report["machine"]
-    lines.append(f"max |param(sb3_defaults) - param(project)| = {report['max_abs_param_diff']:.3g}")
+    lines.append(f"physics is {report['physics_share_of_simulator']:.0%} of a simulator step; "
+                 f"max |param(sb3_defaults) - param(project)| = {report['max_abs_param_diff']:.3g}")
     lines.append(f"load average {m['load_average_before']:.2f} before, {m['load_average_after']:.2f} after "
                  f"({m['cpus']} cpus): a busy machine slows every row")
     return "\n".join(lines)

@@ -27,7 +27,9 @@ exactly the same function. A soft (Sinkhorn) map makes each aligned neuron the
 barycentre of the model neurons it is coupled with; this is *not* function
 preserving, and it blurs neurons the more ``sinkhorn_reg`` grows.
 
-The output layer's neurons are never permuted: only its incoming side is re-ordered.
+The output layer's neurons are never permuted: only its incoming side is re-ordered (unless
+``align_output=True``, one of the options that reconstruct the paper author's code; see
+``align_layers``).
 ``fuse`` aligns every model to the first one and averages the aligned parameters.
 
 Unequal hidden widths (a 64-wide and a 128-wide model) fuse into the first model's widths:
@@ -212,6 +214,9 @@ def align_layers(
     solver: Literal["emd", "sinkhorn"] = "emd",
     sinkhorn_reg: float = 0.05,
     features: Sequence[tuple[torch.Tensor, torch.Tensor]] | None = None,
+    align_output: bool = False,
+    bias_in_cost: bool = True,
+    reorder: Literal["map", "notebook"] = "map",
 ) -> tuple[LayerList, list[torch.Tensor]]:
     """Align ``layers`` onto ``anchor`` (both lists of ``(W, b)``, validated, same depth, input
     and output sizes; hidden widths may differ).
@@ -229,7 +234,23 @@ def align_layers(
     ``features``: per hidden layer, ``(model's, anchor's)`` neuron features ``(m, F)`` and
     ``(n, F)`` to take the ground cost from instead of the incoming weights (for example the
     neurons' activations on a batch of inputs: ``hidden_activations``).
+
+    Three options reconstruct what the paper's author ran (``rl_policy_fusion_new.ipynb``), each
+    off by default because it changes what the alignment means:
+
+    - ``align_output=True``: the output layer is matched and permuted too (Algorithm 1 runs to
+      ``i = N``), so output neurons (actions, classes) may swap places; then the returned maps
+      include the output layer's;
+    - ``bias_in_cost=False``: the ground cost uses the incoming weights alone, no bias coordinate;
+    - ``reorder="notebook"``: the next layer's incoming weights are re-ordered by the *inverse*
+      of the previous map (``W @ T`` instead of ``W @ T.T``), as the notebook's index
+      bookkeeping does. With any permutation that is not its own inverse, the aligned model
+      no longer computes the model's function. Needs exact EMD and equal widths.
     """
+    if reorder not in ("map", "notebook"):
+        raise ValueError(f"unknown reorder {reorder!r}: expected 'map' or 'notebook'")
+    if reorder == "notebook" and solver != "emd":
+        raise ValueError("reorder='notebook' needs exact EMD between layers of equal widths (a permutation)")
     aligned: LayerList = []
     maps: list[torch.Tensor] = []
     prev = None  # transport map of the previous layer; None = identity (raw inputs)
@@ -237,23 +258,28 @@ def align_layers(
         dtype = w.dtype
         w = w.double()
         if prev is not None:
-            w = w @ prev.T  # re-order incoming weights to the anchor's previous-layer order
+            # re-order incoming weights to the anchor's previous-layer order (or the notebook's inverse)
+            w = w @ (prev if reorder == "notebook" else prev.T)
         last = k == len(layers) - 1
-        if last:
+        if last and not align_output:
             # Output neurons have fixed meaning (class, action): never permuted.
             aligned.append((w.to(dtype), None if b is None else b.clone()))
             break
         if features is not None:
             feats, feats0 = (f.double() for f in features[k])
         else:
-            feats = w if b is None else torch.cat([w, b.double()[:, None]], dim=1)
-            feats0 = w0.double() if b0 is None else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
+            feats = w if b is None or not bias_in_cost else torch.cat([w, b.double()[:, None]], dim=1)
+            feats0 = w0.double() if b0 is None or not bias_in_cost else torch.cat([w0.double(), b0.double()[:, None]], dim=1)
         plan = coupling(feats0, feats, solver=solver, sinkhorn_reg=sinkhorn_reg)
+        if reorder == "notebook" and plan.shape[0] != plan.shape[1]:
+            raise ValueError("reorder='notebook' needs exact EMD between layers of equal widths (a permutation)")
         t = plan / plan.sum(dim=1, keepdim=True)
         new_w = t @ w
         new_b = None if b is None else (t @ b.double()).to(b.dtype)
         aligned.append((new_w.to(dtype), new_b))
         maps.append(t)
+        if last:
+            break
         prev = t if plan.shape[0] == plan.shape[1] else plan / plan.sum(dim=0, keepdim=True)
     return aligned, maps
 
@@ -350,6 +376,9 @@ def fuse(
     inputs: torch.Tensor | None = None,
     correct: bool = False,
     activation: Activation | None = None,
+    align_output: bool = False,
+    bias_in_cost: bool = True,
+    reorder: Literal["map", "notebook"] = "map",
 ) -> Model:
     """Fuse ``models`` into one model of the first model's type and shapes.
 
@@ -368,7 +397,8 @@ def fuse(
       fused neuron's pre-activation mean and std to the average of its matched parents'.
 
     ``activation``: the elementwise function between layers, needed for lists of pairs (an
-    ``nn.Sequential`` carries its own).
+    ``nn.Sequential`` carries its own). ``align_output``, ``bias_in_cost``, ``reorder``: the
+    paper author's alignment (``align_layers``), for ``method="ot"``.
     """
     if isinstance(models, (nn.Module,)) or not isinstance(models, Sequence) or len(models) < 2:
         raise ValueError("fuse needs a sequence of at least two models")
@@ -398,7 +428,8 @@ def fuse(
             posts = [[post.T for _, post in hidden_activations(ll, acts, inputs)] for ll in layer_lists]
             features = [list(zip(p, posts[0])) for p in posts]
         layer_lists = [anchor] + [
-            align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg, features=f)[0]
+            align_layers(layers, anchor, solver=solver, sinkhorn_reg=sinkhorn_reg, features=f,
+                         align_output=align_output, bias_in_cost=bias_in_cost, reorder=reorder)[0]
             for layers, f in zip(layer_lists[1:], features[1:])
         ]
     fused: LayerList = []

@@ -346,6 +346,9 @@ def fuse_policies(
     match: str = "weights",
     inputs: np.ndarray | torch.Tensor | None = None,
     correct: bool = False,
+    align_output: bool = False,
+    reorder: str = "map",
+    bias_in_cost: bool | None = None,
 ) -> PPO:
     """Fuse PPO parents into a new PPO, ready to ``.learn()`` when ``env`` is given.
 
@@ -360,7 +363,10 @@ def fuse_policies(
 
     ``actor_only=True`` reproduces the paper author's public notebook: only the actor's
     weight matrices are fused, into a freshly initialised PPO (biases, ``log_std`` and the
-    critic stay at their random initialisation); ``seed`` seeds that fresh PPO.
+    critic stay at their random initialisation); ``seed`` seeds that fresh PPO. The notebook
+    matches the weight matrices alone, so ``bias_in_cost`` defaults to False with
+    ``actor_only`` (True otherwise). ``align_output`` and ``reorder="notebook"``: the rest of the
+    notebook's alignment (``fusion.align_layers``).
     ``names`` label the parents in error messages (default ``"parent 0"``, ...).
     ``match``, ``inputs``, ``correct``: the one-shot options of ``fusion.fuse`` (activation
     matching, the REPAIR-style correction), with ``inputs`` raw observations ``(N, obs_dim)`` as
@@ -377,7 +383,9 @@ def fuse_policies(
         actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
         critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
     one_shot = dict(match=match, correct=correct, activation=models[0].policy.activation_fn(),
-                    inputs=None if inputs is None else torch.as_tensor(np.asarray(inputs), dtype=torch.float64))
+                    inputs=None if inputs is None else torch.as_tensor(np.asarray(inputs), dtype=torch.float64),
+                    align_output=align_output, reorder=reorder,
+                    bias_in_cost=(not actor_only) if bias_in_cost is None else bias_in_cost)
     fused_actor = fuse(actors, method=method, weights=weights, **one_shot)
     fused_critic = fuse(critics, method=method, weights=weights, **one_shot)
     if stats is not None:

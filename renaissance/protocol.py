@@ -56,6 +56,13 @@ INPUT_SEED = 90_000  # the one-shot inputs' rollouts start here, far from every 
 INPUT_EPISODES = 10
 
 
+#: The protocol fields (``TaskConfig``'s last five), their choices and their defaults (ours).
+PROTOCOL_CHOICES: dict[str, tuple] = {"init": ("independent", "shared"), "fusion_scope": ("policy", "actor weights"),
+                                      "align_output": (False, True), "reorder": ("map", "notebook"),
+                                      "original_optimizer": ("fresh", "trained")}
+PROTOCOL_DEFAULTS: dict[str, Any] = {name: choices[0] for name, choices in PROTOCOL_CHOICES.items()}
+
+
 def arms_of(task: "TaskConfig") -> tuple[str, ...]:
     """The paper's five arms, then the task's extra arms."""
     return ARMS + tuple(task.extra_arms)
@@ -94,9 +101,35 @@ class TaskConfig:
     """arms beyond the paper's five, run beside them from the same parents: ``"one-shot: <variant>"``
     starts from a ``ONE_SHOT_VARIANTS`` fusion (beyond the paper; see renaissance.oneshot)"""
 
+    # How the paper's author ran it (julia-lina-tan/rl-policy-fusion, rl_policy_fusion_new.ipynb,
+    # whose printed numbers are the paper's Reacher column of Table V). The defaults are ours and
+    # stay out of the cache key; ``tasks.as_published`` sets every field to the notebook's value.
+    init: str = "independent"
+    """"independent": each parent and the arms start from their own seeds (ours); "shared": every
+    network of a seed starts from one initialisation and one PPO seed (the notebook creates both
+    parents, the new agent and the fused agent as ``PPO('MlpPolicy', env, seed=1)``)"""
+    fusion_scope: str = "policy"
+    """"policy": the fused agent is the fused actor, critic and log_std (ours); "actor weights": only
+    the actor's weight matrices, matched on the weights alone, go into a freshly initialised PPO,
+    whose biases, log_std and critic stay at their initialisation (the notebook's replace_policy)"""
+    align_output: bool = False
+    """also match and permute the output layer, so actions may swap (Algorithm 1 loops to i = N;
+    the notebook's ``align_nodes(..., stop_layer_k=3)`` aligns the action layer)"""
+    reorder: str = "map"
+    """"map": each layer's incoming weights are re-ordered by the previous layer's map (Algorithm 1's
+    text); "notebook": by its inverse, as the notebook's ``alignment_idx`` bookkeeping does, which
+    is not function preserving (``fusion.align_layers``)"""
+    original_optimizer: str = "fresh"
+    """"fresh": the retrained originals start with a new Adam, as the fused arms do (ours);
+    "trained": they keep their parent training's Adam state (the notebook calls
+    ``model_one.learn`` again on the same model)"""
+
     def __post_init__(self) -> None:
         if self.trainer not in TRAINERS:
             raise ValueError(f"unknown trainer {self.trainer!r}: expected one of {TRAINERS}")
+        for name, allowed in PROTOCOL_CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"unknown {name} {getattr(self, name)!r}: expected one of {allowed}")
         for arm in self.extra_arms:
             if not arm.startswith(ONE_SHOT) or arm[len(ONE_SHOT):] not in ONE_SHOT_VARIANTS:
                 raise ValueError(f"unknown extra arm {arm!r}: expected {ONE_SHOT!r} and one of {list(ONE_SHOT_VARIANTS)}")
@@ -116,6 +149,9 @@ class TaskConfig:
         d.pop("extra_arms")
         if d["trainer"] == "sb3":
             d.pop("trainer")
+        for name, default in PROTOCOL_DEFAULTS.items():  # ours: as before the fields existed
+            if d[name] == default:
+                d.pop(name)
         return cache.config_key(d)
 
 
@@ -278,9 +314,13 @@ class Artifact:
 # The steps
 # ---------------------------------------------------------------------------
 
-def seed_of(seed: int, name: str) -> int:
-    """The PPO seed of job ``name`` of sweep seed ``seed``."""
-    # parents get their own seeds; all arms of a seed share one (common random numbers)
+def seed_of(seed: int, name: str, init: str = "independent") -> int:
+    """The PPO seed of job ``name`` of sweep seed ``seed``: with ``init="independent"`` the parents
+    get their own seeds and all arms of a seed share one (common random numbers); with
+    ``"shared"`` every job of the seed takes parent 1's, so every network starts from one
+    initialisation (``TaskConfig.init``)."""
+    if init == "shared":
+        return 1000 * seed + 1
     return 1000 * seed + {"parent 1": 1, "parent 2": 2}.get(name, 100)
 
 
@@ -296,7 +336,7 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
     """
     if name not in arms_of(task):
         raise ValueError(f"unknown arm {name!r}: expected one of {arms_of(task)}")
-    ppo_seed, new_kwargs, normalize = seed_of(seed, name), kw(task.new_kwargs), task.ppo.normalize_obs
+    ppo_seed, new_kwargs, normalize = seed_of(seed, name, task.init), kw(task.new_kwargs), task.ppo.normalize_obs
     if name == "new":
         return new_ppo(task.ppo, make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize), ppo_seed), None
     if parents is None or len(parents) != len(PARENTS):
@@ -305,7 +345,8 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
     if name in ORIGINAL:
         model, stats = loaded[ORIGINAL[name]]
         model.set_env(make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize, stats))
-        fresh_optimizer(model)  # every arm starts with a fresh Adam, as the fused ones do
+        if task.original_optimizer == "fresh":
+            fresh_optimizer(model)  # every arm starts with a fresh Adam, as the fused ones do
         model.set_random_seed(ppo_seed)
         return model, stats
     normalizers = [s for _, s in loaded] if normalize else None
@@ -313,6 +354,9 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
         options = dict(ONE_SHOT_VARIANTS[name[len(ONE_SHOT):]], inputs=one_shot_inputs(task, loaded))
     else:
         options = dict(method=FUSION_METHOD[name])
+    if FUSION_METHOD.get(name) == "ot" or name.startswith(ONE_SHOT):
+        options.update(align_output=task.align_output, reorder=task.reorder)
+    options["actor_only"] = task.fusion_scope == "actor weights"
     # the raw env: fuse_policies wraps it in a VecNormalize holding the parents' merged statistics
     venv = make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize=False)
     fused = fuse_policies([m for m, _ in loaded], env=venv, normalizers=normalizers, seed=ppo_seed, **options)
@@ -334,7 +378,7 @@ class Start:
 def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
     """Parent ``name``, fresh, on its variant; its finish evaluates it there and on the new domain."""
     i = PARENTS.index(name)
-    ppo_seed = seed_of(seed, name)
+    ppo_seed = seed_of(seed, name, task.init)
     env_kwargs = kw(task.parent_kwargs[i])
     venv = make_vec_env(task.env_id, env_kwargs, ppo_seed, task.ppo.normalize_obs)
     model = new_ppo(task.ppo, venv, ppo_seed)
@@ -371,7 +415,7 @@ def start_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | 
         }
         return result, Artifact.of(model, stats)
 
-    return Start(model, task.retrain_steps, seed_of(seed, name), finish)
+    return Start(model, task.retrain_steps, seed_of(seed, name, task.init), finish)
 
 
 def start_job(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None = None) -> Start:

@@ -32,7 +32,7 @@ import torch
 
 from . import cache, protocol
 from .progress import progress_bar
-from .protocol import ARMS, PARENTS, Artifact, TaskConfig, arms_of
+from .protocol import ARMS, ORIGINAL, PARENTS, Artifact, TaskConfig, arms_of
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
 
@@ -66,7 +66,11 @@ class Job:
 
 
 def _names(unit: tuple[Job, ...]) -> str:
-    return ", ".join(j.name for j in unit)
+    """``"seed 0: parent 1, parent 2; seed 1: parent 1"``: a unit's jobs, by seed."""
+    seeds: dict[int, list[str]] = {}
+    for j in unit:
+        seeds.setdefault(j.seed, []).append(j.name)
+    return "; ".join(f"seed {s}: {', '.join(names)}" for s, names in seeds.items())
 
 
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
@@ -127,33 +131,73 @@ def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
 
 Unit = tuple[Job, ...]
 
+#: A population of one agent runs other kernels than one of two or more (about 1e-7 apart after a
+#: few updates): a job alone in its unit trains beside a discarded twin, so it is bitwise the job
+#: it would have been in any population.
+MIN_POPULATION = 2
 
-def sweep_units(task: TaskConfig, scale: str) -> list[Unit]:
-    """What runs together: one job at a time in SB3's loop; with the population trainer, a
-    seed's two parents, then its five arms, then its extra arms (fixed groups, so that a job's
-    numbers never depend on what else happened to be pending, or on arms added later)."""
+
+def split_evenly(jobs: list[Job], parts: int, smallest: int = 1) -> list[Unit]:
+    """``jobs`` in order, cut into at most ``parts`` contiguous units whose sizes differ by at most
+    one, none smaller than ``smallest`` unless ``jobs`` are fewer."""
+    parts = max(1, min(parts, len(jobs) // max(1, smallest)))
+    size, extra = divmod(len(jobs), parts)
+    out, start = [], 0
+    for k in range(parts):
+        end = start + size + (k < extra)
+        out.append(tuple(jobs[start:end]))
+        start = end
+    return [u for u in out if u]
+
+
+def sweep_units(task: TaskConfig, scale: str, workers: int = 2) -> list[Unit]:
+    """What runs together, among the jobs not yet finished (seed-major).
+
+    SB3's loop: one job at a time. The population trainer: the pending parents of every seed
+    form one population, and the pending arms another (those whose parents are already finished
+    apart from those still waiting for theirs), each split into ``workers`` units of near-equal
+    size (of two agents at least), so that no core idles while another trains the last seeds. Grouping moves no number:
+    an agent's parameters, Adam state and episodes are bitwise the same whichever agents and
+    however many (two or more) train beside it (``tests/test_population.py``); a job that would
+    train alone gets a ballast twin (``execute_unit``). Each result records its unit."""
+    pending = [j for j in sweep_jobs(task, scale) if not j.done]
     if task.trainer == "sb3":
-        return [(j,) for j in sweep_jobs(task, scale)]
-    groups = (PARENTS, ARMS) + ((tuple(task.extra_arms),) if task.extra_arms else ())
-    return [tuple(Job(task, scale, s, n) for n in names) for s in task.seeds for names in groups]
+        return [(j,) for j in pending]
+    parents = [j for j in pending if j.name in PARENTS]
+    arms = [j for j in pending if j.name not in PARENTS]
+    # "new" needs no parent, but trains with its seed's other arms (their budget, not the parents')
+    ready = [j for j in arms if all(Job(task, scale, j.seed, p).done for p in PARENTS)]
+    waiting = [j for j in arms if j not in ready]
+    groups = [parents]
+    for arms in (ready, waiting):
+        # one Adam steps a population: agents that keep their parent's Adam state (at the parents'
+        # step count) train apart from those with a fresh one
+        trained = [j for j in arms if task.original_optimizer == "trained" and j.name in ORIGINAL]
+        groups += [[j for j in arms if j not in trained], trained]
+    return [u for group in groups for u in split_evenly(group, workers, MIN_POPULATION)]
 
 
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
     """Run a unit's jobs from their inputs alone (no filesystem): SB3's loop for a single job of
-    an "sb3" task, else the population trainer over all of them in lockstep."""
+    an "sb3" task, else the population trainer over all of them in lockstep (with a ballast
+    twin for a job alone, see ``MIN_POPULATION``)."""
     torch.set_num_threads(1)
     if unit[0].task.trainer == "sb3":
         return [execute(j, inp) for j, inp in zip(unit, inputs)]
     from .population import Population
 
     starts = [protocol.start_job(j.task, j.seed, j.name, inp) for j, inp in zip(unit, inputs)]
+    ballast = [protocol.start_job(unit[0].task, unit[0].seed, unit[0].name, inputs[0])
+               for _ in range(MIN_POPULATION - len(unit))]
     steps = {s.steps for s in starts}
     if len(steps) != 1:
         raise ValueError(f"a population trains every agent for the same steps, got {sorted(steps)}")
     steps = steps.pop()
-    episodes, seconds = Population([s.model for s in starts], seeds=[s.seed for s in starts]).learn(steps)
-    record = {"trainer": "population", "population_size": len(unit), "seconds": seconds,
-              "steps_per_second": steps / seconds, "population_steps_per_second": len(unit) * steps / seconds}
+    agents = starts + ballast
+    episodes, seconds = Population([s.model for s in agents], seeds=[s.seed for s in agents]).learn(steps)
+    record = {"trainer": "population", "population_size": len(agents), "seconds": seconds,
+              "steps_per_second": steps / seconds, "population_steps_per_second": len(agents) * steps / seconds,
+              "unit": [str(j) for j in unit], "ballast": len(ballast)}
     return [s.finish(e, record) for s, e in zip(starts, episodes)]
 
 
@@ -176,7 +220,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
 
     Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
     ``executor`` (default: a local process pool of ``max_workers``), at most ``max_workers`` at a
-    time, lowest seed first; arms wait for their parents. ``log``, if given, gets one line per
+    time, parents first; arms wait for their parents. ``log``, if given, gets one line per
     finished or failed unit (for a background run's log file). Interrupt it at any point: finished
     jobs are on disk and the next call skips them. If jobs fail, the others still run; then
     ``SweepError`` names each failed job and its error.
@@ -188,7 +232,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale)
-    pending = [u for u in sweep_units(task, scale) if not all(j.done for j in u)]
+    pending = sweep_units(task, scale, max_workers)
     own = executor is None
 
     def new_pool() -> Executor:
@@ -246,15 +290,15 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                 except Exception as e:  # a worker's error (or a Dask worker lost for good): this unit alone
                     fail(u, f"{type(e).__name__}: {e}".splitlines()[0])
                     if log:
-                        log(f"{time.strftime('%H:%M:%S')} {task.name} seed {u[0].seed}: {_names(u)} FAILED: {failed[u[0]]}")
+                        log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} FAILED: {failed[u[0]]}")
                     continue
                 for j, (result, artifact) in zip(u, outputs):
                     if not j.done:  # a rerun unit: keep what had finished before
                         store(j, result, artifact)
                         bar.update(1)
-                bar.set_postfix_str(f"seed {u[0].seed} {_names(u)} done")
+                bar.set_postfix_str(f"{len(u)} jobs done")
                 if log:
-                    log(f"{time.strftime('%H:%M:%S')} {task.name} seed {u[0].seed}: {_names(u)} done "
+                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} done "
                         f"({sum(j.done for j in jobs)}/{len(jobs)} jobs)")
             if broken and own:
                 for fut, u in list(running.items()):  # the rest of the broken pool's units
@@ -312,6 +356,6 @@ def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, 
 
 
 __all__ = [
-    "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
+    "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]

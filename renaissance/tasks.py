@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from .protocol import TaskConfig
 from .training import PPOConfig
@@ -113,6 +113,48 @@ class FetchReachConfig(TaskConfig):
     """the claim's "surpassing -2.5 rewards per episode" """
 
 
+# ---------------------------------------------------------------------------
+# The paper's own protocol, reconstructed (evidence in each field's docstring, TaskConfig)
+# ---------------------------------------------------------------------------
+
+#: Protocol fields as the paper's author ran them (julia-lina-tan/rl-policy-fusion,
+#: rl_policy_fusion_new.ipynb, which prints the paper's Reacher numbers of Table V).
+PUBLISHED_FIELDS = dict(init="shared", fusion_scope="actor weights", align_output=True, reorder="notebook",
+                        original_optimizer="trained")
+
+#: Per section, what else the published numbers point to (env keyword arguments added to every variant):
+#: - HalfCheetah: the paper ran benelot's pybulletgym, whose HalfCheetah ends an episode once a thigh
+#:   or shin touches the ground or the pitch passes 1 rad (its walkers' ``done = alive < 0``);
+#:   pybullet-envs-gymnasium's never does. Its Table IV/V stds (8 to 1313) fit episodes of varied length.
+#: - FetchReach: under the sparse reward the text states, every return is an integer, so a
+#:   10-episode std is 0 or at least 0.3; the paper's -2.69 +/- 0.19 and -1.48 +/- 0.07 can only come
+#:   from the dense reward (minus the distance, summed).
+PUBLISHED_ENV_KWARGS: dict[str, tuple[tuple[str, Any], ...]] = {
+    "halfcheetah": (("episode_end", "pybulletgym"),),
+    "fetchreach": (("reward_type", "dense"),),
+}
+
+PROTOCOLS = ("ours", "published")
+
+
+def _with_kwargs(pairs: tuple, extra: tuple) -> tuple:
+    return tuple(sorted(dict(pairs, **dict(extra)).items()))
+
+
+def as_published(config: TaskConfig) -> TaskConfig:
+    """``config`` with the paper's own protocol: ``PUBLISHED_FIELDS``, the section's
+    ``PUBLISHED_ENV_KWARGS``, and the population trainer (the same PPO; a new cache key anyway).
+
+    Reacher also swaps its parents: the notebook's first agent reaches into x < 0 (our quadrant 2),
+    its second into x > 0 (quadrant 1), and parent 2 is the one aligned onto parent 1."""
+    extra = PUBLISHED_ENV_KWARGS.get(config.name, ())
+    parents = tuple(_with_kwargs(p, extra) for p in config.parent_kwargs)
+    if config.name == "reacher":
+        parents = parents[::-1]
+    return dataclasses.replace(config, **PUBLISHED_FIELDS, trainer="population", parent_kwargs=parents,
+                               new_kwargs=_with_kwargs(config.new_kwargs, extra))
+
+
 #: Every RL section's config, by the name the command line takes.
 TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
                                       "halfcheetah": HalfCheetahConfig, "fetchreach": FetchReachConfig}
@@ -122,11 +164,17 @@ SECTION_TITLES: dict[str, str] = {"Reacher": "reacher", "Walker2d": "walker2d", 
                                   "FetchReach": "fetchreach"}
 
 
-def task_config(name: str, scale: str = "full", trainer: str | None = None) -> TaskConfig:
-    """The config of section ``name`` (a key of ``TASKS``) at ``scale``, with ``trainer`` if given."""
+def task_config(name: str, scale: str = "full", trainer: str | None = None, protocol: str = "ours") -> TaskConfig:
+    """The config of section ``name`` (a key of ``TASKS``) at ``scale``, under ``protocol``
+    ("ours", or "published": ``as_published``), with ``trainer`` if given."""
     if name not in TASKS:
         raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)}")
-    config = for_scale(TASKS[name](), scale)
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {protocol!r}: expected one of {PROTOCOLS}")
+    config = TASKS[name]()
+    if protocol == "published":
+        config = as_published(config)
+    config = for_scale(config, scale)
     return dataclasses.replace(config, trainer=trainer) if trainer is not None else config
 
 
@@ -139,4 +187,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
+__all__ = ["PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]

@@ -123,7 +123,7 @@ def test_the_client_keeps_its_bound_functions_until_it_disconnects():
     env.step(env.action_space.sample())
     client = env.unwrapped._p
     kept = {k: v for k, v in vars(client).items() if isinstance(v, functools.partial)}
-    assert "stepSimulation" in kept and "getJointState" in kept
+    assert "stepSimulation" in kept and "getJointStates" in kept
     assert all(f.keywords == {"physicsClientId": client._client} for f in kept.values())
     env.close()
     assert not any(isinstance(v, functools.partial) for v in vars(client).values())

@@ -149,10 +149,17 @@ def test_fused_zip_loads_and_learns(tmp_path):
 def test_actor_only_variant_fuses_only_actor_weights():
     a, b = randomize(ppo(0), 5), randomize(ppo(1), 6)
     full = fuse_policies([a, b], method="ot")
-    only = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
+    only = fuse_policies([a, b], method="ot", actor_only=True, seed=3, bias_in_cost=True)
     for (w, bias), (wf, bf) in zip(actor_layers(only), actor_layers(full)):
         torch.testing.assert_close(w, wf)
         assert not torch.allclose(bias, bf)  # biases stay at their fresh initialisation
+    # by default, as the author's notebook, the neurons are matched on their weight matrices alone
+    notebook = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
+    from renaissance.fusion import fuse
+
+    expected = fuse([actor_layers(a), actor_layers(b)], bias_in_cost=False, activation=torch.tanh)
+    for (w, _), (we, _) in zip(actor_layers(notebook), expected):
+        torch.testing.assert_close(w, we)
     assert not torch.allclose(critic_layers(only)[0][0], critic_layers(full)[0][0])
     assert torch.equal(only.policy.log_std, torch.zeros(2))  # SB3's fresh log_std
 

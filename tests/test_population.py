@@ -208,3 +208,26 @@ def test_dict_observation_agents_train_export_and_continue(tmp_path):
     torch.testing.assert_close(got, mean[0], rtol=1e-5, atol=1e-6)
     assert models[1].get_vec_normalize_env().obs_rms["desired_goal"].count > 128
     models[0].learn(64, reset_num_timesteps=False)  # SB3 continues from the population's last (Dict) observation
+
+
+def test_an_agent_trains_bitwise_the_same_in_any_population_of_two_or_more():
+    """What lets sweeps group jobs across seeds: neither the number of agents beside it (two or
+    more), nor its position, nor who they are moves an agent's parameters, Adam state or episodes."""
+    config = PPOConfig(n_steps=64, batch_size=32, n_epochs=2)
+
+    def train(seeds):
+        models = [agent(s, config, quadrants=(1,) if s % 2 else (2,)) for s in seeds]
+        episodes, _ = Population(models, seeds=seeds).learn(192)
+        k = seeds.index(1)
+        m = models[k]
+        state = [t for p in m.policy.parameters() for t in (m.policy.optimizer.state[p]["exp_avg"],
+                                                            m.policy.optimizer.state[p]["exp_avg_sq"])]
+        return [p.detach().clone() for p in m.policy.parameters()] + state, episodes[k]
+
+    reference, reference_episodes = train([1, 2])
+    for seeds in ([4, 1], [3, 1, 6], [8, 9, 10, 11, 12, 1, 13]):
+        tensors, episodes = train(seeds)
+        assert all(torch.equal(a, b) for a, b in zip(tensors, reference)), seeds
+        assert episodes == reference_episodes and episodes
+    alone, _ = train([1])  # one agent alone runs other kernels: why sweeps give it a ballast twin
+    assert not all(torch.equal(a, b) for a, b in zip(alone, reference))

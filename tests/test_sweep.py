@@ -228,11 +228,12 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     task = dataclasses.replace(TINY, name="reacher-pop", trainer="population")
     assert task.key() != dataclasses.replace(task, trainer="sb3").key()
     assert dataclasses.replace(task, trainer="sb3").key() == dataclasses.replace(TINY, name="reacher-pop").key()
-    assert [len(u) for u in sweep.sweep_units(task, "test")] == [2, 5]
+    assert [len(u) for u in sweep.sweep_units(task, "test")] == [2, 3, 2]  # arms over both workers
     with ThreadPoolExecutor(1) as ex:
         first = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert {r["trainer"] for r in first[0].values()} == {"population"}
-    assert first[0]["parent 1"]["population_size"] == 2 and first[0]["fused"]["population_size"] == 5
+    assert first[0]["parent 1"]["population_size"] == 2 and first[0]["fused"]["population_size"] == 5  # one worker
+    assert first[0]["fused"]["unit"] == [f"reacher-pop seed 0 {a}" for a in ARMS] and first[0]["fused"]["ballast"] == 0
     # an interrupted unit reruns whole, and reproduces exactly what it had made
     fused_dir = Job(task, "test", 0, "fused").dir
     before = {f: (fused_dir / f).read_bytes() for f in ("result.json", "model.zip")}
@@ -241,7 +242,10 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     with ThreadPoolExecutor(1) as ex:
         again = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert (Job(task, "test", 0, "new").dir / "result.json").stat().st_mtime_ns == kept
-    strip = lambda r: {k: v for k, v in r.items() if "seconds" not in k and "per_second" not in k}  # noqa: E731
+    assert again[0]["fused"]["unit"] == ["reacher-pop seed 0 fused"] and again[0]["fused"]["ballast"] == 1
+    # alone (beside its ballast twin) it reproduces what it made among five
+    unit_fields = ("unit", "ballast", "population_size")
+    strip = lambda r: {k: v for k, v in r.items() if "seconds" not in k and "per_second" not in k and k not in unit_fields}  # noqa: E731
     assert strip(again[0]["fused"]) == strip(json.loads(before["result.json"]))
     from renaissance.policies import actor_layers
 

@@ -73,9 +73,14 @@ def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
 
     report = json.loads(out.read_text())
     assert report["simulator_steps_per_second"] > 0 and report["simulator_in_loop_steps_per_second"] > 0
+    assert report["simulator_stock_steps_per_second"] > 0
+    # the physics runs inside the simulator row: faster alone, and a share of it
+    assert report["physics_steps_per_second"] > report["simulator_steps_per_second"]
+    assert 0 < report["physics_share_of_simulator"] < 1
     assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3"}
     assert report["max_abs_param_diff"] == 0.0
     printed = capsys.readouterr().out
     assert "PPO: project" in printed and "PPO: population_k3" in printed and "x sim in loop" in printed
+    assert "physics alone" in printed and "stock calls" in printed and "of a simulator step" in printed
     assert main(["bench", "reacher", "--steps", "1000"]) == 2
     assert "multiple of the rollout length n_steps=2048" in capsys.readouterr().err

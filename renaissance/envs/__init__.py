@@ -6,6 +6,10 @@
   pybullet Walker2D / HalfCheetah with chosen joint power coefficients, 1000 steps.
 - ``renaissance/FetchReachRegions-v0`` (``include=((h0, h1), (v0, v1)), ...``, ``exclude=...``):
   gymnasium-robotics' FetchReach-v4 with goals in a region of the camera's view, 50 steps.
+
+Each takes ``fast=True`` (the default): the simulator is driven and read through fewer, batched
+calls, giving bitwise the stock env's observations, rewards and episode ends
+(``tests/test_batched_envs.py``); ``fast=False`` runs the stock calls.
 """
 from gymnasium.envs.registration import register, registry
 

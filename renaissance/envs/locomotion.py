@@ -20,6 +20,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from ._pybullet import PybulletFixes  # first: silences pybullet's import
+from ._batched import BatchedWalker, BatchedWalkerEnv
 from pybullet_envs_gymnasium.gym_locomotion_envs import HalfCheetahBulletEnv, Walker2DBulletEnv
 from pybullet_envs_gymnasium.robot_locomotors import HalfCheetah, Walker2D
 
@@ -82,6 +83,14 @@ class HalfCheetahPower(_CoefficientsAfterReset, HalfCheetah):
         self.power_coefs = power_coefs
 
 
+class BatchedWalker2DPower(BatchedWalker, Walker2DPower):
+    """``Walker2DPower`` through batched pybullet calls (bitwise the same; see ``envs._batched``)."""
+
+
+class BatchedHalfCheetahPower(BatchedWalker, HalfCheetahPower):
+    """``HalfCheetahPower`` through batched pybullet calls (bitwise the same; see ``envs._batched``)."""
+
+
 class _FollowCamera:
     """Env mixin: renders from the side, 480x320, following the torso (the base render already
     centres on ``robot.body_real_xyz``)."""
@@ -95,23 +104,44 @@ class _FollowCamera:
         return {j.joint_name: j.power_coef for j in self.robot.ordered_joints}
 
 
-class Walker2DPowerEnv(PybulletFixes, _FollowCamera, Walker2DBulletEnv):
-    """``Walker2DBulletEnv`` whose joints have ``power_coefs`` (paper: feet 40/10 and 20/25; new 30/30)."""
+class Walker2DPowerEnv(PybulletFixes, _FollowCamera, BatchedWalkerEnv, Walker2DBulletEnv):
+    """``Walker2DBulletEnv`` whose joints have ``power_coefs`` (paper: feet 40/10 and 20/25; new 30/30).
 
-    def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None):
+    ``fast=False`` steps through the stock per-joint pybullet calls (the same numbers, slower)."""
+
+    def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None, fast: bool = True):
         coefs = check_power_coefs(power_coefs, WALKER2D_JOINTS, "Walker2D")
         super().__init__(render_mode=render_mode)
-        self.robot = Walker2DPower(coefs)
+        self.robot = (BatchedWalker2DPower if fast else Walker2DPower)(coefs)
         self.robot.np_random = self.np_random  # as the base class's seed() links them
         self._follow()
 
 
-class HalfCheetahPowerEnv(PybulletFixes, _FollowCamera, HalfCheetahBulletEnv):
-    """``HalfCheetahBulletEnv`` whose joints have ``power_coefs``."""
+#: When a HalfCheetah episode ends before its time limit: "never" (pybullet-envs-gymnasium, whose
+#: env overrides ``_isDone``), or "pybulletgym" (benelot's pybulletgym, the paper's simulator: its
+#: HalfCheetah keeps the walkers' ``done = alive < 0``, so an episode ends once a thigh or shin
+#: touches the ground or the pitch passes 1 rad; the reward is the same either way).
+HALFCHEETAH_EPISODE_ENDS = ("never", "pybulletgym")
 
-    def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None):
+
+class HalfCheetahPowerEnv(PybulletFixes, _FollowCamera, BatchedWalkerEnv, HalfCheetahBulletEnv):
+    """``HalfCheetahBulletEnv`` whose joints have ``power_coefs``.
+
+    ``episode_end``: ``"never"`` (the stock env) or ``"pybulletgym"`` (see ``HALFCHEETAH_EPISODE_ENDS``).
+    ``fast=False`` steps through the stock per-joint pybullet calls (the same numbers, slower)."""
+
+    def __init__(self, power_coefs: PowerCoefs = (), render_mode: str | None = None, fast: bool = True,
+                 episode_end: str = "never"):
         coefs = check_power_coefs(power_coefs, HALFCHEETAH_JOINTS, "HalfCheetah")
+        if episode_end not in HALFCHEETAH_EPISODE_ENDS:
+            raise ValueError(f"episode_end must be one of {HALFCHEETAH_EPISODE_ENDS}, got {episode_end!r}")
+        self.episode_end = episode_end
         super().__init__(render_mode=render_mode)
-        self.robot = HalfCheetahPower(coefs)
+        self.robot = (BatchedHalfCheetahPower if fast else HalfCheetahPower)(coefs)
         self.robot.np_random = self.np_random
         self._follow()
+
+    def _isDone(self):
+        # the alive bonus of this step (-1 once a thigh or shin touched the ground at the last
+        # contact check, or the pitch passes 1 rad), as pybulletgym's walkers end their episodes
+        return self.episode_end == "pybulletgym" and self._alive < 0

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._pybullet import PybulletFixes  # first: silences pybullet's import
+from ._batched import BatchedReacher
 from pybullet_envs_gymnasium.gym_manipulator_envs import ReacherBulletEnv
 from pybullet_envs_gymnasium.robot_manipulators import Reacher
 
@@ -53,13 +54,19 @@ class QuadrantReacher(Reacher):
                                         rgbaColor=TARGET_RGBA)
 
 
-class ReacherQuadrantsEnv(PybulletFixes, ReacherBulletEnv):
-    """``ReacherBulletEnv`` with targets in ``quadrants`` (e.g. ``(1,)``, ``(2,)``, ``(1, 2)``)."""
+class BatchedQuadrantReacher(BatchedReacher, QuadrantReacher):
+    """``QuadrantReacher`` through batched pybullet calls (bitwise the same; see ``envs._batched``)."""
 
-    def __init__(self, quadrants: Sequence[int] = (1, 2), render_mode: str | None = None):
+
+class ReacherQuadrantsEnv(PybulletFixes, ReacherBulletEnv):
+    """``ReacherBulletEnv`` with targets in ``quadrants`` (e.g. ``(1,)``, ``(2,)``, ``(1, 2)``).
+
+    ``fast=False`` steps through the stock per-joint pybullet calls (the same numbers, slower)."""
+
+    def __init__(self, quadrants: Sequence[int] = (1, 2), render_mode: str | None = None, fast: bool = True):
         quadrants = check_quadrants(quadrants)
         super().__init__(render_mode=render_mode)
-        self.robot = QuadrantReacher(quadrants)
+        self.robot = (BatchedQuadrantReacher if fast else QuadrantReacher)(quadrants)
         self.robot.np_random = self.np_random  # as the base class's seed() links them
         self.quadrants = quadrants
         # rgb_array renders: a close top-down view of the arena instead of the default camera 3 m away
