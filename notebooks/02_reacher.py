@@ -45,7 +45,7 @@ from IPython.display import display
 from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import plot_bands, plot_domains, plot_frames, reward_table
+from renaissance.report import plot_bands, plot_domains, plot_frames, protocol_tables, reward_table
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -236,6 +236,33 @@ pd.DataFrame(claims.rows(claims.reacher(results, claim["threshold"]))).drop(colu
 #   fused agent (60k to 90k steps).
 # - *Before retraining*: no starting point does well on the new domain; the fused start is not
 #   a good policy by itself, it is a good initialisation.
+
+# %% [markdown]
+# ## The paper's own protocol, beside ours
+# The paper's numbers came from a protocol its text does not state; the author's public notebook
+# (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
+# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
+# retrained originals keeping their Adam state. Reacher also swaps the parents: the notebook's
+# first agent reaches into x < 0 (our quadrant 2), so in the as-published column "parent 1" is the
+# quadrant-2 agent, the one the other is aligned onto. The seeds and the evaluation episodes are
+# ours. At full scale the columns fill in as the as-published sweep's seeds finish (`python -m
+# renaissance sweep reacher --protocol published`).
+
+# %%
+published_config = tasks.task_config("reacher", SCALE, protocol="published")
+published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
+             else sweep.load_results(published_config, SCALE))
+print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
+for caption, table in protocol_tables("Reacher", results, published).items():
+    print(caption)
+    display(table)
+
+# %%
+if published:
+    display(pd.DataFrame(claims.side_by_side(claims.reacher(results, claim['threshold']),
+                                             claims.reacher(published, claim['threshold']))))
 
 # %% [markdown]
 # ## The population trainer against SB3's loop

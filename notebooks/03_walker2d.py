@@ -40,8 +40,8 @@ from IPython.display import Image, display
 
 from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
-                                reward_table, throughput_tables)
+from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
+                                plot_frames, protocol_tables, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -203,3 +203,28 @@ pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(colum
 # - With 5 seeds and across-seed spreads of 140 to 350, most of these differences are within
 #   noise. The cross-task notebook (`06_paper`) has bootstrap intervals. What the data does rule
 #   out is the paper's picture of a fused agent clearly above every other arm.
+
+# %% [markdown]
+# ## The paper's own protocol, beside ours
+# The paper's numbers came from a protocol its text does not state; the author's public notebook
+# (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
+# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
+# retrained originals keeping their Adam state. The seeds and the evaluation episodes are ours. At
+# full scale the columns fill in as the as-published sweep's seeds finish (`python -m renaissance
+# sweep walker2d --protocol published`).
+
+# %%
+published_config = tasks.task_config("walker2d", SCALE, protocol="published")
+published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
+             else sweep.load_results(published_config, SCALE))
+print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
+for caption, table in protocol_tables("Walker2d", results, published).items():
+    print(caption)
+    display(table)
+
+# %%
+if published:
+    display(pd.DataFrame(claims.side_by_side(claims.walker2d(results, config.threshold),
+                                             claims.walker2d(published, config.threshold))))

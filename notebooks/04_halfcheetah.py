@@ -45,8 +45,9 @@ from IPython.display import Image, display
 
 from renaissance import claims, kinematics, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands, plot_frames,
-                                plot_joint_motion, reward_table, throughput_tables)
+from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
+                                plot_frames, plot_joint_motion, protocol_tables, reward_table,
+                                throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -239,3 +240,30 @@ pd.DataFrame(claims.rows(claims.halfcheetah(results) + claims.halfcheetah_kinema
 # - *Our choice of coefficients*: the verdicts above hold for the 4/3, 2/3 reading. It is the
 #   reading that mirrors Walker2d's 40 and 20 around 30, and it is a config field
 #   (`HalfCheetahConfig.parent_kwargs`), so another reading is one sweep away.
+
+# %% [markdown]
+# ## The paper's own protocol, beside ours
+# The paper's numbers came from a protocol its text does not state; the author's public notebook
+# (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
+# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
+# retrained originals keeping their Adam state. HalfCheetah also ends an episode as pybulletgym
+# does (a thigh or shin on the ground, or the pitch past 1 rad), which pybullet-envs-gymnasium
+# never does. The seeds and the evaluation episodes are ours. At full scale the columns fill in as
+# the as-published sweep's seeds finish (`python -m renaissance sweep halfcheetah --protocol
+# published`).
+
+# %%
+published_config = tasks.task_config("halfcheetah", SCALE, protocol="published")
+published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
+             else sweep.load_results(published_config, SCALE))
+print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
+for caption, table in protocol_tables("HalfCheetah", results, published).items():
+    print(caption)
+    display(table)
+
+# %%
+if published:
+    display(pd.DataFrame(claims.side_by_side(claims.halfcheetah(results),
+                                             claims.halfcheetah(published))))

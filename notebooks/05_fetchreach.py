@@ -44,7 +44,7 @@ from IPython.display import Image, display
 from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, plot_bands, plot_frames, plot_goal_regions,
-                                plot_reach, reward_table, throughput_tables)
+                                plot_reach, protocol_tables, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -284,3 +284,30 @@ pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(col
 # - *Before retraining*: with both parents working, the OT fusion starts better than naive
 #   averaging in 2 of 3 seeds (-8.7 / -5.9 / -2.2 against -15.8 / -4.5 / -8.9). A new network
 #   starts at about -49.
+
+# %% [markdown]
+# ## The paper's own protocol, beside ours
+# The paper's numbers came from a protocol its text does not state; the author's public notebook
+# (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
+# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
+# retrained originals keeping their Adam state. FetchReach also takes the dense reward (minus the
+# distance, summed): the paper's stds (0.07, 0.19) are impossible under the sparse reward its text
+# states. The seeds and the evaluation episodes are ours. At full scale the columns fill in as the
+# as-published sweep's seeds finish (`python -m renaissance sweep fetchreach --protocol
+# published`).
+
+# %%
+published_config = tasks.task_config("fetchreach", SCALE, protocol="published")
+published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
+             else sweep.load_results(published_config, SCALE))
+print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
+for caption, table in protocol_tables("FetchReach", results, published).items():
+    print(caption)
+    display(table)
+
+# %%
+if published:
+    display(pd.DataFrame(claims.side_by_side(claims.fetchreach(results, config.threshold),
+                                             claims.fetchreach(published, config.threshold))))

@@ -108,6 +108,32 @@ for t, name in tasks.SECTION_TITLES.items():
 pd.DataFrame(rows)
 
 # %% [markdown]
+# ## Both protocols: our verdicts beside the paper's own protocol's
+# The same claims, scored by the same functions, on the as-published sweeps (`tasks.as_published`:
+# the author's notebook's initialisation, fusion and optimiser, and each section's simulator
+# details; README, "The paper's own protocol"). A section shows here once its as-published seeds
+# are committed. The fields column lists every way the two sweeps differ: a changed verdict rests on
+# all of them together, since no sweep isolates one.
+
+# %%
+published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)
+             for t, name in tasks.SECTION_TITLES.items()}
+both = []
+for t, name in tasks.SECTION_TITLES.items():
+    if results[t] and published[t]:
+        fields = sorted(tasks.PUBLISHED_FIELDS) + [k for k, _ in tasks.PUBLISHED_ENV_KWARGS.get(name, ())]
+        for row in claims.side_by_side(claims.SECTIONS[name](results[t]), claims.SECTIONS[name](published[t])):
+            both.append({"section": t, **row, "seeds (ours / as published)": f"{len(results[t])} / {len(published[t])}",
+                         "fields that differ": ", ".join(fields)})
+print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
+if both:
+    both = pd.DataFrame(both)
+    display(both.drop(columns="fields that differ"))
+    changed = both[both["verdict changes"]]
+    display(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]]
+            if len(changed) else "no verdict changes")
+
+# %% [markdown]
 # ## Across tasks: normalised final returns, IQM and probability of improvement
 # Each task's per-seed final returns (after retraining) are scaled to [0, 1] by that task's range
 # over every arm and seed, so the tasks weigh alike. The interquartile mean (IQM) pools all tasks'

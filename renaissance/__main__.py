@@ -46,6 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--json", metavar="FILE", help="also write the report as JSON")
     be.add_argument("--population", type=int, nargs="*", default=[1, 5, 10, 25], metavar="K",
                     help="population trainer rows, K agents each (default: 1 5 10 25; none: skip them)")
+    be.add_argument("--stock-population", type=int, nargs="*", default=[5], metavar="K",
+                    help="population rows whose envs run the stock simulator calls (default: 5, the sweeps' "
+                         "old units; none: skip them)")
 
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
@@ -137,7 +140,7 @@ def bench_command(args: argparse.Namespace) -> int:
     if args.json:
         _check_out_folder(Path(args.json), "--json")
     report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
-                             populations=tuple(args.population))
+                             populations=tuple(args.population), stock_populations=tuple(args.stock_population))
     print(bench.format_bench(report))
     if args.json:
         bench.write_report(report, args.json)

@@ -13,7 +13,8 @@ touches them all alike), on the task's new-domain environment:
 - ``sb3_defaults``: plain ``stable_baselines3.PPO`` with its defaults (``PPOConfig``), ``learn``;
 - ``project``: the same PPO on the project's training path (``training.learn``);
 - ``population_k<K>``: K agents trained in lockstep by ``renaissance.population`` (the same PPO,
-  not bitwise), as agent-steps per second: all K agents' steps over the population's time.
+  not bitwise), as agent-steps per second: all K agents' steps over the population's time;
+  ``population_k<K>_stock_env`` the same with the stock simulator calls.
 
 The two PPO rows train from the same seed, one rollout at a time in turn; each keeps its own
 copy of the global random streams (torch, numpy, python), swapped in around its turn, so that
@@ -59,11 +60,12 @@ class _Streams:
         random.setstate(self.saved[2])
 
 
-def _ppo_arm(task: TaskConfig, seed: int):
+def _ppo_arm(task: TaskConfig, seed: int, fast: bool = True):
     """A fresh PPO on the new domain from ``seed``, and its own random streams after seeding."""
     saved = _Streams()  # whatever the caller had, restored below
+    env_kwargs = {**kw(task.new_kwargs), **({} if fast else {"fast": False})}
     with saved:
-        model = new_ppo(task.ppo, make_vec_env(task.env_id, kw(task.new_kwargs), seed, task.ppo.normalize_obs), seed)
+        model = new_ppo(task.ppo, make_vec_env(task.env_id, env_kwargs, seed, task.ppo.normalize_obs), seed)
         streams = _Streams()
     return model, streams
 
@@ -96,8 +98,10 @@ class _PhysicsClock:
 
 
 def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
-              populations: tuple[int, ...] = (1, 5, 10, 25)) -> dict[str, Any]:
-    """Steps per second of the rows (module docstring) over ``steps`` steps each (per agent)."""
+              populations: tuple[int, ...] = (1, 5, 10, 25), stock_populations: tuple[int, ...] = (5,)) -> dict[str, Any]:
+    """Steps per second of the rows (module docstring) over ``steps`` steps each (per agent).
+    ``stock_populations``: population rows whose agents' envs run the stock calls (``fast=False``),
+    the sweeps' units before the faster envs, for a before-and-after ratio in one run."""
     n = task.ppo.n_steps
     if steps < n or steps % n:
         raise ValueError(f"--steps must be a positive multiple of the rollout length n_steps={n}, got {steps}")
@@ -118,12 +122,12 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
     sb3, sb3_streams = _ppo_arm(task, seed)
     ours, our_streams = _ppo_arm(task, seed)
     pops = {}
-    for K in populations:
+    for K, fast in [(K, True) for K in populations] + [(K, False) for K in stock_populations]:
         if K < 1:
             raise ValueError(f"--population sizes must be at least 1, got {K}")
         with _Streams():  # the population draws from its own generators; keep the globals untouched
-            agents = [_ppo_arm(task, seed + k)[0] for k in range(K)]
-        pops[f"population_k{K}"] = Population(agents, seeds=[seed + k for k in range(K)])
+            agents = [_ppo_arm(task, seed + k, fast)[0] for k in range(K)]
+        pops[f"population_k{K}" + ("" if fast else "_stock_env")] = Population(agents, seeds=[seed + k for k in range(K)])
 
     seconds = dict.fromkeys(("simulator", "simulator_stock", "simulator_in_loop", "sb3_defaults", "project", *pops), 0.0)
     for r in range(steps // n):

@@ -205,5 +205,18 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
+def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict[str, Any]]:
+    """The same claims scored on two sweeps (our protocol, the paper's own: ``tasks.as_published``):
+    per claim, both sets of evidence and verdicts, and whether the verdict changes."""
+    by_claim = {c.claim: c for c in published}
+    out = []
+    for c in ours:
+        p = by_claim.get(c.claim)
+        out.append({"claim": c.claim, "paper": c.paper, "ours": c.ours, "ours: verdict": c.verdict,
+                    "as published": "—" if p is None else p.ours, "as published: verdict": "—" if p is None else p.verdict,
+                    "verdict changes": p is not None and p.verdict != c.verdict})
+    return out
+
+
 __all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "fetchreach", "halfcheetah", "halfcheetah_kinematics", "mnist", "reacher",
-           "rows", "walker2d"]
+           "rows", "side_by_side", "walker2d"]

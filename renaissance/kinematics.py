@@ -100,10 +100,11 @@ def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..
 
 def seed_motion(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:
     """Joint-motion profiles of seed ``seed``'s parents (own variant) and arms after retraining
-    (new domain): ``{job name: {joint: std}}``, cached next to the seed's jobs."""
+    (new domain): ``{job name: {joint: std}}`` over their first ``EPISODES`` evaluation episodes
+    (fewer if the task evaluates fewer), cached next to the seed's jobs."""
     # late-bound (a lambda, not the function): a test's monkeypatch of the module's name reaches it
     return _seed_profiles(task, scale, seed, lambda *a: joint_motion(*a), f"kinematics_v{VERSION}.json",
-                          ("joints", "std"), EPISODES)
+                          ("joints", "std"), min(EPISODES, task.eval_episodes))
 
 
 def seed_reach(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:

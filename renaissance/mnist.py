@@ -267,7 +267,7 @@ class MnistConfig:
         if scale == "full":
             return cls()
         if scale == "smoke":
-            return cls(epochs=3, train_fraction=0.25, seeds=(0, 1))
+            return cls(epochs=3, train_fraction=0.1, seeds=(0, 1))
         raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
     def job_key(self) -> str:

@@ -1,6 +1,7 @@
 """Tables and figures shared by the notebooks: mean +- spread, learning-curve bands, confusion matrices."""
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Mapping, Sequence
 
@@ -75,19 +76,27 @@ def plot_predictions(images: np.ndarray, y_true: np.ndarray, y_pred: np.ndarray,
 
 
 def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[str, tuple[float, float]],
-                 names: Sequence[tuple[str, str]]) -> "pd.DataFrame":
+                 names: Sequence[tuple[str, str]],
+                 published: Mapping[str, Mapping[str, float]] | None = None) -> "pd.DataFrame":
     """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
 
-    ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds).
+    ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds);
+    ``published``, the same for the paper's own protocol (``tasks.as_published``), adds its columns.
     """
     import pandas as pd
 
+    def cells(t: Mapping[str, float] | None, label: str) -> dict[str, object]:
+        if t is None:
+            return {f"{label} (mean ± episode std)": "—", f"{label}: std across seeds": "—", f"{label}: seeds": 0}
+        return {f"{label} (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
+                f"{label}: std across seeds": f"{t['seed_std']:.2f}", f"{label}: seeds": t["n_seeds"]}
+
     rows = {}
     for name, paper_name in names:
-        t, p = table[name], paper_rows.get(paper_name)
-        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}",
-                      "ours (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
-                      "ours: std across seeds": f"{t['seed_std']:.2f}", "seeds": t["n_seeds"]}
+        p = paper_rows.get(paper_name)
+        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}", **cells(table[name], "ours")}
+        if published is not None:
+            rows[name] |= cells(published.get(name), "as published")
     return pd.DataFrame(rows).T
 
 
@@ -229,8 +238,14 @@ def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | 
     if not path.exists():
         return jobs, None
     b = json.loads(path.read_text())
-    order = lambda k: (k != "sb3_defaults", k != "project", int(k.split("_k")[-1]) if "_k" in k else 0)  # noqa: E731
-    rows = {"simulator, random actions": b["simulator_steps_per_second"],
+    def order(k: str) -> tuple:
+        m = re.match(r"population_k(\d+)(_stock_env)?$", k)
+        return (k != "sb3_defaults", k != "project", bool(m and m.group(2)), int(m.group(1)) if m else 0)
+
+    rows = {**({"physics alone": b["physics_steps_per_second"]} if "physics_steps_per_second" in b else {}),
+            "simulator, random actions": b["simulator_steps_per_second"],
+            **({"simulator, stock calls": b["simulator_stock_steps_per_second"]}
+               if "simulator_stock_steps_per_second" in b else {}),
             "simulator + a policy forward per step": b["simulator_in_loop_steps_per_second"],
             **{f"PPO: {k}": b["ppo_steps_per_second"][k] for k in sorted(b["ppo_steps_per_second"], key=order)}}
     sim, sb3 = b["simulator_steps_per_second"], b["ppo_steps_per_second"]["sb3_defaults"]
@@ -267,3 +282,27 @@ def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> 
         ax.set_xlabel("h: left to right in the camera's view")
         env.close()
     ax_row[0].set_ylabel("v: bottom to top (z)")
+
+
+#: Our job names beside the paper's row names, in Table IV (parents) and Table V (arms after retraining).
+TABLE_IV_ROWS = (("parent 1", "first"), ("parent 2", "second"))
+TABLE_V_ROWS = (("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
+                ("naive averaging", "naive averaging"))
+
+
+def protocol_tables(section: str, ours, published) -> dict[str, "pd.DataFrame"]:
+    """Tables IV and V of RL section ``section`` (the paper's title, e.g. "Walker2d") as paper | ours |
+    as published: ``ours`` and ``published`` are the two sweeps' results (``published`` may be
+    empty: its columns then say so)."""
+    from . import paper, summaries
+    from .protocol import ARMS, PARENTS
+
+    def table(results, jobs, key):
+        return summaries.eval_table(results, jobs, key) if results else {}
+
+    return {
+        "Table IV (parents, own variant)": reward_table(table(ours, PARENTS, "eval_own"), paper.PARENTS[section],
+                                                        TABLE_IV_ROWS, published=table(published, PARENTS, "eval_own")),
+        "Table V (after retraining)": reward_table(table(ours, ARMS, "eval_after"), paper.RETRAINED[section],
+                                                   TABLE_V_ROWS, published=table(published, ARMS, "eval_after")),
+    }

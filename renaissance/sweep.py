@@ -205,6 +205,20 @@ class SweepError(RuntimeError):
     """Some jobs failed; every other job finished and is cached."""
 
 
+class InlineExecutor(Executor):
+    """An ``Executor`` that runs each call at once, in this process: a sweep with no worker
+    processes to start (what smoke-scale sweeps use, whose jobs take less time than a worker's
+    imports), or for configs and envs defined where no worker can import them."""
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as e:  # noqa: BLE001  (handed to the caller, as a pool would)
+            future.set_exception(e)
+        return future
+
+
 def _worker_init() -> None:
     torch.set_num_threads(1)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -219,7 +233,8 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
 
     Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
-    ``executor`` (default: a local process pool of ``max_workers``), at most ``max_workers`` at a
+    ``executor`` (default: a local process pool of ``max_workers``; at smoke scale an
+    ``InlineExecutor``, since starting the workers costs more than the jobs), at most ``max_workers`` at a
     time, parents first; arms wait for their parents. ``log``, if given, gets one line per
     finished or failed unit (for a background run's log file). Interrupt it at any point: finished
     jobs are on disk and the next call skips them. If jobs fail, the others still run; then
@@ -233,6 +248,8 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale)
     pending = sweep_units(task, scale, max_workers)
+    if executor is None and scale == "smoke":
+        executor = InlineExecutor()
     own = executor is None
 
     def new_pool() -> Executor:
@@ -333,10 +350,11 @@ def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
 
 
 @contextlib.contextmanager
-def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, int]]:
+def dask_executor(address: str, n_workers: int = 2, connect_timeout: float = 30.0) -> Iterator[tuple[Executor, int]]:
     """``(executor, threads)`` of a Dask cluster: ``address`` of a running scheduler
-    (``tcp://host:8786``), or ``"local"`` for a ``LocalCluster`` of ``n_workers`` single-threaded
-    worker processes on this machine. Closes what it opened on exit."""
+    (``tcp://host:8786``, given up on after ``connect_timeout`` seconds), or ``"local"`` for a
+    ``LocalCluster`` of ``n_workers`` single-threaded worker processes on this machine. Closes
+    what it opened on exit."""
     from distributed import Client, LocalCluster
 
     with contextlib.ExitStack() as stack:
@@ -346,7 +364,7 @@ def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, 
             client = stack.enter_context(Client(cluster))
         else:
             try:
-                client = stack.enter_context(Client(address, timeout=30))
+                client = stack.enter_context(Client(address, timeout=connect_timeout))
             except OSError as e:
                 raise ValueError(f"cannot reach a Dask scheduler at {address}: {e}") from e
         threads = sum(client.nthreads().values())
@@ -356,6 +374,6 @@ def dask_executor(address: str, n_workers: int = 2) -> Iterator[tuple[Executor, 
 
 
 __all__ = [
-    "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
+    "InlineExecutor", "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]

@@ -135,7 +135,7 @@ def test_dask_local_cluster_sweep_matches_the_local_pool(results_root):
 
 def test_unreachable_dask_scheduler_is_one_clear_error():
     with pytest.raises(ValueError, match="cannot reach a Dask scheduler at tcp://127.0.0.1:9"):
-        with sweep.dask_executor("tcp://127.0.0.1:9"):
+        with sweep.dask_executor("tcp://127.0.0.1:9", connect_timeout=2):
             pass
 
 
@@ -313,3 +313,15 @@ def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path
             d.mkdir(parents=True)
             (d / "result.json").write_text("{}")
     assert sweep.seeds_with_parents(config, "smoke") == [0]
+
+
+def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results_root, monkeypatch):
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a smoke-scale sweep must not start worker processes")
+
+    monkeypatch.setattr(sweep, "ProcessPoolExecutor", no_pool)
+    results = sweep.run_sweep(TINY, "smoke", progress=False)
+    assert set(results[0]) == set(PARENTS + ARMS)
+    broken = dataclasses.replace(TINY, name="broken", parent_kwargs=((("quadrants", (5,)),), (("quadrants", (2,)),)))
+    with pytest.raises(sweep.SweepError, match="broken seed 0 parent 1: ValueError: quadrants must be distinct"):
+        sweep.run_sweep(broken, "smoke", progress=False)

@@ -68,7 +68,8 @@ def test_rollout_forwards_run_in_inference_mode_and_training_keeps_autograd():
 
 def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert main(["bench", "reacher", "--steps", "2048", "--population", "1", "3", "--json", str(out)]) == 0
+    assert main(["bench", "reacher", "--steps", "2048", "--population", "1", "3", "--stock-population", "2",
+                 "--json", str(out)]) == 0
     import json
 
     report = json.loads(out.read_text())
@@ -77,7 +78,8 @@ def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     # the physics runs inside the simulator row: faster alone, and a share of it
     assert report["physics_steps_per_second"] > report["simulator_steps_per_second"]
     assert 0 < report["physics_share_of_simulator"] < 1
-    assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3"}
+    assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3",
+                                                   "population_k2_stock_env"}
     assert report["max_abs_param_diff"] == 0.0
     printed = capsys.readouterr().out
     assert "PPO: project" in printed and "PPO: population_k3" in printed and "x sim in loop" in printed
