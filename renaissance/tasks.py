@@ -15,7 +15,7 @@ from .training import PPOConfig
 LATER_SECTIONS_TRAINER = "population"
 
 #: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).
-SMOKE = dict(parent_steps=2048, retrain_steps=2048, eval_episodes=1, curve_every=512, seeds=(0,))
+SMOKE = dict(parent_steps=1024, retrain_steps=1024, eval_episodes=1, curve_every=256, seeds=(0,))
 SMOKE_PPO = dict(n_steps=512)
 
 
