@@ -225,3 +225,39 @@ pd.DataFrame(claims.rows(claims.mnist(results))).drop(columns="section")
 #   half holds, the second does not: every arm, a model from scratch included, meets both
 #   thresholds by epoch 2. The fused start does lead in the first epoch's training accuracy,
 #   and naive averaging (not in the paper's figure) leads by as much or more.
+
+# %% [markdown]
+# ## The paper's own protocol, beside ours
+# The author's classifier notebook (`classification_nn_fusion.ipynb`, Keras) trains otherwise than
+# the paper's text lets one guess: plain SGD at 0.01, sigmoid hidden units, raw 0-255 pixels, and
+# each parent's data without the other parent's digit. It fuses as its RL notebook does: the
+# output layer aligned too, neurons matched on their weights alone, its re-ordering of the next
+# layer, and the fused biases left at the fresh layers' zeros. `mnist.as_published` sets all of
+# it (the seeds, the undersampling and our torch training loop stay ours).
+
+# %%
+published_config = mnist.as_published(config)
+published = mnist.run_sweep(published_config, SCALE)
+
+
+def acc_loss(runs, get) -> list[str]:
+    """Test accuracy and loss (%) over seeds, each "mean ± std"."""
+    return [mean_std([get(r)["acc"] for r in runs], 100), mean_std([get(r)["loss"] for r in runs], 100)]
+
+
+rows = {}
+for name in ("0s", "1s"):
+    p = paper.MNIST_PARENTS[name]
+    rows[f"Table II: parent {name}"] = [f"{p['acc']} / {p['loss']}",
+                                        *acc_loss(results, lambda r: r["parents"][name]["own_task_test"]),
+                                        *acc_loss(published, lambda r: r["parents"][name]["own_task_test"])]
+for arm in mnist.ARMS:
+    p = paper.MNIST_RETRAINED.get(arm)
+    rows[f"Table III: {arm}"] = ["—" if p is None else f"{p['acc']} / {p['loss']}",
+                                 *acc_loss(results, lambda r: r["arms"][arm]["test"]),
+                                 *acc_loss(published, lambda r: r["arms"][arm]["test"])]
+pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)", "as published acc (%)",
+                          "as published loss (%)"]).T
+
+# %%
+pd.DataFrame(claims.side_by_side(claims.mnist(results), claims.mnist(published)))

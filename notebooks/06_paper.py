@@ -32,9 +32,10 @@ import numpy as np
 import pandas as pd
 from IPython.display import display
 
-from renaissance import claims, kinematics, mnist, paper, protocol, summaries, sweep, tasks
+from renaissance import claims, figures, kinematics, mnist, paper, protocol, summaries, sweep, tasks
+from renaissance.policies import actor_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import architecture_table
+from renaissance.report import architecture_table, job_colors
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -53,7 +54,31 @@ pd.DataFrame({t: {"paper": paper.ARCHITECTURE[t], "ours (actor)": widths.get(t, 
               if t in widths}).T
 
 # %% [markdown]
-# ## Fig. 2: the RL environments (one render of each new domain)
+# ## Fig. 1 and Fig. 2: the method, drawn from committed models
+# The paper's two method figures are diagrams. Here they are drawn from Walker2d's first seed:
+# Fig. 1 from its parents' and arms' results, Fig. 2 from its two parents' first actor layers (64
+# neurons, each a 22-dimensional incoming weight vector with its bias). The projection on two
+# principal axes loses most of 23 dimensions, so the matrix beside it shows the matching in full.
+
+# %%
+walker = configs["Walker2d"]
+if results["Walker2d"]:
+    first_seed = next(iter(results["Walker2d"]))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.2))
+    figures.plot_concept(axes, results["Walker2d"][first_seed], job_colors())
+    fig.tight_layout()
+    plt.show()
+    parents = [actor_layers(sweep.load_job_model(walker, SCALE, first_seed, p)[0])[0] for p in PARENTS]
+    fig, axes = plt.subplots(1, 2, figsize=(15, 5.8))
+    matching = figures.plot_ot_technique(axes[0], *parents)
+    figures.plot_coupling(axes[1], *parents)
+    fig.tight_layout()
+    plt.show()
+    print(f"mean distance between coupled neurons {matching['matched distance']:.3f}; between neurons of the "
+          f"same index (what naive averaging pairs) {matching['index-paired distance']:.3f}")
+
+# %% [markdown]
+# ## Fig. 5: the RL environments (one render of each new domain)
 
 # %%
 fig, axes = plt.subplots(1, len(configs), figsize=(16, 3.6))
@@ -118,7 +143,10 @@ pd.DataFrame(rows)
 # %%
 published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)
              for t, name in tasks.SECTION_TITLES.items()}
-both = []
+mnist_published = mnist.run_sweep(mnist.as_published(mnist.MnistConfig.for_scale(SCALE)), SCALE)  # committed at full scale
+both = [{"section": "MNIST", **row, "seeds (ours / as published)": f"{len(mnist_results)} / {len(mnist_published)}",
+         "fields that differ": ", ".join(sorted(mnist.MNIST_PUBLISHED))}
+        for row in claims.side_by_side(claims.mnist(mnist_results), claims.mnist(mnist_published))]
 for t, name in tasks.SECTION_TITLES.items():
     if results[t] and published[t]:
         fields = sorted(tasks.PUBLISHED_FIELDS) + [k for k, _ in tasks.PUBLISHED_ENV_KWARGS.get(name, ())]

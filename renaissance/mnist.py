@@ -147,11 +147,22 @@ class TaskData:
     y_test: torch.Tensor
 
 
+PIXELS = {"unit": 255.0, "raw": 1.0}
+"""pixel scales: "unit" divides by 255 (ours), "raw" keeps 0-255 (the author's notebook)"""
+
+
 def make_task(mnist: dict[str, np.ndarray], yes_digits: tuple[int, ...], no_per_yes: float,
-              val_fraction: float, seed: int, train_fraction: float = 1.0) -> TaskData:
-    """Undersample the training images, split off a random validation fraction; test set untouched."""
-    y = binary_labels(mnist["y_train"], yes_digits)
-    x = mnist["x_train"]
+              val_fraction: float, seed: int, train_fraction: float = 1.0, pixels: str = "unit",
+              drop_digits: tuple[int, ...] = ()) -> TaskData:
+    """Undersample the training images, split off a random validation fraction; test set untouched.
+
+    ``drop_digits``: training images of these digits are removed first (the author's notebook
+    removes the other parent's digit from each parent's data); ``pixels``: ``PIXELS``."""
+    if pixels not in PIXELS:
+        raise ValueError(f"pixels must be one of {sorted(PIXELS)}, got {pixels!r}")
+    keep_digits = ~np.isin(mnist["y_train"], drop_digits)
+    y = binary_labels(mnist["y_train"][keep_digits], yes_digits)
+    x = mnist["x_train"][keep_digits]
     rng = np.random.default_rng(seed)
     if train_fraction < 1.0:  # smoke scale only: a random subset before undersampling
         keep = np.sort(rng.choice(len(y), int(len(y) * train_fraction), replace=False))
@@ -162,7 +173,7 @@ def make_task(mnist: dict[str, np.ndarray], yes_digits: tuple[int, ...], no_per_
     val, tr = perm[:n_val], perm[n_val:]
 
     def t(a: np.ndarray) -> torch.Tensor:
-        return torch.from_numpy(a.reshape(len(a), -1).astype(np.float32) / 255.0)
+        return torch.from_numpy(a.reshape(len(a), -1).astype(np.float32) / PIXELS[pixels])
 
     y_test = binary_labels(mnist["y_test"], yes_digits)
     return TaskData(t(x[tr]), torch.from_numpy(y[tr]), t(x[val]), torch.from_numpy(y[val]),
@@ -173,10 +184,15 @@ def make_task(mnist: dict[str, np.ndarray], yes_digits: tuple[int, ...], no_per_
 # Model, training, evaluation
 # ---------------------------------------------------------------------------
 
-def make_mlp(hidden: int = 32, seed: int = 0) -> nn.Sequential:
-    """The paper's 784-32-2 classifier (Table I): Linear, ReLU, Linear; outputs are logits."""
+ACTIVATIONS = {"relu": nn.ReLU, "sigmoid": nn.Sigmoid}
+
+
+def make_mlp(hidden: int = 32, seed: int = 0, activation: str = "relu") -> nn.Sequential:
+    """The paper's 784-32-2 classifier (Table I): Linear, ``activation``, Linear; outputs are logits."""
+    if activation not in ACTIVATIONS:
+        raise ValueError(f"activation must be one of {sorted(ACTIVATIONS)}, got {activation!r}")
     torch.manual_seed(seed)
-    return nn.Sequential(nn.Linear(784, hidden), nn.ReLU(), nn.Linear(hidden, 2))
+    return nn.Sequential(nn.Linear(784, hidden), ACTIVATIONS[activation](), nn.Linear(hidden, 2))
 
 
 @torch.no_grad()
@@ -194,16 +210,21 @@ def evaluate(model: nn.Module, x: torch.Tensor, y: torch.Tensor) -> dict[str, An
     return {"acc": float((pred == y).float().mean()), "loss": loss, "confusion": conf}
 
 
+OPTIMIZERS = {"adam": torch.optim.Adam, "sgd": torch.optim.SGD}
+
+
 def train(model: nn.Module, data: TaskData, epochs: int, batch_size: int, lr: float, seed: int,
-          desc: str = "train") -> dict[str, list[float]]:
-    """Adam on cross-entropy; returns per-epoch curves.
+          desc: str = "train", optimizer: str = "adam") -> dict[str, list[float]]:
+    """Adam (or plain SGD: ``optimizer="sgd"``) on cross-entropy; returns per-epoch curves.
 
     ``train_acc``/``train_loss`` are running averages over the epoch's batches (as Keras
     reports them); ``val_*`` are measured after each epoch. ``val_acc_before`` is the
     validation accuracy at epoch 0, before any step.
     """
     gen = torch.Generator().manual_seed(seed)
-    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    if optimizer not in OPTIMIZERS:
+        raise ValueError(f"optimizer must be one of {sorted(OPTIMIZERS)}, got {optimizer!r}")
+    opt = OPTIMIZERS[optimizer](model.parameters(), lr=lr)
     curves: dict[str, Any] = {"train_acc": [], "train_loss": [], "val_acc": [], "val_loss": []}
     curves["val_acc_before"] = evaluate(model, data.x_val, data.y_val)["acc"]
     n = len(data.y_train)
@@ -262,6 +283,21 @@ class MnistConfig:
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
     """seeds; each trains its own parents. The paper ran one, we run five for spread."""
 
+    # How the paper's author ran it (julia-lina-tan/rl-policy-fusion, classification_nn_fusion.ipynb,
+    # Keras). Defaults are ours and stay out of the cache key; ``as_published`` sets the notebook's.
+    optimizer: str = "adam"
+    """"adam" (ours) or "sgd": the notebook compiles with ``optimizer="sgd"`` (Keras: plain SGD at 0.01)"""
+    activation: str = "relu"
+    """hidden units: "relu" (ours) or "sigmoid" (the notebook's ``Dense(32, activation='sigmoid')``)"""
+    pixels: str = "unit"
+    """"unit" (0-1, ours) or "raw" (0-255: the notebook feeds ``load_data()``'s pixels as they are)"""
+    drop_other_digit: bool = False
+    """remove each parent's training images of the other parent's digit (the notebook's ``to_remove``)"""
+    fusion: str = "ours"
+    """"ours": ``fusion.fuse`` as documented; "notebook": the output layer aligned too, neurons
+    matched on weights alone, the notebook's re-ordering, and the fused biases at the fresh Keras
+    layers' zeros (the notebook sets only the weight matrices)"""
+
     @classmethod
     def for_scale(cls, scale: str) -> "MnistConfig":
         if scale == "full":
@@ -271,10 +307,44 @@ class MnistConfig:
         raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
     def job_key(self) -> str:
-        """Cache key of one seed's job: every field but ``seeds``."""
+        """Cache key of one seed's job: every field but ``seeds``; the author's-protocol fields only
+        when they are not ours (so results made before they existed keep their key)."""
         d = dataclasses.asdict(self)
         d.pop("seeds")
+        for name, default in MNIST_PROTOCOL_DEFAULTS.items():
+            if d[name] == default:
+                d.pop(name)
         return cache.config_key(d)
+
+    def __post_init__(self) -> None:
+        for name, choices in (("optimizer", OPTIMIZERS), ("activation", ACTIVATIONS), ("pixels", PIXELS),
+                              ("fusion", ("ours", "notebook"))):
+            if getattr(self, name) not in choices:
+                raise ValueError(f"{name} must be one of {sorted(choices)}, got {getattr(self, name)!r}")
+
+
+MNIST_PROTOCOL_DEFAULTS = {"optimizer": "adam", "activation": "relu", "pixels": "unit", "drop_other_digit": False,
+                           "fusion": "ours"}
+#: The author's notebook's values (lr: Keras' SGD default, 0.01).
+MNIST_PUBLISHED = {"optimizer": "sgd", "lr": 0.01, "activation": "sigmoid", "pixels": "raw", "drop_other_digit": True,
+                   "fusion": "notebook"}
+
+
+def as_published(config: MnistConfig) -> MnistConfig:
+    """``config`` with the author's notebook's training and fusion (``MNIST_PUBLISHED``)."""
+    return dataclasses.replace(config, **MNIST_PUBLISHED)
+
+
+def fuse_parents(config: MnistConfig, parents: list[nn.Sequential], method: str) -> nn.Sequential:
+    """The parents fused by ``method`` ("ot" or "average"), as ``config.fusion`` says."""
+    if config.fusion == "ours":
+        return fuse(parents, method=method)
+    fused = fuse(parents, method=method, align_output=True, bias_in_cost=False, reorder="notebook")
+    with torch.no_grad():
+        for m in fused:
+            if isinstance(m, nn.Linear):
+                m.bias.zero_()  # Keras' fresh Dense layers: only their kernels were replaced
+    return fused
 
 
 def seed_dir(config: MnistConfig, seed: int, scale: str) -> Path:
@@ -290,15 +360,17 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
         return cache.read_json(done)
     mnist = load_mnist() if mnist is None else mnist
     t0 = time.perf_counter()
-    tasks = [make_task(mnist, d, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
-             for d in config.parent_digits]
-    new_task = make_task(mnist, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
-    kw = dict(epochs=config.epochs, batch_size=config.batch_size, lr=config.lr)
+    others = [tuple(d for d in config.parent_digits[1 - i]) if config.drop_other_digit else () for i in range(2)]
+    tasks = [make_task(mnist, d, config.no_per_yes, config.val_fraction, seed, config.train_fraction, config.pixels, o)
+             for d, o in zip(config.parent_digits, others)]
+    new_task = make_task(mnist, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction,
+                         config.pixels)
+    kw = dict(epochs=config.epochs, batch_size=config.batch_size, lr=config.lr, optimizer=config.optimizer)
 
     parents, parent_results = [], {}
     for i, (digits, task) in enumerate(zip(config.parent_digits, tasks)):
         name = "".join(map(str, digits)) + "s"
-        net = make_mlp(config.hidden, seed=1000 * seed + i)
+        net = make_mlp(config.hidden, seed=1000 * seed + i, activation=config.activation)
         curves = train(net, task, seed=seed, desc=f"parent {name}", **kw)
         parents.append(net)
         parent_results[name] = {
@@ -308,13 +380,13 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
         }
         cache.atomic_torch_save(out / f"parent_{name}.pt", net.state_dict())
 
-    fused_ot = fuse(parents, method="ot")
-    fused_avg = fuse(parents, method="average")
+    fused_ot = fuse_parents(config, parents, "ot")
+    fused_avg = fuse_parents(config, parents, "average")
     before = {"ot": evaluate(fused_ot, new_task.x_test, new_task.y_test),
               "average": evaluate(fused_avg, new_task.x_test, new_task.y_test)}
 
     inits = {
-        "new": make_mlp(config.hidden, seed=1000 * seed + 99),
+        "new": make_mlp(config.hidden, seed=1000 * seed + 99, activation=config.activation),
         "fused": fused_ot, "original 0s": parents[0], "original 1s": parents[1], "naive averaging": fused_avg,
     }
     arms = {}
@@ -345,7 +417,7 @@ def load_parents(config: MnistConfig, seed: int, scale: str) -> list[nn.Sequenti
     """The cached parents of one seed (run ``run_seed`` first)."""
     nets = []
     for i, digits in enumerate(config.parent_digits):
-        net = make_mlp(config.hidden)
+        net = make_mlp(config.hidden, activation=config.activation)
         path = seed_dir(config, seed, scale) / f"parent_{''.join(map(str, digits))}s.pt"
         net.load_state_dict(torch.load(path, weights_only=True))
         nets.append(net)

@@ -262,10 +262,12 @@ def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], ep
 
 
 def one_shot_inputs(task: "TaskConfig", parents: list[tuple[PPO, ObsStats | None]]) -> np.ndarray:
-    """Observations of the new domain from the parents' own deterministic rollouts: what the
-    one-shot variants match and correct on."""
+    """Observations of the new domain from the parents' own deterministic rollouts (``INPUT_EPISODES``
+    each, or as many as the task evaluates if fewer: smoke scale): what the one-shot variants
+    match and correct on."""
     new_kwargs = kw(task.new_kwargs)
-    return np.concatenate([rollout_observations(m, task.env_id, new_kwargs, INPUT_EPISODES, INPUT_SEED + 100 * i, s)
+    episodes = min(INPUT_EPISODES, task.eval_episodes)
+    return np.concatenate([rollout_observations(m, task.env_id, new_kwargs, episodes, INPUT_SEED + 100 * i, s)
                            for i, (m, s) in enumerate(parents)])
 
 

@@ -204,3 +204,29 @@ def test_fetchreach_dense_reward_is_minus_the_distance_to_the_goal():
         assert reward < 0 and reward != -1.0
     with pytest.raises(ValueError, match="reward_type must be 'sparse' or 'dense'"):
         gym.make("renaissance/FetchReachRegions-v0", reward_type="shaped")
+
+
+def test_mnist_published_fields_train_as_the_authors_notebook_and_keep_our_key():
+    from torch import nn
+
+    from renaissance import mnist
+
+    ours = mnist.MnistConfig.for_scale("full")
+    assert ours.job_key() == "0bc059b94989"  # the committed MNIST results
+    published = mnist.as_published(ours)
+    assert published.job_key() != ours.job_key()
+    assert isinstance(mnist.make_mlp(activation="sigmoid")[1], nn.Sigmoid)
+    data = {"x_train": np.full((40, 28, 28), 200, np.uint8), "y_train": np.repeat(np.arange(10), 4).astype(np.uint8),
+            "x_test": np.zeros((10, 28, 28), np.uint8), "y_test": np.arange(10).astype(np.uint8)}
+    raw = mnist.make_task(data, (0,), 2.0, 0.25, seed=0, pixels="raw", drop_digits=(1,))
+    assert float(raw.x_train.max()) == 200.0  # raw pixels
+    assert len(raw.y_train) + len(raw.y_val) == 12  # 4 zeros and 8 of the 32 others (the 1s removed first)
+    unit = mnist.make_task(data, (0,), 2.0, 0.25, seed=0)
+    assert float(unit.x_train.max()) == pytest.approx(200 / 255)
+    with pytest.raises(ValueError, match="optimizer must be one of"):
+        mnist.MnistConfig(optimizer="rmsprop")
+    # the notebook's fusion: output layer aligned, weights alone, biases at Keras' zeros
+    a, b = mnist.make_mlp(seed=0, activation="sigmoid"), mnist.make_mlp(seed=1, activation="sigmoid")
+    fused = mnist.fuse_parents(published, [a, b], "ot")
+    assert all(torch.equal(m.bias, torch.zeros_like(m.bias)) for m in fused if isinstance(m, nn.Linear))
+    assert not torch.equal(mnist.fuse_parents(ours, [a, b], "ot")[0].bias, torch.zeros(32))
