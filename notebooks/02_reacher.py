@@ -40,12 +40,13 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from IPython.display import display
+from IPython.display import Markdown, display
 
 from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import plot_bands, plot_domains, plot_frames, protocol_tables, reward_table
+from renaissance.report import (plot_bands, plot_domains, plot_frames, protocol_reading, protocol_tables,
+                                reward_table)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -261,8 +262,15 @@ for caption, table in protocol_tables("Reacher", results, published).items():
 
 # %%
 if published:
-    display(pd.DataFrame(claims.side_by_side(claims.reacher(results, claim['threshold']),
-                                             claims.reacher(published, claim['threshold']))))
+    display(pd.DataFrame(claims.side_by_side(claims.reacher(results, claim["threshold"]),
+                                             claims.reacher(published, claim["threshold"]))))
+
+# %% [markdown]
+# **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
+# in the verdicts just printed):
+
+# %%
+display(Markdown(protocol_reading("Reacher", results, published)))
 
 # %% [markdown]
 # ## The population trainer against SB3's loop

@@ -36,12 +36,12 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Image, display
+from IPython.display import Image, Markdown, display
 
 from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
-                                plot_frames, protocol_tables, reward_table, throughput_tables)
+                                plot_frames, protocol_reading, protocol_tables, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -228,3 +228,10 @@ for caption, table in protocol_tables("Walker2d", results, published).items():
 if published:
     display(pd.DataFrame(claims.side_by_side(claims.walker2d(results, config.threshold),
                                              claims.walker2d(published, config.threshold))))
+
+# %% [markdown]
+# **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
+# in the verdicts just printed):
+
+# %%
+display(Markdown(protocol_reading("Walker2d", results, published)))

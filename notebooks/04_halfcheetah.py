@@ -41,12 +41,12 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Image, display
+from IPython.display import Image, Markdown, display
 
 from renaissance import claims, kinematics, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
-                                plot_frames, plot_joint_motion, protocol_tables, reward_table,
+                                plot_frames, plot_joint_motion, protocol_reading, protocol_tables, reward_table,
                                 throughput_tables)
 from renaissance.scale import SCALES
 
@@ -267,3 +267,10 @@ for caption, table in protocol_tables("HalfCheetah", results, published).items()
 if published:
     display(pd.DataFrame(claims.side_by_side(claims.halfcheetah(results),
                                              claims.halfcheetah(published))))
+
+# %% [markdown]
+# **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
+# in the verdicts just printed):
+
+# %%
+display(Markdown(protocol_reading("HalfCheetah", results, published)))

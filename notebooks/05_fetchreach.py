@@ -39,12 +39,12 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Image, display
+from IPython.display import Image, Markdown, display
 
 from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, before_table, plot_bands, plot_frames, plot_goal_regions,
-                                plot_reach, protocol_tables, reward_table, throughput_tables)
+                                plot_reach, protocol_reading, protocol_tables, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -311,3 +311,10 @@ for caption, table in protocol_tables("FetchReach", results, published).items():
 if published:
     display(pd.DataFrame(claims.side_by_side(claims.fetchreach(results, config.threshold),
                                              claims.fetchreach(published, config.threshold))))
+
+# %% [markdown]
+# **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
+# in the verdicts just printed):
+
+# %%
+display(Markdown(protocol_reading("FetchReach", results, published)))

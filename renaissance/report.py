@@ -306,3 +306,32 @@ def protocol_tables(section: str, ours, published) -> dict[str, "pd.DataFrame"]:
         "Table V (after retraining)": reward_table(table(ours, ARMS, "eval_after"), paper.RETRAINED[section],
                                                    TABLE_V_ROWS, published=table(published, ARMS, "eval_after")),
     }
+
+
+def protocol_reading(section: str, ours, published, digits: int = 2) -> str:
+    """A reading of the two protocols' Tables IV and V, every number computed here (Markdown):
+    each arm's mean after retraining under both, which arm ends highest under each, and the
+    parents under both. ``ours``/``published``: the sweeps' results."""
+    from . import paper, summaries
+    from .protocol import ARMS, PARENTS
+
+    if not published:
+        return "The as-published sweep has no finished seed yet."
+    f = lambda x: f"{x:.{digits}f}"  # noqa: E731
+    after = {k: summaries.eval_table(r, ARMS, "eval_after") for k, r in (("ours", ours), ("published", published))}
+    own = {k: summaries.eval_table(r, PARENTS, "eval_own") for k, r in (("ours", ours), ("published", published))}
+    best = {k: max(ARMS, key=lambda a: t[a]["mean"]) for k, t in after.items()}
+    paper_fused = paper.RETRAINED[section]["fused"][0]
+    lines = [
+        f"- *Seeds*: ours {len(ours)}, as published {len(published)}.",
+        f"- *Table IV*: the parents score {f(own['published']['parent 1']['mean'])} and "
+        f"{f(own['published']['parent 2']['mean'])} under the paper's protocol, against {f(own['ours']['parent 1']['mean'])} "
+        f"and {f(own['ours']['parent 2']['mean'])} under ours (the paper: {f(paper.PARENTS[section]['first'][0])} and "
+        f"{f(paper.PARENTS[section]['second'][0])}).",
+        "- *Table V*, as published against ours: " + "; ".join(
+            f"{a} {f(after['published'][a]['mean'])} ({f(after['ours'][a]['mean'])})" for a in ARMS) + ".",
+        f"- The arm ending highest is **{best['published']}** under the paper's protocol and **{best['ours']}** under "
+        f"ours; the paper's is the fused agent ({f(paper_fused)}), which here ends at "
+        f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
+    ]
+    return "\n".join(lines)
