@@ -36,7 +36,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Image, Markdown, display
+from IPython.display import Markdown, display
 
 from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
@@ -140,18 +140,27 @@ pd.DataFrame(extremes).T.round(1)
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
-# One deterministic evaluation episode of the retrained fused agent (first seed), from a camera
-# that follows the torso: a filmstrip, then the whole episode as an animation.
+# Which episode: the seed whose fused agent has the median mean evaluation reward, and in it the
+# evaluation episode with the median return; when that seed's ten returns fall into two modes
+# (the widest gap between them is over half their range), the median episode of each mode
+# (`render.representative_episodes`). Each is replayed as the evaluation played it (the same
+# policy, reset seed and preceding episodes in one env), and its return is printed beside the
+# recorded one: where they differ, the replay has drifted from the recorded run, and the frames
+# show that policy from that reset rather than the recorded run itself. A camera follows the
+# torso: a filmstrip of the whole episode, then its first 300 steps as an animation (a frame every
+# 3 steps).
 
 # %%
-seed0 = next(iter(results))
-fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
-episode = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
-                                every=10)
-strip = render.Frames(episode.images[::10], episode.steps[::10], episode.marks[::10])
-plot_frames(strip)
-plt.show()
-display(Image(data=render.animation_gif(episode, every=2, scale=0.5)))
+for pick in render.representative_episodes(results, "fused"):
+    model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
+    episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
+                                    every=3, before=pick.before)
+    print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.1f}; replayed here "
+          f"{episode.reward:.1f} ({episode.reward / pick.reward - 1:+.1%}), {episode.steps[-1]} steps")
+    plot_frames(episode.pick(8))
+    plt.suptitle(f"{pick.label}: return {pick.reward:.1f}", y=1.02)
+    plt.show()
+    display(render.Animation(episode.until(300)))
 
 # %% [markdown]
 # ## Throughput on this machine
@@ -195,8 +204,8 @@ pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(colum
 #   arm. Ours ends at about 645, below the retrained parents (about 930 and 840) and below naive
 #   averaging (about 780). It is the lowest arm but one, above only the agent trained from scratch
 #   (about 540). Its across-seed spread (about 140) is the smallest of the five, but its evaluation
-#   episodes spread widely (std about 400): some walk the whole 1000 steps and some fall early. The
-#   filmstrip's episode is one of the short ones: it falls after about 120 steps. Only one run's
+#   episodes spread widely (std about 400): some walk the whole 1000 steps and some fall early, and
+#   the renders above show one episode of each mode. Only one run's
 #   training curve ends above 1000 (a retrained parent 1, in one seed), so nobody "surpasses 1000"
 #   the way the paper says. Naive averaging starts at about 40 and still ends above the fused agent:
 #   here a better start did not make a better end.

@@ -39,7 +39,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Image, Markdown, display
+from IPython.display import Markdown, display
 
 from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
@@ -217,11 +217,11 @@ def fused_episode(seed: int) -> render.Frames:
 for k, (label, g) in enumerate(groups.items()):
     seed = next(iter(g))
     episode = fused_episode(seed)
-    plot_frames(render.Frames(episode.images[::5], episode.steps[::5], episode.marks[::5]))
+    plot_frames(episode.pick(6), ncols=6)
     plt.suptitle(f"fused agent after retraining, seed {seed} ({label})", y=1.02)
     plt.show()
     if k == 0:
-        display(Image(data=render.animation_gif(episode, every=1, scale=0.5, fps=10)))
+        display(render.Animation(episode, shrink=3, fps=10))
 
 # %% [markdown]
 # ## Throughput on this machine

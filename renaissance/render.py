@@ -2,9 +2,22 @@
 
 An environment may define ``render_marks()``: world points worth circling in its frames (the
 Reacher target). Frames come with those points already mapped to pixels.
+
+Which episode to show (``representative_episodes``): the evaluation episode whose return is the
+median of an arm's episodes in the seed whose mean is the median over seeds, and, when that
+seed's returns fall into two modes, the median episode of each mode. Rendering replays that very
+episode (same policy, same reset seed), and ``Frames.reward`` lets a notebook check that the
+render earned the return the evaluation recorded.
+
+Animations (``Animation``) are animated PNGs (APNG) shown as ``image/png``: JupyterLab,
+``jupyter nbconvert --to html``, nbviewer and code-hosting sites' notebook views all keep
+``image/png`` outputs and browsers play APNG, where ``image/gif`` display data is dropped by
+nbconvert. Frames are downsampled by pixel picking (no smoothing) and reduced to a small palette
+without dithering, so a 1000-step Walker2d episode at a frame per 3 steps takes about 150 KB.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,7 +26,7 @@ from stable_baselines3 import PPO
 
 from .envs._pybullet import world_to_pixels
 from .policies import ObsStats
-from .protocol import make_env, normalize_obs
+from .protocol import eval_seed_of, make_env, normalize_obs, play_episode
 
 
 @dataclass
@@ -24,6 +37,19 @@ class Frames:
     images: list[np.ndarray]
     steps: list[int]
     marks: list[np.ndarray]
+    reward: float | None = None
+    """the episode's return (``render_episode``), to check it against the evaluation's"""
+
+    def until(self, step: int) -> "Frames":
+        """The frames taken at or before ``step``: a clip of the episode's start."""
+        n = sum(s <= step for s in self.steps)
+        return Frames(self.images[:n], self.steps[:n], self.marks[:n], self.reward)
+
+    def pick(self, count: int) -> "Frames":
+        """``count`` frames evenly spread from the first to the last (all of them if fewer): a filmstrip."""
+        idx = sorted(set(np.linspace(0, len(self.images) - 1, min(count, len(self.images))).round().astype(int)))
+        return Frames([self.images[i] for i in idx], [self.steps[i] for i in idx], [self.marks[i] for i in idx],
+                      self.reward)
 
 
 def _marks(env) -> np.ndarray:
@@ -34,17 +60,36 @@ def _marks(env) -> np.ndarray:
 
 
 def render_episode(model: PPO, env_id: str, env_kwargs: dict[str, Any], seed: int, stats: ObsStats | None = None,
-                   every: int = 30) -> Frames:
-    """Frames (headless) every ``every`` steps of one deterministic episode reset with ``seed``."""
+                   every: int = 30, before: Sequence[int] = ()) -> Frames:
+    """Frames (headless) every ``every`` steps of one deterministic episode reset with ``seed``.
+
+    ``before``: reset seeds of episodes to play first in the same env, unrendered. An evaluation
+    plays its episodes one after another in one env, and pybullet carries solver state from one
+    episode into the next, so its ``k``-th episode replays exactly only after the ``k`` before it."""
     if every < 1:
         raise ValueError(f"every must be a positive number of steps, got {every}")
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # as the sweeps evaluate: the same kernels give the same actions
+    try:
+        return _render_episode(model, env_id, env_kwargs, seed, stats, every, before)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _render_episode(model, env_id, env_kwargs, seed, stats, every, before) -> Frames:
     env = make_env(env_id, env_kwargs, render_mode="rgb_array")
+    for s in before:
+        for _ in play_episode(env, model, s, stats):
+            pass
     obs, _ = env.reset(seed=seed)
-    out = Frames([env.render()], [0], [_marks(env)])
+    out = Frames([env.render()], [0], [_marks(env)], reward=0.0)
     t, done = 0, False
     while not done:
         action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-        obs, _, terminated, truncated, _ = env.step(action)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        out.reward += float(reward)
         t, done = t + 1, terminated or truncated
         if t % every == 0 or done:
             out.images.append(env.render())
@@ -68,7 +113,109 @@ def domain_picture(env_id: str, env_kwargs: dict[str, Any], resets: int = 200, s
     return Frames([image], [0], [np.concatenate(marks)])
 
 
-__all__ = ["Frames", "animation_gif", "domain_picture", "render_episode"]
+@dataclass(frozen=True)
+class Pick:
+    """One evaluation episode worth showing: sweep ``seed``, episode ``index`` among the
+    evaluation's, the env ``reset_seed`` that replays it, its recorded ``reward``, and why it was
+    picked (``label``)."""
+
+    seed: int
+    index: int
+    reset_seed: int
+    reward: float
+    label: str
+
+    @property
+    def before(self) -> range:
+        """The reset seeds of the evaluation's episodes before this one (``render_episode(before=...)``)."""
+        return range(self.reset_seed - self.index, self.reset_seed)
+
+
+#: Two modes: the widest gap between sorted returns is over half their range, with at least this
+#: many episodes on each side.
+MODE_SIZE = 2
+
+
+def modes(returns: np.ndarray) -> list[np.ndarray] | None:
+    """The indices of each of two modes of ``returns`` (lower first), or None when they form one."""
+    order = np.argsort(returns, kind="stable")
+    r = np.asarray(returns, dtype=float)[order]
+    if len(r) < 2 * MODE_SIZE or r[-1] == r[0]:
+        return None
+    gaps = np.diff(r)
+    cut = int(np.argmax(gaps)) + 1
+    if gaps[cut - 1] <= 0.5 * (r[-1] - r[0]) or min(cut, len(r) - cut) < MODE_SIZE:
+        return None
+    return [order[:cut], order[cut:]]
+
+
+def _median_index(returns: np.ndarray, among: np.ndarray) -> int:
+    """The index (in ``returns``) of the lower-middle of ``among`` by return: an episode that happened."""
+    ranked = among[np.argsort(np.asarray(returns)[among], kind="stable")]
+    return int(ranked[(len(ranked) - 1) // 2])
+
+
+def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: str = "fused",
+                            key: str = "eval_after") -> list[Pick]:
+    """The episodes of ``arm``'s evaluation ``key`` to render (see the module docstring): the
+    median episode of the median seed, or one per mode when its returns have two."""
+    seeds = sorted(results, key=lambda s: (np.mean(results[s][arm][key]), s))
+    seed = seeds[(len(seeds) - 1) // 2]
+    returns = np.asarray(results[seed][arm][key], dtype=float)
+    first = eval_seed_of(seed) + (50 if key in ("eval_before", "eval_after", "eval_new") else 0)
+    if key == "eval_own":
+        first += {"parent 1": 0, "parent 2": 1}[arm]
+    groups = modes(returns)
+    if groups is None:
+        k = _median_index(returns, np.arange(len(returns)))
+        return [Pick(seed, k, first + k, float(returns[k]), f"median episode of the median seed (seed {seed})")]
+    picks = []
+    for name, g in zip(("lower", "upper"), groups):
+        k = _median_index(returns, g)
+        picks.append(Pick(seed, k, first + k, float(returns[k]),
+                          f"{name} mode of the median seed (seed {seed}): {len(g)} of {len(returns)} episodes"))
+    return picks
+
+
+class Animation:
+    """Frames as an animated PNG, displayed as ``image/png`` (plays wherever notebooks are read;
+    see the module docstring). ``every``: keep every ``every``-th frame; ``shrink``: keep every
+    ``shrink``-th pixel; ``colors``: palette size; ``fps``: frames per second."""
+
+    def __init__(self, frames: Frames, every: int = 1, shrink: int = 2, colors: int = 48, fps: int = 20):
+        if not frames.images:
+            raise ValueError("no frames to animate")
+        if every < 1 or shrink < 1 or not 2 <= colors <= 256 or fps < 1:
+            raise ValueError(f"every and shrink must be >= 1, colors in [2, 256], fps >= 1; got every={every}, "
+                             f"shrink={shrink}, colors={colors}, fps={fps}")
+        self.frames, self.every, self.shrink, self.colors, self.fps = frames, every, shrink, colors, fps
+        self._png: bytes | None = None
+
+    def png(self) -> bytes:
+        """The APNG's bytes (cached)."""
+        if self._png is None:
+            import io
+
+            from PIL import Image
+
+            images = [Image.fromarray(np.ascontiguousarray(im[:: self.shrink, :: self.shrink]))
+                      .quantize(colors=self.colors, dither=Image.Dither.NONE) for im in self.frames.images[:: self.every]]
+            buf = io.BytesIO()
+            images[0].save(buf, format="PNG", save_all=True, append_images=images[1:], duration=int(1000 / self.fps),
+                           loop=0, optimize=True)
+            self._png = buf.getvalue()
+        return self._png
+
+    def _repr_png_(self) -> bytes:
+        return self.png()
+
+    def __repr__(self) -> str:
+        steps = self.frames.steps[:: self.every]
+        return f"<animation: {len(steps)} frames, steps {steps[0]}-{steps[-1]}, {len(self.png()) // 1024} KB APNG>"
+
+
+__all__ = ["Animation", "Frames", "Pick", "animation_gif", "domain_picture", "modes", "render_episode",
+           "representative_episodes"]
 
 
 def animation_gif(frames: Frames, every: int = 1, scale: float = 0.5, fps: int = 15) -> bytes:

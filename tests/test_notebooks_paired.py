@@ -60,3 +60,22 @@ def test_executor_keeps_cell_ids(tmp_path):
     again = jupytext.reads("# %%\nz = 0\n\n# %%\nx = 1\n\n# %%\ny = 3\n", fmt="py:percent")
     carry_ids(again, new)
     assert [c.id for c in again.cells] == ids  # a rerun changes no id
+
+
+@pytest.mark.parametrize("script", NOTEBOOKS, ids=lambda p: p.name)
+def test_committed_notebooks_stay_under_a_megabyte(script):
+    size = script.with_suffix(".ipynb").stat().st_size
+    assert size < 1_000_000, f"{script.with_suffix('.ipynb').name} is {size / 1e6:.2f} MB: shrink its figures or animations"
+
+
+def test_the_committed_walker2d_animation_plays_in_html_export():
+    import base64
+
+    from nbconvert import HTMLExporter
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / "03_walker2d.ipynb"
+    html, _ = HTMLExporter().from_filename(str(path))
+    images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=\s]+)"', html)
+    animated = [i for i in images if b"acTL" in base64.b64decode(i)]
+    assert animated, "no animated PNG in the HTML export of 03_walker2d"
+    assert "<IPython.core.display.Image object>" not in html

@@ -1,0 +1,59 @@
+"""Renders show what the numbers say: the picked episode is the evaluation's, and animations survive HTML export."""
+import base64
+import re
+
+import numpy as np
+import pytest
+
+from renaissance import render, sweep, tasks
+from renaissance.protocol import kw
+
+
+def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
+    bimodal = np.array([905.0, 88, 901, 910, 120, 138, 899, 903, 95, 907])
+    low, high = render.modes(bimodal)
+    assert sorted(bimodal[low]) == [88, 95, 120, 138] and len(high) == 6
+    assert render.modes(np.array([10.0, 12, 11, 13, 9, 14, 12, 11, 10, 13])) is None
+    assert render.modes(np.array([0.0, 0, 100, 100, 100])) is not None
+    assert render.modes(np.array([0.0, 100, 100, 100, 100])) is None  # one stray episode is not a mode
+
+
+def test_the_picked_episode_replays_to_its_recorded_return():
+    config = tasks.task_config("walker2d", "full")
+    results = sweep.load_results(config, "full")
+    if not results:
+        pytest.skip("no committed Walker2d results")
+    picks = render.representative_episodes(results, "fused")
+    means = sorted(np.mean(r["fused"]["eval_after"]) for r in results.values())
+    assert np.mean(results[picks[0].seed]["fused"]["eval_after"]) == means[(len(means) - 1) // 2]
+    for pick in picks[:1]:  # the first is enough to show the replay is exact; a second doubles the time
+        assert results[pick.seed]["fused"]["eval_after"][pick.index] == pick.reward
+        model, stats = sweep.load_job_model(config, "full", pick.seed, "fused")
+        frames = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
+                                       every=100, before=pick.before)
+        assert frames.reward == pytest.approx(pick.reward, rel=1e-6)
+
+
+def test_an_animation_is_an_apng_that_html_export_keeps():
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    rng = np.random.default_rng(0)
+    images = [np.full((32, 48, 3), 255, np.uint8) for _ in range(6)]
+    for k, im in enumerate(images):
+        im[8:16, 4 + 6 * k: 10 + 6 * k] = (200, 30, 30)  # a square moving right
+    anim = render.Animation(render.Frames(images, list(range(0, 12, 2)), [np.zeros((0, 2))] * 6), shrink=1)
+    png = anim._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and b"acTL" in png  # an animated PNG
+    assert "6 frames" in repr(anim)
+    nb = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("anim")
+    cell.outputs = [nbformat.v4.new_output("display_data", data={"image/png": base64.b64encode(png).decode(),
+                                                                 "text/plain": repr(anim)})]
+    nb.cells.append(cell)
+    html, _ = HTMLExporter().from_notebook_node(nb)
+    found = re.search(r'src="data:image/png;base64,([A-Za-z0-9+/=\s]+)"', html)
+    assert found and b"acTL" in base64.b64decode(found.group(1))
+    with pytest.raises(ValueError, match="no frames"):
+        render.Animation(render.Frames([], [], []))
+    del rng
