@@ -125,6 +125,15 @@ class TaskConfig:
     ``model_one.learn`` again on the same model)"""
 
     def __post_init__(self) -> None:
+        # keyword arguments given as dicts (or lists) become the sorted tuples a cache key needs
+        object.__setattr__(self, "parent_kwargs", tuple(_freeze(p) for p in self.parent_kwargs))
+        object.__setattr__(self, "new_kwargs", _freeze(self.new_kwargs))
+        if len(self.parent_kwargs) != len(PARENTS):
+            raise ValueError(f"parent_kwargs must hold {len(PARENTS)} variants' keyword arguments, got {len(self.parent_kwargs)}")
+        for where, pairs in (("parent 1", self.parent_kwargs[0]), ("parent 2", self.parent_kwargs[1]),
+                             ("new domain", self.new_kwargs)):
+            if not all(isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], str) for p in pairs):
+                raise ValueError(f"{where}: keyword arguments must be a dict or (name, value) pairs, got {pairs!r}")
         if self.trainer not in TRAINERS:
             raise ValueError(f"unknown trainer {self.trainer!r}: expected one of {TRAINERS}")
         for name, allowed in PROTOCOL_CHOICES.items():
@@ -153,6 +162,16 @@ class TaskConfig:
             if d[name] == default:
                 d.pop(name)
         return cache.config_key(d)
+
+
+def _freeze(value: Any) -> Any:
+    """Dicts as sorted ``(key, value)`` tuples and lists as tuples, all the way down; tuples
+    keep their order (the committed configs' keys depend on it)."""
+    if isinstance(value, dict):
+        return tuple(sorted((str(k), _freeze(v)) for k, v in value.items()))
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    return value
 
 
 def kw(pairs: tuple[tuple[str, Any], ...]) -> dict[str, Any]:

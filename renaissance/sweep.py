@@ -219,6 +219,26 @@ class InlineExecutor(Executor):
         return future
 
 
+def needs_this_process(task: TaskConfig) -> str | None:
+    """Why ``task`` cannot run in spawned worker processes (None when it can): a config class or
+    an env defined in ``__main__`` (a notebook, a script run directly) does not exist in a fresh
+    interpreter, where pickle looks it up by module and name."""
+    if type(task).__module__ == "__main__":
+        return f"its config class {type(task).__name__} is defined in __main__"
+    import gymnasium as gym
+
+    import renaissance.envs  # noqa: F401  (what a worker registers before it makes the env)
+
+    try:
+        entry = gym.spec(task.env_id).entry_point
+    except gym.error.Error:
+        return None  # a "module:id" env, or an unknown one: the worker imports or fails on its own
+    module = entry.split(":")[0] if isinstance(entry, str) else getattr(entry, "__module__", "")
+    if module == "__main__":
+        return f"its env {task.env_id} is registered from __main__"
+    return None
+
+
 def _worker_init() -> None:
     torch.set_num_threads(1)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -233,8 +253,9 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
 
     Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
-    ``executor`` (default: a local process pool of ``max_workers``; at smoke scale an
-    ``InlineExecutor``, since starting the workers costs more than the jobs), at most ``max_workers`` at a
+    ``executor`` (default: a local process pool of ``max_workers``; at smoke scale, or for a config
+    or env defined in ``__main__`` that workers could not import (``needs_this_process``), an
+    ``InlineExecutor`` in this process), at most ``max_workers`` at a
     time, parents first; arms wait for their parents. ``log``, if given, gets one line per
     finished or failed unit (for a background run's log file). Interrupt it at any point: finished
     jobs are on disk and the next call skips them. If jobs fail, the others still run; then
@@ -249,6 +270,12 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     jobs = sweep_jobs(task, scale)
     pending = sweep_units(task, scale, max_workers)
     if executor is None and scale == "smoke":
+        executor = InlineExecutor()
+    reason = needs_this_process(task) if executor is None else None
+    if reason is not None:  # spawned workers would die looking it up: run here instead
+        if log:
+            log(f"{time.strftime('%H:%M:%S')} {task.name}: running in this process, one unit at a time ({reason}); "
+                f"define it in an importable module to use {max_workers} worker processes")
         executor = InlineExecutor()
     own = executor is None
 
@@ -374,6 +401,6 @@ def dask_executor(address: str, n_workers: int = 2, connect_timeout: float = 30.
 
 
 __all__ = [
-    "InlineExecutor", "Job", "SweepError", "dask_executor", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
+    "InlineExecutor", "Job", "SweepError", "dask_executor", "needs_this_process", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]

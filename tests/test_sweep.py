@@ -325,3 +325,45 @@ def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results
     broken = dataclasses.replace(TINY, name="broken", parent_kwargs=((("quadrants", (5,)),), (("quadrants", (2,)),)))
     with pytest.raises(sweep.SweepError, match="broken seed 0 parent 1: ValueError: quadrants must be distinct"):
         sweep.run_sweep(broken, "smoke", progress=False)
+
+
+def test_a_config_or_env_from_main_runs_in_this_process_instead_of_killing_workers(results_root, monkeypatch):
+    import gymnasium as gym
+
+    local_class = dataclasses.dataclass(frozen=True)(type("MassConfig", (tasks.ReacherConfig,), {"__module__": "__main__"}))
+    base = dataclasses.replace(TINY, name="local")
+    local = local_class(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
+    assert "MassConfig is defined in __main__" in sweep.needs_this_process(local)
+    assert sweep.needs_this_process(TINY) is None
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("workers could not import this config: it must run in this process")
+
+    monkeypatch.setattr(sweep, "ProcessPoolExecutor", no_pool)
+    lines = []
+    results = sweep.run_sweep(local, "test", progress=False, log=lines.append)
+    assert set(results[0]) == set(PARENTS + ARMS) and "running in this process" in lines[0]
+
+    def make_local(**kwargs):
+        return gym.make("renaissance/ReacherQuadrants-v0", **kwargs).unwrapped
+
+    make_local.__module__ = "__main__"
+    gym.register("mainns/Local-v0", entry_point=make_local)
+    try:
+        reason = sweep.needs_this_process(dataclasses.replace(TINY, env_id="mainns/Local-v0"))
+    finally:
+        del gym.registry["mainns/Local-v0"]
+    assert reason == "its env mainns/Local-v0 is registered from __main__"
+
+
+def test_kwargs_given_as_dicts_become_the_sorted_tuples_of_the_committed_keys():
+    c = dataclasses.replace(tasks.Walker2dConfig(),
+                            parent_kwargs=({"power_coefs": {"foot_left_joint": 10.0, "foot_joint": 40.0}},
+                                           {"power_coefs": {"foot_joint": 20.0, "foot_left_joint": 25.0}}),
+                            new_kwargs={"power_coefs": {"foot_joint": 30.0, "foot_left_joint": 30.0}})
+    assert c == tasks.Walker2dConfig() and c.key() == tasks.Walker2dConfig().key()
+    hash(c)  # usable as a Job's field
+    with pytest.raises(ValueError, match="must hold 2 variants"):
+        dataclasses.replace(TINY, parent_kwargs=({"quadrants": (1,)},))
+    with pytest.raises(ValueError, match="keyword arguments must be a dict"):
+        dataclasses.replace(TINY, new_kwargs=("quadrants",))
