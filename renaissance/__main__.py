@@ -130,7 +130,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     except sweep.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete")
+    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete, in {sweep.sweep_dir(config, scale)}")
     return 0
 
 

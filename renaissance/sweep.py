@@ -73,8 +73,13 @@ def _names(unit: tuple[Job, ...]) -> str:
     return "; ".join(f"seed {s}: {', '.join(names)}" for s, names in seeds.items())
 
 
+def sweep_dir(task: TaskConfig, scale: str) -> Path:
+    """Where a task's results go: ``<results>/<task>/<scale>/<config key>/`` (``$RENAISSANCE_DATA/results``)."""
+    return cache.results_dir() / task.name / scale / task.key()
+
+
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
-    return cache.results_dir() / task.name / scale / task.key() / f"seed{seed}" / job_folder(name)
+    return sweep_dir(task, scale) / f"seed{seed}" / job_folder(name)
 
 
 def job_folder(name: str) -> str:
@@ -357,7 +362,9 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
             executor.shutdown(cancel_futures=True)
     if failed:
         lines = "\n".join(f"  {j}: {why}" for j, why in failed.items())
-        raise SweepError(f"{len(failed)} of {len(jobs)} jobs failed (the others are cached; rerun to retry):\n{lines}")
+        rest = len(jobs) - len(failed)
+        cached = f"the other {rest} are cached" if rest else "nothing is cached"
+        raise SweepError(f"{len(failed)} of {len(jobs)} jobs failed ({cached}; rerun to retry):\n{lines}")
     return load_results(task, scale)
 
 
@@ -401,6 +408,6 @@ def dask_executor(address: str, n_workers: int = 2, connect_timeout: float = 30.
 
 
 __all__ = [
-    "InlineExecutor", "Job", "SweepError", "dask_executor", "needs_this_process", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_units", "load_job_model", "load_results", "read_artifact",
+    "InlineExecutor", "Job", "SweepError", "dask_executor", "needs_this_process", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]
