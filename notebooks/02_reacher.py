@@ -47,6 +47,7 @@ from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (plot_bands, plot_domains, plot_frames, protocol_reading, protocol_tables,
                                 reward_table)
+from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -88,16 +89,24 @@ pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["Reacher"], "ours, actor": s
 # %% [markdown]
 # The three domains, seen from above (pybullet's headless renderer; x to the right, y up). Each
 # panel is one reset, with its target (the red sphere) circled, and the targets of 300 resets
-# as dots: parent 1's fall in quadrant 1, parent 2's in quadrant 2, the new domain's in both.
+# as dots: parent 1's fall in quadrant 1, parent 2's in quadrant 2, the new domain's in both. The
+# dashed circle is the arm's reach (its two links straight, read from the simulator): the
+# simulator draws targets from the whole square, so many lie where the fingertip cannot go, and
+# the best an agent can do there is to come as close as the arm allows.
 
 # %%
 domains = {"parent 1: quadrant 1": config.parent_kwargs[0], "parent 2: quadrant 2": config.parent_kwargs[1],
            "new domain: quadrants 1 and 2": config.new_kwargs}
 pictures = {title: render.domain_picture(config.env_id, kw(kwargs), resets=300, seed=3)
             for title, kwargs in domains.items()}
+radius = reach_radius()
+outline = render.world_outline(config.env_id, kw(config.new_kwargs), radius)
 fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-plot_domains(axes, pictures)
+plot_domains(axes, pictures, outline=outline, outline_label=f"the arm's reach ({radius:.2f} m)")
 plt.show()
+beyond = {title: float(np.mean(target_distances(kw(kwargs)["quadrants"], 300, seed=3) > radius))
+          for title, kwargs in domains.items()}
+print("share of the 300 targets beyond the arm's reach: " + ", ".join(f"{t} {v:.0%}" for t, v in beyond.items()))
 
 # %% [markdown]
 # ## Run the protocol
@@ -169,16 +178,24 @@ pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
-# One deterministic evaluation episode of the retrained fused agent (first seed), seen from
-# above (x to the right, y up; the target, circled, is the red sphere), a frame every 25 steps.
+# The evaluation episode with the median return in the seed whose fused agent has the median
+# mean (one per mode when that seed's returns fall into two; `render.representative_episodes`),
+# replayed as the evaluation played it, seen from above (x to the right, y up; the target,
+# circled, is the red sphere; dashed, the arm's reach): its first 60 steps, where the arm moves,
+# then the whole episode as an animation.
 
 # %%
-seed0 = next(iter(results))
-fused_model, fused_stats = sweep.load_job_model(config, SCALE, seed0, "fused")
-frames = render.render_episode(fused_model, config.env_id, kw(config.new_kwargs), seed=123, stats=fused_stats,
-                               every=25)
-plot_frames(frames)
-plt.show()
+for pick in render.representative_episodes(results, "fused"):
+    model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
+    episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
+                                    every=2, before=pick.before)
+    target = target_distances(kw(config.new_kwargs)["quadrants"], 1, seed=pick.reset_seed)[0]
+    print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} (replayed here "
+          f"{episode.reward:.2f}); its target is {target:.2f} m from the base, "
+          f"{'within' if target <= radius else 'beyond'} the arm's reach ({radius:.2f} m)")
+    plot_frames(episode.until(60).pick(6), ncols=6)
+    plt.show()
+    display(render.Animation(episode, fps=15))
 
 # %% [markdown]
 # ## Throughput on this machine

@@ -99,6 +99,18 @@ def _render_episode(model, env_id, env_kwargs, seed, stats, every, before) -> Fr
     return out
 
 
+def world_outline(env_id: str, env_kwargs: dict[str, Any], radius: float, points: int = 120,
+                  height: float = 0.01) -> np.ndarray:
+    """Pixel points ``(points, 2)`` in ``env.render()``'s image of the circle of ``radius`` around the
+    world origin at ``height`` (the Reacher arm's reach: ``envs.reacher.reach_radius``)."""
+    env = make_env(env_id, env_kwargs, render_mode="rgb_array")
+    env.reset(seed=0)
+    t = np.linspace(0, 2 * np.pi, points)
+    pixels = world_to_pixels(env, np.c_[radius * np.cos(t), radius * np.sin(t), np.full(points, height)])
+    env.close()
+    return pixels
+
+
 def domain_picture(env_id: str, env_kwargs: dict[str, Any], resets: int = 200, seed: int = 0) -> Frames:
     """One render of the domain after its first reset, with the marks of ``resets`` resets
     (seeds ``seed``, ``seed + 1``, ...) in pixels: where the domain's targets fall."""
@@ -215,7 +227,7 @@ class Animation:
 
 
 __all__ = ["Animation", "Frames", "Pick", "animation_gif", "domain_picture", "modes", "render_episode",
-           "representative_episodes"]
+           "representative_episodes", "world_outline"]
 
 
 def animation_gif(frames: Frames, every: int = 1, scale: float = 0.5, fps: int = 15) -> bytes:

@@ -119,9 +119,11 @@ def plot_frames(frames: "Frames", ncols: int = 4, crop: tuple[int, int] = (8, 8)
     return fig
 
 
-def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], crop: tuple[int, int] = (8, 8)) -> None:
+def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], crop: tuple[int, int] = (8, 8),
+                 outline: np.ndarray | None = None, outline_label: str = "") -> None:
     """One panel per domain (``render.domain_picture``): a render, every sampled target as a dot,
-    the rendered reset's target circled."""
+    the rendered reset's target circled, and ``outline`` (pixel points ``(n, 2)`` of a closed curve,
+    such as the arm's reach: ``render.world_outline``) dashed."""
     for ax, (title, pic) in zip(ax_row, pictures.items()):
         image, marks = pic.images[0], pic.marks[0]
         h, w = image.shape[:2]
@@ -130,6 +132,8 @@ def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], c
         ax.scatter(marks[1:, 0] - left, marks[1:, 1] - top, s=5, color="gold", label=f"{len(marks)} sampled targets")
         ax.scatter(marks[:1, 0] - left, marks[:1, 1] - top, s=160, facecolors="none", edgecolors="white", lw=1.5,
                    label="this reset's target")
+        if outline is not None:
+            ax.plot(outline[:, 0] - left, outline[:, 1] - top, ls="--", color="white", lw=1.2, label=outline_label)
         ax.set_xlim(0, w - 2 * left)
         ax.set_ylim(h - 2 * top, 0)
         ax.set_title(title)

@@ -127,3 +127,13 @@ def test_the_client_keeps_its_bound_functions_until_it_disconnects():
     assert all(f.keywords == {"physicsClientId": client._client} for f in kept.values())
     env.close()
     assert not any(isinstance(v, functools.partial) for v in vars(client).values())
+
+
+def test_the_reach_radius_is_the_straight_arm_and_many_targets_lie_beyond_it():
+    from renaissance.envs.reacher import reach_radius, target_distances
+
+    radius = reach_radius()
+    assert radius == pytest.approx(0.21, abs=1e-6)  # two links, 0.1 m and 0.11 m to the fingertip
+    d = target_distances((1,), 200, seed=0)
+    assert d.shape == (200,) and (d <= 0.27 * np.sqrt(2) + 1e-9).all()
+    assert 0.3 < np.mean(d > radius) < 0.7  # a quarter disc of 0.21 in a square of 0.27: about half

@@ -81,3 +81,28 @@ class ReacherQuadrantsEnv(PybulletFixes, ReacherBulletEnv):
         """The target's world position ``(1, 3)``, circled in renders (``renaissance.render``)."""
         x, y = self.target_position()  # the joints, not the link's pose: that lags until the next step
         return np.array([[x, y, 0.01]])
+
+
+def reach_radius() -> float:
+    """How far the fingertip gets from the arm's base (metres): both joints at 0, the arm straight,
+    read from the simulator (pybullet's reacher.xml: 0.21). Targets beyond it cannot be touched."""
+    env = ReacherQuadrantsEnv(quadrants=(1,))
+    env.reset(seed=0)
+    robot = env.robot
+    for joint in ("joint0", "joint1"):
+        robot.jdict[joint].reset_current_position(0.0, 0)
+    x, y, _ = robot.fingertip.pose().xyz()
+    env.close()
+    return float(np.hypot(x, y))
+
+
+def target_distances(quadrants: Sequence[int], resets: int, seed: int = 0) -> np.ndarray:
+    """Distances ``(resets,)`` from the arm's base of the targets of ``resets`` resets (seeds
+    ``seed``, ``seed + 1``, ...) of the domain with ``quadrants``."""
+    env = ReacherQuadrantsEnv(quadrants=quadrants)
+    out = []
+    for k in range(resets):
+        env.reset(seed=seed + k)
+        out.append(np.hypot(*env.target_position()))
+    env.close()
+    return np.asarray(out)
