@@ -45,14 +45,14 @@ from IPython.display import Markdown, display
 from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (plot_bands, plot_domains, plot_frames, protocol_reading, protocol_tables,
-                                reward_table)
+from renaissance.report import (config_table, plot_bands, plot_domains, plot_frames, protocol_reading,
+                                protocol_tables, reward_table)
 from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 config = tasks.for_scale(tasks.ReacherConfig(), SCALE)
-config
+config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -198,16 +198,6 @@ for pick in render.representative_episodes(results, "fused"):
     display(render.Animation(episode, fps=15))
 
 # %% [markdown]
-# ## Throughput on this machine
-# PPO steps per second of each job as it ran (one core each, both cores busy with the sweep).
-# `python -m renaissance bench reacher` measures the simulator alone, with a policy forward per
-# step, SB3's PPO and the project's training path side by side on one core (README: its numbers).
-
-# %%
-rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()]) for name in PARENTS + ARMS}
-pd.Series({k: f"{v:.0f}" for k, v in rate.items()}, name="steps/s during the sweep").to_frame()
-
-# %% [markdown]
 # ## Verdict
 # Computed from the numbers above, claim by claim.
 
@@ -290,7 +280,7 @@ if published:
 display(Markdown(protocol_reading("Reacher", results, published)))
 
 # %% [markdown]
-# ## The population trainer against SB3's loop
+# ## Appendix: the population trainer against SB3's loop
 # `renaissance.population` trains a seed's two parents, then its five arms, in lockstep in one
 # process: the same PPO per agent (its tests check losses, clipped gradients and Adam steps
 # against SB3's `PPO.train()` to float rounding), several times faster, but not bitwise SB3's
@@ -354,3 +344,13 @@ print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} 
 #   (`tasks.LATER_SECTIONS_TRAINER`). Reacher's own section stays on the SB3 results above.
 # - *Cost*: this rerun took about 46 minutes of wall time on both cores, evaluations included. The
 #   SB3 sweep's jobs trained for 4.3 core-hours (about 2.2 hours on both cores).
+
+# %% [markdown]
+# ## Appendix: throughput on this machine
+# PPO steps per second of each job as it ran (one core each, both cores busy with the sweep).
+# `python -m renaissance bench reacher` measures the simulator alone, with a policy forward per
+# step, SB3's PPO and the project's training path side by side on one core (README: its numbers).
+
+# %%
+rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()]) for name in PARENTS + ARMS}
+pd.Series({k: f"{v:.0f}" for k, v in rate.items()}, name="steps/s during the sweep").to_frame()

@@ -40,13 +40,14 @@ from IPython.display import Markdown, display
 
 from renaissance import claims, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
-                                plot_frames, protocol_reading, protocol_tables, reward_table, throughput_tables)
+from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
+                                plot_bands, plot_frames, protocol_reading, protocol_tables, reward_table,
+                                throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 config = tasks.task_config("walker2d", SCALE)
-config
+config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -163,22 +164,6 @@ for pick in render.representative_episodes(results, "fused"):
     display(render.Animation(episode.until(300)))
 
 # %% [markdown]
-# ## Throughput on this machine
-# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
-# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench walker2d` on one core, with the other core idle. It has the
-# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
-# trainer. The jobs ran two to a machine and before the pybullet client kept the functions it
-# binds (README, Speed); the bench came after. So the jobs' rates are lower than the bench's for
-# both reasons.
-
-# %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
-
-# %% [markdown]
 # ## Verdict
 # Computed from the numbers above, claim by claim.
 
@@ -244,3 +229,19 @@ if published:
 
 # %%
 display(Markdown(protocol_reading("Walker2d", results, published)))
+
+# %% [markdown]
+# ## Appendix: throughput on this machine
+# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
+# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
+# with `python -m renaissance bench walker2d` on one core, with the other core idle. It has the
+# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
+# trainer. The jobs ran two to a machine and before the pybullet client kept the functions it
+# binds (README, Speed); the bench came after. So the jobs' rates are lower than the bench's for
+# both reasons.
+
+# %%
+job_rates, bench = throughput_tables(results, config)
+display(job_rates)
+if bench is not None:
+    display(bench)

@@ -45,14 +45,14 @@ from IPython.display import Markdown, display
 
 from renaissance import claims, kinematics, paper, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, coefficients_table, plot_bands,
-                                plot_frames, plot_joint_motion, protocol_reading, protocol_tables, reward_table,
-                                throughput_tables)
+from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
+                                plot_bands, plot_frames, plot_joint_motion, protocol_reading,
+                                protocol_tables, reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 config = tasks.task_config("halfcheetah", SCALE)
-config
+config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -195,20 +195,6 @@ distances = pd.DataFrame({s: summaries.profile_distances(m) for s, m in motion.i
 pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": distances.std(axis=1)}).round(3)
 
 # %% [markdown]
-# ## Throughput on this machine
-# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
-# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench halfcheetah` on one core, with the other core idle. It has the
-# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
-# trainer.
-
-# %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
-
-# %% [markdown]
 # ## Verdict
 # Computed from the numbers above, claim by claim.
 
@@ -283,3 +269,17 @@ if published:
 
 # %%
 display(Markdown(protocol_reading("HalfCheetah", results, published)))
+
+# %% [markdown]
+# ## Appendix: throughput on this machine
+# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
+# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
+# with `python -m renaissance bench halfcheetah` on one core, with the other core idle. It has the
+# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
+# trainer.
+
+# %%
+job_rates, bench = throughput_tables(results, config)
+display(job_rates)
+if bench is not None:
+    display(bench)

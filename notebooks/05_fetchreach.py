@@ -43,13 +43,14 @@ from IPython.display import Markdown, display
 
 from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, plot_bands, plot_frames, plot_goal_regions,
-                                plot_reach, protocol_reading, protocol_tables, reward_table, throughput_tables)
+from renaissance.report import (architecture_table, before_table, config_table, plot_bands, plot_frames,
+                                plot_goal_regions, plot_reach, protocol_reading, protocol_tables,
+                                reward_table, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 config = tasks.task_config("fetchreach", SCALE)
-config
+config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -224,20 +225,6 @@ for k, (label, g) in enumerate(groups.items()):
         display(render.Animation(episode, shrink=3, fps=10))
 
 # %% [markdown]
-# ## Throughput on this machine
-# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
-# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
-# with `python -m renaissance bench fetchreach` on one core, with the other core idle. It has the
-# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
-# trainer.
-
-# %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
-
-# %% [markdown]
 # ## Verdict
 # Computed from the numbers above, claim by claim.
 
@@ -318,3 +305,17 @@ if published:
 
 # %%
 display(Markdown(protocol_reading("FetchReach", results, published)))
+
+# %% [markdown]
+# ## Appendix: throughput on this machine
+# PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
+# trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
+# with `python -m renaissance bench fetchreach` on one core, with the other core idle. It has the
+# simulator alone, with a policy forward per step, SB3's PPO, the exact path and the population
+# trainer.
+
+# %%
+job_rates, bench = throughput_tables(results, config)
+display(job_rates)
+if bench is not None:
+    display(bench)

@@ -339,3 +339,37 @@ def protocol_reading(section: str, ours, published, digits: int = 2) -> str:
         f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
     ]
     return "\n".join(lines)
+
+
+def config_table(config) -> "pd.DataFrame":
+    """A task config as a short table (one row per field; the variants' keyword arguments as
+    ``name=value`` lists, floats to 4 significant digits, PPO's fields flattened), for a notebook's
+    opening instead of the dataclass's one-line repr."""
+    import dataclasses
+
+    import pandas as pd
+
+    def is_pairs(value) -> bool:
+        return isinstance(value, tuple) and bool(value) and all(
+            isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], str) for p in value)
+
+    def text(value, top: bool = False) -> str:
+        if isinstance(value, float):
+            return f"{value:.4g}"
+        if is_pairs(value):
+            inner = ", ".join(f"{k}={text(v)}" for k, v in value)
+            return inner if top else "{" + inner + "}"
+        if isinstance(value, tuple):
+            return "(" + ", ".join(text(v) for v in value) + ")"
+        return str(value)
+
+    rows = {}
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        if dataclasses.is_dataclass(value):
+            rows |= {f"{f.name}.{g.name}": text(getattr(value, g.name)) for g in dataclasses.fields(value)}
+        elif f.name == "parent_kwargs":
+            rows |= {f"parent {i + 1}": text(p, top=True) for i, p in enumerate(value)}
+        else:
+            rows[f.name] = text(value, top=True)
+    return pd.DataFrame({"value": rows})
