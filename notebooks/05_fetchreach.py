@@ -205,24 +205,25 @@ pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed
 
 # %% [markdown]
 # ## Renders of the fused agent after retraining
-# One deterministic evaluation episode of the retrained fused agent from the default camera (the
-# red dot is the goal): a filmstrip and an animation of the first seed of each group above (both
-# parents reach / a parent does not), the animation for the first group only.
+# For each group above (both parents reach / a parent does not), the evaluation episode with the
+# median return in the group's seed whose fused agent has the median mean, one per mode where the
+# returns fall into two (`render.representative_episodes`), replayed as the evaluation played it,
+# from the default camera (the red dot is the goal): a filmstrip, and for the first group an
+# animation (a frame every 2 steps).
 
 # %%
-def fused_episode(seed: int) -> render.Frames:
-    model, stats = sweep.load_job_model(config, SCALE, seed, "fused")
-    return render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=123, stats=stats, every=2)
-
-
 for k, (label, g) in enumerate(groups.items()):
-    seed = next(iter(g))
-    episode = fused_episode(seed)
-    plot_frames(episode.pick(6), ncols=6)
-    plt.suptitle(f"fused agent after retraining, seed {seed} ({label})", y=1.02)
-    plt.show()
-    if k == 0:
-        display(render.Animation(episode, shrink=3, fps=10))
+    for pick in render.representative_episodes(g, "fused"):
+        model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
+        episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
+                                        stats=stats, every=2, before=pick.before)
+        print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "
+              f"(replayed here {episode.reward:.2f})")
+        plot_frames(episode.pick(6), ncols=6)
+        plt.suptitle(f"fused agent after retraining ({label}): return {pick.reward:.2f}", y=1.02)
+        plt.show()
+        if k == 0:
+            display(render.Animation(episode, shrink=3, fps=10))
 
 # %% [markdown]
 # ## Verdict
