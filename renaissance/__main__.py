@@ -19,7 +19,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     sw = sub.add_parser("sweep", help="run (or resume) a task's full protocol; finished jobs are skipped")
-    sw.add_argument("task", choices=sorted(TASKS))
+    sw.add_argument("task", nargs="?", choices=sorted(TASKS), help="one of the paper's sections (or give --config)")
+    sw.add_argument("--config", metavar="MODULE:ATTR",
+                    help="your own task: a TaskConfig (or a function making one) in an importable module")
     sw.add_argument("--scale", default=None, help="smoke or full (default: $RENAISSANCE_SCALE or full)")
     sw.add_argument("--workers", type=int, default=2,
                     help="parallel jobs (default 2: both cores); with --dask local, the number of worker processes")
@@ -111,7 +113,11 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .scale import get_scale
 
     scale = args.scale or get_scale()
-    config = tasks.task_config(args.task, scale, trainer=args.trainer, protocol=args.protocol)
+    if (args.task is None) == (args.config is None):
+        raise ValueError("give a task name or --config module:attr (one of them)")
+    task = tasks.load_config(args.config) if args.config else args.task
+    config = tasks.task_config(task, scale, trainer=args.trainer, protocol=args.protocol)
+    args.task = config.name
     if args.extra_arm:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
     if args.workers < 1:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 from .protocol import TaskConfig
@@ -155,8 +156,9 @@ def as_published(config: TaskConfig) -> TaskConfig:
                                new_kwargs=_with_kwargs(config.new_kwargs, extra))
 
 
-#: Every RL section's config, by the name the command line takes.
-TASKS: dict[str, type[TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
+#: Every task's config maker, by the name ``task_config`` and the command line take: the paper's
+#: four RL sections, and whatever ``register_task`` adds.
+TASKS: dict[str, Callable[[], TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
                                       "halfcheetah": HalfCheetahConfig, "fetchreach": FetchReachConfig}
 
 #: The RL sections as the paper titles them (its tables' columns), to the names ``TASKS`` takes.
@@ -164,14 +166,44 @@ SECTION_TITLES: dict[str, str] = {"Reacher": "reacher", "Walker2d": "walker2d", 
                                   "FetchReach": "fetchreach"}
 
 
-def task_config(name: str, scale: str = "full", trainer: str | None = None, protocol: str = "ours") -> TaskConfig:
-    """The config of section ``name`` (a key of ``TASKS``) at ``scale``, under ``protocol``
-    ("ours", or "published": ``as_published``), with ``trainer`` if given."""
-    if name not in TASKS:
-        raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)}")
+def register_task(config: TaskConfig, replace: bool = False) -> None:
+    """Make ``config`` known by its ``name`` to ``task_config`` (and so to ``for_scale``'s smoke
+    budgets and the paper's-protocol switch). Refuses to shadow a known name unless ``replace``.
+    From the command line, a config in an importable module runs with ``sweep --config module:attr``."""
+    if not isinstance(config, TaskConfig):
+        raise ValueError(f"register_task takes a TaskConfig, got {type(config).__name__}")
+    if config.name in TASKS and not replace:
+        raise ValueError(f"a task named {config.name!r} exists already (replace=True to replace it)")
+    TASKS[config.name] = lambda: config
+
+
+def load_config(spec: str) -> TaskConfig:
+    """The ``TaskConfig`` named by ``"module:attribute"`` (an instance, or a class or function
+    that makes one), for ``sweep --config``."""
+    import importlib
+
+    module_name, _, attribute = spec.partition(":")
+    if not module_name or not attribute:
+        raise ValueError(f"--config takes module:attribute, got {spec!r}")
+    try:
+        obj = getattr(importlib.import_module(module_name), attribute)
+    except (ImportError, AttributeError) as e:
+        raise ValueError(f"--config {spec}: {e}") from None
+    config = obj() if callable(obj) and not isinstance(obj, TaskConfig) else obj
+    if not isinstance(config, TaskConfig):
+        raise ValueError(f"--config {spec}: expected a TaskConfig, got {type(config).__name__}")
+    return config
+
+
+def task_config(name: str | TaskConfig, scale: str = "full", trainer: str | None = None,
+                protocol: str = "ours") -> TaskConfig:
+    """The config of task ``name`` (a key of ``TASKS``, or a ``TaskConfig`` itself) at ``scale``,
+    under ``protocol`` ("ours", or "published": ``as_published``), with ``trainer`` if given."""
+    if not isinstance(name, TaskConfig) and name not in TASKS:
+        raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)} (or register_task your own)")
     if protocol not in PROTOCOLS:
         raise ValueError(f"unknown protocol {protocol!r}: expected one of {PROTOCOLS}")
-    config = TASKS[name]()
+    config = name if isinstance(name, TaskConfig) else TASKS[name]()
     if protocol == "published":
         config = as_published(config)
     config = for_scale(config, scale)
@@ -187,4 +219,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
+__all__ = ["load_config", "register_task", "PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]

@@ -47,3 +47,33 @@ def test_sections_after_the_reacher_check_use_the_population_trainer():
     assert tasks.ReacherConfig().trainer == "sb3"  # its committed results are SB3's loop
     for name in ("walker2d", "halfcheetah", "fetchreach"):
         assert tasks.task_config(name).trainer == tasks.LATER_SECTIONS_TRAINER == "population"
+
+
+def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, monkeypatch, capsys):
+    import dataclasses
+    import sys
+
+    from renaissance.__main__ import main
+    from renaissance.training import PPOConfig
+
+    (tmp_path / "my_tasks.py").write_text(
+        "import dataclasses\nfrom renaissance import tasks\nfrom renaissance.training import PPOConfig\n"
+        "MINE = dataclasses.replace(tasks.ReacherConfig(), name='my-reacher', parent_steps=128, retrain_steps=128,\n"
+        "    eval_episodes=1, curve_every=64, seeds=(0,), ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path / "data"))
+    assert main(["sweep", "--config", "my_tasks:MINE", "--scale", "smoke"]) == 0
+    out = capsys.readouterr().out
+    assert "my-reacher (smoke): 1/1 seeds complete, in " in out and str(tmp_path / "data") in out
+    assert main(["sweep", "--config", "my_tasks:NOPE"]) == 2
+    assert "--config my_tasks:NOPE" in capsys.readouterr().err
+    assert main(["sweep", "reacher", "--config", "my_tasks:MINE"]) == 2
+    mine = dataclasses.replace(tasks.ReacherConfig(), name="mine-registered", ppo=PPOConfig(n_steps=64))
+    tasks.register_task(mine)
+    try:
+        assert tasks.task_config("mine-registered", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
+        with pytest.raises(ValueError, match="exists already"):
+            tasks.register_task(mine)
+    finally:
+        del tasks.TASKS["mine-registered"]
+    del sys.modules["my_tasks"]
