@@ -269,8 +269,7 @@ for caption, table in protocol_tables("Reacher", results, published).items():
 
 # %%
 if published:
-    display(pd.DataFrame(claims.side_by_side(claims.reacher(results, claim["threshold"]),
-                                             claims.reacher(published, claim["threshold"]))))
+    display(claims.compare_protocols("reacher", results, published))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

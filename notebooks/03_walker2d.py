@@ -38,10 +38,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, paper, render, summaries, sweep, tasks
-from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance import claims, paper, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS
 from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
-                                plot_bands, plot_frames, protocol_reading, protocol_tables, reward_table,
+                                plot_bands, protocol_reading, protocol_tables, reward_table, show_renders,
                                 throughput_tables)
 from renaissance.scale import SCALES
 
@@ -152,16 +152,7 @@ pd.DataFrame(extremes).T.round(1)
 # 3 steps).
 
 # %%
-for pick in render.representative_episodes(results, "fused"):
-    model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
-    episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
-                                    every=3, before=pick.before)
-    print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.1f}; replayed here "
-          f"{episode.reward:.1f} ({episode.reward / pick.reward - 1:+.1%}), {episode.steps[-1]} steps")
-    plot_frames(episode.pick(8))
-    plt.suptitle(f"{pick.label}: return {pick.reward:.1f}", y=1.02)
-    plt.show()
-    display(render.Animation(episode.until(300)))
+show_renders(config, SCALE, results)
 
 # %% [markdown]
 # ## Verdict
@@ -220,8 +211,7 @@ for caption, table in protocol_tables("Walker2d", results, published).items():
 
 # %%
 if published:
-    display(pd.DataFrame(claims.side_by_side(claims.walker2d(results, config.threshold),
-                                             claims.walker2d(published, config.threshold))))
+    display(claims.compare_protocols("walker2d", results, published))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

@@ -43,11 +43,11 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, kinematics, paper, render, summaries, sweep, tasks
-from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance import claims, kinematics, paper, summaries, sweep, tasks
+from renaissance.protocol import ARMS, PARENTS
 from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
-                                plot_bands, plot_frames, plot_joint_motion, protocol_reading,
-                                protocol_tables, reward_table, throughput_tables)
+                                plot_bands, plot_joint_motion, protocol_reading, protocol_tables, reward_table,
+                                show_renders, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -156,16 +156,7 @@ pd.DataFrame(extremes).T.round(1)
 # 3 steps).
 
 # %%
-for pick in render.representative_episodes(results, "fused"):
-    model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
-    episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
-                                    every=3, before=pick.before)
-    print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.1f}; replayed here "
-          f"{episode.reward:.1f} ({episode.reward / pick.reward - 1:+.1%}), {episode.steps[-1]} steps")
-    plot_frames(episode.pick(8))
-    plt.suptitle(f"{pick.label}: return {pick.reward:.1f}", y=1.02)
-    plt.show()
-    display(render.Animation(episode.until(300)))
+show_renders(config, SCALE, results)
 
 # %% [markdown]
 # ## Kinematics: how much each joint moves
@@ -260,8 +251,7 @@ for caption, table in protocol_tables("HalfCheetah", results, published).items()
 
 # %%
 if published:
-    display(pd.DataFrame(claims.side_by_side(claims.halfcheetah(results),
-                                             claims.halfcheetah(published))))
+    display(claims.compare_protocols("halfcheetah", results, published))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

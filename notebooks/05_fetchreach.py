@@ -297,8 +297,7 @@ for caption, table in protocol_tables("FetchReach", results, published).items():
 
 # %%
 if published:
-    display(pd.DataFrame(claims.side_by_side(claims.fetchreach(results, config.threshold),
-                                             claims.fetchreach(published, config.threshold))))
+    display(claims.compare_protocols("fetchreach", results, published))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

@@ -205,6 +205,16 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
+def compare_protocols(section: str, ours: summaries.Results, published: summaries.Results) -> "pd.DataFrame":
+    """``side_by_side`` of RL section ``section``'s claims (a key of ``SECTIONS``) on our sweep and
+    the as-published one, as a table (empty while the as-published sweep has no finished seed)."""
+    import pandas as pd
+
+    if not published:
+        return pd.DataFrame()
+    return pd.DataFrame(side_by_side(SECTIONS[section](ours), SECTIONS[section](published)))
+
+
 def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict[str, Any]]:
     """The same claims scored on two sweeps (our protocol, the paper's own: ``tasks.as_published``):
     per claim, both sets of evidence and verdicts, and whether the verdict changes."""
@@ -219,4 +229,4 @@ def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict
 
 
 __all__ = ["Claim", "NOT", "PARTLY", "REPRODUCED", "SECTIONS", "by_parts", "by_seeds", "fetchreach", "halfcheetah", "halfcheetah_kinematics", "mnist", "reacher",
-           "rows", "side_by_side", "walker2d"]
+           "compare_protocols", "rows", "side_by_side", "walker2d"]

@@ -373,3 +373,25 @@ def config_table(config) -> "pd.DataFrame":
         else:
             rows[f.name] = text(value, top=True)
     return pd.DataFrame({"value": rows})
+
+
+def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3, clip: int | None = 300,
+                 strip: int = 8, ncols: int = 4, **animation) -> None:
+    """Render ``arm``'s representative evaluation episodes (``render.representative_episodes``),
+    each replayed as the evaluation played it: a line with the recorded and replayed returns, a
+    filmstrip of ``strip`` frames, and an animation of its first ``clip`` steps (all of it for None)."""
+    from IPython.display import display
+
+    from . import render, sweep
+    from .protocol import kw
+
+    for pick in render.representative_episodes(results, arm):
+        model, stats = sweep.load_job_model(config, scale, pick.seed, arm)
+        episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
+                                        stats=stats, every=every, before=pick.before)
+        print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f}; replayed here "
+              f"{episode.reward:.2f} ({episode.reward / pick.reward - 1:+.1%}), {episode.steps[-1]} steps")
+        plot_frames(episode.pick(strip), ncols=ncols)
+        plt.suptitle(f"{arm} after retraining, {pick.label}: return {pick.reward:.2f}", y=1.02)
+        plt.show()
+        display(render.Animation(episode if clip is None else episode.until(clip), **animation))
