@@ -36,11 +36,12 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, seconds) or 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from IPython.display import Markdown, display
 import torch
 
 from renaissance import claims, mnist, paper
 from renaissance.fusion import fuse
-from renaissance.report import mean_std, plot_bands, plot_confusion, plot_predictions
+from renaissance.report import FullTable, mean_std, plot_bands, plot_confusion, plot_predictions
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -140,11 +141,9 @@ plt.show()
 epochs = np.arange(1, config.epochs + 1)
 fig, axes = plt.subplots(1, 2, figsize=(12, 4))
 plot_bands(axes[0], epochs, mnist.curves_by_arm(results, "train_acc"), "training accuracy", "epoch",
-           ours=("naive averaging",))
+           ours=("naive averaging",), threshold=paper.MNIST_CLAIM["train_acc"])
 plot_bands(axes[1], np.arange(config.epochs + 1), mnist.curves_by_arm(results, "val_acc", with_epoch0=True),
-           "validation accuracy", "epoch", ours=("naive averaging",))
-for ax, level in zip(axes, (paper.MNIST_CLAIM["train_acc"], paper.MNIST_CLAIM["val_acc"])):
-    ax.axhline(level, color="grey", lw=0.8, ls=":")
+           "validation accuracy", "epoch", ours=("naive averaging",), threshold=paper.MNIST_CLAIM["val_acc"])
 fig.suptitle("Retraining on 0-or-1 vs rest")
 fig.tight_layout()
 plt.show()
@@ -176,7 +175,7 @@ pd.DataFrame(reach, index=[f"seed {r['seed']}" for r in results]).T
 
 # %% [markdown]
 # ## Verdict
-# Computed from the numbers above, claim by claim (so it stays true at any scale).
+# First the evidence, computed from the numbers above:
 
 # %%
 final_acc = {arm: np.mean([r["arms"][arm]["test"]["acc"] for r in results]) for arm in mnist.ARMS}
@@ -202,29 +201,39 @@ print(f"4. Fused meets 95%/90% by epoch {claim['fused_epochs']} in {fused_by_2}/
 print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averaging']:.2%}.")
 
 # %% [markdown]
-# The paper's claims as a table (`renaissance.claims`: the same rows the cross-task notebook shows):
+# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds, and for an undecided
+# claim the seeds that would decide it at the observed effect.
+# The cross-task notebook shows the same rows.
 
 # %%
-pd.DataFrame(claims.rows(claims.mnist(results))).drop(columns="section")
+scored = claims.mnist(results)
+display(claims.table(scored))
+Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (committed results, 5 seeds; the printed lines above
-# are the evidence, and where they disagree with this paragraph, they win).
+# **Reading the verdict at full scale** (committed results, 5 seeds; the tables above are the
+# evidence, and where they disagree with this paragraph, they win).
 #
-# - *Parents (Table II)*: reproduced and then some: our parents are more accurate than the
-#   paper's and their test loss is several times lower. The paper's losses may come from a
-#   different loss or training set-up it does not describe.
-# - *Fused model before retraining*: the paper's "classifies some digits correctly but not
-#   all" holds only loosely. Our OT-fused parents answer "no" to almost every image, so their
-#   accuracy on the new task sits near the share of "no" in the test set; naive averaging and
-#   each parent alone do better before retraining.
-# - *Table III*: not reproduced as a ranking. All arms end within a small fraction of a
-#   percent of each other, within the seed-to-seed spread; fused is among the best but not
-#   uniquely so.
+# - *Parents (Table II)*: our parents are more accurate than the paper's and their test loss is
+#   several times lower. The paper's losses may come from the author's set-up (see the next
+#   section: it trains otherwise than the text lets one guess).
+# - *Fused model before retraining*: the paper's "classifies some digits correctly but not all"
+#   holds only loosely. Our OT-fused parents answer "no" to almost every image, so their accuracy
+#   on the new task sits near the share of "no" in the test set; naive averaging is above it in
+#   three seeds and level in two, so the premise that naive averaging is the worse start is
+#   inconclusive here, leaning the other way.
+# - *Table III*: inconclusive, not contradicted. The fused model is ahead of the new model and of
+#   the retrained 1s parent in every seed, by a tenth of a percent or so, but level with the
+#   retrained 0s parent (their paired difference is a few hundredths of a percent, with an interval
+#   across zero); with Holm's correction over three rivals, five seeds do not decide it, and at this
+#   effect no number of seeds up to 50 would. The old "largest mean wins" verdict read that tie as
+#   "not reproduced".
 # - *Speed ("fused passes 95%/90% after 2 epochs, the next best needs at least 4")*: the first
-#   half holds, the second does not: every arm, a model from scratch included, meets both
-#   thresholds by epoch 2. The fused start does lead in the first epoch's training accuracy,
-#   and naive averaging (not in the paper's figure) leads by as much or more.
+#   half is reproduced in every seed; the second is contradicted in every seed: every arm, a model
+#   from scratch included, meets both thresholds by epoch 2.
+# - *Confusion matrix*: reproduced, and our fused model's false-positive rate is far below the
+#   paper's (the per-seed rates are in the claims table).
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -260,4 +269,4 @@ pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)
                           "as published loss (%)"]).T
 
 # %%
-pd.DataFrame(claims.side_by_side(claims.mnist(results), claims.mnist(published)))
+FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results), claims.mnist(published))))

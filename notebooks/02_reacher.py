@@ -40,6 +40,7 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from scipy.stats import mannwhitneyu
 from IPython.display import Markdown, display
 
 from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
@@ -149,9 +150,7 @@ pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± 
 # %%
 grid, curves = summaries.curves_by_arm(results)
 fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
-if config.threshold is not None:
-    ax.axhline(config.threshold, color="grey", lw=0.8, ls=":", label="paper's threshold")
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
 ax.set_title(f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)")
 plt.show()
 
@@ -199,7 +198,7 @@ for pick in render.representative_episodes(results, "fused"):
 
 # %% [markdown]
 # ## Verdict
-# Computed from the numbers above, claim by claim.
+# First the evidence, computed from the numbers above:
 
 # %%
 paper_v = paper.RETRAINED["Reacher"]
@@ -221,29 +220,40 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
       f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
 
 # %% [markdown]
-# The paper's claims as a table (`renaissance.claims`: the same rows the cross-task notebook shows):
+# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds, and for an undecided
+# claim the seeds that would decide it at the observed effect.
+# The cross-task notebook shows the same rows.
 
 # %%
-pd.DataFrame(claims.rows(claims.reacher(results, claim["threshold"]))).drop(columns="section")
+scored = claims.reacher(results, claim["threshold"])
+display(claims.table(scored))
+Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (committed results; the printed lines above are the
+# **Reading the verdict at full scale** (committed results, 5 seeds; the tables above are the
 # evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: close to the paper but lower on average, with a large spread across
 #   seeds: SB3-default PPO does not master a quadrant in 500k steps in every seed.
-# - *Table V*: the ranking at the top reproduces: the fused agent has the highest mean reward
-#   after retraining and one of the smallest spreads across seeds. Two things differ from the
-#   paper. Naive averaging is about as good as OT fusion here (in the paper it is the worst
-#   arm). And a new agent trained from scratch mostly fails to learn the two-quadrant task
-#   within 500k steps (it passes 15 in one seed of five), far below the paper's 16.6; the
-#   retrained originals land in between, each good in some seeds and poor in others.
-# - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half
-#   reproduces, on the training-episode curve, which includes exploration noise. The second
-#   holds in only 2 of 5 seeds: in the others, naive averaging passes 15 about as early as the
-#   fused agent (60k to 90k steps).
-# - *Before retraining*: no starting point does well on the new domain; the fused start is not
-#   a good policy by itself, it is a good initialisation.
+# - *Table V*: inconclusive, and for one reason. The fused agent ends above the new agent and
+#   both retrained originals by wide margins, but naive averaging ends level with it (a paired
+#   difference of +0.54, its interval across zero), and with Holm's correction over four rivals
+#   five seeds cannot call the top spot. The old "largest mean wins" verdict called it
+#   reproduced. Naive averaging, the paper's worst arm, is here as good as OT fusion after
+#   retraining, though OT fusion is the better start before it (reproduced: the fused start is
+#   above naive averaging's in every seed). The new agent mostly fails to learn the two-quadrant
+#   task within 500k steps, far below the paper's 16.6.
+# - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half is
+#   reproduced in every seed, on the training-episode curve (which includes exploration noise).
+#   The second is inconclusive: in 3 of 5 seeds naive averaging passes 15 as early as the fused
+#   agent does, far sooner than 350k.
+# - *Consistency and compute*: the fused curve stays above 15 once past it in 3 of 5 seeds
+#   (inconclusive). It reaches the new agent's and retrained parent 1's final returns in a
+#   fraction of their steps in every seed (reproduced), and parent 2's in 4 of 5 (inconclusive):
+#   the abstract's "less time and computational resources" is partly reproduced.
+# - *Before retraining*: no starting point does well on the new domain; the fused start is not a
+#   good policy by itself, it is a good initialisation.
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -269,7 +279,7 @@ for caption, table in protocol_tables("Reacher", results, published).items():
 
 # %%
 if published:
-    display(claims.compare_protocols("reacher", results, published))
+    display(claims.compare_protocols("reacher", results, published, claim["threshold"]))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
@@ -322,6 +332,13 @@ print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "
       f"{[k for k, v in comparison.items() if not v['agrees']] or 'none'}.")
 print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
       + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(pop_rate.items())) + ".")
+sb3_hours = sum(r[n]["seconds"] for r in results.values() for n in PARENTS + ARMS) / 3600
+# a population unit's agents share one process and record its seconds: count each unit once
+pop_hours = sum(r[PARENTS[0]]["seconds"] + r[ARMS[0]]["seconds"] for r in pop_results.values()) / 3600
+print(f"Training time: SB3 loop {sb3_hours:.1f} core-hours, population trainer {pop_hours:.1f} core-hours "
+      f"(both without evaluations).")
+# the smallest two-sided Mann-Whitney p for 5 runs against 5: every run of one side above every run of the other
+print(f"Smallest two-sided Mann-Whitney p, 5 against 5: {mannwhitneyu(range(5), range(5, 10)).pvalue:.4f}")
 
 # %% [markdown]
 # **Reading the check at full scale** (5 seeds a side; the printed lines above are the evidence,
@@ -336,13 +353,13 @@ print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} 
 #   is the same in both columns (to 1e-6), as it must be: a fresh PPO from the same seed, before
 #   any training.
 # - *Power*: with 5 seeds a side, only large differences can be detected. The Mann-Whitney U test
-#   cannot reach a level of 0.0036 at all (its smallest two-sided p for 5 against 5 is 0.008), so
-#   Welch's test carries the check. The steps to 15 tell the same story as SB3's: the fused and
-#   naive arms get there first (median 90k-105k steps), in 4 of 5 seeds here against 5 of 5.
+#   cannot reach the Bonferroni level at all (its smallest two-sided p for 5 against 5 is printed
+#   above), so Welch's test carries the check. The steps to 15 tell the same story as SB3's: the
+#   fused and naive arms get there first.
 # - *Decision*: the Walker2d, HalfCheetah and FetchReach sweeps use the population trainer
 #   (`tasks.LATER_SECTIONS_TRAINER`). Reacher's own section stays on the SB3 results above.
-# - *Cost*: this rerun took about 46 minutes of wall time on both cores, evaluations included. The
-#   SB3 sweep's jobs trained for 4.3 core-hours (about 2.2 hours on both cores).
+# - *Cost*: the core-hours printed above, training only: the population trainer needs a fraction
+#   of the SB3 loop's.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -116,9 +116,8 @@ before_table(before)
 # %%
 grid, curves = summaries.curves_by_arm(results)
 fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
-ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
-ax.set_title(f"Walker2d, retraining on equal feet ({len(results)} seeds); dotted: the paper's 1000")
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
+ax.set_title(f"Walker2d, retraining on equal feet ({len(results)} seeds)")
 plt.show()
 
 # %% [markdown]
@@ -148,46 +147,51 @@ pd.DataFrame(extremes).T.round(1)
 # policy, reset seed and preceding episodes in one env), and its return is printed beside the
 # recorded one: where they differ, the replay has drifted from the recorded run, and the frames
 # show that policy from that reset rather than the recorded run itself. A camera follows the
-# torso: a filmstrip of the whole episode, then its first 300 steps as an animation (a frame every
+# torso: a filmstrip of the whole episode, then its first 240 steps (4 s) as an animation (a frame every
 # 3 steps).
 
 # %%
-show_renders(config, SCALE, results)
+show_renders(config, SCALE, results, clip=240, strip=6, ncols=6)  # one row of 6 frames and 4 s: the notebook stays under 1 MB
 
 # %% [markdown]
 # ## Verdict
-# Computed from the numbers above, claim by claim.
+# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds,
+# and for an undecided claim the seeds that would decide it at the observed effect (the
+# cross-task notebook shows the same rows).
 
 # %%
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-pd.DataFrame(claims.rows(claims.walker2d(results, config.threshold))).drop(columns="section")
+scored = claims.walker2d(results, config.threshold)
+display(claims.table(scored))
+Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
-# where they disagree with this paragraph, they win).
+# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
+# they disagree with this paragraph, they win).
 #
-# - *Parents (Table IV)*: in the paper's range (ours about 740 and 680 against its 661 and 728),
+# - *Parents (Table IV)*: in the paper's range (ours 738 and 680 against its 660.8 and 728.28),
 #   with the population trainer and SB3's default PPO.
-# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is often already a walker on
-#   the new domain: about 500 on average, against about 40 for naive averaging and for a fresh
-#   network. Matching the neurons before averaging is what keeps the gait. But the spread across
-#   seeds is large (std about 330), and the fused start is below both parents' own starts (about
-#   770 and 690 on the new domain).
-# - *After retraining*: not reproduced. The paper's fused agent ends at 1521, far above every other
-#   arm. Ours ends at about 645, below the retrained parents (about 930 and 840) and below naive
-#   averaging (about 780). It is the lowest arm but one, above only the agent trained from scratch
-#   (about 540). Its across-seed spread (about 140) is the smallest of the five, but its evaluation
-#   episodes spread widely (std about 400): some walk the whole 1000 steps and some fall early, and
-#   the renders above show one episode of each mode. Only one run's
-#   training curve ends above 1000 (a retrained parent 1, in one seed), so nobody "surpasses 1000"
-#   the way the paper says. Naive averaging starts at about 40 and still ends above the fused agent:
-#   here a better start did not make a better end.
-# - With 5 seeds and across-seed spreads of 140 to 350, most of these differences are within
-#   noise. The cross-task notebook (`06_paper`) has bootstrap intervals. What the data does rule
-#   out is the paper's picture of a fused agent clearly above every other arm.
+# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is often already a walker
+#   on the new domain (501 on average, against 42 for naive averaging and 40 for a fresh
+#   network): the premise that matching neurons beats naive averaging is reproduced here, by
+#   +458.59 per seed with an interval well above zero. The fused start is still below both
+#   parents' own starts on the new domain (768 and 687).
+# - *After retraining*: the paper's picture of a fused agent far above every other arm is not
+#   what we see. The retrained parent 1 ends above the fused agent in every seed (a paired
+#   difference of -288.94), and parent 2 and naive averaging in most, but with Holm's correction
+#   over four rivals five seeds call none of it: Table V and the "highest minimum, maximum and
+#   mean" claim are inconclusive. Naive averaging, the worst start, ends level with or above the
+#   fused agent: a better start did not make a better end.
+# - *"The only one surpassing 1000"*: contradicted. No fused training curve ends above 1000 in
+#   any seed (one retrained parent 1 does), so the consistency claim fails with it.
+# - *Compute*: the fused start reaches the new agent's final return sooner in 4 of 5 seeds
+#   (inconclusive) and never reaches the retrained parents' final returns as fast as they do
+#   (contradicted): "less time and computational resources" is partly reproduced, against
+#   training from scratch only.
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -211,7 +215,7 @@ for caption, table in protocol_tables("Walker2d", results, published).items():
 
 # %%
 if published:
-    display(claims.compare_protocols("walker2d", results, published))
+    display(claims.compare_protocols("walker2d", results, published, config.threshold))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

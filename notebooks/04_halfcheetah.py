@@ -187,40 +187,48 @@ pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": dis
 
 # %% [markdown]
 # ## Verdict
-# Computed from the numbers above, claim by claim.
+# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds,
+# and for an undecided claim the seeds that would decide it at the observed effect (the
+# cross-task notebook shows the same rows).
 
 # %%
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-pd.DataFrame(claims.rows(claims.halfcheetah(results) + claims.halfcheetah_kinematics(motion))).drop(columns="section")
+scored = claims.halfcheetah(results) + claims.halfcheetah_kinematics(motion)
+display(claims.table(scored))
+Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
-# where they disagree with this paragraph, they win).
+# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
+# they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: parent 1 (thighs and shins at 4/3 of stock, feet at 2/3) learns to run
-#   (about 2480, against the paper's 2258). Parent 2 (the reverse) is much weaker than the
-#   paper's (about 1010 against 2013) and varies a lot across seeds (std about 630). With our
-#   reading of "reduced thigh and shin power", parent 2's strongest joint has 93 of the stock 140,
-#   and 500k steps of PPO often do not find a fast gait with it. This is a consequence of our
-#   coefficients (the paper gives none), and another reading would give other parents.
-# - *Before retraining*: the fused start is far better than a fresh network (about -100 against
-#   -1410) but far below parent 1 on the new domain (about 1330). Parent 1 runs on the stock
-#   robot almost as it is. Naive averaging is in between (about -770).
-# - *Learning speed*: reproduced against the new agent. The fused agent's training curve lies
-#   above the new agent's in 4 of 5 seeds (whole-curve mean), most clearly in the first 100k
-#   steps. But the retrained parent 1 is ahead of every arm from the first step to the last.
-# - *After retraining (Table V)*: not reproduced. The paper's fused agent ends highest (2810).
-#   Ours ends at about 2120, below the retrained parent 1 (about 2630), and level with naive
-#   averaging (about 2240) and the new agent (about 2170). It beats only the retrained parent 2
-#   (about 1360), so "overtakes the parent agents" holds for one parent of two. The lowest
-#   episode std is the retrained parent 1's, not the fused agent's.
-# - *Kinematics*: the retrained parents keep their parents' joint motion (4 of 5 seeds, the
-#   first half of the paper's claim). The fused agent's joint motion is not closer to the new
-#   agent's than to the retrained originals' in any seed, so the second half is not reproduced
-#   on our measure. In 5 seeds, the new agents' own profiles differ a lot from seed to seed:
+#   (2477, against the paper's 2258.43). Parent 2 (the reverse) is much weaker than the paper's
+#   (1006 against 2013.14) and varies a lot across seeds. With our reading of "reduced thigh and
+#   shin power", 500k steps of PPO often do not find a fast gait for parent 2's robot. This is a
+#   consequence of our coefficients (the paper gives none), and another reading would give other
+#   parents.
+# - *Before retraining*: the fused start is far better than a fresh network (-105 against -1411)
+#   but far below parent 1 on the new domain (1333): parent 1 runs on the stock robot almost as
+#   it is. Naive averaging (-772) is below the fused start in three seeds of five, so the premise
+#   is inconclusive here.
+# - *Learning speed*: reproduced against the new agent: the fused agent's whole-curve mean is
+#   above the new agent's by +532 per seed, its interval above zero. But the retrained parent 1
+#   is ahead of every arm from the first step to the last.
+# - *After retraining (Table V)*: inconclusive, leaning against the paper. The retrained parent 1
+#   ends above the fused agent in every seed (-509.19 per seed), naive averaging and the new agent
+#   level with it; only the retrained parent 2 is behind. "Overtakes the parent agents by the end"
+#   is contradicted: the fused curve ends below parent 1's in every seed, significantly after
+#   Holm's correction. The lowest episode std is not the fused agent's either (inconclusive).
+# - *Compute*: the fused start reaches the retrained parent 2's final return sooner in every seed
+#   and the new agent's in 4 of 5, but never parent 1's: partly reproduced.
+# - *Kinematics*: the retrained parents keep their parents' joint motion in 4 of 5 seeds
+#   (inconclusive at 5 seeds; the first half of the paper's claim). The fused agent's joint
+#   motion is not closer to the new agent's than to the retrained originals' in any seed
+#   (contradicted on our measure). The new agents' own profiles differ a lot from seed to seed:
 #   independent runs find different gaits, which makes "the new domain's kinematics" a loose
 #   target.
 # - *Our choice of coefficients*: the verdicts above hold for the 4/3, 2/3 reading. It is the
@@ -251,7 +259,7 @@ for caption, table in protocol_tables("HalfCheetah", results, published).items()
 
 # %%
 if published:
-    display(claims.compare_protocols("halfcheetah", results, published))
+    display(claims.compare_protocols("halfcheetah", results, published, config.threshold))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

@@ -126,10 +126,10 @@ before_table(before, digits=2)
 # %%
 grid, curves = summaries.curves_by_arm(results)
 fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
-ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
-ax.axvline(25_000, color="grey", lw=0.8, ls=":")
-ax.set_title(f"FetchReach, retraining on the new domain ({len(results)} seeds); dotted: -2.5 and 25k steps")
+plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
+ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
+ax.legend(fontsize=8)
+ax.set_title(f"FetchReach, retraining on the new domain ({len(results)} seeds)")
 plt.show()
 
 # %% [markdown]
@@ -190,9 +190,10 @@ pd.DataFrame({f"{label} (seeds {list(g)})": {a: v["mean"] for a, v in summaries.
 # %%
 fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
 for ax, (label, g) in zip(axes[0], groups.items()):
-    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain")
-    ax.axhline(config.threshold, color="grey", lw=0.8, ls=":")
-    ax.axvline(25_000, color="grey", lw=0.8, ls=":")
+    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain",
+               threshold=config.threshold)
+    ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
+    ax.legend(fontsize=8)
     ax.set_title(f"{label}: seeds {list(g)}")
 plt.show()
 
@@ -209,14 +210,14 @@ pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed
 # median return in the group's seed whose fused agent has the median mean, one per mode where the
 # returns fall into two (`render.representative_episodes`), replayed as the evaluation played it,
 # from the default camera (the red dot is the goal): a filmstrip, and for the first group an
-# animation (a frame every 2 steps).
+# animation (a frame every 3 steps).
 
 # %%
 for k, (label, g) in enumerate(groups.items()):
     for pick in render.representative_episodes(g, "fused"):
         model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
-                                        stats=stats, every=2, before=pick.before)
+                                        stats=stats, every=3, before=pick.before)
         print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "
               f"(replayed here {episode.reward:.2f})")
         plot_frames(episode.pick(6), ncols=6)
@@ -227,51 +228,62 @@ for k, (label, g) in enumerate(groups.items()):
 
 # %% [markdown]
 # ## Verdict
-# Computed from the numbers above, claim by claim.
+# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds,
+# and for an undecided claim the seeds that would decide it at the observed effect (the
+# cross-task notebook shows the same rows).
 
 # %%
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
       f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.2f}" for a in ARMS) + ".")
-pd.DataFrame(claims.rows(claims.fetchreach(results, config.threshold))).drop(columns="section")
+scored = claims.fetchreach(results, config.threshold)
+display(claims.table(scored))
+display(Markdown(claims.summary(scored)))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the printed lines above are the evidence, and
-# where they disagree with this paragraph, they win).
+# The same claims on the seeds in which both parents reach their goals (the split above). Three
+# seeds are few: a share claim cannot be decided on them (all three seeds give a one-sided p of
+# 1/8), a paired comparison only when its gap is steady.
+
+# %%
+reaching = groups.get("both parents reach", {})
+scored_reaching = claims.fetchreach(reaching, config.threshold) if len(reaching) > 1 else []
+display(claims.table(scored_reaching))
+Markdown(claims.summary(scored_reaching))
+
+# %% [markdown]
+# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
+# they disagree with this paragraph, they win).
 #
-# - *Parents (Table IV)*: parent 2 (top right) learns in every seed: about -1.7 on its own
-#   region with 100 % success, close to the paper's -1.48. Parent 1 (bottom left) learns in 3 of
-#   5 seeds (about -1.5 to -1.9, 100 % success). In seeds 0 and 1 it never does: -50, 0 %
-#   success, and a training curve flat at about -49.7 for all 500k steps. Its reach profile shows
-#   what it learned instead: it drives the gripper more than a metre away from the goal, with
-#   most of its action components at the bounds. The goals are reachable (the scripted
-#   controller above succeeds in every episode of every domain), so this is PPO with SB3's
-#   defaults failing to find the sparse reward from that start, not a broken region. We did not tune anything to
-#   rescue it. The paper's single seed (-2.69) learned.
+# - *Parents (Table IV)*: parent 2 (top right) learns in every seed, close to the paper's -1.48.
+#   Parent 1 (bottom left) learns in 3 of 5 seeds. In seeds 0 and 1 it never does: a return of
+#   -50, no success, and a training curve flat for all 500k steps. Its reach profile shows what
+#   it learned instead: it drives the gripper away from the goal, with most of its action
+#   components at the bounds. The goals are reachable (the scripted controller above succeeds in
+#   every episode of every domain), so this is PPO with SB3's defaults failing to find the sparse
+#   reward from that start, not a broken region. We did not tune anything to rescue it. The
+#   paper's single seed (-2.69) learned.
 # - *The two modes*: every arm that starts from a failed parent 1 fails with it. In seeds 0 and
-#   1, the fused agent, the retrained parent 1 and naive averaging all end at about -48 to -50
-#   after 200k steps, while the new agent (-1.6) and the retrained parent 2 (-1.55) reach the
-#   goal. Neither fusion can undo a parent that points the arm away from the table. So the pooled
-#   Table V (fused about -20.6, with a std across seeds of about 26) is the mix of two modes, and
-#   the split table is the better reading.
-# - *Table V, seeds where both parents reach (2, 3, 4)*: the fused agent has the highest mean
-#   (-1.60, against -1.73 for new and naive averaging, -1.77 for the retrained parent 1 and -1.93
-#   for the retrained parent 2). The gaps are a few tenths of a reward on 50-step episodes, well
-#   inside one episode's std (about 1), and every arm succeeds in every evaluation episode.
-#   Pooled over all 5 seeds, the claim is not reproduced (the new agent is highest, at -1.68).
-#   Where our arms reach the goal, their returns after retraining are better than the paper's
-#   (about -1.2 to -2.7 per seed, against -5 to -8): they get there 3 to 6 steps sooner. The paper does not say how it
-#   evaluated, so we leave this gap unexplained.
-# - *Speed (-2.5 by 25k steps)*: partly. The fused agent's curve is at -2.5 by 25k in 2 of 5
-#   seeds (5k and 25k), at 55k in a third, and never in the 2 failed seeds. "The next best
-#   needs about 100k" is not reproduced in any seed: the retrained parent 2 is at -2.5 from its
-#   first 5k to 10k, because parent 2 already solves most of the new domain (about -1.9 before
-#   retraining). In seeds 2 to 4, naive averaging does get there at 90k to 100k, and the new agent
-#   takes 140k to 180k.
-# - *Before retraining*: with both parents working, the OT fusion starts better than naive
-#   averaging in 2 of 3 seeds (-8.7 / -5.9 / -2.2 against -15.8 / -4.5 / -8.9). A new network
-#   starts at about -49.
+#   1, the fused agent, the retrained parent 1 and naive averaging all end near -50, while the
+#   new agent and the retrained parent 2 reach the goal. Neither fusion can undo a parent that
+#   points the arm away from the table. The pooled Table V mixes the two modes, and the split
+#   tables are the better reading.
+# - *Table V*: inconclusive over 5 seeds (the failed seeds put the fused agent far below the new
+#   agent there). On the seeds where both parents reach, the fused agent's mean is the highest
+#   (-1.60, against -1.73 for new and naive averaging), but by a few tenths of a reward on 50-step
+#   episodes, inside one episode's std; the three-seed table above says whether even that is
+#   decided. Where our arms reach the goal, their returns after retraining are better than the
+#   paper's, whose evaluation set-up is not stated, so we leave this gap unexplained.
+# - *Speed (-2.5 by 25k steps)*: inconclusive: the fused curve is at -2.5 by 25k in 2 of 5 seeds,
+#   at 55k in a third, and never in the failed two. "The next best needs about 100k" is
+#   contradicted in every seed: the retrained parent 2 is at -2.5 from its first 5k to 10k steps,
+#   because parent 2 already solves most of the new domain before retraining. Consistency, by
+#   the stated rule (at or above -2.5 at 90 % of the points after first passing it), is
+#   contradicted, narrowly: two seeds stay there at 88 % and 89 % of their later points.
+# - *Before retraining*: OT fusion starts above naive averaging in 2 of the 3 seeds where both
+#   parents work (the per-seed values are in the claims table), inconclusive overall.
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -297,7 +309,7 @@ for caption, table in protocol_tables("FetchReach", results, published).items():
 
 # %%
 if published:
-    display(claims.compare_protocols("fetchreach", results, published))
+    display(claims.compare_protocols("fetchreach", results, published, config.threshold))
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is

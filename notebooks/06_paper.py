@@ -30,12 +30,12 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI) or "full" (t
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from IPython.display import display
+from IPython.display import Markdown, display
 
 from renaissance import claims, figures, kinematics, mnist, paper, protocol, summaries, sweep, tasks
 from renaissance.policies import actor_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import architecture_table, job_colors
+from renaissance.report import FullTable, architecture_table, job_colors
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -121,16 +121,30 @@ table_v.rename_axis("Table V: paper | ours")
 
 # %%
 mnist_results = mnist.run_sweep(mnist.MnistConfig.for_scale(SCALE), SCALE)  # reads the cache at full scale
-rows = claims.rows(claims.mnist(mnist_results))
+scored = claims.mnist(mnist_results)
+pending = []
 for t, name in tasks.SECTION_TITLES.items():
     if name in claims.SECTIONS and results[t]:
-        rows += claims.rows(claims.SECTIONS[name](results[t]))
+        scored += claims.score(name, results[t], configs[t].threshold)
         if name == "halfcheetah":  # joint-motion profiles from rollouts of the committed models (cached)
             motion = {s: kinematics.seed_motion(configs[t], SCALE, s) for s in results[t]}
-            rows += claims.rows(claims.halfcheetah_kinematics(motion))
+            scored += claims.halfcheetah_kinematics(motion)
     else:
-        rows.append({"section": t, "claim": "(all)", "paper": "", "ours": "", "verdict": "pending"})
-pd.DataFrame(rows)
+        pending.append(t)
+print("sections pending: " + (", ".join(pending) if pending else "none"))
+display(Markdown(claims.summary(scored)))
+claims.table(scored, section=True)
+
+# %% [markdown]
+# ## Seeds needed
+# For every claim these seeds leave undecided, how many seeds would decide it one way or the other
+# in 80 % of resampled experiments at the effect we observe (`verdicts.seeds_needed`: the observed
+# per-seed values resampled, the same test and correction; a share claim exactly, by the binomial
+# at the observed share). "More than 50" means more seeds are not worth their compute at this
+# effect; a small number means a few more seeds would settle it.
+
+# %%
+FullTable(claims.seeds_needed_table(scored))
 
 # %% [markdown]
 # ## Both protocols: our verdicts beside the paper's own protocol's
@@ -150,15 +164,16 @@ both = [{"section": "MNIST", **row, "seeds (ours / as published)": f"{len(mnist_
 for t, name in tasks.SECTION_TITLES.items():
     if results[t] and published[t]:
         fields = sorted(tasks.PUBLISHED_FIELDS) + [k for k, _ in tasks.PUBLISHED_ENV_KWARGS.get(name, ())]
-        for row in claims.side_by_side(claims.SECTIONS[name](results[t]), claims.SECTIONS[name](published[t])):
+        for row in claims.side_by_side(claims.score(name, results[t], configs[t].threshold),
+                                       claims.score(name, published[t], configs[t].threshold)):
             both.append({"section": t, **row, "seeds (ours / as published)": f"{len(results[t])} / {len(published[t])}",
                          "fields that differ": ", ".join(fields)})
 print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
 if both:
     both = pd.DataFrame(both)
-    display(both.drop(columns="fields that differ"))
+    display(FullTable(both.drop(columns="fields that differ")))
     changed = both[both["verdict changes"]]
-    display(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]]
+    display(FullTable(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]])
             if len(changed) else "no verdict changes")
 
 # %% [markdown]
@@ -184,28 +199,36 @@ aggregate.round(3)
 # ## Verdicts, counted
 
 # %%
-pd.DataFrame(rows).groupby(["section", "verdict"]).size().unstack(fill_value=0)
+claims.counts(scored)
 
 # %% [markdown]
 # **Reading the paper as a whole** (MNIST, Reacher, Walker2d, HalfCheetah and FetchReach at 5
-# seeds each; the tables above are the evidence, and where they disagree with this paragraph,
-# they win).
+# seeds each, scored by the one rule of `renaissance.verdicts`; the tables above are the
+# evidence, and where they disagree with this paragraph, they win).
 #
-# - The paper's central claim is that the OT-fused network is the best starting point for the new
-#   task: it ends highest in every Table V column. That holds here only on Reacher, where naive
-#   averaging ties with it. On Walker2d and HalfCheetah a retrained parent 1 ends highest. On
-#   FetchReach the new agent is highest pooled over seeds, and the fused agent only in the 3 seeds
-#   where both parents learned (by a few tenths of a reward; see its notebook).
-# - Across the RL tasks, the fused arm's IQM of normalised final returns has a 95 % interval that
-#   overlaps every other arm's. It beats the new agent a little more often than not (P(fused >
-#   new) is above 0.5), is at even odds against naive averaging and the retrained parent 2, and
-#   is behind the retrained parent 1.
-# - What does reproduce is narrower than the paper's text. The fused start learns faster than a
-#   fresh network (Reacher, HalfCheetah, and FetchReach when its parents work), and weight
-#   matching matters before retraining on the locomotion tasks: naive averaging of two walkers
-#   falls at once.
-# - Our Table IV parents are close to the paper's (Reacher's somewhat lower), with two
-#   exceptions. HalfCheetah's parent 2 is weaker, and its coefficients are not given in the paper
-#   (see its notebook). FetchReach's parent 1 never learns in 2 of 5 seeds, and every arm built
-#   on it fails with it. Outside FetchReach, weaker parents do not explain most of the gaps in
-#   Table V.
+# - *Most claims are undecided at 5 seeds, and that is the main finding about the evidence.* The
+#   paper's claims rest on one run each; with 5 paired seeds and Holm's correction, most of our
+#   comparisons cannot tell the arms apart. The verdict counts above say how many. The seeds-needed
+#   table says which would be worth more seeds: some would settle with 8 to 22 seeds, some need 32
+#   to 42, and many more than 50, where more compute would not pay at the effects we see.
+# - *The central claim* (the OT-fused network ends highest, Table V and Table III) is
+#   inconclusive in every section, contradicted in none. But it leans against the paper on the
+#   locomotion tasks: on Walker2d and HalfCheetah the retrained parent 1 ends above the fused
+#   agent in every seed, and on FetchReach the fused agent fails with a failed parent.
+# - *The premise* (naive averaging is ineffective): before retraining, OT fusion is the better
+#   start on Reacher and Walker2d (reproduced), undecided on HalfCheetah and FetchReach, and on
+#   MNIST naive averaging leans ahead. After retraining, naive averaging ends level with OT
+#   fusion in every section (inconclusive everywhere): the better start does not carry through.
+#   Across the RL tasks the naive arm's IQM is even a little above the fused arm's, inside the
+#   intervals, and P(fused > naive) is about one half.
+# - *What reproduces* is narrower than the paper's text: the fused start learns faster than a
+#   fresh network (Reacher's 15 by 200k steps, MNIST's 2 epochs, HalfCheetah's whole curve), and
+#   it reaches the new agent's final return in fewer steps in most seeds. Against the retrained
+#   parents, "less time and computational resources" holds only in part: against Reacher's
+#   parent 1 and HalfCheetah's weak parent 2, never against Walker2d's or HalfCheetah's parent 1.
+# - *What is contradicted*: the claims that the other arms are slow (MNIST's "at least 4 epochs",
+#   FetchReach's "about 100,000 timesteps": some other arm is as fast), that the fused agent
+#   alone passes 1000 on Walker2d or overtakes both parents on HalfCheetah, that its HalfCheetah
+#   gait is the new agent's, and that its Walker2d and FetchReach curves stay above the threshold.
+# - *Both protocols*: the paper's own protocol changes several verdicts (the table above lists
+#   them and the fields that differ); the section notebooks read each change.

@@ -46,7 +46,7 @@ import dataclasses
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from renaissance import mnist, oneshot, summaries, sweep, tasks
+from renaissance import mnist, oneshot, summaries, sweep, tasks, verdicts
 from renaissance.report import plot_bands
 from renaissance.scale import SCALES
 
@@ -128,6 +128,11 @@ if results6:
                                       "mean curve, first 100k": summaries.curve_mean(results6, n, until=100_000).mean(),
                                       "mean curve, all 500k": summaries.curve_mean(results6, n).mean()}
                                   for n in names}).T.round(2)
+    # the project's verdict rule (renaissance.verdicts): is the sixth arm above the fused agent, paired by seed?
+    for what, per_seed in (("after retraining", {n: summaries.seed_means(results6, n, "eval_after") for n in names}),
+                           ("mean curve, first 100k", {n: summaries.curve_mean(results6, n, until=100_000) for n in names})):
+        d = verdicts.compare(per_seed, SIXTH, ["fused"])
+        print(f"{what}: {d.verdict}; {d.statistic}")
     grid6, curves6 = summaries.curves_by_arm(results6, names)
     fig, ax = plt.subplots(figsize=(9, 4))
     plot_bands(ax, grid6, curves6, "mean training-episode reward", "timesteps on the new domain", ours=(SIXTH,))
@@ -137,41 +142,41 @@ else:
 display_table
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds each; the printed lines above are the evidence,
-# and where they disagree with this paragraph, they win).
+# **Reading the verdict at full scale** (5 seeds each; the tables above are the evidence, and
+# where they disagree with this paragraph, they win).
 #
-# - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79 %
-#   (near the share of "no" in the test set: it says "no" to almost everything) to about 86.5 %,
-#   and it helps naive averaging as much. Matching by activations instead of weights changes
-#   little. No variant reaches the better parent (parent 1s, about 89.5 %) in any seed, so none
-#   is a one-shot fusion worth using here.
+# - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79.05 %
+#   (near the share of "no" in the test set: it says "no" to almost everything) to 86.49 %, and
+#   it helps naive averaging as much (86.61 %). Matching by activations instead of weights
+#   changes little. No variant reaches the better parent (parent 1s, 89.52 %) in any seed, so
+#   none is a one-shot fusion worth using here.
 # - *Reacher*: no variant clears the bar either. The returns before retraining are small and
-#   vary a lot across seeds, the parents' included (a parent trained on one quadrant earns 2 to 5
-#   on the two-quadrant domain). Naive averaging with the correction has the best mean, and the
-#   paper's weights-OT fusion is close to parent 1.
+#   vary a lot across seeds, the parents' included (2.17 and 4.52 on the two-quadrant domain).
+#   Naive averaging with the correction has the best mean, and the paper's weights-OT fusion is
+#   close to parent 1.
 # - *Walker2d*: here matching by weights is what matters. The paper's weights-OT fusion keeps a
-#   gait (about 500), and the correction lifts it to about 650, the best variant. Matching by
-#   activations does worse (about 250, and 320 with the correction), and naive averaging falls
-#   at once (about 40; 155 with the correction). No variant reaches the better parent (about
-#   770 on the new domain) in more than one seed of five.
+#   gait (500.75), and the correction lifts it to 653.16, the best variant. Matching by
+#   activations does worse (247.42, and 319.60 with the correction), and naive averaging falls at
+#   once (42.16; 155.09 with the correction). No variant reaches the better parent (767.87 on the
+#   new domain) in more than one seed of five.
 # - *HalfCheetah*: every fusion fails. Parent 1 (stiff legs) already runs on the new domain
-#   (about 1330), parent 2 less so (about 430), and the best fusion, the paper's, earns about
-#   -100. The correction and activation matching do not help. Naive averaging is the worst
-#   (about -770).
-# - *FetchReach*: parent 2 alone (about -1.9 on the new domain) is the better parent in every
-#   seed, and no fusion comes close. In seeds 0 and 1 parent 1 never learned, and every fusion
-#   with it ends at about -50. In the other seeds the fusions earn about -1.3 to -19. The
-#   correction helps a little on average (about -21, against -23 to -26 without it), and it
-#   reaches the better parent in one seed only (weights-OT + correction).
-# - *Across sections*: no one-shot fusion is worth using in the sense of the bar. It reaches the
-#   better parent in every seed in no section. The correction helps where the fusion is already
-#   close to a working policy (MNIST, Walker2d), and it does little where the fusion is far from
-#   one. Activation matching never beats weight matching on the RL tasks.
+#   (1333.29), parent 2 less so (434.20), and the best fusion, the paper's, earns -104.83. The
+#   correction does not help weight matching (-248.60 with it), but it does help activation
+#   matching, which then beats weights-OT + correction (-179.48 against -248.60), though not the
+#   paper's uncorrected fusion. Naive averaging is the worst (-771.92).
+# - *FetchReach*: parent 2 alone (-1.88 on the new domain) is the better parent in every seed,
+#   and no fusion comes close. In seeds 0 and 1 parent 1 never learned, and every fusion with it
+#   fails. The correction helps a little on average (-21.12 with weight matching, against -23.36
+#   without it), and it reaches the better parent in one seed only (weights-OT + correction).
+# - *Across sections*: no one-shot fusion is worth using in the sense of the bar: none reaches the
+#   better parent in every seed of any section. The correction helps where the fusion is already
+#   close to a working policy (MNIST, Walker2d), and does little where it is far from one.
+#   Activation matching beats weight matching only once, on HalfCheetah with the correction.
 # - *The sixth arm* (naive averaging + correction, retrained): a better start did not learn
-#   faster. It starts higher than the paper's fused agent (about 2.7 against 2.0), but its mean
-#   training curve over the first 100k steps is lower (about 8.4 against 9.5), and so is its mean
-#   over the whole 500k (about 13.8 against 15.3). It ends a little lower (about 14.9 against 15.6
-#   after retraining, with across-seed stds of 3.1 and 2.1), and one of its 5 seeds never reaches
-#   15 (the fused agent's all do). Both arms reach 15 at the same median (90k steps). With 5 seeds
-#   these gaps are within noise. The honest summary: on Reacher the one-shot correction buys a
-#   slightly better zero-shot policy, and nothing measurable after retraining.
+#   faster. It starts higher than the paper's fused agent (2.73 against 1.96), but its mean
+#   training curve over the first 100k steps is lower (8.44 against 9.48), and so is its mean
+#   over the whole 500k (13.76 against 15.30). It ends a little lower (14.86 against 15.64 after
+#   retraining), and one of its 5 seeds never reaches 15. By the project's verdict rule (the
+#   paired tests printed above), neither gap is decided at 5 seeds. The honest summary: on
+#   Reacher the one-shot correction buys a slightly better zero-shot policy, and nothing
+#   measurable after retraining.

@@ -18,16 +18,50 @@ def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> st
     return f"{v.mean():.{digits}f} ± {v.std(ddof=1):.{digits}f}"
 
 
+class FullTable:
+    """A ``pandas.DataFrame`` shown whole: no cell cut at pandas' 50 characters, in HTML (JupyterLab,
+    nbconvert) and in plain text (a terminal, a text output) alike. ``.frame`` is the frame."""
+
+    def __init__(self, frame: "pd.DataFrame"):
+        self.frame = frame
+
+    def _repr_html_(self) -> str:
+        return self.frame.to_html(index=False, na_rep="—")
+
+    def __repr__(self) -> str:
+        """One block per row, a line per column: long cells read whole without a padded grid."""
+        if not len(self.frame):
+            return "(no rows)"
+        blocks = []
+        for _, row in self.frame.iterrows():
+            blocks.append("\n".join(f"{col}: {'—' if v is None or v != v else v}" for col, v in row.items()))
+        return "\n\n".join(blocks)
+
+    def __len__(self) -> int:
+        return len(self.frame)
+
+
+ARM_COLORS = dict(zip(("new", "fused", "original 1", "original 2", "naive averaging"),
+                      sns.color_palette("colorblind", 5)))
+"""each arm's colour in every notebook; MNIST's retrained parents take their RL counterparts'"""
+ARM_COLORS |= {"original 0s": ARM_COLORS["original 1"], "original 1s": ARM_COLORS["original 2"]}
+
+
 def arm_colors(arms: Sequence[str]) -> dict[str, tuple]:
-    return dict(zip(arms, sns.color_palette("colorblind", len(arms))))
+    """``ARM_COLORS`` for the arms it names; any other name (a user's arm, "SB3 loop") takes the
+    palette's next colours, in order, so two figures with the same names agree."""
+    spare = iter(sns.color_palette("colorblind", 10)[5:] + sns.color_palette("dark", 10))
+    return {a: ARM_COLORS[a] if a in ARM_COLORS else next(spare) for a in arms}
 
 
 def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylabel: str,
-               xlabel: str, ours: Sequence[str] = ()) -> None:
+               xlabel: str, ours: Sequence[str] = (), threshold: float | None = None,
+               threshold_label: str = "the paper's threshold") -> None:
     """One line per arm: mean over seeds with a 95% normal band (mean ± 1.96 s.e.).
 
     ``runs[arm]`` has shape ``(n_seeds, len(x))``; arms named in ``ours`` (not in the paper)
-    are drawn dashed and labelled "(ours)".
+    are drawn dashed and labelled "(ours)". ``threshold``: a dotted line, named in the legend.
+    Lines added to ``ax`` after this call reach the legend with ``ax.legend()``.
     """
     colors = arm_colors(list(runs))
     for arm, y in runs.items():
@@ -40,6 +74,8 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
         ax.plot(x, m, color=colors[arm], ls="--" if arm in ours else "-", label=label)
         if se is not None:
             ax.fill_between(x, m - 1.96 * se, m + 1.96 * se, color=colors[arm], alpha=0.2, lw=0)
+    if threshold is not None:
+        ax.axhline(threshold, color="grey", lw=0.8, ls=":", label=f"{threshold_label} ({threshold:g})")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if np.nanmax(np.abs(x)) >= 10_000:  # timesteps: 100k, not 100000

@@ -79,3 +79,45 @@ def test_the_committed_walker2d_animation_plays_in_html_export():
     animated = [i for i in images if b"acTL" in base64.b64decode(i)]
     assert animated, "no animated PNG in the HTML export of 03_walker2d"
     assert "<IPython.core.display.Image object>" not in html
+
+
+NUMBER = re.compile(r"(?<![\w.])[-−]?\d[\d,]*(?:\.\d+)?(?:k\b)?")
+
+
+def numbers(text: str) -> list[str]:
+    """The numbers a text states, as written ("1,000", "-2.5", "200k"); not digits inside names (Walker2d, 0s)."""
+    return [m.group().rstrip(",") for m in NUMBER.finditer(text)
+            if not re.match(r"[A-Za-z_]", text[m.end():m.end() + 1] or " ") or text[m.end() - 1] == "k"]
+
+
+def value(token: str) -> float:
+    t = token.replace("−", "-").replace(",", "")
+    return float(t[:-1]) * 1000 if t.endswith("k") else float(t)
+
+
+def shown(token: str, outputs: set[float]) -> bool:
+    """Is the reading's number one that an output shows, as printed or rounded as the reading rounds it?"""
+    v = value(token)
+    digits = len(token.split(".")[1].rstrip("k")) if "." in token else 0
+    step = 1000 if token.endswith("k") and "." not in token else 10 ** -digits
+    return any(abs(v - o) <= step / 2 + 1e-9 or abs(v + o) <= step / 2 + 1e-9 and v != 0 for o in outputs) if v else True
+
+
+def readings(nb: dict) -> list[str]:
+    """The notebook's written readings: markdown cells that open with "**Reading"."""
+    return ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"
+            and "".join(c["source"]).lstrip("# \n").startswith("**Reading")]
+
+
+@pytest.mark.parametrize("script", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_number_in_a_reading_is_shown_by_an_output(script):
+    """A number typed into a reading is a number that no cell computed: it goes stale unseen."""
+    nb = json.loads(script.with_suffix(".ipynb").read_text())
+    texts = []
+    for cell in nb["cells"]:
+        for out in cell.get("outputs", []):
+            texts.append("".join(out.get("text", "")))
+            texts += ["".join(v) for m, v in out.get("data", {}).items() if m.startswith("text/")]
+    outputs = {value(t) for text in texts for t in numbers(text)}
+    missing = sorted({t for r in readings(nb) for t in numbers(r) if not shown(t, outputs)}, key=value)
+    assert not missing, f"{script.name}: its readings state {missing}, which no output shows: print them, or render the reading"

@@ -1,8 +1,8 @@
-"""Summaries and claims over seeds: the verdict rules on made-up results."""
+"""Summaries over seeds on made-up results (the claims built on them: test_claims.py)."""
 import numpy as np
 import pytest
 
-from renaissance import claims, summaries
+from renaissance import summaries
 from renaissance.protocol import ARMS, PARENTS
 
 
@@ -16,25 +16,6 @@ def fake(seed_curves, after):
                        "eval_after": evals[a]}
         out[s] = jobs
     return out
-
-
-def test_walker_claim_verdicts():
-    curves = {a: [0.0] * 5 for a in ARMS}
-    curves["fused"] = [1200.0] * 5
-    evals = {a: [100.0, 200.0] for a in ARMS}
-    evals["fused"] = [300.0, 1500.0]
-    res = fake([curves] * 3, [evals] * 3)
-    c = {x.claim: x.verdict for x in claims.walker2d(res)}
-    assert c["the fused agent is the only one surpassing 1000 per episode by the end of retraining"] == claims.REPRODUCED
-    assert c["the fused agent has the highest minimum, maximum and mean evaluation reward"] == claims.REPRODUCED
-    curves2 = dict(curves, new=[1100.0] * 5)
-    c2 = {x.claim: x.verdict for x in claims.walker2d(fake([curves2] * 3, [evals] * 3))}
-    assert c2["the fused agent is the only one surpassing 1000 per episode by the end of retraining"] == claims.PARTLY
-
-
-def test_by_seeds_and_parts():
-    assert [claims.by_seeds(h, 5) for h in (0, 2, 3)] == [claims.NOT, claims.PARTLY, claims.REPRODUCED]
-    assert claims.by_parts([True, False]) == claims.PARTLY and claims.by_parts([False]) == claims.NOT
 
 
 def test_curve_end_and_mean_ignore_empty_windows():
@@ -65,41 +46,6 @@ def test_success_table_and_population_rates():
     assert table["parent 1"]["own variant"] == 0.5 and np.isnan(table["parent 1"]["new domain"])
     assert table["fused"]["after retraining"] == 1.0
     assert summaries.population_rates(res) == {5: 102.0}
-
-
-def test_next_best_needs_about_the_papers_steps_and_never_is_not_about():
-    grid = [5_000 * k for k in range(1, 41)]  # FetchReach's 5k grid up to 200k
-
-    def passing_at(steps):  # a curve that passes -2.5 at ``steps`` (None: never)
-        return [-1.0 if steps is not None and g >= steps else -10.0 for g in grid]
-
-    def verdict(others_at):
-        curves = {a: passing_at(others_at) for a in ARMS}
-        curves["fused"] = passing_at(25_000)
-        res = fake([curves] * 3, [{a: [0.0] for a in ARMS}] * 3)
-        for r in res.values():
-            for a in ARMS:
-                r[a]["grid"] = grid
-        return {c.claim: c for c in claims.fetchreach(res)}["the next best agent needs about 100,000 timesteps"]
-
-    assert verdict(100_000).verdict == claims.REPRODUCED
-    assert verdict(30_000).verdict == claims.NOT  # nearly as fast as the fused agent: not "about 100k"
-    never = verdict(None)
-    assert never.verdict == claims.NOT and "never" in never.ours
-
-
-def test_kinematics_claims_compare_joint_motion_profiles():
-    def profile(*v):
-        return dict(zip(("a", "b", "c"), v))
-
-    kept = {"parent 1": profile(1, 0, 0), "parent 2": profile(0, 1, 0), "original 1": profile(0.9, 0, 0),
-            "original 2": profile(0, 0.9, 0), "new": profile(0, 0, 1), "fused": profile(0, 0.1, 0.9)}
-    verdicts = [c.verdict for c in claims.halfcheetah_kinematics({0: kept, 1: kept})]
-    assert verdicts == [claims.REPRODUCED, claims.REPRODUCED]
-    lost = dict(kept, **{"original 1": profile(0, 0, 1), "fused": profile(0.9, 0.05, 0)})  # forgot parent 1; fused like it
-    verdicts = [c.verdict for c in claims.halfcheetah_kinematics({0: kept, 1: lost, 2: lost})]
-    assert verdicts == [claims.PARTLY, claims.PARTLY]
-    assert summaries.profile_distances(kept)["fused - new"] == pytest.approx(np.sqrt(0.01 + 0.01))
 
 
 def test_reach_summary_averages_over_seeds_and_counts_the_seeds_that_reach():

@@ -1,0 +1,163 @@
+"""The paper's claims under the one verdict rule, on made-up per-seed results: every outcome of each
+kind of claim is reachable, and the tables show their text whole."""
+import numpy as np
+import pytest
+
+from renaissance import claims, summaries, verdicts
+from renaissance.protocol import ARMS, PARENTS
+
+SEEDS = 5
+GRID = [5_000 * k for k in range(1, 41)]  # FetchReach's 5k grid up to 200k
+
+
+def fake(curves, after, before=None, seeds=SEEDS, grid=None):
+    """``{seed: {job: result}}``. ``curves[arm]``/``after[arm]``: one list, or one per seed (callable of the seed)."""
+    def pick(v, s):
+        return v(s) if callable(v) else v
+
+    out = {}
+    for s in range(seeds):
+        jobs = {p: {"eval_own": [1.0], "eval_new": [1.0]} for p in PARENTS}
+        for a in ARMS:
+            c = pick(curves[a], s)
+            jobs[a] = {"curve": c, "grid": grid or list(range(1, len(c) + 1)),
+                       "eval_before": pick((before or {}).get(a, [0.0]), s), "eval_after": pick(after[a], s)}
+        out[s] = jobs
+    return out
+
+
+def by_claim(rows):
+    return {c.claim: c for c in rows}
+
+
+def noisy(base, scale=1.0):
+    """Per seed, ``base`` plus a seed-dependent offset: paired arms differ by a steady amount."""
+    return lambda s: list(np.asarray(base, dtype=float) + scale * np.sin(3.1 * s + 1))
+
+
+def test_table_v_is_a_paired_test_against_every_rival():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    ahead = {a: noisy([100.0, 110.0]) for a in ARMS} | {"fused": noisy([300.0, 320.0], 1.3)}
+    c = by_claim(claims.walker2d(fake(curves, ahead)))
+    best = c["Table V: the fused agent has the highest mean reward after retraining"]
+    assert best.verdict == claims.REPRODUCED and best.seeds == SEEDS
+    assert "fused - new: +" in best.ours and "fused: " in best.per_seed
+    behind = dict(ahead, **{"original 1": noisy([900.0, 950.0])})
+    assert by_claim(claims.walker2d(fake(curves, behind)))[best.claim].verdict == claims.CONTRADICTED
+    # fused above new in some seeds and below in others: five seeds cannot tell
+    tied = dict(ahead, new=lambda s: [300.0 + (40.0 if s % 2 else -40.0) + 3 * s] * 2)
+    assert by_claim(claims.walker2d(fake(curves, tied)))[best.claim].verdict == claims.INCONCLUSIVE
+
+
+def test_a_claim_of_parts_that_split_is_partly():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    # fused has the highest max and mean, but its worst episode is the lowest of all
+    after = {a: noisy([100.0, 110.0]) for a in ARMS} | {"fused": noisy([10.0, 900.0], 0.5)}
+    c = by_claim(claims.walker2d(fake(curves, after)))["the fused agent has the highest minimum, maximum and mean evaluation reward"]
+    assert [p.verdict for p in c.parts] == [claims.CONTRADICTED, claims.REPRODUCED, claims.REPRODUCED]
+    assert c.verdict == claims.PARTLY and "min (contradicted): " in c.ours
+
+
+def test_only_one_above_the_threshold_is_decided_per_seed():
+    curves = {a: [0.0] * 5 for a in ARMS} | {"fused": [1200.0] * 5}
+    after = {a: [0.0] for a in ARMS}
+    text = "the fused agent is the only one surpassing 1000 per episode by the end of retraining"
+    assert by_claim(claims.walker2d(fake(curves, after)))[text].verdict == claims.REPRODUCED
+    others_too = dict(curves, new=[1100.0] * 5)
+    c = by_claim(claims.walker2d(fake(others_too, after)))[text]
+    assert c.verdict == claims.CONTRADICTED and "new+fused" in c.per_seed
+    some = dict(curves, new=lambda s: [1100.0 if s < 2 else 0.0] * 5)  # 3 of 5 seeds: undecided
+    assert by_claim(claims.walker2d(fake(some, after)))[text].verdict == claims.INCONCLUSIVE
+
+
+def passing_at(steps):
+    """A FetchReach-like curve that passes -2.5 at ``steps`` (None: never)."""
+    return [-1.0 if steps is not None and g >= steps else -10.0 for g in GRID]
+
+
+def test_next_best_needs_about_the_papers_steps_and_never_is_not_about():
+    def claim(others_at):
+        curves = {a: passing_at(others_at) for a in ARMS} | {"fused": passing_at(25_000)}
+        rows = claims.fetchreach(fake(curves, {a: [0.0] for a in ARMS}, grid=GRID))
+        return by_claim(rows)["the next best agent needs about 100,000 timesteps (50k-200k)"]
+
+    assert claim(100_000).verdict == claims.REPRODUCED
+    assert claim(30_000).verdict == claims.CONTRADICTED  # nearly as fast as the fused agent: not "about 100k"
+    never = claim(None)
+    assert never.verdict == claims.CONTRADICTED and "never" in never.per_seed
+
+
+def test_consistency_asks_the_curve_to_stay_above_once_past():
+    def claim(fused):
+        curves = {a: passing_at(None) for a in ARMS} | {"fused": fused}
+        return by_claim(claims.fetchreach(fake(curves, {a: [0.0] for a in ARMS}, grid=GRID)))[
+            "the fused agent's performance is consistent: once past -2.5, it stays there (at or above it at 90% of the later points)"]
+
+    assert claim(passing_at(25_000)).verdict == claims.REPRODUCED
+    dips = passing_at(25_000)
+    dips[10::2] = [-10.0] * len(dips[10::2])  # passes, then falls below at every other point
+    assert claim(dips).verdict == claims.CONTRADICTED and "% of points after passing" in claim(dips).per_seed
+    one_dip = passing_at(25_000)
+    one_dip[20] = -10.0  # one point in 36: still consistent
+    assert claim(one_dip).verdict == claims.REPRODUCED
+
+
+def test_less_compute_compares_steps_to_each_rivals_final_return():
+    ramp = [float(k) for k in range(40)]  # every arm climbs one unit per point, to 39
+    curves = {a: ramp for a in ARMS}
+    curves["fused"] = [min(39.0, 3.0 * k) for k in range(40)]  # three times faster, same end
+    c = by_claim(claims.reacher(fake(curves, {a: [0.0] for a in ARMS}, grid=GRID)))
+    compute = next(x for x in c.values() if x.claim.startswith("the fused start reaches"))
+    assert compute.verdict == claims.REPRODUCED and len(compute.parts) == 3
+    assert "vs new: 37%" in compute.per_seed  # the rival's final 37 (its last 5 points): fused at 70k, it at 190k
+    slow = dict(curves, fused=[k / 2 for k in range(40)])  # half as fast: never reaches their end
+    compute = next(x for x in claims.reacher(fake(slow, {a: [0.0] for a in ARMS}, grid=GRID))
+                   if x.claim.startswith("the fused start reaches"))
+    assert compute.verdict == claims.CONTRADICTED and "never" in compute.per_seed
+
+
+def test_ot_against_naive_averaging_before_and_after_retraining():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    after = {a: noisy([5.0]) for a in ARMS}
+    before = {"fused": noisy([50.0], 2.0), "naive averaging": noisy([-10.0])}
+    c = by_claim(claims.walker2d(fake(curves, after, before)))
+    assert c["OT fusion starts above naive averaging on the new domain (before retraining)"].verdict == claims.REPRODUCED
+    assert c["the OT-fused agent ends above the naive-averaging agent after retraining"].verdict == claims.INCONCLUSIVE
+
+
+def test_kinematics_claims_compare_joint_motion_profiles():
+    def profile(*v):
+        return dict(zip(("a", "b", "c"), v))
+
+    kept = {"parent 1": profile(1, 0, 0), "parent 2": profile(0, 1, 0), "original 1": profile(0.9, 0, 0),
+            "original 2": profile(0, 0.9, 0), "new": profile(0, 0, 1), "fused": profile(0, 0.1, 0.9)}
+    assert [c.verdict for c in claims.halfcheetah_kinematics(dict.fromkeys(range(5), kept))] == [claims.REPRODUCED] * 2
+    lost = dict(kept, **{"original 1": profile(0, 0, 1), "fused": profile(0.9, 0.05, 0)})  # forgot parent 1; fused like it
+    assert [c.verdict for c in claims.halfcheetah_kinematics(dict.fromkeys(range(5), lost))] == [claims.CONTRADICTED] * 2
+    mixed = {0: kept, 1: kept, 2: lost, 3: lost, 4: kept}
+    assert [c.verdict for c in claims.halfcheetah_kinematics(mixed)] == [claims.INCONCLUSIVE] * 2
+    assert summaries.profile_distances(kept)["fused - new"] == pytest.approx(np.sqrt(0.01 + 0.01))
+
+
+def test_tables_show_every_claims_text_whole():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    rows = claims.walker2d(fake(curves, {a: noisy([1.0, 2.0]) for a in ARMS}))
+    table = claims.table(rows)
+    text, html = repr(table), table._repr_html_()
+    for c in rows:
+        assert c.claim in text and c.claim in html
+        assert c.ours in text and c.per_seed in text
+    assert "..." not in text and list(table.frame.columns) == ["claim", "paper", "verdict", "ours", "per seed", "seeds", "seeds needed"]
+    counts = claims.counts(rows)
+    assert counts.loc["Walker2d"].sum() == len(rows)
+
+
+def test_seeds_needed_is_listed_for_undecided_claims_only():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    after = {a: noisy([1.0]) for a in ARMS} | {"fused": lambda s: [1.0 + 0.4 * np.sin(3.1 * s + 1) + 0.3 + 0.5 * (-1) ** s]}
+    rows = claims.walker2d(fake(curves, after))
+    needed = claims.seeds_needed_table(rows)
+    undecided = {c.claim for c in rows if any(p.verdict == verdicts.INCONCLUSIVE for p in c.parts)}
+    assert set(needed["claim"]) == undecided and undecided
+    for n in needed["seeds needed"]:
+        assert n.startswith("more than") or SEEDS < int(n) <= verdicts.MAX_SEEDS
