@@ -1,4 +1,4 @@
-"""Command line: ``python -m renaissance {fuse,sweep,bench,manifest} ...`` (``--help`` on each).
+"""Command line: ``python -m renaissance {fuse,sweep,runs,bench,manifest} ...`` (``--help`` on each).
 
 Every error is one line on stderr naming the file (or argument) and the problem, with exit
 status 2; nothing is written unless everything checked out.
@@ -10,12 +10,16 @@ import dataclasses
 import sys
 from pathlib import Path
 
+DESCRIPTION = ("Optimal-transport policy fusion (Renaissance Robot): fuse SB3 policies, run a task's sweep, "
+               "list the runs on disk, benchmark the trainers, write or check a results manifest. `python -m renaissance COMMAND --help` "
+               "tells more.")
+
 
 def build_parser() -> argparse.ArgumentParser:
     from .protocol import ONE_SHOT_VARIANTS
     from .tasks import TASKS
 
-    parser = argparse.ArgumentParser(prog="python -m renaissance", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m renaissance", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
 
     sw = sub.add_parser("sweep", help="run (or resume) a task's full protocol; finished jobs are skipped")
@@ -52,13 +56,16 @@ def build_parser() -> argparse.ArgumentParser:
                     help="population rows whose envs run the stock simulator calls (default: 5, the sweeps' "
                          "old units; none: skip them)")
 
+    sub.add_parser("runs", help="list every sweep folder on disk: the paper's results and your own runs")
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
     mf.add_argument("--check", action="store_true", help="verify instead of writing")
 
     fu = sub.add_parser("fuse", help="fuse SB3 PPO zips into one PPO zip")
     fu.add_argument("parents", nargs="+", help="two or more SB3 PPO model zips (MlpPolicy or MultiInputPolicy)")
-    fu.add_argument("--method", choices=["ot", "average"], default="ot")
+    fu.add_argument("--method", choices=["ot", "average"], default="ot",
+                    help="ot (default): align each layer's neurons to the first parent's by exact optimal "
+                         "transport, then average; average: naive weight averaging, no alignment")
     fu.add_argument("--weights", type=float, nargs="+", help="one non-negative weight per parent, summing to 1")
     fu.add_argument("--vecnormalize", nargs="+", metavar="PKL",
                     help="the parents' VecNormalize pickles (VecNormalize.save), in the same order")
@@ -85,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
             return sweep_command(args)
         if args.command == "bench":
             return bench_command(args)
+        if args.command == "runs":
+            return runs_command(args)
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -137,6 +146,20 @@ def sweep_command(args: argparse.Namespace) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete, in {sweep.sweep_dir(config, scale)}")
+    return 0
+
+
+def runs_command(args: argparse.Namespace) -> int:
+    from . import cache, sweep
+
+    runs = sweep.list_runs()
+    if not runs:
+        print(f"no sweep folders under {cache.results_dir()} or {cache.runs_dir()}")
+        return 0
+    width = max(len(r["task"]) for r in runs)
+    for r in runs:
+        print(f"{r['task']:<{width}}  {r['scale']:<5}  {r['key']}  {r['seeds complete']} seeds complete, "
+              f"{r['jobs finished']} jobs finished  {r['folder']}")
     return 0
 
 

@@ -27,7 +27,23 @@ def data_dir() -> Path:
 
 
 def results_dir() -> Path:
+    """Where the paper's sections keep their results: ``<data>/results`` (committed at full scale)."""
     return data_dir() / "results"
+
+
+#: The paper's sections, whose results the repository commits under ``data/results``.
+PAPER_TASKS = ("reacher", "walker2d", "halfcheetah", "fetchreach", "mnist")
+
+
+def runs_dir() -> Path:
+    """Where a task of one's own writes: ``$RENAISSANCE_RUNS`` if set, else ``<data>/runs`` (ignored
+    by git), apart from the paper's committed results."""
+    return Path(os.environ.get("RENAISSANCE_RUNS", data_dir() / "runs"))
+
+
+def task_root(name: str) -> Path:
+    """``results_dir()`` for one of the paper's sections, ``runs_dir()`` for any other task."""
+    return results_dir() if name in PAPER_TASKS else runs_dir()
 
 
 def config_key(config: Any) -> str:

@@ -334,8 +334,17 @@ def _normalized_env(env, stats: ObsStats, parents: Sequence[VecNormalize | ObsSt
     return stats.apply_to(venv)
 
 
+def _load_model(path: str | Path) -> PPO:
+    path = Path(path)
+    if not path.is_file() and path.with_suffix(".zip").is_file():
+        path = path.with_suffix(".zip")  # SB3 appends ".zip" when saving
+    if not path.is_file():
+        raise ValueError(f"{path}: no such PPO zip")
+    return PPO.load(path, device="cpu")
+
+
 def fuse_policies(
-    models: Sequence[PPO],
+    models: Sequence[PPO | str | Path],
     method: Method = "ot",
     env=None,
     weights: Sequence[float] | None = None,
@@ -353,6 +362,8 @@ def fuse_policies(
     """Fuse PPO parents into a new PPO, ready to ``.learn()`` when ``env`` is given.
 
     ``fused = fuse_policies([ppo_a, ppo_b], method="ot", env=new_env)``
+
+    ``models``: trained PPO models, or paths of SB3 PPO zips (loaded on the CPU).
 
     ``normalizers``: each parent's ``VecNormalize`` (or its ``ObsStats``), or None. The fused
     model reads observations normalised by the parents' pooled statistics (``merge_stats``):
@@ -375,6 +386,7 @@ def fuse_policies(
     Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
     names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
+    models = [_load_model(m) if isinstance(m, (str, Path)) else m for m in models]
     per_parent = _check_parents(models, normalizers, names, method)
     stats = merge_stats(per_parent) if per_parent is not None else None
     actors = [actor_layers(m) for m in models]

@@ -38,7 +38,8 @@ from .training import PPOConfig, learn, new_ppo
 #: new agent, fused agent, original agent 1, original agent 2, naive averaging).
 PARENTS = ("parent 1", "parent 2")
 ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
-ORIGINAL = {"original 1": 0, "original 2": 1}
+MAX_PARENTS = 49
+"""parent k's PPO seed is ``1000 * seed + k``, clear of the arms' ``+ 100`` (``seed_of``)"""
 FUSION_METHOD = {"fused": "ot", "naive averaging": "average"}
 TRAINERS = ("sb3", "population")
 
@@ -63,9 +64,22 @@ PROTOCOL_CHOICES: dict[str, tuple] = {"init": ("independent", "shared"), "fusion
 PROTOCOL_DEFAULTS: dict[str, Any] = {name: choices[0] for name, choices in PROTOCOL_CHOICES.items()}
 
 
+def parents_of(task: "TaskConfig") -> tuple[str, ...]:
+    """``"parent 1"`` ... ``"parent N"``, one per variant of ``task.parent_kwargs`` (the paper: two)."""
+    return tuple(f"parent {k + 1}" for k in range(len(task.parent_kwargs)))
+
+
 def arms_of(task: "TaskConfig") -> tuple[str, ...]:
-    """The paper's five arms, then the task's extra arms."""
-    return ARMS + tuple(task.extra_arms)
+    """The arms in the paper's order (new, fused, an "original k" per parent, naive averaging),
+    then the task's extra arms. With two parents: ``ARMS`` and the extras."""
+    originals = tuple(f"original {k + 1}" for k in range(len(task.parent_kwargs)))
+    return ("new", "fused", *originals, "naive averaging") + tuple(task.extra_arms)
+
+
+def original_index(name: str) -> int | None:
+    """Which parent arm ``"original k"`` retrains (``k - 1``); None for any other arm."""
+    head, _, k = name.rpartition(" ")
+    return int(k) - 1 if head == "original" and k.isdigit() and int(k) >= 1 else None
 
 
 @dataclass(frozen=True)
@@ -76,8 +90,9 @@ class TaskConfig:
     """short task name (results directory)"""
     env_id: str
     """registered gymnasium id (see renaissance.envs)"""
-    parent_kwargs: tuple[tuple[tuple[str, Any], ...], tuple[tuple[str, Any], ...]]
-    """keyword arguments of the two parents' variants, as sorted (key, value) tuples"""
+    parent_kwargs: tuple[tuple[tuple[str, Any], ...], ...]
+    """keyword arguments of the parents' variants (the paper: two; any number from two up), each
+    a dict or sorted (key, value) tuples; parent k trains on the k-th, and "original k" retrains it"""
     new_kwargs: tuple[tuple[str, Any], ...]
     """keyword arguments of the new domain"""
     parent_steps: int = 500_000
@@ -128,10 +143,10 @@ class TaskConfig:
         # keyword arguments given as dicts (or lists) become the sorted tuples a cache key needs
         object.__setattr__(self, "parent_kwargs", tuple(_freeze(p) for p in self.parent_kwargs))
         object.__setattr__(self, "new_kwargs", _freeze(self.new_kwargs))
-        if len(self.parent_kwargs) != len(PARENTS):
-            raise ValueError(f"parent_kwargs must hold {len(PARENTS)} variants' keyword arguments, got {len(self.parent_kwargs)}")
-        for where, pairs in (("parent 1", self.parent_kwargs[0]), ("parent 2", self.parent_kwargs[1]),
-                             ("new domain", self.new_kwargs)):
+        if not 2 <= len(self.parent_kwargs) <= MAX_PARENTS:
+            raise ValueError(f"parent_kwargs must hold the keyword arguments of 2 to {MAX_PARENTS} parents' variants, "
+                             f"got {len(self.parent_kwargs)}")
+        for where, pairs in (*zip(parents_of(self), self.parent_kwargs), ("new domain", self.new_kwargs)):
             if not all(isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], str) for p in pairs):
                 raise ValueError(f"{where}: keyword arguments must be a dict or (name, value) pairs, got {pairs!r}")
         if self.trainer not in TRAINERS:
@@ -144,8 +159,8 @@ class TaskConfig:
                 raise ValueError(f"unknown extra arm {arm!r}: expected {ONE_SHOT!r} and one of {list(ONE_SHOT_VARIANTS)}")
 
     def domains(self) -> dict[str, dict[str, Any]]:
-        """``{"parent 1": kwargs, "parent 2": kwargs, "new domain": kwargs}``: each variant's env keyword arguments."""
-        return {"parent 1": kw(self.parent_kwargs[0]), "parent 2": kw(self.parent_kwargs[1]), "new domain": kw(self.new_kwargs)}
+        """``{"parent 1": kwargs, "parent 2": kwargs, ..., "new domain": kwargs}``: each variant's env keyword arguments."""
+        return {**{p: kw(k) for p, k in zip(parents_of(self), self.parent_kwargs)}, "new domain": kw(self.new_kwargs)}
 
     def key(self) -> str:
         """Cache key of the task's jobs: every field but ``seeds``.
@@ -342,29 +357,33 @@ def seed_of(seed: int, name: str, init: str = "independent") -> int:
     initialisation (``TaskConfig.init``)."""
     if init == "shared":
         return 1000 * seed + 1
-    return 1000 * seed + {"parent 1": 1, "parent 2": 2}.get(name, 100)
+    head, _, k = name.rpartition(" ")
+    return 1000 * seed + (int(k) if head == "parent" and k.isdigit() else 100)
 
 
 def eval_seed_of(seed: int) -> int:
-    """First evaluation-episode seed of sweep seed ``seed`` (the new domain uses ``+ 50``)."""
+    """First evaluation-episode seed of sweep seed ``seed``: a job's evaluation episode ``i`` resets
+    with seed ``eval_seed_of(seed) + i`` on its own variant, ``+ 50 + i`` on the new domain (every
+    arm's before and after retraining, and the parents' there), so rerunning an evaluation
+    replays exactly the episodes a result recorded."""
     return 10_000 * (seed + 1)
 
 
 def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[PPO, ObsStats | None]:
     """The starting point of arm ``name`` on the new domain, bound to a new-domain env.
 
-    ``parents``: the two parents' artifacts (unused, and may be None, for the "new" arm).
+    ``parents``: the parents' artifacts, in order (unused, and may be None, for the "new" arm).
     """
     if name not in arms_of(task):
         raise ValueError(f"unknown arm {name!r}: expected one of {arms_of(task)}")
     ppo_seed, new_kwargs, normalize = seed_of(seed, name, task.init), kw(task.new_kwargs), task.ppo.normalize_obs
     if name == "new":
         return new_ppo(task.ppo, make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize), ppo_seed), None
-    if parents is None or len(parents) != len(PARENTS):
-        raise ValueError(f"arm {name!r} needs the artifacts of both parents")
+    if parents is None or len(parents) != len(task.parent_kwargs):
+        raise ValueError(f"arm {name!r} needs the artifacts of all {len(task.parent_kwargs)} parents")
     loaded = [p.load() for p in parents]
-    if name in ORIGINAL:
-        model, stats = loaded[ORIGINAL[name]]
+    if original_index(name) is not None:
+        model, stats = loaded[original_index(name)]
         model.set_env(make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize, stats))
         if task.original_optimizer == "fresh":
             fresh_optimizer(model)  # every arm starts with a fresh Adam, as the fused ones do
@@ -398,7 +417,7 @@ class Start:
 
 def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
     """Parent ``name``, fresh, on its variant; its finish evaluates it there and on the new domain."""
-    i = PARENTS.index(name)
+    i = parents_of(task).index(name)
     ppo_seed = seed_of(seed, name, task.init)
     env_kwargs = kw(task.parent_kwargs[i])
     venv = make_vec_env(task.env_id, env_kwargs, ppo_seed, task.ppo.normalize_obs)
@@ -441,7 +460,7 @@ def start_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | 
 
 def start_job(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None = None) -> Start:
     """``start_parent`` or ``start_arm`` by ``name``."""
-    if name in PARENTS:
+    if name in parents_of(task):
         return start_parent(task, seed, name)
     return start_arm(task, seed, name, parents)
 
@@ -466,7 +485,7 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 
 __all__ = [
-    "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "evaluate", "evaluate_episodes", "kw", "make_arm",
+    "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "eval_seed_of", "original_index", "parents_of", "evaluate", "evaluate_episodes", "kw", "make_arm",
     "make_env", "make_vec_env", "normalize_obs", "play_episode", "retrain_arm", "Step", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]

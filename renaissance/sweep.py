@@ -17,6 +17,8 @@ have finished; every finished job stays on disk for the next run.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import json
 import multiprocessing as mp
 import os
 import re
@@ -32,14 +34,14 @@ import torch
 
 from . import cache, protocol
 from .progress import progress_bar
-from .protocol import ARMS, ORIGINAL, PARENTS, Artifact, TaskConfig, arms_of
+from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
 
 
 @dataclass(frozen=True)
 class Job:
-    """One unit of work of one seed: a parent (``PARENTS``) or a retraining arm (``ARMS``)."""
+    """One unit of work of one seed: a parent (``parents_of(task)``) or a retraining arm (``arms_of(task)``)."""
 
     task: TaskConfig
     scale: str
@@ -56,10 +58,14 @@ class Job:
 
     @property
     def needs(self) -> tuple["Job", ...]:
-        """The jobs whose artifacts this one starts from (an arm's two parents)."""
-        if self.name in PARENTS or self.name == "new":
+        """The jobs whose artifacts this one starts from (an arm's parents)."""
+        if self.is_parent or self.name == "new":
             return ()
-        return tuple(Job(self.task, self.scale, self.seed, p) for p in PARENTS)
+        return tuple(Job(self.task, self.scale, self.seed, p) for p in parents_of(self.task))
+
+    @property
+    def is_parent(self) -> bool:
+        return self.name in parents_of(self.task)
 
     def __str__(self) -> str:
         return f"{self.task.name} seed {self.seed} {self.name}"
@@ -74,8 +80,47 @@ def _names(unit: tuple[Job, ...]) -> str:
 
 
 def sweep_dir(task: TaskConfig, scale: str) -> Path:
-    """Where a task's results go: ``<results>/<task>/<scale>/<config key>/`` (``$RENAISSANCE_DATA/results``)."""
-    return cache.results_dir() / task.name / scale / task.key()
+    """Where a task's results go: ``<root>/<task>/<scale>/<config key>/``, the root being
+    ``$RENAISSANCE_DATA/results`` for the paper's sections and ``$RENAISSANCE_RUNS`` (default
+    ``$RENAISSANCE_DATA/runs``) for any other task (``cache.task_root``). A sweep writes the
+    config it ran as ``config.json`` there."""
+    return cache.task_root(task.name) / task.name / scale / task.key()
+
+
+def write_config(task: TaskConfig, scale: str) -> Path:
+    """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
+    what made it (``list_runs`` reads it)."""
+    path = sweep_dir(task, scale) / "config.json"
+    record = {"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale, "key": task.key(),
+              "config": dataclasses.asdict(task)}
+    if not path.exists() or cache.read_json(path) != json.loads(json.dumps(record, default=str)):
+        cache.atomic_write_json(path, json.loads(json.dumps(record, default=str)))
+    return path
+
+
+def list_runs() -> list[dict[str, Any]]:
+    """Every sweep folder on disk (the paper's results and one's own runs): task, scale, key,
+    seeds with every job finished, jobs finished, the folder, and the config class when a
+    ``config.json`` says it."""
+    out = []
+    for root in dict.fromkeys((cache.results_dir(), cache.runs_dir())):
+        for d in sorted(root.glob("*/*/*/")):
+            if not d.is_dir() or not any(d.glob("seed*")):
+                continue
+            seeds = sorted(d.glob("seed*"))
+            config = cache.read_json(d / "config.json") if (d / "config.json").exists() else {}
+            fields = config.get("config", {})
+            # a seed's jobs: its parents and arms (from config.json; without it, the paper's seven)
+            per_seed = (len(fields.get("parent_kwargs", ())) * 2 + 3 + len(fields.get("extra_arms", ()))) if fields else 7
+            finished = {s: sum((j / "result.json").exists() for j in s.iterdir() if j.is_dir()) for s in seeds}
+            # MNIST keeps a seed's whole run in one result.json: one job a seed
+            whole = {s for s in seeds if (s / "result.json").exists()}
+            done = [s for s in seeds for _ in range(finished[s] + (s in whole))]
+            complete = [s for s in seeds if s in whole or finished[s] >= per_seed]
+            out.append({"task": d.parent.parent.name, "scale": d.parent.name, "key": d.name,
+                        "seeds complete": len(complete), "jobs finished": len(done),
+                        "config": config.get("class", "—"), "folder": str(d)})
+    return out
 
 
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
@@ -104,7 +149,7 @@ def load_job_model(task: TaskConfig, scale: str, seed: int, name: str, env=None)
 def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
     """Run one job from its inputs alone (no filesystem): safe in any worker process or machine."""
     torch.set_num_threads(1)  # one core per job; the executor provides the parallelism
-    if job.name in PARENTS:
+    if job.is_parent:
         return protocol.train_parent(job.task, job.seed, job.name)
     return protocol.retrain_arm(job.task, job.seed, job.name, parents)
 
@@ -131,7 +176,7 @@ def run_job(job: Job) -> dict[str, Any]:
 
 def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
     """All jobs of a task, seed-major: each seed's parents, then its arms."""
-    return [Job(task, scale, s, name) for s in task.seeds for name in PARENTS + arms_of(task)]
+    return [Job(task, scale, s, name) for s in task.seeds for name in parents_of(task) + arms_of(task)]
 
 
 Unit = tuple[Job, ...]
@@ -168,16 +213,16 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2) -> list[Unit]:
     pending = [j for j in sweep_jobs(task, scale) if not j.done]
     if task.trainer == "sb3":
         return [(j,) for j in pending]
-    parents = [j for j in pending if j.name in PARENTS]
-    arms = [j for j in pending if j.name not in PARENTS]
+    parents = [j for j in pending if j.is_parent]
+    arms = [j for j in pending if not j.is_parent]
     # "new" needs no parent, but trains with its seed's other arms (their budget, not the parents')
-    ready = [j for j in arms if all(Job(task, scale, j.seed, p).done for p in PARENTS)]
+    ready = [j for j in arms if all(Job(task, scale, j.seed, p).done for p in parents_of(task))]
     waiting = [j for j in arms if j not in ready]
     groups = [parents]
     for arms in (ready, waiting):
         # one Adam steps a population: agents that keep their parent's Adam state (at the parents'
         # step count) train apart from those with a fresh one
-        trained = [j for j in arms if task.original_optimizer == "trained" and j.name in ORIGINAL]
+        trained = [j for j in arms if task.original_optimizer == "trained" and original_index(j.name) is not None]
         groups += [[j for j in arms if j not in trained], trained]
     return [u for group in groups for u in split_evenly(group, workers, MIN_POPULATION)]
 
@@ -273,6 +318,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale)
+    write_config(task, scale)
     pending = sweep_units(task, scale, max_workers)
     if executor is None and scale == "smoke":
         executor = InlineExecutor()
@@ -372,7 +418,7 @@ def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, 
     """Finished results: ``{seed: {job name: result}}`` (seeds with every job finished only)."""
     out = {}
     for s in task.seeds:
-        jobs = [Job(task, scale, s, n) for n in PARENTS + arms_of(task)]
+        jobs = [Job(task, scale, s, n) for n in parents_of(task) + arms_of(task)]
         if all(j.done for j in jobs):
             out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
     return out
@@ -380,7 +426,7 @@ def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, 
 
 def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
     """The seeds of ``task`` whose two parents are finished on disk (their arms may not be)."""
-    return [s for s in task.seeds if all(Job(task, scale, s, p).done for p in PARENTS)]
+    return [s for s in task.seeds if all(Job(task, scale, s, p).done for p in parents_of(task))]
 
 
 @contextlib.contextmanager

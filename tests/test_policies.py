@@ -81,6 +81,17 @@ def test_ot_fusing_a_policy_with_its_permuted_copy_keeps_actions_and_values():
     assert (outputs(naive, OBS)[0] - a0).abs().max() > 1e-2
 
 
+def test_parents_can_be_given_as_zip_paths(tmp_path):
+    model = randomize(ppo(0), 1)
+    shuffled = permuted_copy(model)
+    model.save(tmp_path / "a.zip")
+    shuffled.save(tmp_path / "b")  # SB3 appends ".zip"
+    fused = fuse_policies([tmp_path / "a.zip", str(tmp_path / "b")], method="ot")
+    torch.testing.assert_close(outputs(fused, OBS)[0], outputs(model, OBS)[0])
+    with pytest.raises(ValueError, match="no such PPO zip"):
+        fuse_policies([tmp_path / "a.zip", tmp_path / "missing.zip"])
+
+
 def test_log_std_is_averaged_with_weights():
     a, b = randomize(ppo(0), 1), randomize(ppo(0), 2)
     fused = fuse_policies([a, b], method="average", weights=[0.25, 0.75])

@@ -363,7 +363,40 @@ def test_kwargs_given_as_dicts_become_the_sorted_tuples_of_the_committed_keys():
                             new_kwargs={"power_coefs": {"foot_joint": 30.0, "foot_left_joint": 30.0}})
     assert c == tasks.Walker2dConfig() and c.key() == tasks.Walker2dConfig().key()
     hash(c)  # usable as a Job's field
-    with pytest.raises(ValueError, match="must hold 2 variants"):
+    with pytest.raises(ValueError, match="2 to 49 parents"):
         dataclasses.replace(TINY, parent_kwargs=({"quadrants": (1,)},))
     with pytest.raises(ValueError, match="keyword arguments must be a dict"):
         dataclasses.replace(TINY, new_kwargs=("quadrants",))
+
+
+def test_three_parents_train_fuse_and_retrain_with_an_original_arm_each(results_root):
+    three = dataclasses.replace(TINY, name="reacher-3", parent_kwargs=(*TINY.parent_kwargs, {"quadrants": (3,)}))
+    assert protocol.parents_of(three) == ("parent 1", "parent 2", "parent 3")
+    assert protocol.arms_of(three) == ("new", "fused", "original 1", "original 2", "original 3", "naive averaging")
+    assert protocol.arms_of(TINY) == ARMS and protocol.parents_of(TINY) == PARENTS  # the paper's two: unchanged
+    assert three.key() != TINY.key() and list(three.domains()) == ["parent 1", "parent 2", "parent 3", "new domain"]
+    with ThreadPoolExecutor(1) as ex:
+        results = sweep.run_sweep(three, "test", executor=ex, max_workers=1, progress=False)
+    jobs = results[0]
+    assert set(jobs) == set(protocol.parents_of(three) + protocol.arms_of(three))
+    assert jobs["parent 3"]["env_kwargs"] == {"quadrants": [3]} or jobs["parent 3"]["env_kwargs"] == {"quadrants": (3,)}
+    # "original 3" starts from parent 3: before retraining it plays parent 3's new-domain episodes
+    assert jobs["original 3"]["eval_before"] == jobs["parent 3"]["eval_new"]
+    assert protocol.seed_of(0, "parent 3") == 3 and protocol.original_index("original 3") == 2
+    with pytest.raises(ValueError, match="2 to 49 parents"):
+        dataclasses.replace(TINY, parent_kwargs=TINY.parent_kwargs[:1])
+
+
+def test_own_tasks_write_apart_from_the_papers_results_with_their_config_beside_them(results_root, monkeypatch):
+    mine = dataclasses.replace(TINY, name="my-reacher")
+    assert sweep.sweep_dir(TINY, "test").is_relative_to(results_root / "results")  # a paper section
+    assert sweep.sweep_dir(mine, "test") == results_root / "runs" / "my-reacher" / "test" / mine.key()
+    monkeypatch.setenv("RENAISSANCE_RUNS", str(results_root / "elsewhere"))
+    assert sweep.sweep_dir(mine, "test").is_relative_to(results_root / "elsewhere")
+    with ThreadPoolExecutor(1) as ex:
+        sweep.run_sweep(mine, "test", executor=ex, max_workers=1, progress=False)
+    config = json.loads((sweep.sweep_dir(mine, "test") / "config.json").read_text())
+    assert config["key"] == mine.key() and config["config"]["name"] == "my-reacher"
+    assert config["class"] == "renaissance.tasks.ReacherConfig"
+    [run] = sweep.list_runs()
+    assert run["task"] == "my-reacher" and run["seeds complete"] == 1 and run["jobs finished"] == 7
