@@ -38,11 +38,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, paper, summaries, sweep, tasks
+from renaissance import claims, paper, section, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS
-from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
-                                plot_bands, protocol_reading, protocol_tables, reward_table, show_renders,
-                                throughput_tables)
+from renaissance.report import (architecture_table, coefficients_table, config_table, protocol_reading,
+                                protocol_tables, show_renders, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -85,10 +84,7 @@ coefficients_table(config)
 # the whole protocol with tiny budgets.
 
 # %%
-results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
-assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(results)}; trainer: {trainers}")
+results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -97,15 +93,13 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(result
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-reward_table(parents_own, paper.PARENTS["Walker2d"], [("parent 1", "first"), ("parent 2", "second")])
+section.parents_table(config, results, "Walker2d")
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-before = summaries.eval_table(results, ARMS, "eval_before")
-before_table(before)
+section.before_table(config, results)
 
 # %% [markdown]
 # ## Retraining curves (the paper's "Retraining curves for Walker2d environment")
@@ -114,9 +108,8 @@ before_table(before)
 # intervals (± 1.96 standard errors across seeds).
 
 # %%
-grid, curves = summaries.curves_by_arm(results)
-fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
+fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
+ax = fig.axes[0]
 ax.set_title(f"Walker2d, retraining on equal feet ({len(results)} seeds)")
 plt.show()
 
@@ -124,10 +117,7 @@ plt.show()
 # ## Table V (Walker2d column): after retraining
 
 # %%
-after = summaries.eval_table(results, ARMS, "eval_after")
-reward_table(after, paper.RETRAINED["Walker2d"],
-             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
-              ("naive averaging", "naive averaging")])
+section.after_table(config, results, "Walker2d")
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest minimum, maximum and mean reward"
@@ -161,6 +151,9 @@ show_renders(config, SCALE, results, clip=240, strip=6, ncols=6)  # one row of 6
 # cross-task notebook shows the same rows).
 
 # %%
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+before = summaries.eval_table(results, ARMS, "eval_before")
+trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "

@@ -43,11 +43,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, kinematics, paper, summaries, sweep, tasks
+from renaissance import claims, kinematics, paper, section, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS
-from renaissance.report import (architecture_table, before_table, coefficients_table, config_table,
-                                plot_bands, plot_joint_motion, protocol_reading, protocol_tables, reward_table,
-                                show_renders, throughput_tables)
+from renaissance.report import (architecture_table, coefficients_table, config_table, plot_joint_motion,
+                                protocol_reading, protocol_tables, show_renders, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -90,10 +89,7 @@ coefficients_table(config)
 # the whole protocol with tiny budgets.
 
 # %%
-results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
-assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(results)}; trainer: {trainers}")
+results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -102,15 +98,13 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(result
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-reward_table(parents_own, paper.PARENTS["HalfCheetah"], [("parent 1", "first"), ("parent 2", "second")])
+section.parents_table(config, results, "HalfCheetah")
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-before = summaries.eval_table(results, ARMS, "eval_before")
-before_table(before)
+section.before_table(config, results)
 
 # %% [markdown]
 # ## Retraining curves (the paper's "Retraining curves for HalfCheetah environment")
@@ -119,9 +113,8 @@ before_table(before)
 # intervals (± 1.96 standard errors across seeds).
 
 # %%
-grid, curves = summaries.curves_by_arm(results)
-fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain")
+fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
+ax = fig.axes[0]
 ax.set_title(f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)")
 plt.show()
 
@@ -129,10 +122,7 @@ plt.show()
 # ## Table V (HalfCheetah column): after retraining
 
 # %%
-after = summaries.eval_table(results, ARMS, "eval_after")
-reward_table(after, paper.RETRAINED["HalfCheetah"],
-             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
-              ("naive averaging", "naive averaging")])
+section.after_table(config, results, "HalfCheetah")
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest mean reward and lowest standard
@@ -193,6 +183,9 @@ pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": dis
 # cross-task notebook shows the same rows).
 
 # %%
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+before = summaries.eval_table(results, ARMS, "eval_before")
+trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "

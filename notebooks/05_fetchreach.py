@@ -41,11 +41,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, kinematics, paper, protocol, render, summaries, sweep, tasks
+from renaissance import claims, kinematics, paper, protocol, render, section, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, before_table, config_table, plot_bands, plot_frames,
-                                plot_goal_regions, plot_reach, protocol_reading, protocol_tables,
-                                reward_table, throughput_tables)
+from renaissance.report import (architecture_table, config_table, plot_bands, plot_frames, plot_goal_regions,
+                                plot_reach, protocol_reading, protocol_tables, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -95,10 +94,7 @@ plt.show()
 # the whole protocol with tiny budgets.
 
 # %%
-results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
-assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(results)}; trainer: {trainers}")
+results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -107,15 +103,13 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete: seeds {list(result
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-reward_table(parents_own, paper.PARENTS["FetchReach"], [("parent 1", "first"), ("parent 2", "second")])
+section.parents_table(config, results, "FetchReach")
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-before = summaries.eval_table(results, ARMS, "eval_before")
-before_table(before, digits=2)
+section.before_table(config, results, digits=2)
 
 # %% [markdown]
 # ## Retraining curves
@@ -124,9 +118,8 @@ before_table(before, digits=2)
 # intervals (± 1.96 standard errors across seeds).
 
 # %%
-grid, curves = summaries.curves_by_arm(results)
-fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
+fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
+ax = fig.axes[0]
 ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
 ax.legend(fontsize=8)
 ax.set_title(f"FetchReach, retraining on the new domain ({len(results)} seeds)")
@@ -136,10 +129,7 @@ plt.show()
 # ## Table V (FetchReach column): after retraining
 
 # %%
-after = summaries.eval_table(results, ARMS, "eval_after")
-reward_table(after, paper.RETRAINED["FetchReach"],
-             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
-              ("naive averaging", "naive averaging")])
+section.after_table(config, results, "FetchReach")
 
 # %% [markdown]
 # Success rates (the env's `is_success` at an episode's end), beside the returns: the share of the
@@ -234,6 +224,9 @@ for k, (label, g) in enumerate(groups.items()):
 # cross-task notebook shows the same rows).
 
 # %%
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+before = summaries.eval_table(results, ARMS, "eval_before")
+trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
 print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
       f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "

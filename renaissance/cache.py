@@ -35,6 +35,16 @@ def results_dir() -> Path:
 PAPER_TASKS = ("reacher", "walker2d", "halfcheetah", "fetchreach", "mnist")
 
 
+def shown_path(path: Path) -> str:
+    """``path`` as a notebook prints it: relative to the repository when inside it (no machine's
+    absolute paths in committed outputs), else as it is."""
+    path = Path(path)
+    try:
+        return str(path.resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        return str(path)
+
+
 def runs_dir() -> Path:
     """Where a task of one's own writes: ``$RENAISSANCE_RUNS`` if set, else ``<data>/runs`` (ignored
     by git), apart from the paper's committed results."""

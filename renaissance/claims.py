@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from . import paper, summaries, verdicts
-from .protocol import ARMS
+from .protocol import ARMS, TaskConfig
 from .verdicts import CONTRADICTED, INCONCLUSIVE, PARTLY, REPRODUCED, Decision
 
 VERDICTS = (REPRODUCED, PARTLY, INCONCLUSIVE, CONTRADICTED)
@@ -124,13 +124,18 @@ def _ot_against_naive(section: str, results: summaries.Results) -> list[Claim]:
     """The method's premise, "naive policy averaging ... is ineffective" (Sec. III): OT fusion
     against naive averaging on the new domain, before and after retraining."""
     naive = paper.RETRAINED[section]["naive averaging"][0]
+    before, after = _ot_against_naive_claims(section, results)
+    return [before, replace(after, paper=f"naive averaging {naive:.2f}, the lowest of Table V")]
+
+
+def _ot_against_naive_claims(section: str, results: summaries.Results) -> list[Claim]:
     return [
         _claim(section, "OT fusion starts above naive averaging on the new domain (before retraining)",
                "naive averaging is ineffective (Sec. III)",
                verdicts.compare(_per_arm(results, "eval_before", names=("fused", "naive averaging")), "fused",
                                 ["naive averaging"])),
         _claim(section, "the OT-fused agent ends above the naive-averaging agent after retraining",
-               f"naive averaging {naive:.2f}, the lowest of Table V",
+               "naive averaging is ineffective (Sec. III)",
                verdicts.compare(_per_arm(results, "eval_after", names=("fused", "naive averaging")), "fused",
                                 ["naive averaging"])),
     ]
@@ -179,14 +184,15 @@ def _consistent(section: str, results: summaries.Results, threshold: float) -> C
                   "high consistent performance", _with_per_seed(verdicts.share(hits), texts))
 
 
-def _less_compute(section: str, results: summaries.Results) -> Claim:
+def _less_compute(section: str, results: summaries.Results,
+                  rivals: Sequence[str] = RETRAINED_FROM_SCRATCH_OR_PARENTS) -> Claim:
     """The abstract's "requiring less time and computational resources than either retraining the
     parent policies or training a new policy from scratch". Per seed and rival, the level is the
     rival's final return (its curve's end, ``summaries.curve_end``); the claim holds in a seed when
     the fused curve reaches that level in fewer steps than the rival's own curve first does. The
     per-seed text is the fused arm's steps as a share of the rival's."""
     parts = []
-    for rival in RETRAINED_FROM_SCRATCH_OR_PARENTS:
+    for rival in rivals:
         level = summaries.curve_end(results, rival)
         hits, texts = [], []
         for r, lv in zip(results.values(), level):
@@ -199,7 +205,7 @@ def _less_compute(section: str, results: summaries.Results) -> Claim:
     return _claim(section, "the fused start reaches each rival's final return in fewer steps than the rival does "
                   "(less time and compute than retraining a parent or training anew)",
                   "less time and computational resources (abstract)", *parts,
-                  labels=tuple(f"vs {a}" for a in RETRAINED_FROM_SCRATCH_OR_PARENTS))
+                  labels=tuple(f"vs {a}" for a in rivals))
 
 
 def reacher(results: summaries.Results, threshold: float = 15.0) -> list[Claim]:
@@ -346,6 +352,29 @@ def mnist(results: list[dict[str, Any]]) -> list[Claim]:
     ]
 
 
+def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
+    """The claims any task can be held to, by the same rule, labelled with the task's name: the
+    fused agent ends highest (against every other arm, an "original k" per parent), OT fusion
+    against naive averaging before and after retraining, the compute claim against training anew
+    and each retrained parent, and, when the task states a ``threshold``, that the fused agent's
+    curve ends above it and stays there once past it."""
+    from .protocol import arms_of
+
+    name, arms = config.name, arms_of(config)
+    rivals = [a for a in arms if a != "fused" and not a.startswith("one-shot: ")]
+    originals = [a for a in arms if a.startswith("original ")]
+    out = [_claim(name, "the fused agent has the highest mean reward after retraining", "—",
+                  verdicts.compare(_per_arm(results, "eval_after", names=arms), "fused", rivals)),
+           *(replace(c, section=name, paper="—") for c in _ot_against_naive_claims(name, results))]
+    out.append(replace(_less_compute(name, results, ("new", *originals)), section=name, paper="—"))
+    if config.threshold is not None:
+        end = summaries.curve_end(results, "fused")
+        out.append(_claim(name, f"the fused agent's training curve ends above {config.threshold:g}", "—",
+                          _with_per_seed(verdicts.share(end > config.threshold), [f"{e:.4g}" for e in end])))
+        out.append(replace(_consistent(name, results, config.threshold), paper="—"))
+    return out
+
+
 SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah, "fetchreach": fetchreach}
 
 
@@ -426,7 +455,7 @@ def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict
 
 
 __all__ = ["ABOUT", "CONTRADICTED", "Claim", "INCONCLUSIVE", "PARTLY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "summary",
-           "compare_protocols", "counts", "fetchreach", "halfcheetah", "halfcheetah_kinematics", "mnist", "reacher",
+           "compare_protocols", "counts", "fetchreach", "for_task", "halfcheetah", "halfcheetah_kinematics", "mnist", "reacher",
            "rows", "score", "seeds_needed_table", "side_by_side", "table", "walker2d"]
 
 

@@ -17,6 +17,8 @@ without dithering, so a 1000-step Walker2d episode at a frame per 3 steps takes 
 """
 from __future__ import annotations
 
+import os
+
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -79,6 +81,9 @@ def render_episode(model: PPO, env_id: str, env_kwargs: dict[str, Any], seed: in
 
 
 def _render_episode(model, env_id, env_kwargs, seed, stats, every, before) -> Frames:
+    # gymnasium's classic-control envs draw with pygame: headless SDL, no sound device to look for
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     env = make_env(env_id, env_kwargs, render_mode="rgb_array")
     for s in before:
         for _ in play_episode(env, model, s, stats):

@@ -222,8 +222,9 @@ def plot_reach(ax: plt.Axes, reach: Mapping[int, Mapping[str, Mapping[str, float
 # Section notebooks: the tables every RL section shows
 # ---------------------------------------------------------------------------
 
-def architecture_table(config, paper_name: str) -> "pd.DataFrame":
-    """Table I's column for ``paper_name`` beside our actor's and critic's widths (input, hidden..., output)."""
+def architecture_table(config, paper_name: str | None = None) -> "pd.DataFrame":
+    """Our actor's and critic's widths (input, hidden..., output), beside Table I's column for
+    ``paper_name`` when it is one of the paper's tasks (``paper.ARCHITECTURE``)."""
     import pandas as pd
 
     from . import paper
@@ -233,12 +234,19 @@ def architecture_table(config, paper_name: str) -> "pd.DataFrame":
 
     model = new_ppo(config.ppo, make_env(config.env_id, kw(config.new_kwargs)), seed=0)
     widths = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
-    return pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE[paper_name], "ours, actor": widths(actor_layers(model)),
-                         "ours, critic": widths(critic_layers(model))}, index=["input", "hidden 1", "hidden 2", "output"])
+    actor, critic = widths(actor_layers(model)), widths(critic_layers(model))
+    index = ["input", *(f"hidden {k}" for k in range(1, len(actor) - 1)), "output"]
+    table = {"ours, actor": actor}
+    if paper_name in paper.ARCHITECTURE and len(paper.ARCHITECTURE[paper_name]) == len(actor):
+        table = {"paper (Table I)": list(paper.ARCHITECTURE[paper_name]), **table}
+    critic = critic + [None] * (len(actor) - len(critic))  # the critic's output is one value
+    return pd.DataFrame({**table, "ours, critic": critic[:len(actor)]}, index=index)
 
 
 def coefficients_table(config) -> "pd.DataFrame":
-    """The power coefficient in force on each joint of each domain, read from the simulator after a reset."""
+    """The power coefficient in force on each joint of each domain, read from the simulator after a
+    reset (the locomotion envs of ``renaissance.envs``); for an env without power coefficients,
+    each domain's keyword arguments as they reach the env."""
     import pandas as pd
 
     from .protocol import make_env
@@ -247,6 +255,9 @@ def coefficients_table(config) -> "pd.DataFrame":
     for title, kwargs in config.domains().items():
         env = make_env(config.env_id, kwargs)
         env.reset(seed=0)
+        if not hasattr(env.unwrapped, "power_coefficients"):
+            env.close()
+            return pd.DataFrame({t: {k: repr(v) for k, v in kw.items()} for t, kw in config.domains().items()})
         table[title] = env.unwrapped.power_coefficients()
         env.close()
     return pd.DataFrame(table).round(2)  # 140 x 4/3 = 186.67
