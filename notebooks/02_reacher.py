@@ -43,11 +43,11 @@ import pandas as pd
 from scipy.stats import mannwhitneyu
 from IPython.display import Markdown, display
 
-from renaissance import claims, paper, protocol, render, summaries, sweep, tasks, training
+from renaissance import claims, paper, protocol, render, section, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (config_table, plot_bands, plot_domains, plot_frames, protocol_reading,
-                                protocol_tables, reward_table)
+                                protocol_tables)
 from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.scale import SCALES
 
@@ -117,10 +117,7 @@ print("share of the 300 targets beyond the arm's reach: " + ", ".join(f"{t} {v:.
 # runs the whole protocol with tiny budgets.
 
 # %%
-results = sweep.run_sweep(config, SCALE) if TRAIN_MISSING else sweep.load_results(config, SCALE)
-assert results, "no finished seed to show: run with RENAISSANCE_TRAIN_MISSING=1"
-print(f"{len(results)} of {len(config.seeds)} seeds complete: "
-      f"seeds {list(results)}")
+results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -129,17 +126,14 @@ print(f"{len(results)} of {len(config.seeds)} seeds complete: "
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-reward_table(parents_own, paper.PARENTS["Reacher"], [("parent 1", "first"), ("parent 2", "second")])
+section.parents_table(config, results, "Reacher")
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 # The same 10 evaluation episodes (targets in quadrants 1 and 2) for every arm of a seed.
 
 # %%
-before = summaries.eval_table(results, ARMS, "eval_before")
-pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± {v['episode_std']:.2f}",
-                    "std across seeds": f"{v['seed_std']:.2f}"} for arm, v in before.items()}).T
+section.before_table(config, results, digits=2)
 
 # %% [markdown]
 # ## Retraining curves
@@ -148,10 +142,8 @@ pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.2f} ± 
 # bands 95% normal intervals (± 1.96 standard errors across seeds).
 
 # %%
-grid, curves = summaries.curves_by_arm(results)
-fig, ax = plt.subplots(figsize=(9, 4.5))
-plot_bands(ax, grid, curves, "mean training-episode reward", "timesteps on the new domain", threshold=config.threshold)
-ax.set_title(f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)")
+fig = section.plot_curves(config, results, f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)",
+                          threshold_label="the paper's threshold")
 plt.show()
 
 # %% [markdown]
@@ -159,10 +151,7 @@ plt.show()
 # 10 deterministic evaluation episodes per seed, the same episodes for every arm.
 
 # %%
-after = summaries.eval_table(results, ARMS, "eval_after")
-reward_table(after, paper.RETRAINED["Reacher"],
-             [("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
-              ("naive averaging", "naive averaging")])
+section.after_table(config, results, "Reacher")
 
 # %% [markdown]
 # ## The speed claim
@@ -201,7 +190,9 @@ for pick in render.representative_episodes(results, "fused"):
 # First the evidence, computed from the numbers above:
 
 # %%
-paper_v = paper.RETRAINED["Reacher"]
+parents_own = summaries.eval_table(results, PARENTS, "eval_own")
+before = summaries.eval_table(results, ARMS, "eval_before")
+after = summaries.eval_table(results, ARMS, "eval_after")
 best = max(ARMS, key=lambda a: after[a]["mean"])
 steadiest = min(ARMS, key=lambda a: after[a]["episode_std"])
 fused_by = [s is not None and s <= claim["fused_steps"] for s in reach["fused"]]
@@ -312,6 +303,7 @@ pd.DataFrame(comparison).T.rename(columns={"mean a": "SB3 loop", "mean b": "popu
 
 # %%
 if pop_results:
+    grid, curves = summaries.curves_by_arm(results)
     _, pop_curves = summaries.curves_by_arm(pop_results)
     fig, axes = plt.subplots(1, len(ARMS), figsize=(16, 3.2), sharey=True)
     for ax, arm in zip(axes, ARMS):
