@@ -270,3 +270,14 @@ pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)
 
 # %%
 FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results), claims.mnist(published))))
+
+# %% [markdown]
+# **Reading the two protocols** (5 seeds each; the tables above are the evidence).
+#
+# - The author's set-up trains worse models: test losses of about 5 % against our 3 %, closer to
+#   the paper's 8-10 % but still below them, and accuracies a few tenths of a percent lower. Its
+#   parents are as accurate as ours on their own tasks.
+# - It changes no verdict. Under both protocols the arms end within a few tenths of a percent of
+#   each other, the fused model is not decidedly ahead of the retrained parents (Table III is
+#   inconclusive under both), and every arm meets the speed thresholds by epoch 2. The paper's
+#   Table III ranking does not come from the training set-up its notebook shows.

@@ -280,6 +280,24 @@ if published:
 display(Markdown(protocol_reading("Reacher", results, published)))
 
 # %% [markdown]
+# **Reading the change** (5 seeds each; the tables above are the evidence, and where they
+# disagree with this paragraph, they win).
+#
+# - *Parents*: weaker under the paper's protocol (13.98 and 14.76 against 17.69 and 15.78), and
+#   further from the paper's 20.10 and 19.57: the shared initialisation and PPO seed do not explain
+#   the paper's stronger parents.
+# - *Table V*: the fused agent's mean is all but unchanged (15.57 against 15.64), and so is naive
+#   averaging's. What moves is the new agent: it learns the two-quadrant task in most seeds under
+#   the paper's protocol (13.93 against 2.87). Both are fresh networks trained alike; only their
+#   seeds differ, so with 5 seeds the new arm is mostly seed luck. Under both protocols the
+#   fused agent's lead over the arms that learn is small and undecided.
+# - *Verdicts*: the speed claim (15 by 200k steps) is reproduced under ours and undecided under
+#   the paper's (4 of 5 seeds); consistency is contradicted under the paper's (the
+#   fused curve dips below 15 in every seed) and undecided under ours; OT fusion's better start
+#   than naive averaging is reproduced under ours only. The paper's own protocol makes its
+#   Reacher claims no more true than ours does.
+
+# %% [markdown]
 # ## Appendix: the population trainer against SB3's loop
 # `renaissance.population` trains a seed's two parents, then its five arms, in lockstep in one
 # process: the same PPO per agent (its tests check losses, clipped gradients and Adam steps

@@ -312,6 +312,23 @@ if published:
 display(Markdown(protocol_reading("FetchReach", results, published)))
 
 # %% [markdown]
+# **Reading the change** (5 seeds each; the tables above are the evidence, and where they
+# disagree with this paragraph, they win).
+#
+# - *The dense reward is what matters.* Under it both parents learn in every seed (-0.49 and
+#   -1.53 on their own regions), so the failure mode of our sparse-reward sweep, a parent 1 that
+#   never finds the goal and drags every arm built on it to -50, is gone. The paper's parents
+#   (-2.69 and -1.48) look like these, not like ours: further evidence that its FetchReach ran
+#   the dense reward.
+# - *Speed and consistency*: with working parents, the fused agent is above -2.5 by 25k steps in
+#   every seed and stays there (both reproduced), where under ours both were undecided or
+#   contradicted. "The next best needs about 100k" is contradicted under both: here the retrained
+#   parent 1 is above -2.5 from its first 5k steps.
+# - *Table V*: every arm ends within a few hundredths of a reward of the others, so "the fused
+#   agent ends highest" stays inconclusive; our arms end far closer to the goal than the paper's
+#   (-5 to -8), whose evaluation we cannot reconstruct.
+
+# %% [markdown]
 # ## Appendix: throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured

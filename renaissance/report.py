@@ -381,8 +381,9 @@ def protocol_reading(section: str, ours, published, digits: int = 2) -> str:
         f"{f(paper.PARENTS[section]['second'][0])}).",
         "- *Table V*, as published against ours: " + "; ".join(
             f"{a} {f(after['published'][a]['mean'])} ({f(after['ours'][a]['mean'])})" for a in ARMS) + ".",
-        f"- The arm ending highest is **{best['published']}** under the paper's protocol and **{best['ours']}** under "
-        f"ours; the paper's is the fused agent ({f(paper_fused)}), which here ends at "
+        f"- The highest mean over seeds is **{best['published']}**'s under the paper's protocol and **{best['ours']}**'s "
+        f"under ours (a description: whether an arm is decidedly ahead is the claims table's verdict); the paper's "
+        f"highest is the fused agent ({f(paper_fused)}), which here ends at "
         f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
     ]
     return "\n".join(lines)
