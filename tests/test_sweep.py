@@ -177,7 +177,7 @@ def test_execute_needs_no_filesystem_and_store_marks_done_last(results_root, tmp
     job = Job(task, "test", 0, "parent 1")
     sweep.store(job, result, artifact)
     assert job.done and (job.dir / "model.zip").read_bytes() == artifact.files["model.zip"]
-    with pytest.raises(ValueError, match="needs the artifacts of both parents"):
+    with pytest.raises(ValueError, match="needs the artifacts of all 2 parents"):
         sweep.execute(Job(task, "test", 0, "fused"), None)
 
 
