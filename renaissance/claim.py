@@ -1,8 +1,8 @@
 """A claim and the evidence it rests on: the ``Claim`` row, the kinds of claim any task can be held
 to (OT against naive averaging, consistency, the compute claim: ``for_task``), and their tables.
 
-``renaissance.claims`` builds the paper's own claims from these (and re-exports the tables); every claim is scored by the one
-rule of ``renaissance.verdicts``.
+``renaissance.claims`` builds the paper's own claims from these (and re-exports the tables);
+every claim is scored by the one rule of ``renaissance.verdicts``.
 """
 from __future__ import annotations
 
