@@ -43,14 +43,17 @@ def run(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_opti
     return results
 
 
+def _reward_table(results: summaries.Results, names: tuple[str, ...], key: str, paper_rows: dict,
+                  paper_names: dict[str, str], paper_section: str | None) -> pd.DataFrame:
+    table = reward_table(summaries.eval_table(results, names, key), paper_rows.get(paper_section, {}),
+                         [(n, paper_names.get(n, "—")) for n in names])
+    return table if paper_section else table.drop(columns="paper")
+
+
 def parents_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None) -> pd.DataFrame:
     """Table IV: each parent on its own variant, "mean ± episode std", the std across seeds, the
     seeds; the paper's column when ``paper_section`` names one of its tables' columns."""
-    parents = parents_of(config)
-    paper_rows = paper.PARENTS.get(paper_section, {}) if paper_section else {}
-    table = reward_table(summaries.eval_table(results, parents, "eval_own"), paper_rows,
-                         [(p, PAPER_PARENT_ROWS.get(p, "—")) for p in parents])
-    return table if paper_section else table.drop(columns="paper")
+    return _reward_table(results, parents_of(config), "eval_own", paper.PARENTS, PAPER_PARENT_ROWS, paper_section)
 
 
 def before_table(config: TaskConfig, results: summaries.Results, digits: int = 1) -> pd.DataFrame:
@@ -60,11 +63,7 @@ def before_table(config: TaskConfig, results: summaries.Results, digits: int = 1
 
 def after_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None) -> pd.DataFrame:
     """Table V: every arm after retraining on the new domain, as ``parents_table``."""
-    arms = arms_of(config)
-    paper_rows = paper.RETRAINED.get(paper_section, {}) if paper_section else {}
-    table = reward_table(summaries.eval_table(results, arms, "eval_after"), paper_rows,
-                         [(a, PAPER_ARM_ROWS.get(a, "—")) for a in arms])
-    return table if paper_section else table.drop(columns="paper")
+    return _reward_table(results, arms_of(config), "eval_after", paper.RETRAINED, PAPER_ARM_ROWS, paper_section)
 
 
 def plot_curves(config: TaskConfig, results: summaries.Results, title: str | None = None,

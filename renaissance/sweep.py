@@ -91,10 +91,10 @@ def write_config(task: TaskConfig, scale: str) -> Path:
     """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
     what made it (``list_runs`` reads it)."""
     path = sweep_dir(task, scale) / "config.json"
-    record = {"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale, "key": task.key(),
-              "config": dataclasses.asdict(task)}
-    if not path.exists() or cache.read_json(path) != json.loads(json.dumps(record, default=str)):
-        cache.atomic_write_json(path, json.loads(json.dumps(record, default=str)))
+    record = json.loads(json.dumps({"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale,
+                                    "key": task.key(), "config": dataclasses.asdict(task)}, default=str))
+    if not path.exists() or cache.read_json(path) != record:
+        cache.atomic_write_json(path, record)
     return path
 
 
@@ -110,15 +110,15 @@ def list_runs() -> list[dict[str, Any]]:
             seeds = sorted(d.glob("seed*"))
             config = cache.read_json(d / "config.json") if (d / "config.json").exists() else {}
             fields = config.get("config", {})
-            # a seed's jobs: its parents and arms (from config.json; without it, the paper's seven)
-            per_seed = (len(fields.get("parent_kwargs", ())) * 2 + 3 + len(fields.get("extra_arms", ()))) if fields else 7
+            # a seed's jobs: N parents, then arms_of's new, fused, N originals, naive averaging and extras
+            n_parents = len(fields.get("parent_kwargs", ())) or len(protocol.PARENTS)
+            per_seed = 2 * n_parents + 3 + len(fields.get("extra_arms", ()))
             finished = {s: sum((j / "result.json").exists() for j in s.iterdir() if j.is_dir()) for s in seeds}
             # MNIST keeps a seed's whole run in one result.json: one job a seed
             whole = {s for s in seeds if (s / "result.json").exists()}
-            done = [s for s in seeds for _ in range(finished[s] + (s in whole))]
             complete = [s for s in seeds if s in whole or finished[s] >= per_seed]
             out.append({"task": d.parent.parent.name, "scale": d.parent.name, "key": d.name,
-                        "seeds complete": len(complete), "jobs finished": len(done),
+                        "seeds complete": len(complete), "jobs finished": sum(finished.values()) + len(whole),
                         "config": config.get("class", "—"), "folder": str(d)})
     return out
 

@@ -379,7 +379,7 @@ def test_three_parents_train_fuse_and_retrain_with_an_original_arm_each(results_
         results = sweep.run_sweep(three, "test", executor=ex, max_workers=1, progress=False)
     jobs = results[0]
     assert set(jobs) == set(protocol.parents_of(three) + protocol.arms_of(three))
-    assert jobs["parent 3"]["env_kwargs"] == {"quadrants": [3]} or jobs["parent 3"]["env_kwargs"] == {"quadrants": (3,)}
+    assert jobs["parent 3"]["env_kwargs"] == {"quadrants": [3]}  # read back from result.json
     # "original 3" starts from parent 3: before retraining it plays parent 3's new-domain episodes
     assert jobs["original 3"]["eval_before"] == jobs["parent 3"]["eval_new"]
     assert protocol.seed_of(0, "parent 3") == 3 and protocol.original_index("original 3") == 2
