@@ -188,7 +188,7 @@ def mnist(results: list[dict[str, Any]]) -> list[Claim]:
     test = {k: {a: np.array([100 * r["arms"][a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
     rivals = [a for a in arms if a != "fused"]
     c = paper.MNIST_CLAIM
-    reach = mn.epochs_tomake(results, c["train_acc"], c["val_acc"])
+    reach = mn.epochs_to_claim(results, c["train_acc"], c["val_acc"])
     fused_by = [e is not None and e <= c["fused_epochs"] for e in reach["fused"]]
     next_best = [min((e for a in rivals if (e := reach[a][i]) is not None), default=None) for i in range(len(results))]
     conf = [np.asarray(r["arms"]["fused"]["test"]["confusion"]) for r in results]

@@ -161,3 +161,21 @@ def test_seeds_needed_is_listed_for_undecided_claims_only():
     assert set(needed["claim"]) == undecided and undecided
     for n in needed["seeds needed"]:
         assert n.startswith("more than") or SEEDS < int(n) <= verdicts.MAX_SEEDS
+
+
+@pytest.mark.parametrize("section", ["mnist", *claims.SECTIONS])
+def test_every_section_scores_its_committed_full_results(section):
+    """Each section's claims function runs on the committed full-scale results (the notebooks' and
+    06's path), and every row carries one of the rule's verdicts."""
+    from renaissance import mnist, sweep, tasks
+
+    if section == "mnist":
+        results = mnist.run_sweep(mnist.MnistConfig.for_scale("full"), "full")
+        rows = claims.mnist(results)
+    else:
+        config = tasks.task_config(section, "full")
+        results = sweep.load_results(config, "full")
+        if not results:
+            pytest.skip(f"no committed full results for {section}")
+        rows = claims.score(section, results, config.threshold)
+    assert rows and all(r.verdict in claims.VERDICTS for r in rows)
