@@ -1,6 +1,6 @@
 # Two commands do all the set-up (see README.md):
 #   make reproduce   execute every notebook in place (RENAISSANCE_SCALE=full unless set)
-#   make test        unit tests, then every notebook under nbmake at smoke scale
+#   make test        every notebook under nbmake at smoke scale, the unit tests beside them
 # Both create .venv/ from environment.lock when it is missing or older than the lock.
 
 PYTHON ?= python3.11
@@ -33,6 +33,7 @@ reproduce: data
 	  RENAISSANCE_SCALE=$(SCALE) RENAISSANCE_PROGRESS=0 $(PY) tools/execute_notebook.py $$nb || exit 1; \
 	done
 
+# Two workers (pytest-xdist): the notebooks in order in one (notebooks/conftest.py), the unit tests
+# beside them in the other. The notebooks come first so their chain starts at once.
 test: data
-	$(PY) -m pytest tests
-	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest --nbmake --nbmake-timeout=1200 notebooks
+	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest -n 2 --dist loadgroup --nbmake --nbmake-timeout=1200 notebooks tests
