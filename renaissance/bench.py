@@ -36,9 +36,10 @@ import stable_baselines3
 import torch
 from stable_baselines3.common.utils import obs_as_tensor
 
-from .protocol import TaskConfig, kw, make_env, make_vec_env
+from .episodes import make_env, make_vec_env
+from .protocol import TaskConfig, kw
 from .population import Population
-from .training import exact_speedups, new_ppo
+from .training import exact_speedups, new_ppo, one_thread
 
 
 class _Streams:
@@ -105,7 +106,13 @@ def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
     n = task.ppo.n_steps
     if steps < n or steps % n:
         raise ValueError(f"--steps must be a positive multiple of the rollout length n_steps={n}, got {steps}")
-    torch.set_num_threads(1)
+    with one_thread():  # one core, as a sweep's job runs; the caller's thread count comes back after
+        return _run_bench(task, steps, seed, populations, stock_populations)
+
+
+def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, ...],
+               stock_populations: tuple[int, ...]) -> dict[str, Any]:
+    n = task.ppo.n_steps
     load_before = os.getloadavg()[0]
     env_kwargs = kw(task.new_kwargs)
 

@@ -26,7 +26,8 @@ import numpy as np
 
 from . import cache
 from .envs.locomotion import joint_positions
-from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw, make_env, play_episode, rollout_observations
+from .episodes import make_env, play_episode, rollout_observations
+from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw
 from .sweep import job_dir, load_job_model
 
 VERSION = 1  # of the procedure; part of the cache file name

@@ -23,7 +23,8 @@ import torch
 from . import cache, mnist
 from .fusion import fuse
 from .policies import fuse_policies, merge_stats
-from .protocol import ONE_SHOT_VARIANTS, PARENTS, TaskConfig, eval_seed_of, evaluate, kw, one_shot_inputs
+from .episodes import evaluate
+from .protocol import ONE_SHOT_VARIANTS, PARENTS, TaskConfig, eval_seed_of, kw, one_shot_inputs
 from .sweep import job_dir, load_job_model
 
 VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.fuse_policies``

@@ -20,18 +20,17 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO
-from stable_baselines3.common.monitor import Monitor
-from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from . import cache
-from .policies import ObsStats, flatten_obs, fresh_optimizer, fuse_policies
+from .episodes import (Step, evaluate, evaluate_episodes, make_env, make_vec_env,  # noqa: F401  (re-exported)
+                       normalize_obs, play_episode, rollout_observations)
+from .policies import ObsStats, fresh_optimizer, fuse_policies
 from .training import PPOConfig, learn, new_ppo
 
 #: Parent-training jobs, and the retraining arms in the paper's order (Table V rows:
@@ -195,84 +194,8 @@ def kw(pairs: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------------
-# Environments and evaluation
+# A job's evaluations, the one-shot inputs, learning curves (episodes: renaissance.episodes)
 # ---------------------------------------------------------------------------
-
-def make_env(env_id: str, env_kwargs: dict[str, Any], render_mode: str | None = None) -> gym.Env:
-    """``gym.make`` of one of the project's registered variants."""
-    import renaissance.envs  # noqa: F401  (registers the variants)
-
-    return gym.make(env_id, render_mode=render_mode, **env_kwargs)
-
-
-def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, normalize: bool,
-                 stats: ObsStats | None = None) -> DummyVecEnv | VecNormalize:
-    """One Monitor-wrapped env in a DummyVecEnv (optionally VecNormalize, started from ``stats``)."""
-    venv = DummyVecEnv([lambda: Monitor(make_env(env_id, env_kwargs))])
-    venv.seed(seed)
-    if normalize:
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
-        if stats is not None:
-            stats.apply_to(venv)
-    return venv
-
-
-def normalize_obs(obs: np.ndarray | dict[str, np.ndarray], stats: ObsStats | None) -> np.ndarray | dict[str, np.ndarray]:
-    """What a VecNormalize with ``stats`` would feed the policy (``obs`` unchanged for None; a
-    Dict observation key by key)."""
-    if stats is None:
-        return obs
-    if stats.keys is not None:
-        return {k: np.clip((np.asarray(obs[k]) - m) / np.sqrt(v + stats.epsilon), -stats.clip_obs,
-                           stats.clip_obs).astype(np.float32) for k, (m, v) in stats.per_key().items()}
-    return np.clip((obs - stats.mean) / stats.std, -stats.clip_obs, stats.clip_obs).astype(np.float32)
-
-
-class Step(NamedTuple):
-    """One step of an episode: the observation acted on, the action, what the env returned."""
-    obs: Any
-    action: np.ndarray
-    reward: float
-    done: bool
-    info: dict[str, Any]
-    next_obs: Any
-
-
-def play_episode(env: gym.Env, model: PPO, seed: int, stats: ObsStats | None = None) -> Iterator[Step]:
-    """One deterministic episode of ``model`` (anything with SB3's ``predict``) in ``env``, reset
-    with ``seed``: its ``Step``s, one at a time."""
-    obs, _ = env.reset(seed=seed)
-    done = False
-    while not done:
-        action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
-        next_obs, reward, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-        yield Step(obs, action, float(reward), done, info, next_obs)
-        obs = next_obs
-
-
-def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-                      stats: ObsStats | None = None) -> tuple[list[float], list[float] | None]:
-    """Returns of ``episodes`` deterministic episodes (episode ``k`` is reset with ``seed + k``), and
-    each episode's final ``info["is_success"]`` where the env reports one (FetchReach), else None."""
-    env = make_env(env_id, env_kwargs)
-    returns, successes = [], []
-    for k in range(episodes):
-        total, info = 0.0, {}
-        for step in play_episode(env, model, seed + k, stats):
-            total, info = total + step.reward, step.info
-        returns.append(total)
-        if "is_success" in info:
-            successes.append(float(info["is_success"]))
-    env.close()
-    return returns, (successes if len(successes) == episodes else None)
-
-
-def evaluate(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-             stats: ObsStats | None = None) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes; episode ``k`` is reset with ``seed + k``."""
-    return evaluate_episodes(model, env_id, env_kwargs, episodes, seed, stats)[0]
-
 
 def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs: tuple[dict[str, Any], int]) -> dict[str, Any]:
     """``{name: returns}`` of each ``name=(env_kwargs, first seed)``, plus ``name_success`` where reported."""
@@ -282,17 +205,6 @@ def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs:
         if success is not None:
             out[f"{name}_success"] = success
     return out
-
-
-def rollout_observations(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-                         stats: ObsStats | None = None) -> np.ndarray:
-    """Raw observations ``(T, obs_dim)`` of ``episodes`` deterministic episodes of ``model`` (Dict
-    observations flattened as the policy reads them, ``policies.flatten_obs``)."""
-    env = make_env(env_id, env_kwargs)
-    out = [flatten_obs(step.obs, env.observation_space)
-           for k in range(episodes) for step in play_episode(env, model, seed + k, stats)]
-    env.close()
-    return np.asarray(out, dtype=np.float64)
 
 
 def one_shot_inputs(task: "TaskConfig", parents: list[tuple[PPO, ObsStats | None]]) -> np.ndarray:

@@ -27,8 +27,9 @@ import numpy as np
 from stable_baselines3 import PPO
 
 from .envs._pybullet import world_to_pixels
-from .policies import ObsStats
-from .protocol import eval_seed_of, make_env, normalize_obs, play_episode
+from .observations import ObsStats
+from .episodes import make_env, normalize_obs, play_episode
+from .protocol import eval_seed_of
 
 
 @dataclass
@@ -70,14 +71,10 @@ def render_episode(model: PPO, env_id: str, env_kwargs: dict[str, Any], seed: in
     episode into the next, so its ``k``-th episode replays exactly only after the ``k`` before it."""
     if every < 1:
         raise ValueError(f"every must be a positive number of steps, got {every}")
-    import torch
+    from .training import one_thread
 
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)  # as the sweeps evaluate: the same kernels give the same actions
-    try:
+    with one_thread():  # as the sweeps evaluate: the same kernels give the same actions
         return _render_episode(model, env_id, env_kwargs, seed, stats, every, before)
-    finally:
-        torch.set_num_threads(threads)
 
 
 def _render_episode(model, env_id, env_kwargs, seed, stats, every, before) -> Frames:

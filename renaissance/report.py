@@ -229,7 +229,8 @@ def architecture_table(config, paper_name: str | None = None) -> "pd.DataFrame":
 
     from . import paper
     from .policies import actor_layers, critic_layers
-    from .protocol import kw, make_env
+    from .episodes import make_env
+    from .protocol import kw
     from .training import new_ppo
 
     model = new_ppo(config.ppo, make_env(config.env_id, kw(config.new_kwargs)), seed=0)
@@ -249,7 +250,7 @@ def coefficients_table(config) -> "pd.DataFrame":
     each domain's keyword arguments as they reach the env."""
     import pandas as pd
 
-    from .protocol import make_env
+    from .episodes import make_env
 
     table = {}
     for title, kwargs in config.domains().items():
@@ -311,7 +312,7 @@ def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> 
     from matplotlib.patches import Rectangle
 
     from .envs.fetch import view_coordinates
-    from .protocol import make_env
+    from .episodes import make_env
 
     for ax, (title, kwargs) in zip(ax_row, config.domains().items()):
         env = make_env(config.env_id, kwargs)

@@ -16,25 +16,24 @@ have finished; every finished job stays on disk for the next run.
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import multiprocessing as mp
-import os
 import re
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import torch
 
 from . import cache, protocol
+from .executors import InlineExecutor, dask_executor, needs_this_process, worker_init
 from .progress import progress_bar
 from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
+from .training import one_thread
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
 
@@ -147,11 +146,12 @@ def load_job_model(task: TaskConfig, scale: str, seed: int, name: str, env=None)
 
 
 def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
-    """Run one job from its inputs alone (no filesystem): safe in any worker process or machine."""
-    torch.set_num_threads(1)  # one core per job; the executor provides the parallelism
-    if job.is_parent:
-        return protocol.train_parent(job.task, job.seed, job.name)
-    return protocol.retrain_arm(job.task, job.seed, job.name, parents)
+    """Run one job from its inputs alone (no filesystem): safe in any worker process or machine. It
+    runs on one torch thread (``training.one_thread``), and leaves the caller's thread count as it was."""
+    with one_thread():
+        if job.is_parent:
+            return protocol.train_parent(job.task, job.seed, job.name)
+        return protocol.retrain_arm(job.task, job.seed, job.name, parents)
 
 
 def store(job: Job, result: dict[str, Any], artifact: Artifact) -> None:
@@ -230,8 +230,12 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2) -> list[Unit]:
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
     """Run a unit's jobs from their inputs alone (no filesystem): SB3's loop for a single job of
     an "sb3" task, else the population trainer over all of them in lockstep (with a ballast
-    twin for a job alone, see ``MIN_POPULATION``)."""
-    torch.set_num_threads(1)
+    twin for a job alone, see ``MIN_POPULATION``), on one torch thread as ``execute``."""
+    with one_thread():
+        return _execute_unit(unit, inputs)
+
+
+def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
     if unit[0].task.trainer == "sb3":
         return [execute(j, inp) for j, inp in zip(unit, inputs)]
     from .population import Population
@@ -253,45 +257,6 @@ def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[
 
 class SweepError(RuntimeError):
     """Some jobs failed; every other job finished and is cached."""
-
-
-class InlineExecutor(Executor):
-    """An ``Executor`` that runs each call at once, in this process: a sweep with no worker
-    processes to start (what smoke-scale sweeps use, whose jobs take less time than a worker's
-    imports), or for configs and envs defined where no worker can import them."""
-
-    def submit(self, fn, /, *args, **kwargs) -> Future:
-        future: Future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as e:  # noqa: BLE001  (handed to the caller, as a pool would)
-            future.set_exception(e)
-        return future
-
-
-def needs_this_process(task: TaskConfig) -> str | None:
-    """Why ``task`` cannot run in spawned worker processes (None when it can): a config class or
-    an env defined in ``__main__`` (a notebook, a script run directly) does not exist in a fresh
-    interpreter, where pickle looks it up by module and name."""
-    if type(task).__module__ == "__main__":
-        return f"its config class {type(task).__name__} is defined in __main__"
-    import gymnasium as gym
-
-    import renaissance.envs  # noqa: F401  (what a worker registers before it makes the env)
-
-    try:
-        entry = gym.spec(task.env_id).entry_point
-    except gym.error.Error:
-        return None  # a "module:id" env, or an unknown one: the worker imports or fails on its own
-    module = entry.split(":")[0] if isinstance(entry, str) else getattr(entry, "__module__", "")
-    if module == "__main__":
-        return f"its env {task.env_id} is registered from __main__"
-    return None
-
-
-def _worker_init() -> None:
-    torch.set_num_threads(1)
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 def _needs(unit: Unit) -> set[Job]:
@@ -331,7 +296,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     own = executor is None
 
     def new_pool() -> Executor:
-        return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=_worker_init)
+        return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=worker_init)
 
     if own and pending:
         executor = new_pool()
@@ -427,30 +392,6 @@ def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, 
 def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
     """The seeds of ``task`` whose two parents are finished on disk (their arms may not be)."""
     return [s for s in task.seeds if all(Job(task, scale, s, p).done for p in parents_of(task))]
-
-
-@contextlib.contextmanager
-def dask_executor(address: str, n_workers: int = 2, connect_timeout: float = 30.0) -> Iterator[tuple[Executor, int]]:
-    """``(executor, threads)`` of a Dask cluster: ``address`` of a running scheduler
-    (``tcp://host:8786``, given up on after ``connect_timeout`` seconds), or ``"local"`` for a
-    ``LocalCluster`` of ``n_workers`` single-threaded worker processes on this machine. Closes
-    what it opened on exit."""
-    from distributed import Client, LocalCluster
-
-    with contextlib.ExitStack() as stack:
-        if address == "local":
-            cluster = stack.enter_context(LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                                       dashboard_address=None))
-            client = stack.enter_context(Client(cluster))
-        else:
-            try:
-                client = stack.enter_context(Client(address, timeout=connect_timeout))
-            except OSError as e:
-                raise ValueError(f"cannot reach a Dask scheduler at {address}: {e}") from e
-        threads = sum(client.nthreads().values())
-        if threads == 0:
-            raise ValueError(f"the Dask scheduler at {address} has no workers")
-        yield client.get_executor(), threads
 
 
 __all__ = [

@@ -95,6 +95,19 @@ def _in_inference_mode(fn):
 
 
 @contextlib.contextmanager
+def one_thread() -> Iterator[None]:
+    """torch on one intra-op thread inside the block, the caller's count restored after it. Every
+    sweep job trains and evaluates on one thread (the executor gives the parallelism), and the
+    thread count picks torch's kernels, so replays that must match a job run this way too."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+
+
+@contextlib.contextmanager
 def exact_speedups(model: PPO) -> Iterator[PPO]:
     """Within the block, ``model.learn`` runs faster and computes exactly what it would without.
 

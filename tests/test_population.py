@@ -43,8 +43,10 @@ def setup(config, seeds=(0, 1)):
     return pop, twins, buffer
 
 
-def assert_float_close(a, b, name, rel=2e-6):
-    """Equal to float32 rounding, relative to the tensor's own scale."""
+def assert_float_close(a, b, name, rel=1e-5):
+    """Equal to float32 rounding, relative to the tensor's own scale. The batched kernels and SB3's
+    round differently, and by how much depends on torch's thread count (one thread: about 2.5e-6
+    of the scale on a bias gradient), so the bound leaves room for a sum of a few hundred terms."""
     a, b = a.detach(), b.detach()
     scale = max(1e-12, b.abs().max().item())
     assert (a - b).abs().max().item() <= rel * scale + 1e-9, f"{name}: {(a - b).abs().max().item()} vs scale {scale}"

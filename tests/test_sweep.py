@@ -320,7 +320,16 @@ def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results
         raise AssertionError("a smoke-scale sweep must not start worker processes")
 
     monkeypatch.setattr(sweep, "ProcessPoolExecutor", no_pool)
-    results = sweep.run_sweep(TINY, "smoke", progress=False)
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        results = sweep.run_sweep(TINY, "smoke", progress=False)
+        # the jobs train on one thread, and the notebook that ran them keeps its own count
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
     assert set(results[0]) == set(PARENTS + ARMS)
     broken = dataclasses.replace(TINY, name="broken", parent_kwargs=((("quadrants", (5,)),), (("quadrants", (2,)),)))
     with pytest.raises(sweep.SweepError, match="broken seed 0 parent 1: ValueError: quadrants must be distinct"):
