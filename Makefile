@@ -33,7 +33,7 @@ reproduce: data
 	  RENAISSANCE_SCALE=$(SCALE) RENAISSANCE_PROGRESS=0 $(PY) tools/execute_notebook.py $$nb || exit 1; \
 	done
 
-# Two workers (pytest-xdist): the notebooks in order in one (notebooks/conftest.py), the unit tests
+# Two workers (pytest-xdist): the notebooks in order in one (conftest.py), the unit tests
 # beside them in the other. The notebooks come first so their chain starts at once.
 test: data
 	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest -n 2 --dist loadgroup --nbmake --nbmake-timeout=1200 notebooks tests

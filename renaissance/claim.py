@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import summaries, verdicts
-from .protocol import ARMS, TaskConfig
+from .protocol import ARMS, TaskConfig, arms_of
 from .verdicts import CONTRADICTED, INCONCLUSIVE, PARTLY, REPRODUCED, Decision
 
 VERDICTS = (REPRODUCED, PARTLY, INCONCLUSIVE, CONTRADICTED)
@@ -96,16 +96,24 @@ def with_per_seed(d: Decision, texts: Sequence[str]) -> Decision:
     return replace(d, per_seed=", ".join(texts))
 
 
+def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str,
+                 arms: Sequence[str] = ARMS) -> Claim:
+    """The fused arm's mean after retraining against every other arm of ``arms`` but the one-shot
+    ones, paired by seed."""
+    rivals = [a for a in arms if a != "fused" and not a.startswith("one-shot: ")]
+    return make(section, text, paper_says, verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals))
+
+
 def ot_against_naive(section: str, results: summaries.Results) -> list[Claim]:
     return [
         make(section, "OT fusion starts above naive averaging on the new domain (before retraining)",
-               "naive averaging is ineffective (Sec. III)",
-               verdicts.compare(per_arm(results, "eval_before", names=("fused", "naive averaging")), "fused",
-                                ["naive averaging"])),
+             "naive averaging is ineffective (Sec. III)",
+             verdicts.compare(per_arm(results, "eval_before", names=("fused", "naive averaging")), "fused",
+                              ["naive averaging"])),
         make(section, "the OT-fused agent ends above the naive-averaging agent after retraining",
-               "naive averaging is ineffective (Sec. III)",
-               verdicts.compare(per_arm(results, "eval_after", names=("fused", "naive averaging")), "fused",
-                                ["naive averaging"])),
+             "naive averaging is ineffective (Sec. III)",
+             verdicts.compare(per_arm(results, "eval_after", names=("fused", "naive averaging")), "fused",
+                              ["naive averaging"])),
     ]
 
 
@@ -124,8 +132,8 @@ def consistent(section: str, results: summaries.Results, threshold: float) -> Cl
         hits.append(kept >= STAYS)
         texts.append(f"{kept:.0%} of points after passing")
     return make(section, f"the fused agent's performance is consistent: once past {threshold:g}, it stays there "
-                  f"(at or above it at {STAYS:.0%} of the later points)",
-                  "high consistent performance", with_per_seed(verdicts.share(hits), texts))
+                f"(at or above it at {STAYS:.0%} of the later points)",
+                "high consistent performance", with_per_seed(verdicts.share(hits), texts))
 
 
 def less_compute(section: str, results: summaries.Results,
@@ -147,9 +155,9 @@ def less_compute(section: str, results: summaries.Results,
             texts.append("never" if mine is None else f"{mine / theirs:.0%}" if theirs else "—")
         parts.append(with_per_seed(verdicts.share(hits), texts))
     return make(section, "the fused start reaches each rival's final return in fewer steps than the rival does "
-                  "(less time and compute than retraining a parent or training anew)",
-                  "less time and computational resources (abstract)", *parts,
-                  labels=tuple(f"vs {a}" for a in rivals))
+                "(less time and compute than retraining a parent or training anew)",
+                "less time and computational resources (abstract)", *parts,
+                labels=tuple(f"vs {a}" for a in rivals))
 
 
 def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
@@ -158,19 +166,15 @@ def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
     against naive averaging before and after retraining, the compute claim against training anew
     and each retrained parent, and, when the task states a ``threshold``, that the fused agent's
     curve ends above it and stays there once past it."""
-    from .protocol import arms_of
-
     name, arms = config.name, arms_of(config)
-    rivals = [a for a in arms if a != "fused" and not a.startswith("one-shot: ")]
     originals = [a for a in arms if a.startswith("original ")]
-    out = [make(name, "the fused agent has the highest mean reward after retraining", "—",
-                  verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals)),
+    out = [highest_mean(name, results, "the fused agent has the highest mean reward after retraining", "—", arms),
            *(replace(c, section=name, paper="—") for c in ot_against_naive(name, results))]
     out.append(replace(less_compute(name, results, ("new", *originals)), section=name, paper="—"))
     if config.threshold is not None:
         end = summaries.curve_end(results, "fused")
         out.append(make(name, f"the fused agent's training curve ends above {config.threshold:g}", "—",
-                          with_per_seed(verdicts.share(end > config.threshold), [f"{e:.4g}" for e in end])))
+                        with_per_seed(verdicts.share(end > config.threshold), [f"{e:.4g}" for e in end])))
         out.append(replace(consistent(name, results, config.threshold), paper="—"))
     return out
 
@@ -242,4 +246,4 @@ def summary(claims: Sequence[Claim]) -> str:
             f"share of seeds); *inconclusive* means these seeds cannot tell, not that the claim fails.")
 
 
-__all__ = ["CONTRADICTED", "Claim", "INCONCLUSIVE", "PARTLY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts", "for_task", "less_compute", "make", "ot_against_naive", "per_arm", "rows", "seeds_needed_table", "side_by_side", "summary", "table", "with_per_seed"]
+__all__ = ["CONTRADICTED", "Claim", "INCONCLUSIVE", "PARTLY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts", "for_task", "highest_mean", "less_compute", "make", "ot_against_naive", "per_arm", "rows", "seeds_needed_table", "side_by_side", "summary", "table", "with_per_seed"]

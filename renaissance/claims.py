@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from . import paper, summaries, verdicts
-from .claim import (STAYS, VERDICTS, Claim, consistent, counts, for_task, less_compute, make, ot_against_naive,
-                    per_arm, rows, seeds_needed_table, side_by_side, summary, table, with_per_seed)
+from .claim import (STAYS, VERDICTS, Claim, consistent, counts, for_task, highest_mean, less_compute, make,
+                    ot_against_naive, per_arm, rows, seeds_needed_table, side_by_side, summary, table, with_per_seed)
 from .protocol import ARMS
 from .verdicts import CONTRADICTED, INCONCLUSIVE, PARTLY, REPRODUCED
 
@@ -31,17 +31,16 @@ ABOUT = 2.0
 
 
 def _highest_mean(section: str, results: summaries.Results) -> Claim:
-    return make(section, "Table V: the fused agent has the highest mean reward after retraining",
-                  f"fused {paper.RETRAINED[section]['fused'][0]:.2f}, the highest",
-                  verdicts.compare(per_arm(results, "eval_after"), "fused", RIVALS))
+    return highest_mean(section, results, "Table V: the fused agent has the highest mean reward after retraining",
+                        f"fused {paper.RETRAINED[section]['fused'][0]:.2f}, the highest")
 
 
 def _mean_and_std(section: str, results: summaries.Results) -> Claim:
     return make(section, "the fused agent has the highest mean and the lowest std of evaluation reward",
-                  f"fused {paper.RETRAINED[section]['fused'][0]:.2f} ± {paper.RETRAINED[section]['fused'][1]:.2f}",
-                  verdicts.compare(per_arm(results, "eval_after"), "fused", RIVALS),
-                  verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False),
-                  labels=("highest mean", "lowest std"))
+                f"fused {paper.RETRAINED[section]['fused'][0]:.2f} ± {paper.RETRAINED[section]['fused'][1]:.2f}",
+                verdicts.compare(per_arm(results, "eval_after"), "fused", RIVALS),
+                verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False),
+                labels=("highest mean", "lowest std"))
 
 
 def _ot_against_naive(section: str, results: summaries.Results) -> list[Claim]:
@@ -69,10 +68,10 @@ def _speed(section: str, results: summaries.Results, threshold: float) -> list[C
     near = [nb is not None and lo <= nb[0] <= hi for nb in next_best]
     return [
         make(section, f"the fused agent surpasses {threshold:g} rewards per episode by {by:,} timesteps", f"{by // 1000}k",
-               with_per_seed(verdicts.share(fused), ["never" if s is None else f"{s // 1000}k" for s in reach["fused"]])),
+             with_per_seed(verdicts.share(fused), ["never" if s is None else f"{s // 1000}k" for s in reach["fused"]])),
         make(section, f"the next best agent needs about {about:,} timesteps ({lo / 1000:g}k-{hi / 1000:g}k)",
-               f"{about // 1000}k",
-               with_per_seed(verdicts.share(near), ["never" if nb is None else f"{nb[1]} {nb[0] // 1000}k" for nb in next_best])),
+             f"{about // 1000}k",
+             with_per_seed(verdicts.share(near), ["never" if nb is None else f"{nb[1]} {nb[0] // 1000}k" for nb in next_best])),
     ]
 
 
@@ -82,8 +81,8 @@ def reacher(results: summaries.Results, threshold: float = 15.0) -> list[Claim]:
     return [
         _highest_mean("Reacher", results),
         make("Reacher", "Table V: the fused agent has the smallest episode std after retraining",
-               f"fused {paper.RETRAINED['Reacher']['fused'][1]:.2f}, the smallest",
-               verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False)),
+             f"fused {paper.RETRAINED['Reacher']['fused'][1]:.2f}, the smallest",
+             verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False)),
         *_speed("Reacher", results, threshold),
         consistent("Reacher", results, threshold),
         *_ot_against_naive("Reacher", results),
@@ -106,11 +105,11 @@ def walker2d(results: summaries.Results, threshold: float = 1000.0) -> list[Clai
     return [
         _highest_mean("Walker2d", results),
         make("Walker2d", f"the fused agent is the only one surpassing {threshold:g} per episode by the end of retraining",
-               "fused only", with_per_seed(verdicts.share(only), texts)),
+             "fused only", with_per_seed(verdicts.share(only), texts)),
         make("Walker2d", "the fused agent has the highest minimum, maximum and mean evaluation reward",
-               "fused, all three", *(verdicts.compare(per_arm(results, "eval_after", f), "fused", RIVALS, digits=0)
-                                     for f in (np.min, np.max, np.mean)),
-               labels=("min", "max", "mean")),
+             "fused, all three", *(verdicts.compare(per_arm(results, "eval_after", f), "fused", RIVALS, digits=0)
+                                   for f in (np.min, np.max, np.mean)),
+             labels=("min", "max", "mean")),
         consistent("Walker2d", results, threshold),
         *_ot_against_naive("Walker2d", results),
         less_compute("Walker2d", results),
@@ -128,9 +127,9 @@ def halfcheetah(results: summaries.Results) -> list[Claim]:
     return [
         _highest_mean("HalfCheetah", results),
         make("HalfCheetah", "the fused agent learns much faster than the new agent (whole-curve mean)", "faster",
-               verdicts.compare(speed, "fused", ["new"], digits=0)),
+             verdicts.compare(speed, "fused", ["new"], digits=0)),
         make("HalfCheetah", "the fused agent overtakes the parent agents by the end of retraining (curve end)",
-               "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0)),
+             "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0)),
         _mean_and_std("HalfCheetah", results),
         *_ot_against_naive("HalfCheetah", results),
         less_compute("HalfCheetah", results),
@@ -151,15 +150,15 @@ def halfcheetah_kinematics(motion: Mapping[int, Mapping[str, Mapping[str, float]
     like_new = [d["fused - new"] < min(d["fused - original 1"], d["fused - original 2"]) for d in dist]
     return [
         make("HalfCheetah", "the retrained parents keep the kinematics of their own training domain "
-               "(each retrained original closer to its parent's joint motion than the new agent)", "kept",
-               with_per_seed(verdicts.share(kept), [f"{d['original 1 - parent 1']:.2f}/{d['original 2 - parent 2']:.2f} "
-                                                     f"vs new {d['new - parent 1']:.2f}/{d['new - parent 2']:.2f}"
-                                                     for d in dist])),
+             "(each retrained original closer to its parent's joint motion than the new agent)", "kept",
+             with_per_seed(verdicts.share(kept), [f"{d['original 1 - parent 1']:.2f}/{d['original 2 - parent 2']:.2f} "
+                                                   f"vs new {d['new - parent 1']:.2f}/{d['new - parent 2']:.2f}"
+                                                   for d in dist])),
         make("HalfCheetah", "the fused agent shows the new domain's kinematics, as the new agent does "
-               "(fused closer to the new agent's joint motion than to either retrained original)", "as new",
-               with_per_seed(verdicts.share(like_new), [f"{d['fused - new']:.2f} vs "
-                                                         f"{min(d['fused - original 1'], d['fused - original 2']):.2f}"
-                                                         for d in dist])),
+             "(fused closer to the new agent's joint motion than to either retrained original)", "as new",
+             with_per_seed(verdicts.share(like_new), [f"{d['fused - new']:.2f} vs "
+                                                       f"{min(d['fused - original 1'], d['fused - original 2']):.2f}"
+                                                       for d in dist])),
     ]
 
 
@@ -197,26 +196,26 @@ def mnist(results: list[dict[str, Any]]) -> list[Claim]:
               "naive averaging": np.array([100 * r["fused_before_retraining"]["average"]["acc"] for r in results])}
     return [
         make("MNIST", "Table III: the fused model has the highest final test accuracy (%)",
-               f"fused {paper.MNIST_RETRAINED['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3)),
+             f"fused {paper.MNIST_RETRAINED['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3)),
         make("MNIST", "Table III: the fused model has the lowest final test loss (%)",
-               f"fused {paper.MNIST_RETRAINED['fused']['loss']} %",
-               verdicts.compare(test["loss"], "fused", rivals, larger=False, digits=3)),
+             f"fused {paper.MNIST_RETRAINED['fused']['loss']} %",
+             verdicts.compare(test["loss"], "fused", rivals, larger=False, digits=3)),
         make("MNIST", "the fused model passes 95 % training and 90 % validation accuracy after 2 epochs", "2 epochs",
-               with_per_seed(verdicts.share(fused_by), ["never" if e is None else f"epoch {e}" for e in reach["fused"]])),
+             with_per_seed(verdicts.share(fused_by), ["never" if e is None else f"epoch {e}" for e in reach["fused"]])),
         make("MNIST", "the next best model needs at least 4 epochs", "4 epochs",
-               with_per_seed(verdicts.share([e is None or e >= c["next_best_epochs"] for e in next_best]),
-                              ["never" if e is None else f"epoch {e}" for e in next_best])),
+             with_per_seed(verdicts.share([e is None or e >= c["next_best_epochs"] for e in next_best]),
+                            ["never" if e is None else f"epoch {e}" for e in next_best])),
         make("MNIST", "the fused model mainly predicts true positives and true negatives "
-               "(both rows of its normalised confusion matrix above one half)",
-               f"true-positive rate {tp}, false-positive rate {fp}",
-               with_per_seed(verdicts.share([m[0, 0] > 0.5 and m[1, 1] > 0.5 for m in conf]),
-                              [f"TPR {m[0, 0]:.3f} FPR {m[1, 0]:.3f}" for m in conf])),
+             "(both rows of its normalised confusion matrix above one half)",
+             f"true-positive rate {tp}, false-positive rate {fp}",
+             with_per_seed(verdicts.share([m[0, 0] > 0.5 and m[1, 1] > 0.5 for m in conf]),
+                            [f"TPR {m[0, 0]:.3f} FPR {m[1, 0]:.3f}" for m in conf])),
         make("MNIST", "OT fusion starts above naive averaging on the new task (test accuracy %, before retraining)",
-               "naive averaging is ineffective (Sec. III)", verdicts.compare(before, "fused", ["naive averaging"])),
+             "naive averaging is ineffective (Sec. III)", verdicts.compare(before, "fused", ["naive averaging"])),
         make("MNIST", "the OT-fused model ends above the naive-averaging model (test accuracy %, after retraining)",
-               "naive averaging is ineffective (Sec. III)",
-               verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused", ["naive averaging"],
-                                digits=3)),
+             "naive averaging is ineffective (Sec. III)",
+             verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused", ["naive averaging"],
+                              digits=3)),
     ]
 
 

@@ -27,9 +27,10 @@ import numpy as np
 from stable_baselines3 import PPO
 
 from .envs._pybullet import world_to_pixels
-from .observations import ObsStats
 from .episodes import make_env, normalize_obs, play_episode
+from .observations import ObsStats
 from .protocol import eval_seed_of
+from .training import one_thread
 
 
 @dataclass
@@ -71,8 +72,6 @@ def render_episode(model: PPO, env_id: str, env_kwargs: dict[str, Any], seed: in
     episode into the next, so its ``k``-th episode replays exactly only after the ``k`` before it."""
     if every < 1:
         raise ValueError(f"every must be a positive number of steps, got {every}")
-    from .training import one_thread
-
     with one_thread():  # as the sweeps evaluate: the same kernels give the same actions
         return _render_episode(model, env_id, env_kwargs, seed, stats, every, before)
 

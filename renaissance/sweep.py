@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-
 from . import cache, protocol
 from .executors import InlineExecutor, dask_executor, needs_this_process, worker_init
 from .progress import progress_bar
