@@ -13,7 +13,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "renaissance"
 #: line come last.
 LAYERS = (
     {"fusion", "cache", "progress", "scale", "paper", "verdicts", "training"},
-    {"observations", "mnist", "figures"},
+    {"observations", "mnist_data", "figures"},
+    {"mnist"},
     {"policies", "episodes"},
     {"protocol", "population"},
     {"tasks", "summaries", "render", "executors"},
