@@ -83,6 +83,22 @@ class HalfCheetahConfig(TaskConfig):
     new_kwargs: tuple = (("power_coefs", _cheetah(1.0, 1.0)),)
 
 
+
+#: A milder reading, for a sensitivity run (issue 16). The paper's Table IV puts its parent 2 (weak
+#: thighs and shins) at 2013.14 +/- 8.02, 89 % of its parent 1's 2258.43 and near its stock-robot new
+#: agent's 2244.47 (Table V): the paper's parent-2 robot ran nearly as well as the stock one. Under our
+#: 4/3, 2/3 reading our parent 2 scores about 1006, 41 % of our parent 1. The milder reading halves
+#: every change (legs x7/6 and feet x5/6 for parent 1, the reverse for parent 2). It is chosen from
+#: that ratio's direction only, the midpoint between ours and the stock robot, not fitted to a number.
+MILDER_HALFCHEETAH = ((("power_coefs", _cheetah(7 / 6, 5 / 6)),), (("power_coefs", _cheetah(5 / 6, 7 / 6)),))
+
+
+def halfcheetah_milder() -> HalfCheetahConfig:
+    """HalfCheetah with ``MILDER_HALFCHEETAH``'s parents (the new domain stays stock): a sensitivity
+    run of the coefficient reading, under its own cache key beside the section's results.
+    ``python -m renaissance sweep --config renaissance.tasks:halfcheetah_milder [--protocol published]``."""
+    return dataclasses.replace(HalfCheetahConfig(), parent_kwargs=MILDER_HALFCHEETAH)
+
 # FetchReach regions, in the default camera's view (renaissance.envs.fetch): h to the right, v up,
 # both in [-1, 1] over the stock goal cube. The paper gives no coordinates. Parent 1: "bottom left
 # of the workspace", the lower-left quadrant. Parent 2: "top right", the upper-right quadrant.
@@ -219,4 +235,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["load_config", "register_task", "PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "task_config"]
+__all__ = ["load_config", "register_task", "PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "MILDER_HALFCHEETAH", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "halfcheetah_milder", "task_config"]

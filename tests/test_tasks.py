@@ -30,6 +30,19 @@ def test_halfcheetah_config_follows_the_papers_words():
     assert (c.parent_steps, c.retrain_steps, c.eval_episodes) == (500_000, 500_000, 10)
 
 
+
+def test_the_milder_halfcheetah_reading_halves_every_change_under_its_own_key():
+    mild, ours = tasks.halfcheetah_milder(), tasks.HalfCheetahConfig()
+    for parent, (up, down) in zip(mild.parent_kwargs, ((7 / 6, 5 / 6), (5 / 6, 7 / 6))):
+        for joint, value in coefs(parent).items():
+            leg = "thigh" in joint or "shin" in joint
+            assert value == pytest.approx(HALFCHEETAH_JOINTS[joint] * (up if leg else down))
+    assert mild.new_kwargs == ours.new_kwargs and mild.name == ours.name == "halfcheetah"
+    assert len({mild.key(), ours.key(), tasks.task_config(mild, protocol="published").key()}) == 3
+    published = tasks.task_config(mild, protocol="published")  # the paper's episode end joins the milder parents
+    assert all(dict(kw(p))["episode_end"] == "pybulletgym" for p in published.parent_kwargs)
+    assert tasks.load_config("renaissance.tasks:halfcheetah_milder").key() == mild.key()
+
 def test_task_names_and_errors():
     assert set(tasks.TASKS) >= {"reacher", "walker2d", "halfcheetah"}
     assert tasks.task_config("walker2d", "smoke", trainer="population").trainer == "population"
