@@ -30,7 +30,7 @@ from stable_baselines3.common.torch_layers import CombinedExtractor, FlattenExtr
 from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
 
-from .fusion import LayerList, fuse, linear_layers
+from .fusion import LayerList, align_layers, fuse, linear_layers
 from .observations import (ObsStats, flatten_obs, fold_normalization, merge_stats,  # noqa: F401  (re-exported)
                            obs_layout, unfold_normalization)
 
@@ -176,6 +176,39 @@ def _load_model(path: str | Path) -> PPO:
     return PPO.load(path, device="cpu")
 
 
+def _layers_to_fuse(models, normalizers, names, method):
+    """The checked parents, their actors' and critics' layers in raw-observation space (each
+    parent's normalisation folded into its first layer), the per-parent and the merged statistics."""
+    names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
+    models = [_load_model(m) if isinstance(m, (str, Path)) else m for m in models]
+    per_parent = _check_parents(models, normalizers, names, method)
+    stats = merge_stats(per_parent) if per_parent is not None else None
+    actors = [actor_layers(m) for m in models]
+    critics = [critic_layers(m) for m in models]
+    if stats is not None:
+        actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
+        critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
+    return models, actors, critics, per_parent, stats
+
+
+def actor_transport_maps(
+    models: Sequence[PPO | str | Path],
+    normalizers: Sequence[VecNormalize | ObsStats | None] | None = None,
+    actor_only: bool = False,
+    align_output: bool = False,
+    reorder: str = "map",
+    bias_in_cost: bool | None = None,
+) -> list[list[torch.Tensor]]:
+    """The transport maps with which ``fuse_policies(models, method="ot", ...)`` aligns each
+    parent's actor onto the first parent's: per parent after the first, one map ``(n, n)`` per
+    aligned layer (the hidden layers, and the action layer with ``align_output``). The options
+    mean what they mean there; ``fusion.neurons_moved`` counts what each map moves."""
+    _, actors, _, _, _ = _layers_to_fuse(models, normalizers, None, "ot")
+    options = dict(align_output=align_output, reorder=reorder,
+                   bias_in_cost=(not actor_only) if bias_in_cost is None else bias_in_cost)
+    return [align_layers(a, actors[0], **options)[1] for a in actors[1:]]
+
+
 def fuse_policies(
     models: Sequence[PPO | str | Path],
     method: Method = "ot",
@@ -218,15 +251,7 @@ def fuse_policies(
     observations flattened by ``flatten_obs``.
     Every input is checked before anything is computed; a bad one raises one ``ValueError``.
     """
-    names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
-    models = [_load_model(m) if isinstance(m, (str, Path)) else m for m in models]
-    per_parent = _check_parents(models, normalizers, names, method)
-    stats = merge_stats(per_parent) if per_parent is not None else None
-    actors = [actor_layers(m) for m in models]
-    critics = [critic_layers(m) for m in models]
-    if stats is not None:
-        actors = [fold_normalization(a, s) for a, s in zip(actors, per_parent)]
-        critics = [fold_normalization(c, s) for c, s in zip(critics, per_parent)]
+    models, actors, critics, per_parent, stats = _layers_to_fuse(models, normalizers, names, method)
     one_shot = dict(match=match, correct=correct, activation=models[0].policy.activation_fn(),
                     inputs=None if inputs is None else torch.as_tensor(np.asarray(inputs), dtype=torch.float64),
                     align_output=align_output, reorder=reorder,
@@ -308,5 +333,5 @@ def load_ppo_zip(path: str | Path, env=None) -> PPO:
 
 __all__ = [
     "ObsStats", "actor_layers", "critic_layers", "copy_model", "fold_normalization", "fresh_optimizer",
-    "flatten_obs", "fuse_policies", "load_ppo_zip", "merge_stats", "set_actor", "set_critic", "unfold_normalization",
+    "actor_transport_maps", "flatten_obs", "fuse_policies", "load_ppo_zip", "merge_stats", "set_actor", "set_critic", "unfold_normalization",
 ]

@@ -25,12 +25,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import torch
 from stable_baselines3 import PPO
 
 from . import cache
 from .episodes import (Step, evaluate, evaluate_episodes, make_env, make_vec_env,  # noqa: F401  (re-exported)
                        normalize_obs, play_episode, rollout_observations)
-from .policies import ObsStats, fresh_optimizer, fuse_policies
+from .policies import ObsStats, actor_transport_maps, fresh_optimizer, fuse_policies
 from .training import PPOConfig, learn, new_ppo
 
 #: Parent-training jobs, and the retraining arms in the paper's order (Table V rows:
@@ -306,14 +307,28 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
         options = dict(ONE_SHOT_VARIANTS[name[len(ONE_SHOT):]], inputs=one_shot_inputs(task, loaded))
     else:
         options = dict(method=FUSION_METHOD[name])
-    if FUSION_METHOD.get(name) == "ot" or name.startswith(ONE_SHOT):
-        options.update(align_output=task.align_output, reorder=task.reorder)
-    options["actor_only"] = task.fusion_scope == "actor weights"
+    alignment = alignment_options(task)
+    if not (FUSION_METHOD.get(name) == "ot" or name.startswith(ONE_SHOT)):
+        alignment = {"actor_only": alignment["actor_only"]}  # naive averaging aligns nothing
+    options.update(alignment)
     # the raw env: fuse_policies wraps it in a VecNormalize holding the parents' merged statistics
     venv = make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize=False)
     fused = fuse_policies([m for m, _ in loaded], env=venv, normalizers=normalizers, seed=ppo_seed, **options)
     return fused, (ObsStats.of(fused.get_vec_normalize_env()) if normalize else None)
 
+
+
+def alignment_options(task: TaskConfig) -> dict[str, Any]:
+    """``fuse_policies``' alignment options under ``task``'s protocol fields."""
+    return dict(align_output=task.align_output, reorder=task.reorder, actor_only=task.fusion_scope == "actor weights")
+
+
+def fused_arm_maps(task: TaskConfig, parents: list[Artifact]) -> list[list[torch.Tensor]]:
+    """The transport maps with which the "fused" arm aligns each later parent's actor onto parent
+    1's (``policies.actor_transport_maps``): per later parent, one ``(n, n)`` map per aligned layer."""
+    loaded = [p.load() for p in parents]
+    normalizers = [s for _, s in loaded] if task.ppo.normalize_obs else None
+    return actor_transport_maps([m for m, _ in loaded], normalizers, **alignment_options(task))
 
 @dataclass
 class Start:

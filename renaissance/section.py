@@ -10,16 +10,20 @@ set the paper's numbers beside ours.
     section.parents_table(config, results)
     section.plot_curves(config, results)
     section.after_table(config, results)
+    section.alignment_table(config, SCALE)   # how far OT moved the parents' neurons
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
 from . import cache, paper, summaries, sweep
-from .protocol import TaskConfig, arms_of, parents_of
+from .fusion import neurons_moved
+from .protocol import TaskConfig, arms_of, fused_arm_maps, parents_of
 from .report import before_table as _before_table
 from .report import plot_bands, reward_table
 
@@ -79,4 +83,61 @@ def plot_curves(config: TaskConfig, results: summaries.Results, title: str | Non
     return fig
 
 
-__all__ = ["after_table", "before_table", "parents_table", "plot_curves", "run"]
+
+def _arm_record(job: sweep.Job) -> dict[str, Any]:
+    result = cache.read_json(job.dir / "result.json")
+    return {"training": (result["episodes"], result["eval_after"]), "before": float(np.mean(result["eval_before"])),
+            "after": float(np.mean(result["eval_after"]))}
+
+
+def alignment_table(config: TaskConfig, scale: str) -> pd.DataFrame:
+    """How far the fused arm's OT alignment moves the neurons, for each seed whose parents are
+    finished: per aligned actor layer, how many of parent 1's neurons are matched to a neuron of
+    another index in parent k (the hidden layers, and the action layer when ``align_output``).
+    "identity" says the alignment moves nothing at any layer: OT fusion then averages the very
+    pairs naive averaging does. Once both arms are finished: the fused minus the naive arm's mean
+    evaluation return before and after retraining, and "trains as naive averaging", whether their
+    training episodes and evaluations after retraining are equal, one by one."""
+    rows = []
+    for seed in config.seeds:
+        parents = [sweep.Job(config, scale, seed, p) for p in parents_of(config)]
+        if not all(j.done for j in parents):
+            continue
+        maps = fused_arm_maps(config, [sweep.read_artifact(j) for j in parents])
+        arms = [sweep.Job(config, scale, seed, a) for a in ("fused", "naive averaging")]
+        fused, naive = (_arm_record(j) for j in arms) if all(j.done for j in arms) else ({}, {})
+        compared = {"fused - naive, before": fused["before"] - naive["before"],
+                    "fused - naive, after": fused["after"] - naive["after"],
+                    "trains as naive averaging": fused["training"] == naive["training"]} if fused else {}
+        for parent, per_layer in zip(parents_of(config)[1:], maps):
+            moved = neurons_moved(per_layer)
+            names = [f"hidden {i + 1} (of {t.shape[0]})" for i, t in enumerate(per_layer)]
+            if config.align_output:
+                names[-1] = f"actions (of {per_layer[-1].shape[0]})"
+            rows.append({"seed": seed, "parent": parent, **dict(zip(names, moved)), "identity": not any(moved),
+                         **compared})
+    table = pd.DataFrame(rows)
+    if table.empty:
+        return table
+    table = table.set_index(["seed", "parent"])
+    return table if len(parents_of(config)) > 2 else table.droplevel("parent")
+
+
+def alignment_summary(configs: Mapping[str, TaskConfig], scale: str) -> pd.DataFrame:
+    """``alignment_table`` across sections or protocols, a row each (``configs``: label -> config):
+    the neurons moved per layer (mean over seeds), and the seeds where the alignment is the identity."""
+    rows = {}
+    for label, config in configs.items():
+        table = alignment_table(config, scale)
+        if table.empty:
+            continue
+        layers = [c for c in table.columns if c.startswith(("hidden", "actions"))]
+        rows[label] = {"seeds": len(table), "neurons moved, mean per layer": " / ".join(
+                           f"{table[c].mean():.1f} {c.split(' (')[0]}" for c in layers),
+                       "layer widths": " / ".join(c.split("(of ")[1].rstrip(")") for c in layers),
+                       "identity at every layer": f"{int(table['identity'].sum())} of {len(table)} seeds"}
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+__all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "parents_table", "plot_curves",
+           "run"]

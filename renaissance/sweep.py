@@ -32,7 +32,7 @@ from . import cache, protocol
 from .executors import InlineExecutor, dask_executor, needs_this_process, worker_init
 from .progress import progress_bar
 from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
-from .training import one_thread
+from .training import GLOBAL_RNG_LOCK, one_thread
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
 
@@ -147,7 +147,7 @@ def load_job_model(task: TaskConfig, scale: str, seed: int, name: str, env=None)
 def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
     """Run one job from its inputs alone (no filesystem): safe in any worker process or machine. It
     runs on one torch thread (``training.one_thread``), and leaves the caller's thread count as it was."""
-    with one_thread():
+    with one_thread(), GLOBAL_RNG_LOCK:  # SB3 builds and trains from global generators: one job at a time
         if job.is_parent:
             return protocol.train_parent(job.task, job.seed, job.name)
         return protocol.retrain_arm(job.task, job.seed, job.name, parents)
@@ -239,9 +239,10 @@ def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple
         return [execute(j, inp) for j, inp in zip(unit, inputs)]
     from .population import Population
 
-    starts = [protocol.start_job(j.task, j.seed, j.name, inp) for j, inp in zip(unit, inputs)]
-    ballast = [protocol.start_job(unit[0].task, unit[0].seed, unit[0].name, inputs[0])
-               for _ in range(MIN_POPULATION - len(unit))]
+    with GLOBAL_RNG_LOCK:  # the starts seed SB3's global generators; the population then draws from its own
+        starts = [protocol.start_job(j.task, j.seed, j.name, inp) for j, inp in zip(unit, inputs)]
+        ballast = [protocol.start_job(unit[0].task, unit[0].seed, unit[0].name, inputs[0])
+                   for _ in range(MIN_POPULATION - len(unit))]
     steps = {s.steps for s in starts}
     if len(steps) != 1:
         raise ValueError(f"a population trains every agent for the same steps, got {sorted(steps)}")

@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -94,17 +95,36 @@ def _in_inference_mode(fn):
     return wrapper
 
 
+#: ``one_thread`` blocks open in this process, and the thread count the last one restores: blocks
+#: in several threads at once (a thread-pool sweep) share one setting instead of restoring each
+#: other's count mid-job.
+_ONE_THREAD = {"depth": 0, "restore": 1}
+_ONE_THREAD_LOCK = threading.Lock()
+
+#: SB3 seeds and draws from the process's global generators (torch, numpy, random) when it builds
+#: a PPO and, in its own loop, while it trains: jobs in threads of one process take turns here, or
+#: one job's seeding would land in another's initialisation.
+GLOBAL_RNG_LOCK = threading.RLock()
+
+
 @contextlib.contextmanager
 def one_thread() -> Iterator[None]:
-    """torch on one intra-op thread inside the block, the caller's count restored after it. Every
-    sweep job trains and evaluates on one thread (the executor gives the parallelism), and the
-    thread count picks torch's kernels, so replays that must match a job run this way too."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
+    """torch on one intra-op thread inside the block, the caller's count restored after it (after
+    the last block, when several threads are inside at once). Every sweep job trains and
+    evaluates on one thread (the executor gives the parallelism), and the thread count picks
+    torch's kernels, so replays that must match a job run this way too."""
+    with _ONE_THREAD_LOCK:
+        if _ONE_THREAD["depth"] == 0:
+            _ONE_THREAD["restore"] = torch.get_num_threads()
+            torch.set_num_threads(1)
+        _ONE_THREAD["depth"] += 1
     try:
         yield
     finally:
-        torch.set_num_threads(threads)
+        with _ONE_THREAD_LOCK:
+            _ONE_THREAD["depth"] -= 1
+            if _ONE_THREAD["depth"] == 0:
+                torch.set_num_threads(_ONE_THREAD["restore"])
 
 
 @contextlib.contextmanager

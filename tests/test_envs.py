@@ -71,6 +71,24 @@ def test_pybullet_prints_nothing_on_import_and_connect():
     assert "pybullet build time" not in out.stderr and "argv" not in out.stderr, out.stderr
 
 
+
+def test_envs_made_in_many_threads_at_once_leave_stdout_where_it_was():
+    """Connecting silences fd 1 around pybullet's "argv[0]=": threads that connect at once must not
+    restore each other's /dev/null (a thread-pool sweep once lost the process's stdout so)."""
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym, renaissance.envs\n"
+            "from concurrent.futures import ThreadPoolExecutor\n"
+            "def make(i):\n"
+            "    for _ in range(20):\n"
+            "        gym.make('renaissance/ReacherQuadrants-v0', quadrants=(1,)).reset(seed=i)\n"
+            "with ThreadPoolExecutor(8) as ex:\n"
+            "    list(ex.map(make, range(8)))\n"
+            "print('done')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout == "done\n", out.stdout
+
 def test_target_mark_lands_on_the_rendered_target():
     from renaissance.render import domain_picture
 

@@ -5,7 +5,7 @@ import pytest
 import torch
 from torch import nn
 
-from renaissance.fusion import align, fuse, linear_layers, transport_map
+from renaissance.fusion import align, align_layers, fuse, linear_layers, neurons_moved, transport_map
 
 
 def mlp(sizes, seed, act=nn.ReLU):
@@ -46,6 +46,21 @@ def test_align_recovers_permuted_copy(sizes):
     x = torch.randn(16, sizes[0])
     torch.testing.assert_close(aligned(x), net(x))
 
+
+
+def test_neurons_moved_counts_what_the_alignment_displaces_and_zero_means_naive_averaging():
+    net = mlp((9, 16, 16, 2), seed=0, act=nn.Tanh)
+    layers = linear_layers(net)
+    w0, b0 = layers[0]
+    swap = torch.arange(16)
+    swap[[3, 5, 11]] = torch.tensor([5, 11, 3])  # a 3-cycle in the first hidden layer, the second untouched
+    twin = [(w0[swap], b0[swap]), (layers[1][0][:, swap], layers[1][1]), layers[2]]
+    _, maps = align_layers(twin, layers)
+    assert neurons_moved(maps) == [3, 0]
+    _, same = align_layers(layers, layers)
+    assert neurons_moved(same) == [0, 0]
+    for a, b in zip(linear_layers(fuse([net, net])), linear_layers(fuse([net, net], method="average"))):
+        assert torch.equal(a[0], b[0]) and torch.equal(a[1], b[1])
 
 def test_align_preserves_function_of_unrelated_model():
     net, other = mlp((10, 16, 16, 3), 0), mlp((10, 16, 16, 3), 1)

@@ -11,7 +11,7 @@ import pytest
 import torch
 
 import renaissance.envs  # noqa: F401
-from renaissance import protocol, sweep, tasks
+from renaissance import protocol, section, sweep, tasks
 from renaissance.fusion import align_layers, fuse
 from renaissance.protocol import ARMS, PARENTS, Artifact
 from renaissance.training import PPOConfig
@@ -180,6 +180,17 @@ def test_the_published_protocol_runs_end_to_end_on_the_population_trainer(result
         assert all(" original " in u for u in results[seed]["original 1"]["unit"])
         assert not any(" original " in u for u in results[seed]["fused"]["unit"])
         assert len(results[seed]["parent 1"]["unit"]) == 2
+    table = section.alignment_table(task, "test")
+    assert list(table.index) == [0, 1] and list(table.columns[:3]) == ["hidden 1 (of 64)", "hidden 2 (of 64)",
+                                                                       "actions (of 2)"]
+    # a shared initialisation and seed: where the alignment moves nothing, fused trains bitwise as naive averaging
+    assert table["identity"].any() and (table["identity"] == table["trains as naive averaging"]).all()
+    assert (table.loc[table["identity"], ["fused - naive, before", "fused - naive, after"]] == 0).all().all()
+    ours = dataclasses.replace(TINY, trainer="population")
+    with ThreadPoolExecutor(1) as ex:
+        sweep.run_sweep(ours, "test", executor=ex, max_workers=1, progress=False)
+    summary = section.alignment_summary({"published": task, "ours": ours}, "test")
+    assert summary.loc["ours", "identity at every layer"] == "0 of 1 seeds"  # independent inits: OT moves neurons
 
 
 def test_halfcheetah_pybulletgym_episode_end_fires_on_a_pinned_thigh_contact():

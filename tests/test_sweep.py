@@ -71,6 +71,24 @@ def test_process_pool_sweep_matches_in_process_results(results_root):
             local[0][name]["eval_after" if name in ARMS else "eval_own"], name
 
 
+
+@pytest.mark.parametrize("trainer", ["population", "sb3"])
+def test_units_run_in_threads_at_once_train_as_they_do_one_after_another(trainer):
+    """SB3 seeds and draws from process-global generators: a thread-pool sweep (tests, a Dask
+    worker with several threads) must give each agent the initialisation and training it gets alone."""
+    task = dataclasses.replace(TINY, seeds=(0, 1), init="shared", trainer=trainer)
+    units = [[Job(task, "test", seed, p) for p in PARENTS] for seed in task.seeds]
+    alone = [sweep.execute_unit(u, [None, None]) for u in units]
+    with ThreadPoolExecutor(2) as ex:
+        together = list(ex.map(lambda u: sweep.execute_unit(u, [None, None]), units))
+    for unit, got in zip(units, together):
+        expected = alone[units.index(unit)]
+        for (r, a), (r0, a0) in zip(got, expected):
+            assert r["episodes"] == r0["episodes"] and r["eval_own"] == r0["eval_own"], unit
+            assert a.load()[0].policy.state_dict().keys() == a0.load()[0].policy.state_dict().keys()
+            for k, v in a.load()[0].policy.state_dict().items():
+                assert np.array_equal(v.numpy(), a0.load()[0].policy.state_dict()[k].numpy()), (unit, k)
+
 def test_curve_on_grid_and_threshold():
     episodes = [(50, 1.0, 50), (100, 3.0, 50), (150, 5.0, 50), (300, 9.0, 50)]
     grid, curve = protocol.curve_on_grid(episodes, 300, 100)

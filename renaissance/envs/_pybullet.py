@@ -12,6 +12,7 @@ import ctypes
 import functools
 import os
 import sys
+import threading
 from collections.abc import Iterator
 
 import numpy as np
@@ -19,25 +20,45 @@ import numpy as np
 _libc = ctypes.CDLL(None)
 
 
+#: Per silenced file descriptor: how many blocks hold it silenced, and the original it restores.
+#: Threads that connect pybullet clients at once share one silencing: the first saves and
+#: redirects, the last restores. (Each saving its own copy would let a thread save /dev/null
+#: as the "original" and restore it, silencing the process's stdout for good.)
+_SILENCED: dict[int, list[int]] = {}  # fd -> [depth, saved duplicate]
+_SILENCE_LOCK = threading.Lock()
+
+
 @contextlib.contextmanager
 def quiet_c_output(fds: tuple[int, ...] = (1, 2)) -> Iterator[None]:
-    """Send what C code writes to ``fds`` (1: stdout, 2: stderr) within the block to /dev/null."""
-    for stream in (sys.stdout, sys.stderr):
-        with contextlib.suppress(Exception):
-            stream.flush()
-    _libc.fflush(None)
-    saved = [os.dup(fd) for fd in fds]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
+    """Send what C code writes to ``fds`` (1: stdout, 2: stderr) within the block to /dev/null.
+    Safe from several threads at once: the descriptors come back when the last block ends."""
+    with _SILENCE_LOCK:
+        fresh = [fd for fd in fds if fd not in _SILENCED]
+        if fresh:
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(Exception):
+                    stream.flush()
+            _libc.fflush(None)
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            for fd in fresh:
+                _SILENCED[fd] = [0, os.dup(fd)]
+                os.dup2(devnull, fd)
+            os.close(devnull)
         for fd in fds:
-            os.dup2(devnull, fd)
+            _SILENCED[fd][0] += 1
+    try:
         yield
     finally:
-        _libc.fflush(None)  # C's buffered output goes to /dev/null, not to whoever reads fd 1 next
-        for fd, s in zip(fds, saved):
-            os.dup2(s, fd)
-            os.close(s)
-        os.close(devnull)
+        with _SILENCE_LOCK:
+            done = [fd for fd in fds if _SILENCED[fd][0] == 1]
+            if done:
+                _libc.fflush(None)  # C's buffered output goes to /dev/null, not to whoever reads fd 1 next
+            for fd in fds:
+                _SILENCED[fd][0] -= 1
+            for fd in done:
+                saved = _SILENCED.pop(fd)[1]
+                os.dup2(saved, fd)
+                os.close(saved)
 
 
 with quiet_c_output():
