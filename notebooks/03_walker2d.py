@@ -211,11 +211,51 @@ if published:
     display(claims.compare_protocols("walker2d", results, published, config.threshold))
 
 # %% [markdown]
+# **How far OT moves the neurons.** Fusion is only as different from naive averaging as the
+# alignment moves neurons. Per seed and aligned actor layer: how many of parent 1's neurons OT
+# matches with a neuron of another index in parent 2 ("identity": none at any layer, so OT
+# fusion averages the same pairs as naive averaging), the fused minus the naive arm's mean return
+# before and after retraining, and whether the two arms trained alike, episode for episode.
+
+# %%
+alignment = {"ours": section.alignment_table(config, SCALE),
+             "as published": section.alignment_table(published_config, SCALE)}
+for name, table in alignment.items():
+    print(name)
+    display(table.round(2))
+
+# %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
 display(Markdown(protocol_reading("Walker2d", results, published)))
+
+# %% [markdown]
+# **Reading the change** (5 seeds each; the tables above are the evidence, and where they
+# disagree with this paragraph, they win).
+#
+# - *Parents*: parent 1 is the same network under both protocols (737.98 ± 203.54 in both
+#   columns): the shared initialisation takes parent 1's own seed, so only parent 2 and the arms
+#   start differently. Parent 2 scores 697.22 against 680.21.
+# - *What fusion becomes*: one shared initialisation leaves the parents' neurons in the order they
+#   started in. OT moves no hidden neuron in any seed, so its hidden layers are naive
+#   averaging's. In seeds 0 and 4 it moves nothing at all, and the fused arm trains exactly as
+#   naive averaging does. In seeds 1-3 the only thing it moves is the action layer, where
+#   aligning the outputs (Algorithm 1 to i = N) swaps 4, 5 and 3 of the 6 joints' outputs: the
+#   fused start drives the wrong joints, starts below naive averaging (by 438.72, 158.57 and
+#   8.35) and ends below it (by 118.03, 842.56 and 281.89). Under ours OT re-orders 62-64 of 64
+#   neurons a layer.
+# - *Table V*: naive averaging ends at 1003.10 under the paper's protocol (779.90 under ours)
+#   and the fused agent at 754.60 (644.98): the paper's fused agent at 1520.59 is not reached
+#   by either protocol. Under the paper's, the "fused" arm is naive averaging with some actions
+#   swapped, and its mean ends below plain naive averaging's (the paired test is undecided: see
+#   the verdicts). The retrained parent 1 has the highest mean under both (1034.48 and 933.92).
+# - *Verdicts*: one changes. OT fusion's better start than naive averaging is reproduced under
+#   ours (+458.59) and inconclusive under the paper's (-121.13, the swapped actions). Every other
+#   Walker2d verdict is the same under both protocols: the highest mean is inconclusive, the
+#   "only one surpassing 1000" and consistency claims are contradicted, "less compute" is partly
+#   reproduced. The paper's own protocol does not make its Walker2d claims true.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, figures, kinematics, mnist, paper, protocol, summaries, sweep, tasks
+from renaissance import claims, figures, kinematics, mnist, paper, protocol, section, summaries, sweep, tasks
 from renaissance.policies import actor_layers
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import FullTable, architecture_table, job_colors
@@ -177,6 +177,21 @@ if both:
             if len(changed) else "no verdict changes")
 
 # %% [markdown]
+# **How far OT moves the neurons, under both protocols.** OT fusion differs from naive
+# averaging only where the alignment matches a neuron with one of another index. Per section and
+# protocol: the neurons moved per aligned actor layer (the mean over seeds; `section.alignment_table`
+# has every seed), and the seeds where nothing moves at any layer, so that OT fusion is naive
+# averaging. Independent initialisations (ours) leave the parents' neurons in unrelated orders;
+# one shared initialisation (the paper's) keeps them in the order they started in.
+
+# %%
+alignment = section.alignment_summary(
+    {f"{t}, {label}": tasks.task_config(name, SCALE, protocol=protocol_name)
+     for t, name in tasks.SECTION_TITLES.items() for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
+    SCALE)
+display(alignment)
+
+# %% [markdown]
 # ## Across tasks: normalised final returns, IQM and probability of improvement
 # Each task's per-seed final returns (after retraining) are scaled to [0, 1] by that task's range
 # over every arm and seed, so the tasks weigh alike. The interquartile mean (IQM) pools all tasks'
@@ -232,3 +247,10 @@ claims.counts(scored)
 #   gait is the new agent's, and that its Walker2d and FetchReach curves stay above the threshold.
 # - *Both protocols*: the paper's own protocol changes several verdicts (the table above lists
 #   them and the fields that differ); the section notebooks read each change.
+# - *What the paper's protocol does to fusion*: with one shared initialisation the parents'
+#   neurons stay in the order they started in, so OT moves few of them. On average it moves
+#   12.2 first-layer neurons and none after on Reacher, no hidden neuron on Walker2d (only
+#   actions: 2.4 of 6), and 6.0 second-layer neurons on FetchReach, against 62.4 to 63.6 of 64 a
+#   layer under ours. Where it moves nothing (2 of 5 Walker2d seeds, 1 of 5 FetchReach seeds),
+#   the fused arm is naive averaging. Under the paper's protocol, "OT fusion against naive
+#   averaging" compares two nearly identical starts, and its verdicts say little about OT.
