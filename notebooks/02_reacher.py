@@ -273,6 +273,17 @@ if published:
     display(claims.compare_protocols("reacher", results, published, claim["threshold"]))
 
 # %% [markdown]
+# **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
+# Walker2d): per seed and aligned actor layer, how many of parent 1's neurons OT matches with a
+# neuron of another index in parent 2, whether it moves none at all ("identity": OT fusion is then
+# naive averaging), and the fused minus the naive arm's mean return before and after retraining.
+
+# %%
+for name, c in {"ours": config, "as published": published_config}.items():
+    print(name)
+    display(section.alignment_table(c, SCALE).round(2))
+
+# %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
@@ -286,6 +297,9 @@ display(Markdown(protocol_reading("Reacher", results, published)))
 # - *Parents*: weaker under the paper's protocol (13.98 and 14.76 against 17.69 and 15.78), and
 #   further from the paper's 20.10 and 19.57: the shared initialisation and PPO seed do not explain
 #   the paper's stronger parents.
+# - *What fusion becomes*: with one shared initialisation, OT moves 6 to 16 of the 64 first-layer
+#   neurons and none in the later layers (under ours, 61-64 of 64 in every layer). The fused and
+#   naive starts differ in every seed, but by little (the table above).
 # - *Table V*: the fused agent's mean is all but unchanged (15.57 against 15.64), and so is naive
 #   averaging's. What moves is the new agent: it learns the two-quadrant task in most seeds under
 #   the paper's protocol (13.93 against 2.87). Both are fresh networks trained alike; only their

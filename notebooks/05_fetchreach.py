@@ -305,6 +305,17 @@ if published:
     display(claims.compare_protocols("fetchreach", results, published, config.threshold))
 
 # %% [markdown]
+# **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
+# Walker2d): per seed and aligned actor layer, how many of parent 1's neurons OT matches with a
+# neuron of another index in parent 2, whether it moves none at all ("identity": OT fusion is then
+# naive averaging), and the fused minus the naive arm's mean return before and after retraining.
+
+# %%
+for name, c in {"ours": config, "as published": published_config}.items():
+    print(name)
+    display(section.alignment_table(c, SCALE).round(2))
+
+# %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
@@ -324,6 +335,10 @@ display(Markdown(protocol_reading("FetchReach", results, published)))
 #   every seed and stays there (both reproduced), where under ours both were undecided or
 #   contradicted. "The next best needs about 100k" is contradicted under both: here the retrained
 #   parent 1 is above -2.5 from its first 5k steps.
+# - *What fusion becomes*: with one shared initialisation, OT moves no first-layer neuron and 2
+#   to 16 of the 64 second-layer neurons (under ours, 61-64 of 64 in every layer); in seed 0 it
+#   moves nothing, and the fused arm trains exactly as naive averaging. The two starts differ by
+#   at most 0.04 in any seed.
 # - *Table V*: every arm ends within a few hundredths of a reward of the others, so "the fused
 #   agent ends highest" stays inconclusive; our arms end far closer to the goal than the paper's
 #   (-5 to -8), whose evaluation we cannot reconstruct.
