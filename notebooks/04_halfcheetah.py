@@ -255,6 +255,17 @@ if published:
     display(claims.compare_protocols("halfcheetah", results, published, config.threshold))
 
 # %% [markdown]
+# **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
+# Walker2d): per seed and aligned actor layer, how many of parent 1's neurons OT matches with a
+# neuron of another index in parent 2, whether it moves none at all ("identity": OT fusion is then
+# naive averaging), and the fused minus the naive arm's mean return before and after retraining.
+
+# %%
+for name, c in {"ours": config, "as published": published_config}.items():
+    print(name)
+    display(section.alignment_table(c, SCALE).round(2))
+
+# %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
