@@ -191,6 +191,11 @@ def _layers_to_fuse(models, normalizers, names, method):
     return models, actors, critics, per_parent, stats
 
 
+def _bias_in_cost(actor_only: bool, bias_in_cost: bool | None) -> bool:
+    """The notebook matches the actor's weight matrices alone: no bias coordinate with ``actor_only``."""
+    return (not actor_only) if bias_in_cost is None else bias_in_cost
+
+
 def actor_transport_maps(
     models: Sequence[PPO | str | Path],
     normalizers: Sequence[VecNormalize | ObsStats | None] | None = None,
@@ -204,8 +209,7 @@ def actor_transport_maps(
     aligned layer (the hidden layers, and the action layer with ``align_output``). The options
     mean what they mean there; ``fusion.neurons_moved`` counts what each map moves."""
     _, actors, _, _, _ = _layers_to_fuse(models, normalizers, None, "ot")
-    options = dict(align_output=align_output, reorder=reorder,
-                   bias_in_cost=(not actor_only) if bias_in_cost is None else bias_in_cost)
+    options = dict(align_output=align_output, reorder=reorder, bias_in_cost=_bias_in_cost(actor_only, bias_in_cost))
     return [align_layers(a, actors[0], **options)[1] for a in actors[1:]]
 
 
@@ -255,7 +259,7 @@ def fuse_policies(
     one_shot = dict(match=match, correct=correct, activation=models[0].policy.activation_fn(),
                     inputs=None if inputs is None else torch.as_tensor(np.asarray(inputs), dtype=torch.float64),
                     align_output=align_output, reorder=reorder,
-                    bias_in_cost=(not actor_only) if bias_in_cost is None else bias_in_cost)
+                    bias_in_cost=_bias_in_cost(actor_only, bias_in_cost))
     fused_actor = fuse(actors, method=method, weights=weights, **one_shot)
     fused_critic = fuse(critics, method=method, weights=weights, **one_shot)
     if stats is not None:

@@ -317,7 +317,6 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
     return fused, (ObsStats.of(fused.get_vec_normalize_env()) if normalize else None)
 
 
-
 def alignment_options(task: TaskConfig) -> dict[str, Any]:
     """``fuse_policies``' alignment options under ``task``'s protocol fields."""
     return dict(align_output=task.align_output, reorder=task.reorder, actor_only=task.fusion_scope == "actor weights")
@@ -329,6 +328,7 @@ def fused_arm_maps(task: TaskConfig, parents: list[Artifact]) -> list[list[torch
     loaded = [p.load() for p in parents]
     normalizers = [s for _, s in loaded] if task.ppo.normalize_obs else None
     return actor_transport_maps([m for m, _ in loaded], normalizers, **alignment_options(task))
+
 
 @dataclass
 class Start:

@@ -81,7 +81,6 @@ def test_ot_fusing_a_policy_with_its_permuted_copy_keeps_actions_and_values():
     assert (outputs(naive, OBS)[0] - a0).abs().max() > 1e-2
 
 
-
 def test_actor_transport_maps_are_the_maps_fusion_undoes():
     from renaissance.fusion import neurons_moved
 
@@ -89,8 +88,7 @@ def test_actor_transport_maps_are_the_maps_fusion_undoes():
     twin = permuted_copy(parent)
     [maps] = actor_transport_maps([parent, twin])
     assert neurons_moved(maps) == [int((p != torch.arange(64)).sum()) for p in _perms(7)]
-    twin_layers = actor_layers(twin)
-    w, b = twin_layers[0]
+    w = actor_layers(twin)[0][0]
     assert torch.allclose(maps[0].float() @ w, actor_layers(parent)[0][0])  # the map puts twin's neurons back
     assert neurons_moved(actor_transport_maps([parent, parent], align_output=True)[0]) == [0, 0, 0]
 
@@ -99,6 +97,7 @@ def _perms(seed):
     """The hidden permutations ``permute_hidden(..., seed)`` draws."""
     g = torch.Generator().manual_seed(seed)
     return [torch.randperm(64, generator=g) for _ in range(2)]
+
 
 def test_parents_can_be_given_as_zip_paths(tmp_path):
     model = randomize(ppo(0), 1)
