@@ -46,8 +46,7 @@ from IPython.display import Markdown, display
 from renaissance import claims, paper, protocol, render, section, summaries, sweep, tasks, training
 from renaissance.policies import actor_layers, critic_layers
 from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (config_table, plot_bands, plot_domains, plot_frames, protocol_reading,
-                                protocol_tables)
+from renaissance.report import config_table, plot_bands, plot_domains, plot_frames
 from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.scale import SCALES
 
@@ -252,19 +251,16 @@ Markdown(claims.summary(scored))
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
 # as-published sweep sets every difference (README, "The paper's own protocol"): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
-# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
-# retrained originals keeping their Adam state. Reacher also swaps the parents: the notebook's
-# first agent reaches into x < 0 (our quadrant 2), so in the as-published column "parent 1" is the
-# quadrant-2 agent, the one the other is aligned onto. The seeds and the evaluation episodes are
-# ours. At full scale the columns fill in as the as-published sweep's seeds finish (`python -m
-# renaissance sweep reacher --protocol published`).
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
+# originals keeping their Adam state. Reacher also swaps the parents: the notebook's first agent
+# reaches into x < 0 (our quadrant 2), so in the as-published column "parent 1" is the quadrant-2
+# agent, the one the other is aligned onto. The seeds and the evaluation episodes are ours. At full
+# scale the columns fill in as the as-published sweep finishes: Table IV's when a seed's parents are
+# done, Table V's when its arms are (`python -m renaissance sweep reacher --protocol published`).
 
 # %%
-published_config = tasks.task_config("reacher", SCALE, protocol="published")
-published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
-             else sweep.load_results(published_config, SCALE))
-print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
-for caption, table in protocol_tables("Reacher", results, published).items():
+published_config, published, published_parents = section.run_published("reacher", SCALE, TRAIN_MISSING)
+for caption, table in section.protocol_tables("Reacher", results, published, published_parents).items():
     print(caption)
     display(table)
 
@@ -288,7 +284,7 @@ for name, c in {"ours": config, "as published": published_config}.items():
 # in the verdicts just printed):
 
 # %%
-display(Markdown(protocol_reading("Reacher", results, published)))
+display(Markdown(section.protocol_reading("Reacher", results, published, published_parents)))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they

@@ -38,10 +38,9 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, paper, section, summaries, sweep, tasks
+from renaissance import claims, paper, section, summaries, tasks
 from renaissance.protocol import ARMS, PARENTS
-from renaissance.report import (architecture_table, coefficients_table, config_table, protocol_reading,
-                                protocol_tables, show_renders, throughput_tables)
+from renaissance.report import architecture_table, coefficients_table, config_table, show_renders, throughput_tables
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -192,17 +191,14 @@ Markdown(claims.summary(scored))
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
 # as-published sweep sets every difference (README, "The paper's own protocol"): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
-# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
-# retrained originals keeping their Adam state. The seeds and the evaluation episodes are ours. At
-# full scale the columns fill in as the as-published sweep's seeds finish (`python -m renaissance
-# sweep walker2d --protocol published`).
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
+# originals keeping their Adam state. The seeds and the evaluation episodes are ours. At full scale
+# the columns fill in as the as-published sweep finishes: Table IV's when a seed's parents are done,
+# Table V's when its arms are (`python -m renaissance sweep walker2d --protocol published`).
 
 # %%
-published_config = tasks.task_config("walker2d", SCALE, protocol="published")
-published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
-             else sweep.load_results(published_config, SCALE))
-print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
-for caption, table in protocol_tables("Walker2d", results, published).items():
+published_config, published, published_parents = section.run_published("walker2d", SCALE, TRAIN_MISSING)
+for caption, table in section.protocol_tables("Walker2d", results, published, published_parents).items():
     print(caption)
     display(table)
 
@@ -229,7 +225,7 @@ for name, table in alignment.items():
 # in the verdicts just printed):
 
 # %%
-display(Markdown(protocol_reading("Walker2d", results, published)))
+display(Markdown(section.protocol_reading("Walker2d", results, published, published_parents)))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they

@@ -43,10 +43,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, kinematics, paper, section, summaries, sweep, tasks
+from renaissance import claims, kinematics, paper, section, summaries, tasks
 from renaissance.protocol import ARMS, PARENTS
 from renaissance.report import (architecture_table, coefficients_table, config_table, plot_joint_motion,
-                                protocol_reading, protocol_tables, show_renders, throughput_tables)
+                                show_renders, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -234,19 +234,16 @@ Markdown(claims.summary(scored))
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
 # as-published sweep sets every difference (README, "The paper's own protocol"): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
-# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
-# retrained originals keeping their Adam state. HalfCheetah also ends an episode as pybulletgym
-# does (a thigh or shin on the ground, or the pitch past 1 rad), which pybullet-envs-gymnasium
-# never does. The seeds and the evaluation episodes are ours. At full scale the columns fill in as
-# the as-published sweep's seeds finish (`python -m renaissance sweep halfcheetah --protocol
-# published`).
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
+# originals keeping their Adam state. HalfCheetah also ends an episode as pybulletgym does (a thigh
+# or shin on the ground, or the pitch past 1 rad), which pybullet-envs-gymnasium never does. The
+# seeds and the evaluation episodes are ours. At full scale the columns fill in as the as-published
+# sweep finishes: Table IV's when a seed's parents are done, Table V's when its arms are (`python -m
+# renaissance sweep halfcheetah --protocol published`).
 
 # %%
-published_config = tasks.task_config("halfcheetah", SCALE, protocol="published")
-published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
-             else sweep.load_results(published_config, SCALE))
-print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
-for caption, table in protocol_tables("HalfCheetah", results, published).items():
+published_config, published, published_parents = section.run_published("halfcheetah", SCALE, TRAIN_MISSING)
+for caption, table in section.protocol_tables("HalfCheetah", results, published, published_parents).items():
     print(caption)
     display(table)
 
@@ -270,7 +267,7 @@ for name, c in {"ours": config, "as published": published_config}.items():
 # in the verdicts just printed):
 
 # %%
-display(Markdown(protocol_reading("HalfCheetah", results, published)))
+display(Markdown(section.protocol_reading("HalfCheetah", results, published, published_parents)))
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -44,7 +44,7 @@ from IPython.display import Markdown, display
 from renaissance import claims, kinematics, paper, protocol, render, section, summaries, sweep, tasks
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import (architecture_table, config_table, plot_bands, plot_frames, plot_goal_regions,
-                                plot_reach, protocol_reading, protocol_tables, throughput_tables)
+                                plot_reach, throughput_tables)
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -284,19 +284,16 @@ Markdown(claims.summary(scored_reaching))
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
 # as-published sweep sets every difference (README, "The paper's own protocol"): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
-# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the
-# retrained originals keeping their Adam state. FetchReach also takes the dense reward (minus the
-# distance, summed): the paper's stds (0.07, 0.19) are impossible under the sparse reward its text
-# states. The seeds and the evaluation episodes are ours. At full scale the columns fill in as the
-# as-published sweep's seeds finish (`python -m renaissance sweep fetchreach --protocol
-# published`).
+# PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
+# originals keeping their Adam state. FetchReach also takes the dense reward (minus the distance,
+# summed): the paper's stds (0.07, 0.19) are impossible under the sparse reward its text states. The
+# seeds and the evaluation episodes are ours. At full scale the columns fill in as the as-published
+# sweep finishes: Table IV's when a seed's parents are done, Table V's when its arms are (`python -m
+# renaissance sweep fetchreach --protocol published`).
 
 # %%
-published_config = tasks.task_config("fetchreach", SCALE, protocol="published")
-published = (sweep.run_sweep(published_config, SCALE) if TRAIN_MISSING
-             else sweep.load_results(published_config, SCALE))
-print(f"as published: {len(published)} of {len(published_config.seeds)} seeds complete")
-for caption, table in protocol_tables("FetchReach", results, published).items():
+published_config, published, published_parents = section.run_published("fetchreach", SCALE, TRAIN_MISSING)
+for caption, table in section.protocol_tables("FetchReach", results, published, published_parents).items():
     print(caption)
     display(table)
 
@@ -320,7 +317,7 @@ for name, c in {"ours": config, "as published": published_config}.items():
 # in the verdicts just printed):
 
 # %%
-display(Markdown(protocol_reading("FetchReach", results, published)))
+display(Markdown(section.protocol_reading("FetchReach", results, published, published_parents)))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they

@@ -284,12 +284,12 @@ def align_layers(
     return aligned, maps
 
 
-
 def neurons_moved(maps: Sequence[torch.Tensor]) -> list[int]:
     """Per transport map ``T`` ``(n, m)`` (``align_layers``' maps), how many of the anchor's ``n``
     neurons take their largest mass from a model neuron of another index. All zeros: the alignment
     is the identity at every layer, so OT fusion averages the same pairs as naive averaging does."""
     return [int((t.argmax(dim=1) != torch.arange(t.shape[0])).sum()) for t in maps]
+
 
 Activation = Callable[[torch.Tensor], torch.Tensor]
 

@@ -336,60 +336,6 @@ def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> 
     ax_row[0].set_ylabel("v: bottom to top (z)")
 
 
-#: Our job names beside the paper's row names, in Table IV (parents) and Table V (arms after retraining).
-TABLE_IV_ROWS = (("parent 1", "first"), ("parent 2", "second"))
-TABLE_V_ROWS = (("new", "new"), ("fused", "fused"), ("original 1", "parent 1"), ("original 2", "parent 2"),
-                ("naive averaging", "naive averaging"))
-
-
-def protocol_tables(section: str, ours, published) -> dict[str, "pd.DataFrame"]:
-    """Tables IV and V of RL section ``section`` (the paper's title, e.g. "Walker2d") as paper | ours |
-    as published: ``ours`` and ``published`` are the two sweeps' results (``published`` may be
-    empty: its columns then say so)."""
-    from . import paper, summaries
-    from .protocol import ARMS, PARENTS
-
-    def table(results, jobs, key):
-        return summaries.eval_table(results, jobs, key) if results else {}
-
-    return {
-        "Table IV (parents, own variant)": reward_table(table(ours, PARENTS, "eval_own"), paper.PARENTS[section],
-                                                        TABLE_IV_ROWS, published=table(published, PARENTS, "eval_own")),
-        "Table V (after retraining)": reward_table(table(ours, ARMS, "eval_after"), paper.RETRAINED[section],
-                                                   TABLE_V_ROWS, published=table(published, ARMS, "eval_after")),
-    }
-
-
-def protocol_reading(section: str, ours, published, digits: int = 2) -> str:
-    """A reading of the two protocols' Tables IV and V, every number computed here (Markdown):
-    each arm's mean after retraining under both, which arm ends highest under each, and the
-    parents under both. ``ours``/``published``: the sweeps' results."""
-    from . import paper, summaries
-    from .protocol import ARMS, PARENTS
-
-    if not published:
-        return "The as-published sweep has no finished seed yet."
-    f = lambda x: f"{x:.{digits}f}"  # noqa: E731
-    after = {k: summaries.eval_table(r, ARMS, "eval_after") for k, r in (("ours", ours), ("published", published))}
-    own = {k: summaries.eval_table(r, PARENTS, "eval_own") for k, r in (("ours", ours), ("published", published))}
-    best = {k: max(ARMS, key=lambda a: t[a]["mean"]) for k, t in after.items()}
-    paper_fused = paper.RETRAINED[section]["fused"][0]
-    lines = [
-        f"- *Seeds*: ours {len(ours)}, as published {len(published)}.",
-        f"- *Table IV*: the parents score {f(own['published']['parent 1']['mean'])} and "
-        f"{f(own['published']['parent 2']['mean'])} under the paper's protocol, against {f(own['ours']['parent 1']['mean'])} "
-        f"and {f(own['ours']['parent 2']['mean'])} under ours (the paper: {f(paper.PARENTS[section]['first'][0])} and "
-        f"{f(paper.PARENTS[section]['second'][0])}).",
-        "- *Table V*, as published against ours: " + "; ".join(
-            f"{a} {f(after['published'][a]['mean'])} ({f(after['ours'][a]['mean'])})" for a in ARMS) + ".",
-        f"- The highest mean over seeds is **{best['published']}**'s under the paper's protocol and **{best['ours']}**'s "
-        f"under ours (a description: whether an arm is decidedly ahead is the claims table's verdict); the paper's "
-        f"highest is the fused agent ({f(paper_fused)}), which here ends at "
-        f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
-    ]
-    return "\n".join(lines)
-
-
 def config_table(config) -> "pd.DataFrame":
     """A task config as a short table (one row per field; the variants' keyword arguments as
     ``name=value`` lists, floats to 4 significant digits, PPO's fields flattened), for a notebook's

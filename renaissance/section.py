@@ -11,6 +11,9 @@ set the paper's numbers beside ours.
     section.plot_curves(config, results)
     section.after_table(config, results)
     section.alignment_table(config, SCALE)   # how far OT moved the parents' neurons
+
+and, for the paper's sections, its own protocol beside ours (``run_published``,
+``protocol_tables``, ``protocol_reading``).
 """
 from __future__ import annotations
 
@@ -21,9 +24,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from . import cache, paper, summaries, sweep
+from . import cache, paper, summaries, sweep, tasks
 from .fusion import neurons_moved
-from .protocol import TaskConfig, arms_of, fused_arm_maps, parents_of
+from .protocol import ARMS, PARENTS, TaskConfig, arms_of, fused_arm_maps, parents_of
 from .report import before_table as _before_table
 from .report import plot_bands, reward_table
 
@@ -83,7 +86,6 @@ def plot_curves(config: TaskConfig, results: summaries.Results, title: str | Non
     return fig
 
 
-
 def _arm_record(job: sweep.Job) -> dict[str, Any]:
     result = cache.read_json(job.dir / "result.json")
     return {"training": (result["episodes"], result["eval_after"]), "before": float(np.mean(result["eval_before"])),
@@ -139,5 +141,73 @@ def alignment_summary(configs: Mapping[str, TaskConfig], scale: str) -> pd.DataF
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
+
+def run_published(name: str, scale: str, train_missing: bool = True
+                  ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
+    """The paper's own protocol for section ``name`` (``tasks.task_config(name, scale,
+    protocol="published")``): its config, its finished seeds (trained first when
+    ``train_missing``), and the seeds whose parents are finished, so that Table IV fills in before
+    the arms do. Prints how many of each."""
+    config = tasks.task_config(name, scale, protocol="published")
+    results = sweep.run_sweep(config, scale) if train_missing else sweep.load_results(config, scale)
+    parents = sweep.load_results(config, scale, parents_of(config))
+    print(f"as published: {len(results)} of {len(config.seeds)} seeds complete; "
+          f"parents finished in {len(parents)} of {len(config.seeds)}")
+    return config, results, parents
+
+
+def protocol_tables(section: str, ours: summaries.Results, published: summaries.Results,
+                    published_parents: summaries.Results | None = None) -> dict[str, pd.DataFrame]:
+    """Tables IV and V of RL section ``section`` (the paper's title, e.g. "Walker2d") as paper | ours |
+    as published: ``ours`` and ``published`` are the two sweeps' results (``published`` may be
+    empty: its columns then say so). ``published_parents`` (``run_published``'s third result)
+    fills Table IV before the arms finish; by default Table IV has ``published``'s seeds."""
+    def table(results, jobs, key):
+        return summaries.eval_table(results, jobs, key) if results else {}
+
+    parents = published if published_parents is None else published_parents
+    return {
+        "Table IV (parents, own variant)": reward_table(
+            table(ours, PARENTS, "eval_own"), paper.PARENTS[section], list(PAPER_PARENT_ROWS.items()),
+            published=table(parents, PARENTS, "eval_own")),
+        "Table V (after retraining)": reward_table(
+            table(ours, ARMS, "eval_after"), paper.RETRAINED[section], list(PAPER_ARM_ROWS.items()),
+            published=table(published, ARMS, "eval_after")),
+    }
+
+
+def protocol_reading(section: str, ours: summaries.Results, published: summaries.Results,
+                     published_parents: summaries.Results | None = None, digits: int = 2) -> str:
+    """A reading of the two protocols' Tables IV and V, every number computed here (Markdown):
+    the parents under both, each arm's mean after retraining under both, which arm ends highest
+    under each. Arguments as ``protocol_tables``; with no finished seed, the parents alone."""
+    f = lambda x: f"{x:.{digits}f}"  # noqa: E731
+    parents = published if published_parents is None else published_parents
+    pending = "The as-published sweep has no finished seed yet."
+    if not parents:
+        return pending
+    own = {k: summaries.eval_table(r, PARENTS, "eval_own") for k, r in (("ours", ours), ("published", parents))}
+    table_iv = (f"- *Table IV*: the parents score {f(own['published']['parent 1']['mean'])} and "
+                f"{f(own['published']['parent 2']['mean'])} under the paper's protocol ({len(parents)} seeds), against "
+                f"{f(own['ours']['parent 1']['mean'])} and {f(own['ours']['parent 2']['mean'])} under ours (the paper: "
+                f"{f(paper.PARENTS[section]['first'][0])} and {f(paper.PARENTS[section]['second'][0])}).")
+    if not published:
+        return f"{pending} Its parents are finished:\n\n{table_iv}"
+    after = {k: summaries.eval_table(r, ARMS, "eval_after") for k, r in (("ours", ours), ("published", published))}
+    best = {k: max(ARMS, key=lambda a: t[a]["mean"]) for k, t in after.items()}
+    paper_fused = paper.RETRAINED[section]["fused"][0]
+    return "\n".join([
+        f"- *Seeds*: ours {len(ours)}, as published {len(published)}.",
+        table_iv,
+        "- *Table V*, as published against ours: " + "; ".join(
+            f"{a} {f(after['published'][a]['mean'])} ({f(after['ours'][a]['mean'])})" for a in ARMS) + ".",
+        f"- The highest mean over seeds is **{best['published']}**'s under the paper's protocol and "
+        f"**{best['ours']}**'s under ours (a description: whether an arm is decidedly ahead is the claims table's "
+        f"verdict); the paper's "
+        f"highest is the fused agent ({f(paper_fused)}), which here ends at "
+        f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
+    ])
+
+
 __all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "parents_table", "plot_curves",
-           "run"]
+           "protocol_reading", "protocol_tables", "run", "run_published"]

@@ -21,7 +21,7 @@ import json
 import multiprocessing as mp
 import re
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -379,11 +379,18 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     return load_results(task, scale)
 
 
-def load_results(task: TaskConfig, scale: str) -> dict[int, dict[str, dict[str, Any]]]:
-    """Finished results: ``{seed: {job name: result}}`` (seeds with every job finished only)."""
+def load_results(task: TaskConfig, scale: str,
+                 names: Sequence[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
+    """Finished results: ``{seed: {job name: result}}``, for the seeds with every job finished,
+    or with every one of ``names`` finished (only those jobs then: ``names=parents_of(task)`` gives
+    the parents of seeds whose arms are still running)."""
+    every = parents_of(task) + arms_of(task)
+    names = every if names is None else tuple(names)
+    if set(names) - set(every):
+        raise ValueError(f"{task.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
     out = {}
     for s in task.seeds:
-        jobs = [Job(task, scale, s, n) for n in parents_of(task) + arms_of(task)]
+        jobs = [Job(task, scale, s, n) for n in names]
         if all(j.done for j in jobs):
             out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
     return out

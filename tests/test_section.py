@@ -1,0 +1,52 @@
+"""A section's two protocols side by side: the as-published columns fill in as its sweep finishes,
+Table IV as soon as a seed's parents are done, and say "—" while nothing is."""
+import dataclasses
+
+import pytest
+
+from renaissance import section, sweep, tasks
+
+ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
+
+
+def finished(parents: float, arms: float | None = None) -> dict:
+    """One seed's results: both parents scoring ``parents`` and ``parents + 1``, every arm ``arms``."""
+    seed = {p: {"eval_own": [parents + k, parents + k + 1.0]} for k, p in enumerate(("parent 1", "parent 2"))}
+    return seed | ({a: {"eval_after": [arms, arms + 1.0]} for a in ARMS} if arms is not None else {})
+
+
+def test_protocol_tables_show_pending_when_the_published_sweep_has_no_seed():
+    ours = {0: finished(1.0, 3.0)}
+    tables = section.protocol_tables("Walker2d", ours, {})
+    v = tables["Table V (after retraining)"]
+    assert v.loc["fused", "ours (mean ± episode std)"] == "3.50 ± 0.50"
+    assert v.loc["fused", "as published (mean ± episode std)"] == "—"
+    assert v.loc["fused", "paper"] == "1520.59 ± 232.58"
+    assert tables["Table IV (parents, own variant)"].loc["parent 2", "as published: seeds"] == 0
+    assert section.protocol_reading("Walker2d", ours, {}) == "The as-published sweep has no finished seed yet."
+
+
+def test_finished_parents_fill_table_iv_and_the_reading_before_the_arms_do():
+    ours, parents = {0: finished(1.0, 3.0)}, {0: finished(10.0), 1: finished(20.0)}
+    tables = section.protocol_tables("HalfCheetah", ours, {}, parents)
+    iv = tables["Table IV (parents, own variant)"]
+    assert iv.loc["parent 1", "as published (mean ± episode std)"] == "15.50 ± 0.50"  # seeds 10.5 and 20.5
+    assert iv.loc["parent 2", "as published: seeds"] == 2
+    assert tables["Table V (after retraining)"].loc["fused", "as published (mean ± episode std)"] == "—"
+    reading = section.protocol_reading("HalfCheetah", ours, {}, parents)
+    assert reading.startswith("The as-published sweep has no finished seed yet. Its parents are finished:")
+    assert "the parents score 15.50 and 16.50 under the paper's protocol (2 seeds), against 1.50 and 2.50" in reading
+
+
+def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = dataclasses.replace(tasks.task_config("reacher", "smoke"), seeds=(0, 1))
+    for name in ("parent 1", "parent 2", "new"):
+        d = sweep.job_dir(config, "smoke", 0, name)
+        d.mkdir(parents=True)
+        (d / "result.json").write_text(f'{{"job": "{name}"}}')
+    assert sweep.load_results(config, "smoke") == {}
+    assert sweep.load_results(config, "smoke", ("parent 1", "parent 2")) == {
+        0: {"parent 1": {"job": "parent 1"}, "parent 2": {"job": "parent 2"}}}
+    with pytest.raises(ValueError, match=r"no job named \['parent 3'\]; its jobs are \['parent 1', 'parent 2', 'new'"):
+        sweep.load_results(config, "smoke", ("parent 3",))
