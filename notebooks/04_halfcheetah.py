@@ -270,6 +270,20 @@ for name, c in {"ours": config, "as published": published_config}.items():
 display(Markdown(section.protocol_reading("HalfCheetah", results, published, published_parents)))
 
 # %% [markdown]
+# **Reading the change, so far** (the parents of 5 seeds; the arms are still training, so Table V's
+# as-published column and the verdicts of both protocols side by side come later).
+#
+# - *Parent 2 is much less weakened under the paper's protocol*: 1792.57 against our 1006.16, the
+#   paper's at 2013.14. Parent 1 scores 2164.32 against our 2476.89. The coefficients are the same
+#   under both protocols, so most of the gap between our parent 2 and the paper's comes from the
+#   protocol (the shared initialisation and pybulletgym's episode end, which ends an episode at a
+#   fall), not from our reading of the coefficients. No sweep here tells which of the two does it.
+# - *Fusion*: the as-published parents align by the identity in every seed (the table above). So
+#   the fused arm starts as naive averaging does and, as in Walker2d's identity seeds (notebook 03),
+#   should train exactly as it does. Table V's "OT against naive averaging" then compares an arm
+#   with itself.
+
+# %% [markdown]
 # ## Appendix: throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
