@@ -270,6 +270,18 @@ for name, c in {"ours": config, "as published": published_config}.items():
 display(Markdown(section.protocol_reading("HalfCheetah", results, published, published_parents)))
 
 # %% [markdown]
+# Parent 2's robot is the weakened one; how much weaker it ends than parent 1, on their own
+# variants, is the number the milder reading (`tasks.MILDER_HALFCHEETAH`) was chosen from.
+
+# %%
+paper_ratio = paper.PARENTS["HalfCheetah"]["second"][0] / paper.PARENTS["HalfCheetah"]["first"][0]
+own = {k: summaries.eval_table(r, PARENTS, "eval_own")
+       for k, r in (("ours", results), ("as published", published_parents)) if r}
+print("parent 2 / parent 1, means on their own variants: " + ", ".join(
+    [f"the paper {paper_ratio:.0%}"] + [f"{k} {t['parent 2']['mean'] / t['parent 1']['mean']:.0%}"
+                                        for k, t in own.items()]))
+
+# %% [markdown]
 # **Reading the change, so far** (the parents of 5 seeds; the arms are still training, so Table V's
 # as-published column and the verdicts of both protocols side by side come later).
 #
@@ -278,6 +290,9 @@ display(Markdown(section.protocol_reading("HalfCheetah", results, published, pub
 #   under both protocols, so most of the gap between our parent 2 and the paper's comes from the
 #   protocol (the shared initialisation and pybulletgym's episode end, which ends an episode at a
 #   fall), not from our reading of the coefficients. No sweep here tells which of the two does it.
+#   Parent 2 ends at 83 % of parent 1 under the paper's protocol, against 41 % under ours and 89 %
+#   in the paper. The milder reading was chosen from the 41 %, so under the paper's protocol it is
+#   less needed than it looked: it stays a sensitivity run for when compute allows.
 # - *Fusion*: the as-published parents align by the identity in every seed (the table above). So
 #   the fused arm starts as naive averaging does and, as in Walker2d's identity seeds (notebook 03),
 #   should train exactly as it does. Table V's "OT against naive averaging" then compares an arm
