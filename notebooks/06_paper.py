@@ -152,7 +152,8 @@ FullTable(claims.seeds_needed_table(scored))
 # the author's notebook's initialisation, fusion and optimiser, and each section's simulator
 # details; README, "The paper's own protocol"). A section shows here once its as-published seeds
 # are committed. The fields column lists every way the two sweeps differ: a changed verdict rests on
-# all of them together, since no sweep isolates one.
+# all of them together, since no committed sweep isolates one (`sweep --protocol published --only
+# FIELD` runs one alone).
 
 # %%
 published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)

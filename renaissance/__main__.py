@@ -17,7 +17,7 @@ DESCRIPTION = ("Optimal-transport policy fusion (Renaissance Robot): fuse SB3 po
 
 def build_parser() -> argparse.ArgumentParser:
     from .protocol import ONE_SHOT_VARIANTS
-    from .tasks import TASKS
+    from .tasks import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS, TASKS
 
     parser = argparse.ArgumentParser(prog="python -m renaissance", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -37,6 +37,11 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--protocol", choices=["ours", "published"], default="ours",
                     help="ours (default), or published: the paper's own protocol as reconstructed from the "
                          "author's notebook and the printed numbers (renaissance.tasks.as_published)")
+    sw.add_argument("--only", action="append", default=None, metavar="DIFFERENCE",
+                    help="with --protocol published: take only this of the paper's differences, ours for the rest "
+                         "(repeatable; under its own cache key), to isolate which one moves a result: "
+                         f"{', '.join(PUBLISHED_FIELDS)}, and the env keywords "
+                         + "; ".join(f"{t}: {', '.join(k for k, _ in kw)}" for t, kw in PUBLISHED_ENV_KWARGS.items()))
     sw.add_argument("--extra-arm", action="append", default=[], metavar="VARIANT", choices=sorted(ONE_SHOT_VARIANTS),
                     help="also retrain an arm that starts from this one-shot fusion (beyond the paper; repeatable; "
                          f"one of: {', '.join(sorted(ONE_SHOT_VARIANTS))}). The five arms' finished jobs are reused")
@@ -125,7 +130,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.config is None):
         raise ValueError("give a task name or --config module:attr (one of them)")
     task = tasks.load_config(args.config) if args.config else args.task
-    config = tasks.task_config(task, scale, trainer=args.trainer, protocol=args.protocol)
+    config = tasks.task_config(task, scale, trainer=args.trainer, protocol=args.protocol, only=args.only)
     args.task = config.name
     if args.extra_arm:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any, ClassVar
 
 from .protocol import TaskConfig
@@ -158,17 +158,33 @@ def _with_kwargs(pairs: tuple, extra: tuple) -> tuple:
     return tuple(sorted(dict(pairs, **dict(extra)).items()))
 
 
-def as_published(config: TaskConfig) -> TaskConfig:
+def published_differences(name: str) -> tuple[str, ...]:
+    """The names of the ways the paper's protocol differs from ours on task ``name``: the fields of
+    ``PUBLISHED_FIELDS``, then the section's env keywords of ``PUBLISHED_ENV_KWARGS``."""
+    return tuple(PUBLISHED_FIELDS) + tuple(k for k, _ in PUBLISHED_ENV_KWARGS.get(name, ()))
+
+
+def as_published(config: TaskConfig, only: Collection[str] | None = None) -> TaskConfig:
     """``config`` with the paper's own protocol: ``PUBLISHED_FIELDS``, the section's
     ``PUBLISHED_ENV_KWARGS``, and the population trainer (the same PPO; a new cache key anyway).
 
-    Reacher also swaps its parents: the notebook's first agent reaches into x < 0 (our quadrant 2),
-    its second into x > 0 (quadrant 1), and parent 2 is the one aligned onto parent 1."""
-    extra = PUBLISHED_ENV_KWARGS.get(config.name, ())
+    ``only``: take just these differences (names from ``published_differences``) and keep ours for
+    the rest, to isolate which one moves a result; each subset runs under its own cache key.
+
+    Reacher also swaps its parents, whatever ``only`` holds: the notebook's first agent reaches into
+    x < 0 (our quadrant 2), its second into x > 0 (quadrant 1), and parent 2 is the one aligned onto
+    parent 1."""
+    known = published_differences(config.name)
+    taken = set(known) if only is None else set(only)
+    if not taken or taken - set(known):
+        raise ValueError(f"{config.name}: the paper's protocol differs from ours in {list(known)}; "
+                         f"only (--only) takes one or more of them, got {sorted(only) if only is not None else only}")
+    fields = {k: v for k, v in PUBLISHED_FIELDS.items() if k in taken}
+    extra = tuple((k, v) for k, v in PUBLISHED_ENV_KWARGS.get(config.name, ()) if k in taken)
     parents = tuple(_with_kwargs(p, extra) for p in config.parent_kwargs)
     if config.name == "reacher":
         parents = parents[::-1]
-    return dataclasses.replace(config, **PUBLISHED_FIELDS, trainer="population", parent_kwargs=parents,
+    return dataclasses.replace(config, **fields, trainer="population", parent_kwargs=parents,
                                new_kwargs=_with_kwargs(config.new_kwargs, extra))
 
 
@@ -212,16 +228,20 @@ def load_config(spec: str) -> TaskConfig:
 
 
 def task_config(name: str | TaskConfig, scale: str = "full", trainer: str | None = None,
-                protocol: str = "ours") -> TaskConfig:
+                protocol: str = "ours", only: Collection[str] | None = None) -> TaskConfig:
     """The config of task ``name`` (a key of ``TASKS``, or a ``TaskConfig`` itself) at ``scale``,
-    under ``protocol`` ("ours", or "published": ``as_published``), with ``trainer`` if given."""
+    under ``protocol`` ("ours", or "published": ``as_published``, with ``only`` of its differences
+    if given), with ``trainer`` if given."""
     if not isinstance(name, TaskConfig) and name not in TASKS:
         raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)} (or register_task your own)")
     if protocol not in PROTOCOLS:
         raise ValueError(f"unknown protocol {protocol!r}: expected one of {PROTOCOLS}")
+    if only is not None and protocol != "published":
+        raise ValueError(f"only (--only) picks differences of the paper's protocol: it needs protocol='published', "
+                         f"got {protocol!r}")
     config = name if isinstance(name, TaskConfig) else TASKS[name]()
     if protocol == "published":
-        config = as_published(config)
+        config = as_published(config, only)
     config = for_scale(config, scale)
     return dataclasses.replace(config, trainer=trainer) if trainer is not None else config
 
@@ -235,4 +255,4 @@ def for_scale(config: TaskConfig, scale: str) -> TaskConfig:
     raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
 
-__all__ = ["load_config", "register_task", "PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "FetchReachConfig", "HalfCheetahConfig", "MILDER_HALFCHEETAH", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "halfcheetah_milder", "task_config"]
+__all__ = ["load_config", "register_task", "PROTOCOLS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS", "as_published", "published_differences", "FetchReachConfig", "HalfCheetahConfig", "MILDER_HALFCHEETAH", "PPOConfig", "ReacherConfig", "SECTION_TITLES", "TASKS", "Walker2dConfig", "for_scale", "halfcheetah_milder", "task_config"]

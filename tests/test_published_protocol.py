@@ -56,6 +56,36 @@ def test_as_published_sets_every_field_and_the_sections_env_keywords():
         dataclasses.replace(TINY, init="same")
 
 
+PUBLISHED_KEYS = {"reacher": "96342b9c6968", "walker2d": "29969ead3b8f", "halfcheetah": "5f437933b059",
+                  "fetchreach": "72050b2cb576"}
+
+
+def test_each_difference_alone_runs_under_its_own_key_and_all_of_them_keep_the_committed_one():
+    for name, key in PUBLISHED_KEYS.items():
+        every = tasks.published_differences(name)
+        assert tasks.task_config(name, "full", protocol="published").key() == key
+        assert tasks.task_config(name, "full", protocol="published", only=every).key() == key
+        alone = {d: tasks.task_config(name, "full", protocol="published", only=[d]) for d in every}
+        assert len({c.key() for c in alone.values()} | {key, COMMITTED_KEYS[name]}) == len(every) + 2
+    cheetah = tasks.task_config("halfcheetah", "full", protocol="published", only=["episode_end"])
+    ours = tasks.task_config("halfcheetah", "full")
+    assert all(getattr(cheetah, f) == getattr(ours, f) for f in tasks.PUBLISHED_FIELDS)  # ours, all five
+    assert [dict(k)["episode_end"] for k in cheetah.parent_kwargs] == ["pybulletgym"] * 2
+    assert [dict(k)["power_coefs"] for k in cheetah.parent_kwargs] == [dict(k)["power_coefs"] for k in ours.parent_kwargs]
+    init = tasks.task_config("halfcheetah", "full", protocol="published", only=["init"])
+    assert init.init == "shared" and init.align_output is False and "episode_end" not in dict(init.new_kwargs)
+    with pytest.raises(ValueError, match=r"differs from ours in \['init', .*'reward_type'\]; only \(--only\) takes one "
+                                         r"or more of them, got \['episode_end'\]"):
+        tasks.task_config("fetchreach", protocol="published", only=["episode_end"])
+    with pytest.raises(ValueError, match="got \\[\\]"):
+        tasks.task_config("fetchreach", protocol="published", only=[])
+    with pytest.raises(ValueError, match="it needs protocol='published', got 'ours'"):
+        tasks.task_config("fetchreach", only=["init"])
+    from renaissance.__main__ import main
+
+    assert main(["sweep", "fetchreach", "--only", "init", "--scale", "smoke"]) == 2  # the command line says so too
+
+
 def parents_of(task) -> list[Artifact]:
     """Two untrained parents (their starting points), as artifacts."""
     return [Artifact.of(protocol.start_parent(task, 0, p).model, None) for p in PARENTS]
