@@ -282,6 +282,23 @@ print("parent 2 / parent 1, means on their own variants: " + ", ".join(
                                         for k, t in own.items()]))
 
 # %% [markdown]
+# The two protocols also evaluate differently: pybulletgym's episode end cuts an episode at a fall.
+# To tell the evaluation from the training, every parent is evaluated again on the very episodes
+# of its Table IV row under the other protocol's episode end (`section.evaluate_under`): means
+# over seeds, by the protocol it trained under and the episode end it is evaluated with.
+
+# %%
+episode_end = pd.concat({
+    "ours": section.evaluate_under(config, SCALE, {"episode_end": "pybulletgym"})
+    .set_axis(["never", "pybulletgym"], axis=1),
+    "as published": section.evaluate_under(published_config, SCALE, {"episode_end": "never"})
+    .set_axis(["pybulletgym", "never"], axis=1)[["never", "pybulletgym"]],
+}, names=["trained under"]) if published_parents else pd.DataFrame()
+if not episode_end.empty:
+    display(episode_end.groupby(["trained under", "job"]).mean().round(2)
+            .rename(columns=lambda c: f"evaluated with episode end {c}"))
+
+# %% [markdown]
 # **Reading the change, so far** (the parents of 5 seeds; the arms are still training, so Table V's
 # as-published column and the verdicts of both protocols side by side come later).
 #
@@ -289,10 +306,16 @@ print("parent 2 / parent 1, means on their own variants: " + ", ".join(
 #   paper's at 2013.14. Parent 1 scores 2164.32 against our 2476.89. The coefficients are the same
 #   under both protocols, so most of the gap between our parent 2 and the paper's comes from the
 #   protocol (the shared initialisation and pybulletgym's episode end, which ends an episode at a
-#   fall), not from our reading of the coefficients. No sweep here tells which of the two does it.
-#   Parent 2 ends at 83 % of parent 1 under the paper's protocol, against 41 % under ours and 89 %
-#   in the paper. The milder reading was chosen from the 41 %, so under the paper's protocol it is
-#   less needed than it looked: it stays a sensitivity run for when compute allows.
+#   fall), not from our reading of the coefficients. Parent 2 ends at 83 % of parent 1 under the
+#   paper's protocol, against 41 % under ours and 89 % in the paper. The milder reading was chosen
+#   from the 41 %, so it is less needed than it looked: it stays a sensitivity run.
+# - *In the training, not the evaluation*: evaluated with the same episode end, the as-published
+#   parent 2 still scores far above ours, 1608.53 against 1006.16 with no episode end and 1792.57
+#   against 685.60 with pybulletgym's. Our parents, trained where a fall never ends an episode, are
+#   cut short by pybulletgym's rule (parent 1: 2476.89 becomes 1421.87); the as-published ones
+#   barely move (2164.32 and 2147.36). Which of the two training differences makes parent 2
+#   stronger, the shared initialisation or the episode end, no sweep here tells:
+#   `sweep halfcheetah --protocol published --only episode_end` would.
 # - *Fusion*: the as-published parents align by the identity in every seed (the table above). So
 #   the fused arm starts as naive averaging does and, as in Walker2d's identity seeds (notebook 03),
 #   should train exactly as it does. Table V's "OT against naive averaging" then compares an arm

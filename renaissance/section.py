@@ -17,7 +17,8 @@ and, for the paper's sections, its own protocol beside ours (``run_published``,
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+import re
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -26,7 +27,8 @@ import pandas as pd
 
 from . import cache, paper, summaries, sweep, tasks
 from .fusion import neurons_moved
-from .protocol import ARMS, PARENTS, TaskConfig, arms_of, fused_arm_maps, parents_of
+from .episodes import evaluate
+from .protocol import ARMS, PARENTS, TaskConfig, arms_of, eval_seed_of, fused_arm_maps, kw, parents_of
 from .report import before_table as _before_table
 from .report import plot_bands, reward_table
 
@@ -142,6 +144,45 @@ def alignment_summary(configs: Mapping[str, TaskConfig], scale: str) -> pd.DataF
 
 
 
+def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any],
+                   names: Sequence[str] | None = None) -> pd.DataFrame:
+    """The finished jobs ``names`` (default: the parents) evaluated again with ``env_kwargs`` set
+    over their evaluation env's keywords, on the very episodes the sweep evaluated (a parent on its
+    own variant, an arm on the new domain after retraining): per seed and job, the mean return the
+    sweep recorded and the mean under ``env_kwargs``. With HalfCheetah's ``{"episode_end":
+    "pybulletgym"}``, say, it tells how much of a gap between two sweeps is the evaluation's episode
+    end, and how much the trained policies. With ``{}`` it replays the recorded episodes exactly.
+    Cached beside each seed's jobs, one file per ``env_kwargs``."""
+    names = tuple(parents_of(config) if names is None else names)
+    unknown = sorted(set(names) - set(parents_of(config) + arms_of(config)))
+    if unknown:
+        raise ValueError(f"{config.name} has no job named {unknown}; its jobs are {list(parents_of(config) + arms_of(config))}")
+    label = ",".join(f"{k}={v}" for k, v in sorted(env_kwargs.items()))
+    under = f"under {label}" if label else "replayed"
+    rows = []
+    for seed in config.seeds:
+        jobs = [sweep.Job(config, scale, seed, n) for n in names]
+        if not all(j.done for j in jobs):
+            continue
+        path = jobs[0].dir.parent / f"evaluate_under_{re.sub(r'[^A-Za-z0-9_.=-]+', '_', label) or 'nothing'}.json"
+        stored = cache.read_json(path) if path.exists() else {}
+        for job in jobs:
+            recorded = cache.read_json(job.dir / "result.json")
+            if job.is_parent:
+                i = parents_of(config).index(job.name)
+                variant, first, key = kw(config.parent_kwargs[i]), eval_seed_of(seed) + i, "eval_own"
+            else:
+                variant, first, key = kw(config.new_kwargs), eval_seed_of(seed) + 50, "eval_after"
+            if job.name not in stored:
+                model, stats = sweep.load_job_model(config, scale, seed, job.name)
+                stored[job.name] = evaluate(model, config.env_id, {**variant, **env_kwargs}, len(recorded[key]), first,
+                                            stats)
+                cache.atomic_write_json(path, stored)
+            rows.append({"seed": seed, "job": job.name, "recorded": float(np.mean(recorded[key])),
+                         under: float(np.mean(stored[job.name]))})
+    return pd.DataFrame(rows).set_index(["seed", "job"]) if rows else pd.DataFrame()
+
+
 def run_published(name: str, scale: str, train_missing: bool = True
                   ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
     """The paper's own protocol for section ``name`` (``tasks.task_config(name, scale,
@@ -210,4 +251,4 @@ def protocol_reading(section: str, ours: summaries.Results, published: summaries
 
 
 __all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "parents_table", "plot_curves",
-           "protocol_reading", "protocol_tables", "run", "run_published"]
+           "evaluate_under", "protocol_reading", "protocol_tables", "run", "run_published"]

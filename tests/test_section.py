@@ -50,3 +50,24 @@ def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_pat
         0: {"parent 1": {"job": "parent 1"}, "parent 2": {"job": "parent 2"}}}
     with pytest.raises(ValueError, match=r"no job named \['parent 3'\]; its jobs are \['parent 1', 'parent 2', 'new'"):
         sweep.load_results(config, "smoke", ("parent 3",))
+
+
+def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_is_given(tmp_path, monkeypatch):
+    from renaissance.training import PPOConfig
+
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = dataclasses.replace(tasks.ReacherConfig(), parent_steps=64, eval_episodes=2, curve_every=64, seeds=(0,),
+                                 ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
+    for name in ("parent 1", "parent 2"):
+        sweep.run_job(sweep.Job(config, "test", 0, name))
+    replay = section.evaluate_under(config, "test", {})
+    assert list(replay.columns) == ["recorded", "replayed"]
+    assert (replay["recorded"] == replay["replayed"]).all()  # the very episodes, bitwise
+    other = section.evaluate_under(config, "test", {"quadrants": (3,)})
+    assert other["recorded"].equals(replay["recorded"])
+    assert (other["under quadrants=(3,)"] != other["recorded"]).all()  # targets elsewhere: other returns
+    monkeypatch.setattr(section, "evaluate", lambda *a, **k: pytest.fail("a cached evaluation ran again"))
+    assert section.evaluate_under(config, "test", {"quadrants": (3,)}).equals(other)
+    assert section.evaluate_under(config, "test", {}, names=["new"]).empty  # no finished "new": no rows
+    with pytest.raises(ValueError, match=r"no job named \['parent 9'\]"):
+        section.evaluate_under(config, "test", {}, names=["parent 9"])
