@@ -251,7 +251,7 @@ claims.counts(scored)
 # - *What the paper's protocol does to fusion*: with one shared initialisation the parents'
 #   neurons stay in the order they started in, so OT moves few of them. On average it moves
 #   12.2 first-layer neurons and none after on Reacher, no hidden neuron on Walker2d (only
-#   actions: 2.4 of 6), and 6.0 second-layer neurons on FetchReach, against 62.4 to 63.6 of 64 a
-#   layer under ours. Where it moves nothing (2 of 5 Walker2d seeds, 1 of 5 FetchReach seeds),
-#   the fused arm is naive averaging. Under the paper's protocol, "OT fusion against naive
+#   actions: 2.4 of 6), 6.0 second-layer neurons on FetchReach, and nothing at all on HalfCheetah,
+#   against 62.4 to 63.6 of 64 a layer under ours. Where it moves nothing (2 of 5 Walker2d seeds,
+#   1 of 5 FetchReach seeds, 5 of 5 HalfCheetah seeds), the fused arm is naive averaging. Under the paper's protocol, "OT fusion against naive
 #   averaging" compares two nearly identical starts, and its verdicts say little about OT.
