@@ -272,7 +272,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     or env defined in ``__main__`` that workers could not import (``needs_this_process``), an
     ``InlineExecutor`` in this process), at most ``max_workers`` at a
     time, parents first; arms wait for their parents. ``log``, if given, gets one line per
-    finished or failed unit (for a background run's log file). Interrupt it at any point: finished
+    unit started, finished or failed (for a background run's log file). Interrupt it at any point: finished
     jobs are on disk and the next call skips them. If jobs fail, the others still run; then
     ``SweepError`` names each failed job and its error.
 
@@ -332,6 +332,9 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                     broken = True
                     break
                 pending.remove(u)
+                if log:  # what is in flight: an interruption loses these jobs, and only these
+                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} started "
+                        f"({len(u)} {'job' if len(u) == 1 else 'jobs'})")
             if not running and not broken:
                 break  # only units blocked by failures remain
             finished = wait(running, return_when=FIRST_COMPLETED)[0] if running else set()

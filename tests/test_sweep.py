@@ -170,9 +170,12 @@ def test_a_failing_job_loses_only_itself_and_its_dependants(results_root, monkey
     lines = []
     with ThreadPoolExecutor(1) as ex, pytest.raises(sweep.SweepError) as err:
         sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False, log=lines.append)
-    assert [line.split(" ", 1)[1] for line in lines] == [  # a background run's log: one line per unit
+    assert [line.split(" ", 1)[1] for line in lines] == [  # a background run's log: what runs, what ended
+        "reacher-fail seed 0: parent 1 started (1 job)",
         "reacher-fail seed 0: parent 1 done (1/7 jobs)",
+        "reacher-fail seed 0: parent 2 started (1 job)",
         "reacher-fail seed 0: parent 2 FAILED: RuntimeError: simulated crash",
+        "reacher-fail seed 0: new started (1 job)",
         "reacher-fail seed 0: new done (2/7 jobs)",
     ]
     message = str(err.value)
