@@ -143,7 +143,6 @@ def alignment_summary(configs: Mapping[str, TaskConfig], scale: str) -> pd.DataF
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-
 def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any],
                    names: Sequence[str] | None = None) -> pd.DataFrame:
     """The finished jobs ``names`` (default: the parents) evaluated again with ``env_kwargs`` set
@@ -154,9 +153,9 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     end, and how much the trained policies. With ``{}`` it replays the recorded episodes exactly.
     Cached beside each seed's jobs, one file per ``env_kwargs``."""
     names = tuple(parents_of(config) if names is None else names)
-    unknown = sorted(set(names) - set(parents_of(config) + arms_of(config)))
-    if unknown:
-        raise ValueError(f"{config.name} has no job named {unknown}; its jobs are {list(parents_of(config) + arms_of(config))}")
+    every = parents_of(config) + arms_of(config)
+    if set(names) - set(every):
+        raise ValueError(f"{config.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
     label = ",".join(f"{k}={v}" for k, v in sorted(env_kwargs.items()))
     under = f"under {label}" if label else "replayed"
     rows = []
@@ -244,8 +243,7 @@ def protocol_reading(section: str, ours: summaries.Results, published: summaries
             f"{a} {f(after['published'][a]['mean'])} ({f(after['ours'][a]['mean'])})" for a in ARMS) + ".",
         f"- The highest mean over seeds is **{best['published']}**'s under the paper's protocol and "
         f"**{best['ours']}**'s under ours (a description: whether an arm is decidedly ahead is the claims table's "
-        f"verdict); the paper's "
-        f"highest is the fused agent ({f(paper_fused)}), which here ends at "
+        f"verdict); the paper's highest is the fused agent ({f(paper_fused)}), which here ends at "
         f"{f(after['published']['fused']['mean'])} and {f(after['ours']['fused']['mean'])}.",
     ])
 
