@@ -152,10 +152,7 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     "pybulletgym"}``, say, it tells how much of a gap between two sweeps is the evaluation's episode
     end, and how much the trained policies. With ``{}`` it replays the recorded episodes exactly.
     Cached beside each seed's jobs, one file per ``env_kwargs``."""
-    names = tuple(parents_of(config) if names is None else names)
-    every = parents_of(config) + arms_of(config)
-    if set(names) - set(every):
-        raise ValueError(f"{config.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
+    names = sweep.job_names(config, parents_of(config) if names is None else names)
     label = ",".join(f"{k}={v}" for k, v in sorted(env_kwargs.items()))
     under = f"under {label}" if label else "replayed"
     rows = []

@@ -382,18 +382,24 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     return load_results(task, scale)
 
 
+def job_names(task: TaskConfig, names: Sequence[str] | None = None) -> tuple[str, ...]:
+    """``names`` checked against ``task``'s jobs (its parents, then its arms; all of them by default)."""
+    every = parents_of(task) + arms_of(task)
+    if names is None:
+        return every
+    if set(names) - set(every):
+        raise ValueError(f"{task.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
+    return tuple(names)
+
+
 def load_results(task: TaskConfig, scale: str,
                  names: Sequence[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
     """Finished results: ``{seed: {job name: result}}``, for the seeds with every job finished,
     or with every one of ``names`` finished (only those jobs then: ``names=parents_of(task)`` gives
     the parents of seeds whose arms are still running)."""
-    every = parents_of(task) + arms_of(task)
-    names = every if names is None else tuple(names)
-    if set(names) - set(every):
-        raise ValueError(f"{task.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
     out = {}
     for s in task.seeds:
-        jobs = [Job(task, scale, s, n) for n in names]
+        jobs = [Job(task, scale, s, n) for n in job_names(task, names)]
         if all(j.done for j in jobs):
             out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
     return out
@@ -405,6 +411,6 @@ def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
 
 
 __all__ = [
-    "InlineExecutor", "Job", "SweepError", "dask_executor", "needs_this_process", "execute", "execute_unit", "job_dir", "split_evenly", "sweep_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
+    "InlineExecutor", "Job", "SweepError", "dask_executor", "needs_this_process", "execute", "execute_unit", "job_dir", "job_names", "split_evenly", "sweep_dir", "sweep_units", "load_job_model", "load_results", "read_artifact",
     "run_job", "run_sweep", "seeds_with_parents", "store", "sweep_jobs",
 ]
