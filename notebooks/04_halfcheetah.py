@@ -299,8 +299,8 @@ if not episode_end.empty:
             .rename(columns=lambda c: f"evaluated with episode end {c}"))
 
 # %% [markdown]
-# **Reading the change, so far** (the parents of 5 seeds; the arms are still training, so Table V's
-# as-published column and the verdicts of both protocols side by side come later).
+# **Reading the change, so far** (the parents of 5 seeds; the retrained originals are still to run,
+# so Table V's as-published column and the verdicts of both protocols side by side come later).
 #
 # - *Parent 2 is much less weakened under the paper's protocol*: 1792.57 against our 1006.16, the
 #   paper's at 2013.14. Parent 1 scores 2164.32 against our 2476.89. The coefficients are the same
@@ -317,9 +317,9 @@ if not episode_end.empty:
 #   stronger, the shared initialisation or the episode end, no sweep here tells:
 #   `sweep halfcheetah --protocol published --only episode_end` would.
 # - *Fusion*: the as-published parents align by the identity in every seed (the table above). So
-#   the fused arm starts as naive averaging does and, as in Walker2d's identity seeds (notebook 03),
-#   should train exactly as it does. Table V's "OT against naive averaging" then compares an arm
-#   with itself.
+#   the fused arm starts as naive averaging does and trains exactly as it does, episode for
+#   episode, in every seed ("trains as naive averaging"), as in Walker2d's identity seeds
+#   (notebook 03). Table V's "OT against naive averaging" then compares an arm with itself.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
