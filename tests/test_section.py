@@ -1,5 +1,6 @@
 """A section's two protocols side by side: the as-published columns fill in as its sweep finishes,
-Table IV as soon as a seed's parents are done, and say "—" while nothing is."""
+Table IV as soon as a seed's parents are done, and say "—" while nothing is; finished jobs
+re-evaluated under other env keywords replay their recorded episodes."""
 import dataclasses
 
 import pytest
