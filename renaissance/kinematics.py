@@ -27,7 +27,7 @@ import numpy as np
 from . import cache
 from .envs.locomotion import joint_positions
 from .episodes import make_env, play_episode, rollout_observations
-from .protocol import ARMS, PARENTS, TaskConfig, eval_seed_of, kw
+from .protocol import ARMS, PARENTS, TaskConfig, evaluated_on
 from .sweep import job_dir, load_job_model
 
 VERSION = 1  # of the procedure; part of the cache file name
@@ -86,14 +86,11 @@ def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..
     if path.exists():  # stored as lists: JSON files here sort their keys; jobs and keys keep their order
         stored = cache.read_json(path)
         return {job: dict(zip(stored[keys_label], values)) for job, values in stored[values_label]}
-    first = eval_seed_of(seed)
     out: dict[str, Any] = {}
-    for i, name in enumerate(PARENTS):
+    for name in PARENTS + ARMS:
         model, stats = load_job_model(task, scale, seed, name)
-        out[name] = measure(model, task.env_id, kw(task.parent_kwargs[i]), episodes, first + i, stats)
-    for name in ARMS:
-        model, stats = load_job_model(task, scale, seed, name)
-        out[name] = measure(model, task.env_id, kw(task.new_kwargs), episodes, first + 50, stats)
+        env_kwargs, first, _ = evaluated_on(task, seed, name)
+        out[name] = measure(model, task.env_id, env_kwargs, episodes, first, stats)
     keys = list(out["parent 1"])
     cache.atomic_write_json(path, {keys_label: keys, values_label: [[job, [p[k] for k in keys]] for job, p in out.items()]})
     return out

@@ -282,6 +282,17 @@ def eval_seed_of(seed: int) -> int:
     return 10_000 * (seed + 1)
 
 
+def evaluated_on(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], int, str]:
+    """Where job ``name`` of sweep seed ``seed`` is evaluated in its result, as the protocol does
+    it: ``(env keyword arguments, first episode seed, result key)``. A parent: its own variant,
+    ``eval_seed_of(seed) + i``, ``"eval_own"``; an arm: the new domain after retraining,
+    ``eval_seed_of(seed) + 50``, ``"eval_after"``."""
+    if name in parents_of(task):
+        i = parents_of(task).index(name)
+        return kw(task.parent_kwargs[i]), eval_seed_of(seed) + i, "eval_own"
+    return kw(task.new_kwargs), eval_seed_of(seed) + 50, "eval_after"
+
+
 def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[PPO, ObsStats | None]:
     """The starting point of arm ``name`` on the new domain, bound to a new-domain env.
 
@@ -412,7 +423,7 @@ def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] 
 
 
 __all__ = [
-    "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "eval_seed_of", "original_index", "parents_of", "evaluate", "evaluate_episodes", "kw", "make_arm",
+    "ARMS", "Artifact", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PARENTS", "arms_of", "one_shot_inputs", "rollout_observations", "PPOConfig", "Start", "TaskConfig", "curve_on_grid", "eval_seed_of", "evaluated_on", "original_index", "parents_of", "evaluate", "evaluate_episodes", "kw", "make_arm",
     "make_env", "make_vec_env", "normalize_obs", "play_episode", "retrain_arm", "Step", "seed_of", "start_arm", "start_job", "start_parent",
     "train_parent",
 ]

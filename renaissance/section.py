@@ -28,7 +28,7 @@ import pandas as pd
 from . import cache, paper, summaries, sweep, tasks
 from .fusion import neurons_moved
 from .episodes import evaluate
-from .protocol import ARMS, PARENTS, TaskConfig, arms_of, eval_seed_of, fused_arm_maps, kw, parents_of
+from .protocol import ARMS, PARENTS, TaskConfig, arms_of, evaluated_on, fused_arm_maps, parents_of
 from .report import before_table as _before_table
 from .report import plot_bands, reward_table
 
@@ -164,11 +164,7 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
         stored = cache.read_json(path) if path.exists() else {}
         for job in jobs:
             recorded = cache.read_json(job.dir / "result.json")
-            if job.is_parent:
-                i = parents_of(config).index(job.name)
-                variant, first, key = kw(config.parent_kwargs[i]), eval_seed_of(seed) + i, "eval_own"
-            else:
-                variant, first, key = kw(config.new_kwargs), eval_seed_of(seed) + 50, "eval_after"
+            variant, first, key = evaluated_on(config, seed, job.name)
             if job.name not in stored:
                 model, stats = sweep.load_job_model(config, scale, seed, job.name)
                 stored[job.name] = evaluate(model, config.env_id, {**variant, **env_kwargs}, len(recorded[key]), first,

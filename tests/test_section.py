@@ -57,7 +57,8 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
     from renaissance.training import PPOConfig
 
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(tasks.ReacherConfig(), parent_steps=64, eval_episodes=2, curve_every=64, seeds=(0,),
+    config = dataclasses.replace(tasks.ReacherConfig(), parent_steps=64, retrain_steps=64, eval_episodes=2,
+                                 curve_every=64, seeds=(0,),
                                  ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
     for name in ("parent 1", "parent 2"):
         sweep.run_job(sweep.Job(config, "test", 0, name))
@@ -67,8 +68,11 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
     other = section.evaluate_under(config, "test", {"quadrants": (3,)})
     assert other["recorded"].equals(replay["recorded"])
     assert (other["under quadrants=(3,)"] != other["recorded"]).all()  # targets elsewhere: other returns
+    assert section.evaluate_under(config, "test", {}, names=["new"]).empty  # no finished "new": no rows
+    sweep.run_job(sweep.Job(config, "test", 0, "new"))
+    arm = section.evaluate_under(config, "test", {}, names=["new"])  # an arm: the new domain's episodes
+    assert (arm["recorded"] == arm["replayed"]).all()
     monkeypatch.setattr(section, "evaluate", lambda *a, **k: pytest.fail("a cached evaluation ran again"))
     assert section.evaluate_under(config, "test", {"quadrants": (3,)}).equals(other)
-    assert section.evaluate_under(config, "test", {}, names=["new"]).empty  # no finished "new": no rows
     with pytest.raises(ValueError, match=r"no job named \['parent 9'\]"):
         section.evaluate_under(config, "test", {}, names=["parent 9"])
