@@ -45,6 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--extra-arm", action="append", default=[], metavar="VARIANT", choices=sorted(ONE_SHOT_VARIANTS),
                     help="also retrain an arm that starts from this one-shot fusion (beyond the paper; repeatable; "
                          f"one of: {', '.join(sorted(ONE_SHOT_VARIANTS))}). The five arms' finished jobs are reused")
+    sw.add_argument("--parents-only", action="store_true",
+                    help="train only the parents (Table IV): a look at a variant's parents before spending the arms' "
+                         "compute; a later run without it trains the arms from them")
     sw.add_argument("--dask", metavar="ADDRESS",
                     help="run the jobs on a Dask cluster: a scheduler's address (tcp://host:8786), or 'local' to "
                          "start a LocalCluster of --workers processes on this machine. Workers need this package "
@@ -144,13 +147,16 @@ def sweep_command(args: argparse.Namespace) -> int:
         if args.dask:
             with sweep.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
                 print(f"Dask: {args.dask}, {threads} worker threads")
-                results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads, log=log)
+                results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads, log=log,
+                                          parents_only=args.parents_only)
         else:
-            results = sweep.run_sweep(config, scale, max_workers=args.workers, log=log)
+            results = sweep.run_sweep(config, scale, max_workers=args.workers, log=log,
+                                      parents_only=args.parents_only)
     except sweep.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} seeds complete, in {sweep.sweep_dir(config, scale)}")
+    what = "seeds with both parents" if args.parents_only else "seeds complete"
+    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} {what}, in {sweep.sweep_dir(config, scale)}")
     return 0
 
 

@@ -173,9 +173,10 @@ def run_job(job: Job) -> dict[str, Any]:
     return result
 
 
-def sweep_jobs(task: TaskConfig, scale: str) -> list[Job]:
-    """All jobs of a task, seed-major: each seed's parents, then its arms."""
-    return [Job(task, scale, s, name) for s in task.seeds for name in parents_of(task) + arms_of(task)]
+def sweep_jobs(task: TaskConfig, scale: str, parents_only: bool = False) -> list[Job]:
+    """All jobs of a task, seed-major: each seed's parents, then its arms (none with ``parents_only``)."""
+    names = parents_of(task) + (() if parents_only else arms_of(task))
+    return [Job(task, scale, s, name) for s in task.seeds for name in names]
 
 
 Unit = tuple[Job, ...]
@@ -199,7 +200,7 @@ def split_evenly(jobs: list[Job], parts: int, smallest: int = 1) -> list[Unit]:
     return [u for u in out if u]
 
 
-def sweep_units(task: TaskConfig, scale: str, workers: int = 2) -> list[Unit]:
+def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False) -> list[Unit]:
     """What runs together, among the jobs not yet finished (seed-major).
 
     SB3's loop: one job at a time. The population trainer: the pending parents of every seed
@@ -209,7 +210,7 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2) -> list[Unit]:
     an agent's parameters, Adam state and episodes are bitwise the same whichever agents and
     however many (two or more) train beside it (``tests/test_population.py``); a job that would
     train alone gets a ballast twin (``execute_unit``). Each result records its unit."""
-    pending = [j for j in sweep_jobs(task, scale) if not j.done]
+    pending = [j for j in sweep_jobs(task, scale, parents_only) if not j.done]
     if task.trainer == "sb3":
         return [(j,) for j in pending]
     parents = [j for j in pending if j.is_parent]
@@ -264,8 +265,13 @@ def _needs(unit: Unit) -> set[Job]:
 
 
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
-              progress: bool = True, log: Callable[[str], None] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
+              progress: bool = True, log: Callable[[str], None] | None = None,
+              parents_only: bool = False) -> dict[int, dict[str, dict[str, Any]]]:
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
+
+    ``parents_only``: run the parents alone (Table IV), and return the seeds with both parents
+    finished, parents only: a look at a variant's parents before its arms' compute is spent. A
+    later call without it runs the arms from these parents.
 
     Units of work (``sweep_units``: single jobs, or the population trainer's groups) go to
     ``executor`` (default: a local process pool of ``max_workers``; at smoke scale, or for a config
@@ -282,9 +288,9 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     """
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
-    jobs = sweep_jobs(task, scale)
+    jobs = sweep_jobs(task, scale, parents_only)
     write_config(task, scale)
-    pending = sweep_units(task, scale, max_workers)
+    pending = sweep_units(task, scale, max_workers, parents_only)
     if executor is None and scale == "smoke":
         executor = InlineExecutor()
     reason = needs_this_process(task) if executor is None else None
@@ -379,7 +385,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
         rest = len(jobs) - len(failed)
         cached = f"the other {rest} are cached" if rest else "nothing is cached"
         raise SweepError(f"{len(failed)} of {len(jobs)} jobs failed ({cached}; rerun to retry):\n{lines}")
-    return load_results(task, scale)
+    return load_results(task, scale, parents_of(task) if parents_only else None)
 
 
 def job_names(task: TaskConfig, names: Sequence[str] | None = None) -> tuple[str, ...]:

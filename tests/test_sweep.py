@@ -305,7 +305,7 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     from renaissance.__main__ import main
 
     seen = []
-    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log: seen.append(config) or {})
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only: seen.append(config) or {})
     assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
                  "--extra-arm", "activations-OT"]) == 0
     assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
@@ -313,6 +313,28 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", "reacher", "--extra-arm", "magic"])
     assert exit_.value.code == 2 and "invalid choice: 'magic'" in capsys.readouterr().err
+
+
+def test_parents_only_trains_the_parents_and_a_later_sweep_the_arms_from_them(results_root, monkeypatch, capsys):
+    from renaissance.__main__ import main
+
+    task = dataclasses.replace(TINY, name="reacher-parents-only", seeds=(0, 1))
+    with ThreadPoolExecutor(1) as ex:
+        parents = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False, parents_only=True)
+    assert {s: set(r) for s, r in parents.items()} == {0: set(PARENTS), 1: set(PARENTS)}
+    assert not any(j.done for j in sweep.sweep_jobs(task, "test") if not j.is_parent)
+    assert sweep.load_results(task, "test") == {}  # no seed is complete yet
+    before = mtimes(task, "test")
+    with ThreadPoolExecutor(1) as ex:
+        full = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert set(full[0]) == set(full[1]) == set(PARENTS + ARMS)
+    assert all(mtimes(task, "test")[n] == t for n, t in before.items())  # the parents did not train again
+
+    seen = []
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only:
+                        seen.append(parents_only) or {0: {}})
+    assert main(["sweep", "reacher", "--scale", "smoke", "--parents-only"]) == 0
+    assert seen == [True] and "1/1 seeds with both parents" in capsys.readouterr().out
 
 
 def test_job_folders_are_distinct_and_portable():
