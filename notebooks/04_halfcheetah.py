@@ -299,6 +299,19 @@ if not episode_end.empty:
             .rename(columns=lambda c: f"evaluated with episode end {c}"))
 
 # %% [markdown]
+# Two training differences can make the as-published parent 2 stronger: the shared
+# initialisation, and pybulletgym's episode end. To separate them, a sweep takes the episode end
+# alone and keeps ours for the rest (`python -m renaissance sweep halfcheetah --protocol published
+# --only episode_end --parents-only`: its own cache key, parents only). Parent 1 starts from the
+# same network in all three runs, since the shared initialisation takes parent 1's own seed.
+# Table IV of the three, each parent on its own variant, "mean ± episode std (seeds)":
+
+# %%
+_, _, episode_end_alone = section.run_published("halfcheetah", SCALE, train_missing=False, only=["episode_end"])
+section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode end alone": episode_end_alone,
+                                       "as published": published_parents})
+
+# %% [markdown]
 # **Reading the change, so far** (the parents of 5 seeds; the retrained originals are still to run,
 # so Table V's as-published column and the verdicts of both protocols side by side come later).
 #

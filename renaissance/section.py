@@ -175,18 +175,34 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     return pd.DataFrame(rows).set_index(["seed", "job"]) if rows else pd.DataFrame()
 
 
-def run_published(name: str, scale: str, train_missing: bool = True
+def run_published(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
                   ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
     """The paper's own protocol for section ``name`` (``tasks.task_config(name, scale,
-    protocol="published")``): its config, its finished seeds (trained first when
-    ``train_missing``), and the seeds whose parents are finished, so that Table IV fills in before
-    the arms do. Prints how many of each."""
-    config = tasks.task_config(name, scale, protocol="published")
+    protocol="published", only=only)``; ``only`` takes just those of the paper's differences):
+    its config, its finished seeds (trained first when ``train_missing``), and the seeds whose
+    parents are finished, so that Table IV fills in before the arms do. Prints how many of each."""
+    config = tasks.task_config(name, scale, protocol="published", only=only)
     results = sweep.run_sweep(config, scale) if train_missing else sweep.load_results(config, scale)
     parents = sweep.load_results(config, scale, parents_of(config))
-    print(f"as published: {len(results)} of {len(config.seeds)} seeds complete; "
+    label = "as published" + (f" ({', '.join(only)} alone)" if only else "")
+    print(f"{label}: {len(results)} of {len(config.seeds)} seeds complete; "
           f"parents finished in {len(parents)} of {len(config.seeds)}")
     return config, results, parents
+
+
+def parents_by_run(section: str | None, runs: Mapping[str, summaries.Results]) -> pd.DataFrame:
+    """Table IV for several sweeps of one task, one column per run (``{label: results}``, e.g. ours,
+    one difference alone, as published): each parent's "mean ± episode std (seeds)" on its own
+    variant, "—" for a run with no finished parents; the paper's column first when ``section``
+    names one of its tables' columns (e.g. "HalfCheetah")."""
+    rows = {}
+    for job, paper_row in PAPER_PARENT_ROWS.items():
+        p = paper.PARENTS.get(section, {}).get(paper_row)
+        rows[job] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}"} if section else {}
+        for label, results in runs.items():
+            t = summaries.eval_table(results, (job,), "eval_own")[job] if results else None
+            rows[job][label] = "—" if t is None else f"{t['mean']:.2f} ± {t['episode_std']:.2f} ({t['n_seeds']})"
+    return pd.DataFrame(rows).T
 
 
 def protocol_tables(section: str, ours: summaries.Results, published: summaries.Results,

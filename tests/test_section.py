@@ -39,6 +39,26 @@ def test_finished_parents_fill_table_iv_and_the_reading_before_the_arms_do():
     assert "the parents score 15.50 and 16.50 under the paper's protocol (2 seeds), against 1.50 and 2.50" in reading
 
 
+def test_parents_by_run_puts_each_sweep_in_a_column_and_a_dash_where_none_finished():
+    runs = {"ours": {0: finished(1.0)}, "one difference alone": {}, "as published": {0: finished(10.0), 1: finished(20.0)}}
+    table = section.parents_by_run("HalfCheetah", runs)
+    assert list(table.columns) == ["paper", "ours", "one difference alone", "as published"]
+    assert table.loc["parent 2", "paper"] == "2013.14 ± 8.02"
+    assert table.loc["parent 2", "ours"] == "2.50 ± 0.50 (1)"
+    assert table.loc["parent 1", "as published"] == "15.50 ± 0.50 (2)"
+    assert table.loc["parent 1", "one difference alone"] == "—"
+    assert list(section.parents_by_run(None, runs).columns) == list(runs)  # one's own task: no paper column
+
+
+def test_run_published_with_only_reads_that_differences_own_sweep(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config, results, parents = section.run_published("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
+    assert config.key() == tasks.task_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
+    assert config.key() != tasks.task_config("halfcheetah", "smoke", protocol="published").key()
+    assert results == parents == {}
+    assert capsys.readouterr().out.startswith("as published (episode_end alone): 0 of ")
+
+
 def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     config = dataclasses.replace(tasks.task_config("reacher", "smoke"), seeds=(0, 1))
