@@ -312,27 +312,45 @@ section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode e
                                        "as published": published_parents})
 
 # %% [markdown]
-# **Reading the change, so far** (the parents of 5 seeds; the retrained originals are still to run,
-# so Table V's as-published column and the verdicts of both protocols side by side come later).
+# **Reading the change** (5 seeds each; the tables above are the evidence, and where they
+# disagree with this paragraph, they win).
 #
-# - *Parent 2 is much less weakened under the paper's protocol*: 1792.57 against our 1006.16, the
-#   paper's at 2013.14. Parent 1 scores 2164.32 against our 2476.89. The coefficients are the same
-#   under both protocols, so most of the gap between our parent 2 and the paper's comes from the
-#   protocol (the shared initialisation and pybulletgym's episode end, which ends an episode at a
-#   fall), not from our reading of the coefficients. Parent 2 ends at 83 % of parent 1 under the
-#   paper's protocol, against 41 % under ours and 89 % in the paper. The milder reading was chosen
-#   from the 41 %, so it is less needed than it looked: it stays a sensitivity run.
+# - *Parents (Table IV)*: parent 2 is much less weakened under the paper's protocol: 1792.57
+#   against our 1006.16, the paper's at 2013.14. Parent 1 scores 2164.32 against our 2476.89.
+#   Parent 2 ends at 83 % of parent 1 under the paper's protocol, against 41 % under ours and 89 %
+#   in the paper. The coefficients are the same under both protocols, so most of the gap between
+#   our parent 2 and the paper's comes from the protocol, not from our reading of the
+#   coefficients. The milder reading was chosen from the 41 %, so it is less needed than it
+#   looked: it stays a sensitivity run, not run.
 # - *In the training, not the evaluation*: evaluated with the same episode end, the as-published
 #   parent 2 still scores far above ours, 1608.53 against 1006.16 with no episode end and 1792.57
 #   against 685.60 with pybulletgym's. Our parents, trained where a fall never ends an episode, are
 #   cut short by pybulletgym's rule (parent 1: 2476.89 becomes 1421.87); the as-published ones
-#   barely move (2164.32 and 2147.36). Which of the two training differences makes parent 2
-#   stronger, the shared initialisation or the episode end, no sweep here tells:
-#   `sweep halfcheetah --protocol published --only episode_end` would.
-# - *Fusion*: the as-published parents align by the identity in every seed (the table above). So
-#   the fused arm starts as naive averaging does and trains exactly as it does, episode for
-#   episode, in every seed ("trains as naive averaging"), as in Walker2d's identity seeds
-#   (notebook 03). Table V's "OT against naive averaging" then compares an arm with itself.
+#   barely move (2164.32 and 2147.36).
+# - *Which training difference*: the episode end alone, with ours for the rest, is the sweep of
+#   the table just above. Its parents had not finished when this was written; where its column
+#   is filled in, it says whether the episode end alone makes parent 2 as strong as the paper's
+#   protocol does.
+# - *Fusion*: the as-published parents align by the identity in every seed, so the fused arm
+#   starts as naive averaging does and trains exactly as it does, episode for episode, in every
+#   seed: both end at 2333.07. Every "OT against naive averaging" comparison under the paper's
+#   protocol is of an arm with itself (differences of +0.00). Its verdict, "inconclusive", means
+#   "not testable" there, not "undecided at 5 seeds".
+# - *Table V*: the retrained originals gain the most from the paper's protocol. Original 2 ends at
+#   2515.27 against our 1362.54: it starts from the stronger parent 2, with its trained Adam
+#   state. Original 1 ends at 2825.88 against 2634.16. The fused agent ends at 2333.07 (ours
+#   2124.97, the paper's 2810.22) and the new agent at 1951.71 (ours 2166.59). Original 1 ends
+#   highest under both protocols, above the fused agent by 492.80 per seed under the paper's
+#   (509.19 under ours).
+# - *Verdicts*: none of the seven HalfCheetah claims scored under both protocols changes verdict
+#   (the kinematics claims are scored under ours only). Inside "less compute", the parts move:
+#   against the new agent the fused start is faster in 5 of 5 seeds (reproduced; ours 4 of 5),
+#   against the retrained parent 2 in 1 of 5 (inconclusive; ours 5 of 5, reproduced), now that the
+#   retrained parent 2 is strong; against parent 1 in 0 of 5 under both. "Overtakes the parents"
+#   stays contradicted: at the curve end the fused agent is behind original 1 by 201 (ours 512),
+#   level with original 2 (+5; ours +668). Learning faster than the new agent stays reproduced
+#   (+604 on the whole-curve mean; ours +532). The paper's own protocol does not make its
+#   HalfCheetah claims true either.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

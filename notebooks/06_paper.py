@@ -152,8 +152,9 @@ FullTable(claims.seeds_needed_table(scored))
 # the author's notebook's initialisation, fusion and optimiser, and each section's simulator
 # details; README, "The paper's own protocol"). A section shows here once its as-published seeds
 # are committed. The fields column lists every way the two sweeps differ: a changed verdict rests on
-# all of them together, since no committed sweep isolates one (`sweep --protocol published --only
-# FIELD` runs one alone).
+# all of them together, since no committed sweep isolates one for the claims (`sweep --protocol
+# published --only FIELD` runs one alone; notebook 04 has HalfCheetah's parents with the episode
+# end alone).
 
 # %%
 published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)
@@ -174,6 +175,9 @@ if both:
     both = pd.DataFrame(both)
     display(FullTable(both.drop(columns="fields that differ")))
     changed = both[both["verdict changes"]]
+    per_section = both.groupby("section", sort=False)["verdict changes"].sum()
+    print(f"verdicts that change: {len(changed)} of {len(both)} claims; "
+          + ", ".join(f"{t} {n} of {(both['section'] == t).sum()}" for t, n in per_section.items()))
     display(FullTable(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]])
             if len(changed) else "no verdict changes")
 
@@ -246,8 +250,12 @@ claims.counts(scored)
 #   FetchReach's "about 100,000 timesteps": some other arm is as fast), that the fused agent
 #   alone passes 1000 on Walker2d or overtakes both parents on HalfCheetah, that its HalfCheetah
 #   gait is the new agent's, and that its Walker2d and FetchReach curves stay above the threshold.
-# - *Both protocols*: the paper's own protocol changes several verdicts (the table above lists
-#   them and the fields that differ); the section notebooks read each change.
+# - *Both protocols*: the paper's own protocol changes 7 of the 37 verdicts scored under both: 4
+#   of 8 on Reacher, 1 of 7 on Walker2d, 2 of 8 on FetchReach, none on MNIST or HalfCheetah (the
+#   table above lists them and the fields that differ; the section notebooks read each change).
+#   Of the 7, the paper's protocol turns 2 into "reproduced" (both FetchReach ones, under its
+#   dense reward) and moves 5 away from it (Reacher's 4 and Walker2d's 1). The central claim, the
+#   fused agent ending highest, stays inconclusive in every section under both protocols.
 # - *What the paper's protocol does to fusion*: with one shared initialisation the parents'
 #   neurons stay in the order they started in, so OT moves few of them. On average it moves
 #   12.2 first-layer neurons and none after on Reacher, no hidden neuron on Walker2d (only
