@@ -308,8 +308,16 @@ if not episode_end.empty:
 
 # %%
 _, _, episode_end_alone = section.run_published("halfcheetah", SCALE, train_missing=False, only=["episode_end"])
-section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode end alone": episode_end_alone,
-                                       "as published": published_parents})
+display(section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode end alone": episode_end_alone,
+                                               "as published": published_parents}))
+if episode_end_alone and published_parents:
+    second = {k: summaries.eval_table(r, PARENTS, "eval_own")["parent 2"]["mean"]
+              for k, r in (("ours", results), ("alone", episode_end_alone), ("published", published_parents))}
+    print(f"parent 2: the episode end alone moves it from {second['ours']:.2f} to {second['alone']:.2f}, "
+          f"{(second['alone'] - second['ours']) / (second['published'] - second['ours']):.0%} of the way "
+          f"to the as-published {second['published']:.2f}")
+else:
+    print("the episode-end-alone parents are not finished yet")
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -327,10 +335,10 @@ section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode e
 #   against 685.60 with pybulletgym's. Our parents, trained where a fall never ends an episode, are
 #   cut short by pybulletgym's rule (parent 1: 2476.89 becomes 1421.87); the as-published ones
 #   barely move (2164.32 and 2147.36).
-# - *Which training difference*: the episode end alone, with ours for the rest, is the sweep of
-#   the table just above. Its parents had not finished when this was written; where its column
-#   is filled in, it says whether the episode end alone makes parent 2 as strong as the paper's
-#   protocol does.
+# - *Which training difference*: the sweep with the episode end alone and ours for the rest (the
+#   table just above, and the line printed under it) says how much of the gap between our parent 2
+#   and the as-published one the episode end closes by itself. The rest belongs to the shared
+#   initialisation, or to the two together.
 # - *Fusion*: the as-published parents align by the identity in every seed, so the fused arm
 #   starts as naive averaging does and trains exactly as it does, episode for episode, in every
 #   seed: both end at 2333.07. Every "OT against naive averaging" comparison under the paper's
