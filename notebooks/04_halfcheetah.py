@@ -335,10 +335,11 @@ else:
 #   against 685.60 with pybulletgym's. Our parents, trained where a fall never ends an episode, are
 #   cut short by pybulletgym's rule (parent 1: 2476.89 becomes 1421.87); the as-published ones
 #   barely move (2164.32 and 2147.36).
-# - *Which training difference*: the sweep with the episode end alone and ours for the rest (the
-#   table just above, and the line printed under it) says how much of the gap between our parent 2
-#   and the as-published one the episode end closes by itself. The rest belongs to the shared
-#   initialisation, or to the two together.
+# - *Which training difference*: the episode end. With pybulletgym's episode end alone and ours
+#   for the rest, parent 2 scores 1963.12, above the as-published 1792.57 and against our 1006.16
+#   (122 % of the way; the line under the table above). Parent 1 is the as-published one exactly
+#   (2164.32). So the episode end alone accounts for the whole of parent 2's gap, and the shared
+#   initialisation adds nothing to it.
 # - *Fusion*: the as-published parents align by the identity in every seed, so the fused arm
 #   starts as naive averaging does and trains exactly as it does, episode for episode, in every
 #   seed: both end at 2333.07. Every "OT against naive averaging" comparison under the paper's
