@@ -207,7 +207,7 @@ print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averagin
 # The cross-task notebook shows the same rows.
 
 # %%
-scored = claims.mnist(results)
+scored = claims.mnist(results, config)
 display(claims.table(scored))
 Markdown(claims.summary(scored))
 
@@ -269,7 +269,7 @@ pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)
                           "as published loss (%)"]).T
 
 # %%
-FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results), claims.mnist(published))))
+FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results, config), claims.mnist(published, published_config))))
 
 # %% [markdown]
 # **Reading the two protocols** (5 seeds each; the tables above are the evidence).

@@ -216,7 +216,7 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
 # The cross-task notebook shows the same rows.
 
 # %%
-scored = claims.reacher(results, claim["threshold"])
+scored = claims.reacher(results, config)
 display(claims.table(scored))
 Markdown(claims.summary(scored))
 
@@ -266,7 +266,7 @@ for caption, table in section.protocol_tables("Reacher", results, published, pub
 
 # %%
 if published:
-    display(claims.compare_protocols("reacher", results, published, claim["threshold"]))
+    display(claims.compare_protocols(config, results, published_config, published))
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for

@@ -157,7 +157,7 @@ print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-scored = claims.walker2d(results, config.threshold)
+scored = claims.walker2d(results, config)
 display(claims.table(scored))
 Markdown(claims.summary(scored))
 
@@ -204,7 +204,7 @@ for caption, table in section.protocol_tables("Walker2d", results, published, pu
 
 # %%
 if published:
-    display(claims.compare_protocols("walker2d", results, published, config.threshold))
+    display(claims.compare_protocols(config, results, published_config, published))
 
 # %% [markdown]
 # **How far OT moves the neurons.** Fusion is only as different from naive averaging as the

@@ -190,7 +190,7 @@ print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
       f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-scored = claims.halfcheetah(results) + claims.halfcheetah_kinematics(motion)
+scored = claims.halfcheetah(results, config) + claims.halfcheetah_kinematics(motion)
 display(claims.table(scored))
 Markdown(claims.summary(scored))
 
@@ -249,7 +249,7 @@ for caption, table in section.protocol_tables("HalfCheetah", results, published,
 
 # %%
 if published:
-    display(claims.compare_protocols("halfcheetah", results, published, config.threshold))
+    display(claims.compare_protocols(config, results, published_config, published))
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for

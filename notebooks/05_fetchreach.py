@@ -231,7 +231,7 @@ print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
 print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
       f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
       f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.2f}" for a in ARMS) + ".")
-scored = claims.fetchreach(results, config.threshold)
+scored = claims.fetchreach(results, config)
 display(claims.table(scored))
 display(Markdown(claims.summary(scored)))
 
@@ -242,7 +242,7 @@ display(Markdown(claims.summary(scored)))
 
 # %%
 reaching = groups.get("both parents reach", {})
-scored_reaching = claims.fetchreach(reaching, config.threshold) if len(reaching) > 1 else []
+scored_reaching = claims.fetchreach(reaching, config) if len(reaching) > 1 else []
 display(claims.table(scored_reaching))
 Markdown(claims.summary(scored_reaching))
 
@@ -299,7 +299,7 @@ for caption, table in section.protocol_tables("FetchReach", results, published, 
 
 # %%
 if published:
-    display(claims.compare_protocols("fetchreach", results, published, config.threshold))
+    display(claims.compare_protocols(config, results, published_config, published))
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for

@@ -1,27 +1,32 @@
 """A claim and the evidence it rests on: the ``Claim`` row, the kinds of claim any task can be held
-to (OT against naive averaging, consistency, the compute claim: ``for_task``), and their tables.
+to (the fused agent ends highest, OT against naive averaging, the compute claim: ``for_task``),
+a section's primary family (``decide_family``), design-stage power (``power_table``), and tables.
 
 ``renaissance.claims`` builds the paper's own claims from these (and re-exports the tables);
 every claim is scored by the one rule of ``renaissance.verdicts``.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from . import summaries, verdicts
+from . import power, summaries, verdicts
 from .protocol import ARMS, TaskConfig, arms_of
-from .verdicts import CONTRADICTED, INCONCLUSIVE, PARTLY, REPRODUCED, Decision
+from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED,
+                       Comparison, Decision, Levels)
 
-VERDICTS = (REPRODUCED, PARTLY, INCONCLUSIVE, CONTRADICTED)
+VERDICTS = verdicts.OUTCOMES
 RETRAINED_FROM_SCRATCH_OR_PARENTS = ("new", "original 1", "original 2")
 """the abstract's "either retraining the parent policies or training a new policy from scratch\""""
 STAYS = 0.9
 """"consistent": once past the threshold, the curve is at or above it at this share of the later
 points (one dip in ten evaluation windows is noise in a training curve, not inconsistency)"""
+PRIMARY = {1: "the fused agent ends highest", 2: "OT fusion starts above naive averaging",
+           3: "OT fusion ends above naive averaging", 4: "the speed claim"}
+"""a section's primary family, by number (the pre-registration's)"""
 
 
 @dataclass(frozen=True)
@@ -34,21 +39,35 @@ class Claim:
     parts: tuple[Decision, ...]
     labels: tuple[str, ...] = ()
     """names of the parts (``min``, ``max`` ...) when there are several"""
+    where: str = ""
+    """where the paper makes it (a table, a section's text)"""
+    primary: int | None = None
+    """its number in the section's primary family (``PRIMARY``), or None: exploratory"""
+    levels: Levels = Levels()
+    """the levels it is decided at (``decide_family`` lowers a primary claim's)"""
+
+    @property
+    def part_verdicts(self) -> list[str]:
+        return verdicts.decide(self.parts, self.levels)[1]
 
     @property
     def verdict(self) -> str:
-        return verdicts.combine(self.parts)
+        return verdicts.decide(self.parts, self.levels)[0]
 
     @property
     def seeds(self) -> int:
         return max(p.seeds for p in self.parts)
 
+    @property
+    def status(self) -> str:
+        return f"primary ({self.primary})" if self.primary else "exploratory"
+
     def _joined(self, attr: str) -> str:
         texts = [getattr(p, attr) for p in self.parts]
         if len(texts) == 1:
             return texts[0]
-        return " | ".join(f"{label} ({p.verdict}): {t}" if attr == "statistic" else f"{label}: {t}"
-                          for label, p, t in zip(self.labels, self.parts, texts))
+        return " | ".join(f"{label} ({v}): {t}" if attr == "statistic" else f"{label}: {t}"
+                          for label, v, t in zip(self.labels, self.part_verdicts, texts))
 
     @property
     def ours(self) -> str:
@@ -59,35 +78,50 @@ class Claim:
     def per_seed(self) -> str:
         return self._joined("per_seed")
 
-    def seeds_needed(self) -> int | None:
-        """Seeds that would decide each inconclusive part at its observed effect
-        (``verdicts.seeds_needed``); None when some part needs more than ``verdicts.MAX_SEEDS``."""
-        needs = [verdicts.seeds_needed(p) for p in self.parts if p.verdict == INCONCLUSIVE]
-        if not needs:
-            return self.seeds
-        return None if any(n is None for n in needs) else max(needs)
+    @property
+    def comparisons(self) -> list[Comparison]:
+        return [c for p in self.parts for c in p.comparisons]
 
-    def seeds_needed_text(self) -> str:
-        """``seeds_needed`` as a table shows it: "—" for a decided claim."""
-        if not any(p.verdict == INCONCLUSIVE for p in self.parts):
-            return "—"
-        n = self.seeds_needed()
-        return f"more than {verdicts.MAX_SEEDS}" if n is None else str(n)
+    def margin_text(self, digits: int = 2) -> str:
+        """The paper's margins and whether these seeds rule them out ("—" where the paper gives none)."""
+        cs = self.comparisons
+        adjusted = verdicts.holm_where([c.p_margin for c in cs])
+        out = [f"{c.b} {c.margin:+.{digits}f}: {'ruled out' if a < self.levels.margin else 'not ruled out'} "
+               f"(p = {c.p_margin:.3f}, Holm-adjusted {a:.3f}, level {self.levels.margin:.4f})"
+               for c, a in zip(cs, adjusted) if c.margin is not None]
+        return "; ".join(out) if out else "—"
 
     def row(self) -> dict[str, Any]:
-        return {"section": self.section, "claim": self.claim, "paper": self.paper, "verdict": self.verdict,
-                "ours": self.ours, "per seed": self.per_seed, "seeds": self.seeds,
-                "seeds needed": self.seeds_needed_text()}
+        return {"section": self.section, "claim": self.claim, "status": self.status, "paper": self.paper,
+                "verdict": self.verdict, "ours": self.ours, "per seed": self.per_seed, "seeds": self.seeds}
 
 
-def make(section: str, text: str, paper_says: str, *parts: Decision, labels: Sequence[str] = ()) -> Claim:
+def make(section: str, text: str, paper_says: str, *parts: Decision, labels: Sequence[str] = (), where: str = "",
+         primary: int | None = None) -> Claim:
     if len(parts) > 1 and len(labels) != len(parts):
         raise ValueError("a claim of several parts names each part")
-    return Claim(section, text, paper_says, tuple(parts), tuple(labels))
+    if primary is not None and primary not in PRIMARY:
+        raise ValueError(f"primary claims are numbered {sorted(PRIMARY)}, got {primary!r}")
+    return Claim(section, text, paper_says, tuple(parts), tuple(labels), where, primary)
+
+
+def decide_family(claims: Sequence[Claim]) -> list[Claim]:
+    """``claims`` with each section's primary claims decided as one family (Holm's step-down over
+    them, kind by kind: ``verdicts.family_levels``); exploratory claims keep ``ALPHA``."""
+    out = list(claims)
+    for section in dict.fromkeys(c.section for c in claims):
+        family = [i for i, c in enumerate(claims) if c.section == section and c.primary]
+        numbers = [claims[i].primary for i in family]
+        if len(set(numbers)) != len(numbers):
+            raise ValueError(f"{section}: primary claims {numbers} repeat a number")
+        levels = verdicts.family_levels([verdicts.claim_p(claims[i].parts) for i in family])
+        for i, lv in zip(family, levels):
+            out[i] = replace(claims[i], levels=lv)
+    return out
 
 
 def per_arm(results: summaries.Results, key: str, stat: Callable[[np.ndarray], float] = np.mean,
-             names: Sequence[str] = ARMS) -> dict[str, np.ndarray]:
+            names: Sequence[str] = ARMS) -> dict[str, np.ndarray]:
     """Per arm, each seed's ``stat`` of its ``key`` evaluation episodes: ``{arm: (n_seeds,)}``."""
     return {a: np.array([stat(np.asarray(r[a][key], dtype=float)) for r in results.values()]) for a in names}
 
@@ -96,28 +130,36 @@ def with_per_seed(d: Decision, texts: Sequence[str]) -> Decision:
     return replace(d, per_seed=", ".join(texts))
 
 
-def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str,
-                 arms: Sequence[str] = ARMS) -> Claim:
-    """The fused arm's mean after retraining against every other arm of ``arms`` but the one-shot
-    ones, paired by seed."""
+def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str, arms: Sequence[str] = ARMS,
+                 margins: Mapping[str, float] | None = None, equivalence: float | None = None,
+                 where: str = "Table V") -> Claim:
+    """Primary claim (1): the fused arm's mean after retraining against every other arm of ``arms``
+    but the one-shot ones, paired by seed (``margins[arm]``: the paper's margin over that arm)."""
     rivals = [a for a in arms if a != "fused" and not a.startswith("one-shot: ")]
-    return make(section, text, paper_says, verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals))
+    return make(section, text, paper_says,
+                verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals, margins=margins,
+                                 equivalence=equivalence), where=where, primary=1)
 
 
-def ot_against_naive(section: str, results: summaries.Results) -> list[Claim]:
+def ot_against_naive(section: str, results: summaries.Results, paper_says: str = "—",
+                     margin: float | None = None, equivalence: float | None = None,
+                     where: str = "") -> list[Claim]:
+    """Primary claims (2) and (3): OT fusion against naive averaging on the new domain, before and
+    after retraining (``margin``: the paper's margin after retraining, where it prints one)."""
+    pair = ("fused", "naive averaging")
     return [
-        make(section, "OT fusion starts above naive averaging on the new domain (before retraining)",
-             "naive averaging is ineffective (Sec. III)",
-             verdicts.compare(per_arm(results, "eval_before", names=("fused", "naive averaging")), "fused",
-                              ["naive averaging"])),
-        make(section, "the OT-fused agent ends above the naive-averaging agent after retraining",
-             "naive averaging is ineffective (Sec. III)",
-             verdicts.compare(per_arm(results, "eval_after", names=("fused", "naive averaging")), "fused",
-                              ["naive averaging"])),
+        make(section, "OT fusion starts above naive averaging on the new domain (before retraining)", paper_says,
+             verdicts.compare(per_arm(results, "eval_before", names=pair), *pair[:1], pair[1:], equivalence=equivalence),
+             where=where, primary=2),
+        make(section, "the OT-fused agent ends above the naive-averaging agent after retraining", paper_says,
+             verdicts.compare(per_arm(results, "eval_after", names=pair), *pair[:1], pair[1:],
+                              margins=None if margin is None else {"naive averaging": margin}, equivalence=equivalence),
+             where=where, primary=3),
     ]
 
 
-def consistent(section: str, results: summaries.Results, threshold: float) -> Claim:
+def consistent(section: str, results: summaries.Results, threshold: float, paper_says: str = "high consistent performance",
+               where: str = "") -> Claim:
     """"high consistent performance": per seed, once the fused curve passes ``threshold`` it stays
     at or above it at ``STAYS`` of the later points (a seed that never passes it: no)."""
     hits, texts = [], []
@@ -132,12 +174,12 @@ def consistent(section: str, results: summaries.Results, threshold: float) -> Cl
         hits.append(kept >= STAYS)
         texts.append(f"{kept:.0%} of points after passing")
     return make(section, f"the fused agent's performance is consistent: once past {threshold:g}, it stays there "
-                f"(at or above it at {STAYS:.0%} of the later points)",
-                "high consistent performance", with_per_seed(verdicts.share(hits), texts))
+                f"(at or above it at {STAYS:.0%} of the later points)", paper_says,
+                with_per_seed(verdicts.share(hits), texts), where=where)
 
 
-def less_compute(section: str, results: summaries.Results,
-                  rivals: Sequence[str] = RETRAINED_FROM_SCRATCH_OR_PARENTS) -> Claim:
+def less_compute(section: str, results: summaries.Results, rivals: Sequence[str] = RETRAINED_FROM_SCRATCH_OR_PARENTS,
+                 primary: int | None = None) -> Claim:
     """The abstract's "requiring less time and computational resources than either retraining the
     parent policies or training a new policy from scratch". Per seed and rival, the level is the
     rival's final return (its curve's end, ``summaries.curve_end``); the claim holds in a seed when
@@ -148,76 +190,117 @@ def less_compute(section: str, results: summaries.Results,
         level = summaries.curve_end(results, rival)
         hits, texts = [], []
         for r, lv in zip(results.values(), level):
-            grid = r[rival]["grid"]
-            theirs = summaries.steps_to_threshold(grid, r[rival]["curve"], lv)
+            theirs = summaries.steps_to_threshold(r[rival]["grid"], r[rival]["curve"], lv)
             mine = summaries.steps_to_threshold(r["fused"]["grid"], r["fused"]["curve"], lv)
             hits.append(mine is not None and theirs is not None and mine < theirs)
             texts.append("never" if mine is None else f"{mine / theirs:.0%}" if theirs else "—")
         parts.append(with_per_seed(verdicts.share(hits), texts))
     return make(section, "the fused start reaches each rival's final return in fewer steps than the rival does "
                 "(less time and compute than retraining a parent or training anew)",
-                "less time and computational resources (abstract)", *parts,
-                labels=tuple(f"vs {a}" for a in rivals))
+                "less time and computational resources", *parts, labels=tuple(f"vs {a}" for a in rivals),
+                where="abstract", primary=primary)
 
 
 def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
-    """The claims any task can be held to, by the same rule, labelled with the task's name: the
-    fused agent ends highest (against every other arm, an "original k" per parent), OT fusion
-    against naive averaging before and after retraining, the compute claim against training anew
-    and each retrained parent, and, when the task states a ``threshold``, that the fused agent's
-    curve ends above it and stays there once past it."""
+    """The claims any task can be held to, by the same rule, labelled with the task's name. Primary:
+    (1) the fused agent ends highest (against every other arm, an "original k" per parent); (2) and
+    (3) OT fusion against naive averaging before and after retraining; (4) the compute claim against
+    training anew and each retrained parent. Exploratory, when the task states a ``threshold``: the
+    fused curve ends above it, and stays there once past it."""
     name, arms = config.name, arms_of(config)
     originals = [a for a in arms if a.startswith("original ")]
-    out = [highest_mean(name, results, "the fused agent has the highest mean reward after retraining", "—", arms),
-           *(replace(c, section=name, paper="—") for c in ot_against_naive(name, results))]
-    out.append(replace(less_compute(name, results, ("new", *originals)), section=name, paper="—"))
+    e = config.equivalence_margin
+    out = [highest_mean(name, results, "the fused agent has the highest mean reward after retraining", "—", arms,
+                        equivalence=e, where=""),
+           *ot_against_naive(name, results, equivalence=e),
+           less_compute(name, results, ("new", *originals), primary=4)]
+    out[-1] = replace(out[-1], paper="—", where="")
     if config.threshold is not None:
         end = summaries.curve_end(results, "fused")
         out.append(make(name, f"the fused agent's training curve ends above {config.threshold:g}", "—",
                         with_per_seed(verdicts.share(end > config.threshold), [f"{e:.4g}" for e in end])))
-        out.append(replace(consistent(name, results, config.threshold), paper="—"))
-    return out
+        out.append(consistent(name, results, config.threshold, "—"))
+    return decide_family(out)
 
 
 def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
+def legend() -> str:
+    """The verdicts' one-line legend, as Markdown (shown above every claims table)."""
+    return "\n".join(f"- **{v}**: {verdicts.LEGEND[v]}" for v in VERDICTS)
+
+
 def table(claims: Sequence[Claim], section: bool = False) -> "report.FullTable":
-    """The claims as a table whose text is never cut (HTML and plain text alike)."""
+    """The claims as a table whose text is never cut (HTML and plain text alike), primary claims first,
+    with the verdicts' legend above it."""
     from .report import FullTable
 
     import pandas as pd
 
-    frame = pd.DataFrame(rows(claims))
+    ordered = sorted(claims, key=lambda c: (c.primary is None, c.primary or 0))
+    frame = pd.DataFrame(rows(ordered))
     if frame.empty:
         return FullTable(frame)
-    return FullTable(frame if section else frame.drop(columns="section"))
+    return FullTable(frame if section else frame.drop(columns="section"), caption=legend())
 
 
 def counts(claims: Sequence[Claim]) -> "pd.DataFrame":
-    """Per section (and, for several, all sections), how many claims have each verdict."""
+    """Per section (and, for several, all sections), how many claims have each verdict, primary and
+    exploratory apart."""
     import pandas as pd
 
-    frame = pd.DataFrame([{"section": c.section, "verdict": c.verdict} for c in claims])
-    out = frame.groupby(["section", "verdict"], sort=False).size().unstack(fill_value=0)
+    frame = pd.DataFrame([{"section": c.section, "status": "primary" if c.primary else "exploratory",
+                           "verdict": c.verdict} for c in claims])
+    out = frame.groupby(["section", "status", "verdict"], sort=False).size().unstack(fill_value=0)
     out = out.reindex(columns=[v for v in VERDICTS if v in out.columns])
-    if len(out) > 1:
-        out.loc["all sections"] = out.sum()
-    return out
+    if len(out) > 2:
+        for status in ("primary", "exploratory"):
+            rows_ = out.xs(status, level="status", drop_level=False)
+            out.loc[("all sections", status), :] = rows_.sum()
+    return out.astype(int)
 
 
-def seeds_needed_table(claims: Sequence[Claim]) -> "pd.DataFrame":
-    """Every claim not decided at its seeds (inconclusive, or partly with an inconclusive part):
-    how many seeds would decide it at the observed effect (``verdicts.seeds_needed``)."""
+def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS) -> "pd.DataFrame":
+    """Design-stage power of every primary claim: per test, the between-seed standard deviation of
+    its paired differences, and the seeds for ``power.POWER`` to detect (a) the paper's margin and
+    (b) the declared practical margin, at the level a family of the section's primary claims
+    gives its first step (Bonferroni: ``ALPHA / k``) and with each of a claim's r tests at power
+    ``1 - (1 - POWER) / r``, so the claim as a whole has ``POWER``. A share's alternative is
+    ``power.SHARE_ALTERNATIVE`` ("seeds at the share alternative"). "more than N": beyond the cap."""
     import pandas as pd
 
     out = []
-    for c in claims:
-        if any(p.verdict == INCONCLUSIVE for p in c.parts):
-            out.append({"section": c.section, "claim": c.claim, "verdict": c.verdict, "seeds": c.seeds,
-                        "seeds needed": c.seeds_needed_text()})
-    return pd.DataFrame(out, columns=["section", "claim", "verdict", "seeds", "seeds needed"])
+    for section in dict.fromkeys(c.section for c in claims):
+        family = [c for c in claims if c.section == section and c.primary]
+        alpha = verdicts.ALPHA / max(1, len(family))
+        for c in family:
+            tests = [t for p in c.parts for t in p.tests]
+            each = 1 - (1 - power.POWER) / max(1, len(tests))
+            for t in tests:
+                row = {"section": section, "claim": c.primary, "verdict": c.verdict, "seeds": c.seeds}
+                if isinstance(t, verdicts.ShareTest):
+                    n = power.share_seeds(power.SHARE_ALTERNATIVE, alpha, each, capped)
+                    row |= {"test": f"share ({t.k} of {t.n})", "sd": np.nan, "paper's margin": np.nan,
+                            "seeds at the paper's margin": np.nan, "practical margin": np.nan,
+                            "seeds at the practical margin": np.nan,
+                            "seeds at the share alternative": _seeds_text(n, capped)}
+                else:
+                    sd = float(np.std(t.differences, ddof=1)) if len(t.differences) > 1 else np.nan
+                    row |= {"test": f"{t.a} - {t.b}", "sd": sd, "paper's margin": t.margin,
+                            "seeds at the paper's margin": np.nan if t.margin is None else
+                            _seeds_text(power.paired_t_seeds(sd, t.margin, alpha, each, capped), capped, t.identical),
+                            "practical margin": t.equivalence,
+                            "seeds at the practical margin": np.nan if t.equivalence is None else
+                            _seeds_text(power.paired_t_seeds(sd, t.equivalence, alpha, each, capped), capped,
+                                        t.identical), "seeds at the share alternative": np.nan}
+                out.append(row)
+    return pd.DataFrame(out)
+
+
+def _seeds_text(n: int | None, capped: int, identical: bool = False) -> str:
+    return "not testable" if identical else f"more than {capped}" if n is None else str(n)
 
 
 def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict[str, Any]]:
@@ -227,23 +310,32 @@ def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict
     out = []
     for c in ours:
         p = by_claim.get(c.claim)
-        out.append({"claim": c.claim, "paper": c.paper, "ours: verdict": c.verdict, "ours": c.ours,
+        out.append({"claim": c.claim, "status": c.status, "paper": c.paper, "ours: verdict": c.verdict, "ours": c.ours,
                     "as published: verdict": "—" if p is None else p.verdict, "as published": "—" if p is None else p.ours,
                     "verdict changes": p is not None and p.verdict != c.verdict})
     return out
 
 
 def summary(claims: Sequence[Claim]) -> str:
-    """One Markdown sentence counting the verdicts of ``claims`` and the seeds they rest on."""
+    """One Markdown sentence counting the verdicts of ``claims`` (primary apart) and the seeds they rest on."""
     if not claims:
         return "No claims scored yet (no finished seeds)."
     seeds = sorted({c.seeds for c in claims})
-    n = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
-    counted = ", ".join(f"{k} {v}" for v, k in n.items() if k)
-    return (f"**{len(claims)} claims** scored at {' or '.join(map(str, seeds))} seeds: {counted}. "
-            f"Each verdict is the rule of `renaissance.verdicts` (paired one-sided t-tests over seeds with "
-            f"Holm's correction at a one-sided level of {verdicts.ALPHA}, or an exact binomial test on the "
-            f"share of seeds); *inconclusive* means these seeds cannot tell, not that the claim fails.")
+
+    def counted(cs: Sequence[Claim]) -> str:
+        n = {v: sum(c.verdict == v for c in cs) for v in VERDICTS}
+        return ", ".join(f"{k} {v}" for v, k in n.items() if k) or "none"
+
+    primary = [c for c in claims if c.primary]
+    return (f"**{len(claims)} claims** scored at {' or '.join(map(str, seeds))} seeds. "
+            f"Primary ({len(primary)}): {counted(primary)}. Exploratory ({len(claims) - len(primary)}): "
+            f"{counted([c for c in claims if not c.primary])}. Each verdict is the rule of `renaissance.verdicts` "
+            f"(one-sided paired t-tests over seeds at {verdicts.ALPHA}, intersection-union for \"every rival\", "
+            f"Holm on the reverse side and over each section's primary claims; exact binomial tests on shares); "
+            f"*inconclusive* means these seeds cannot tell, not that the claim fails.")
 
 
-__all__ = ["CONTRADICTED", "Claim", "INCONCLUSIVE", "PARTLY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts", "for_task", "highest_mean", "less_compute", "make", "ot_against_naive", "per_arm", "rows", "seeds_needed_table", "side_by_side", "summary", "table", "with_per_seed"]
+__all__ = ["CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
+           "PRIMARY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts",
+           "decide_family", "for_task", "highest_mean", "legend", "less_compute", "make", "ot_against_naive", "per_arm",
+           "power_table", "rows", "side_by_side", "summary", "table", "with_per_seed"]

@@ -5,11 +5,14 @@ per-seed values and a verdict) computed from ``summaries`` of a sweep's results.
 notebooks print them, the cross-task notebook tabulates the same rows, and both protocols (ours,
 ``tasks.as_published``) are scored by the same functions, so a verdict is computed in one place.
 
-Every verdict follows the one rule of ``renaissance.verdicts``: a comparative claim ("the fused
-agent ends highest") is a set of paired one-sided t-tests over seeds, Holm-corrected within the
-claim; a threshold claim ("passes 15 by 200k steps") is the share of seeds where it holds, with an
-exact binomial test against one half. A claim is *reproduced*, *contradicted* or *inconclusive*,
-and *partly* when its parts split.
+Every verdict follows the one rule of ``renaissance.verdicts`` (README, "Verdicts"). Each section
+declares its primary family (``claim.PRIMARY``): (1) the fused agent ends highest (Table V / III),
+(2) OT fusion starts above naive averaging, (3) it ends above naive averaging, (4) the section's
+speed claim; they are decided together under Holm's step-down. Every other claim is exploratory,
+and no claim repeats another's test (the "highest mean" inside "mean and std" or "min, max and
+mean" is claim 1). The paper's Table V margins enter where our returns are on its scale
+(``on_papers_scale``), and each task's practical margin (``TaskConfig.equivalence_margin``) where
+the claim is about returns.
 """
 from __future__ import annotations
 
@@ -20,120 +23,155 @@ from typing import Any
 import numpy as np
 
 from . import paper, summaries, verdicts
-from .claim import (STAYS, VERDICTS, Claim, consistent, counts, for_task, highest_mean, less_compute, make,
-                    ot_against_naive, per_arm, rows, seeds_needed_table, side_by_side, summary, table, with_per_seed)
-from .protocol import ARMS
-from .verdicts import CONTRADICTED, INCONCLUSIVE, PARTLY, REPRODUCED
+from .claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task, highest_mean, legend,
+                    less_compute, make, ot_against_naive, per_arm, power_table, rows, side_by_side, summary, table,
+                    with_per_seed)
+from .protocol import ARMS, TaskConfig
+from .verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
 
 RIVALS = tuple(a for a in ARMS if a != "fused")
 ABOUT = 2.0
 """"about N timesteps" holds within this factor of N either way"""
+PAPER_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
+              "naive averaging": "naive averaging"}
+"""our arm names to the rows of the paper's Table V"""
+PREMISE = "naive policy averaging \"is ineffective\""
+"""Sec. III's words, the method's premise (primary claims 2 and 3)"""
 
 
-def _highest_mean(section: str, results: summaries.Results) -> Claim:
-    return highest_mean(section, results, "Table V: the fused agent has the highest mean reward after retraining",
-                        f"fused {paper.RETRAINED[section]['fused'][0]:.2f}, the highest")
+def on_papers_scale(config: TaskConfig) -> bool:
+    """Are ``config``'s returns on the scale of the paper's Table V, so that its margins can be
+    tested? Not FetchReach under the sparse reward the text states: the paper's numbers are dense."""
+    return config.name != "fetchreach" or dict(config.new_kwargs).get("reward_type") == "dense"
 
 
-def _mean_and_std(section: str, results: summaries.Results) -> Claim:
-    return make(section, "the fused agent has the highest mean and the lowest std of evaluation reward",
-                f"fused {paper.RETRAINED[section]['fused'][0]:.2f} ± {paper.RETRAINED[section]['fused'][1]:.2f}",
-                verdicts.compare(per_arm(results, "eval_after"), "fused", RIVALS),
-                verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False),
-                labels=("highest mean", "lowest std"))
+def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, float]:
+    """The paper's Table V margin of the fused agent over each rival (fused - rival), where ``config``
+    is on the paper's scale (``on_papers_scale``); empty elsewhere."""
+    if config is not None and not on_papers_scale(config):
+        return {}
+    table = paper.RETRAINED[section]
+    return {a: round(table["fused"][0] - table[PAPER_ROWS[a]][0], 2) for a in RIVALS}
 
 
-def _ot_against_naive(section: str, results: summaries.Results) -> list[Claim]:
-    """The method's premise, "naive policy averaging ... is ineffective" (Sec. III): OT fusion
-    against naive averaging on the new domain, before and after retraining."""
+def _config(name: str, config: TaskConfig | None) -> TaskConfig:
+    from . import tasks
+
+    return config if config is not None else tasks.task_config(name)
+
+
+def _primaries(section: str, results: summaries.Results, config: TaskConfig) -> list[Claim]:
+    """Primary claims (1)-(3) of an RL section: Table V's top row, OT against naive averaging."""
+    margins, e = paper_margins(section, config), config.equivalence_margin
+    fused = paper.RETRAINED[section]["fused"][0]
     naive = paper.RETRAINED[section]["naive averaging"][0]
-    before, after = ot_against_naive(section, results)
-    return [before, replace(after, paper=f"naive averaging {naive:.2f}, the lowest of Table V")]
+    before, after = ot_against_naive(section, results, PREMISE, margins.get("naive averaging"), e, "Sec. III")
+    return [highest_mean(section, results, "Table V: the fused agent has the highest mean reward after retraining",
+                         f"fused {fused:.2f}, the highest", margins=margins, equivalence=e),
+            before, replace(after, paper=f"naive averaging {naive:.2f}, the lowest of Table V", where="Table V, Sec. III")]
 
 
-def _speed(section: str, results: summaries.Results, threshold: float) -> list[Claim]:
-    """The speed claim of ``paper.SPEED_CLAIMS[section]``: the fused arm's training curve passes
-    ``threshold`` by the paper's step; and the next best agent (per seed, the first other arm to
-    pass it) needs "about" the paper's step for it: between ``1 / ABOUT`` and ``ABOUT`` times it.
-    An arm that never passes it does not need "about" anything."""
+def _steps(results: summaries.Results, threshold: float) -> dict[str, list[int | None]]:
+    return summaries.threshold_table(results, threshold)
+
+
+def _speed(section: str, results: summaries.Results, threshold: float, where: str) -> list[Claim]:
+    """The speed claim of ``paper.SPEED_CLAIMS[section]``. Primary (4), "much faster than the rest":
+    the fused curve passes ``threshold`` by the paper's step, and before every other arm does (per
+    seed; an arm that never passes is later). Exploratory: the next best agent (per seed, the first
+    other arm to pass it) needs "about" the paper's step, between ``1 / ABOUT`` and ``ABOUT`` times it."""
     c = paper.SPEED_CLAIMS[section]
-    reach = summaries.threshold_table(results, threshold)
+    reach = _steps(results, threshold)
     n, by, about = len(results), c["fused_steps"], c["next_best_steps"]
     lo, hi = about / ABOUT, about * ABOUT
     next_best = []  # per seed: (steps, arm) of the first other arm to pass, or None
     for i in range(n):
         passed = [(reach[a][i], a) for a in RIVALS if reach[a][i] is not None]
         next_best.append(min(passed) if passed else None)
-    fused = [s is not None and s <= by for s in reach["fused"]]
-    near = [nb is not None and lo <= nb[0] <= hi for nb in next_best]
+    fused_by = [s is not None and s <= by for s in reach["fused"]]
+    first = [s is not None and (nb is None or s < nb[0]) for s, nb in zip(reach["fused"], next_best)]
+    shown = ["never" if s is None else f"{s // 1000}k" for s in reach["fused"]]
     return [
-        make(section, f"the fused agent surpasses {threshold:g} rewards per episode by {by:,} timesteps", f"{by // 1000}k",
-             with_per_seed(verdicts.share(fused), ["never" if s is None else f"{s // 1000}k" for s in reach["fused"]])),
+        make(section, f"the fused agent is faster than the rest: it surpasses {threshold:g} by {by:,} timesteps, "
+             f"and before every other agent", f"{by // 1000}k; the next best about {about // 1000}k",
+             with_per_seed(verdicts.share(fused_by), shown),
+             with_per_seed(verdicts.share(first), [f"fused {f}, next {'never' if nb is None else f'{nb[1]} {nb[0] // 1000}k'}"
+                                                   for f, nb in zip(shown, next_best)]),
+             labels=(f"by {by // 1000}k", "before every other agent"), where=where, primary=4),
         make(section, f"the next best agent needs about {about:,} timesteps ({lo / 1000:g}k-{hi / 1000:g}k)",
              f"{about // 1000}k",
-             with_per_seed(verdicts.share(near), ["never" if nb is None else f"{nb[1]} {nb[0] // 1000}k" for nb in next_best])),
+             with_per_seed(verdicts.share([nb is not None and lo <= nb[0] <= hi for nb in next_best]),
+                           ["never" if nb is None else f"{nb[1]} {nb[0] // 1000}k" for nb in next_best]), where=where),
     ]
 
 
-def reacher(results: summaries.Results, threshold: float = 15.0) -> list[Claim]:
-    """Table V's top row and spread; "fused surpasses 15 after 200,000 timesteps; the next best
-    ~350,000"; its consistency; the premise and the abstract's compute claim."""
-    return [
-        _highest_mean("Reacher", results),
-        make("Reacher", "Table V: the fused agent has the smallest episode std after retraining",
-             f"fused {paper.RETRAINED['Reacher']['fused'][1]:.2f}, the smallest",
-             verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False)),
-        *_speed("Reacher", results, threshold),
-        consistent("Reacher", results, threshold),
-        *_ot_against_naive("Reacher", results),
+def _lowest_std(section: str, results: summaries.Results) -> Claim:
+    return make(section, "Table V: the fused agent has the smallest episode std after retraining",
+                f"fused {paper.RETRAINED[section]['fused'][1]:.2f}, the smallest",
+                verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False), where="Table V")
+
+
+def reacher(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+    """Primary: Table V's top row, OT against naive averaging before and after, "much faster than the
+    rest, surpassing 15 after 200,000 timesteps". Exploratory: the smallest std, "the next best ~350,000",
+    consistency, the abstract's compute claim."""
+    config = _config("reacher", config)
+    return decide_family([
+        *_primaries("Reacher", results, config),
+        *_speed("Reacher", results, config.threshold, "Sec. IV-B"),
+        _lowest_std("Reacher", results),
+        consistent("Reacher", results, config.threshold, where="Sec. IV-B"),
         less_compute("Reacher", results),
-    ]
+    ])
 
 
-def walker2d(results: summaries.Results, threshold: float = 1000.0) -> list[Claim]:
-    """"The fused agent is the only one ... surpassing 1000 ... by the end"; "the highest minimum,
-    maximum and mean reward" over 10 evaluation episodes; the premise and the compute claim.
+def walker2d(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+    """Primary: Table V's top row, OT against naive averaging, and, the section's only statement of
+    speed being the abstract's, "less time and computational resources". Exploratory: "the only one ...
+    surpassing 1000 ... by the end"; "the highest minimum, maximum" (and mean: primary claim 1)
+    over 10 evaluation episodes; consistency.
 
     "The only one": per seed, the fused curve's end (``summaries.curve_end``) is above the
     threshold and no other arm's is."""
+    config = _config("walker2d", config)
+    threshold = config.threshold
     end = {a: summaries.curve_end(results, a) for a in ARMS}
     only, texts = [], []
     for i in range(len(results)):
         above = [a for a in ARMS if end[a][i] > threshold]
         only.append(above == ["fused"])
         texts.append("+".join(above) if above else "none")
-    return [
-        _highest_mean("Walker2d", results),
+    return decide_family([
+        *_primaries("Walker2d", results, config),
+        less_compute("Walker2d", results, primary=4),
         make("Walker2d", f"the fused agent is the only one surpassing {threshold:g} per episode by the end of retraining",
-             "fused only", with_per_seed(verdicts.share(only), texts)),
-        make("Walker2d", "the fused agent has the highest minimum, maximum and mean evaluation reward",
+             "fused only", with_per_seed(verdicts.share(only), texts), where="Sec. IV-C"),
+        make("Walker2d", "the fused agent has the highest minimum and maximum evaluation reward (the mean: claim 1)",
              "fused, all three", *(verdicts.compare(per_arm(results, "eval_after", f), "fused", RIVALS, digits=0)
-                                   for f in (np.min, np.max, np.mean)),
-             labels=("min", "max", "mean")),
-        consistent("Walker2d", results, threshold),
-        *_ot_against_naive("Walker2d", results),
-        less_compute("Walker2d", results),
-    ]
+                                   for f in (np.min, np.max)),
+             labels=("min", "max"), where="Sec. IV-C, Table V"),
+        consistent("Walker2d", results, threshold, where="Sec. IV-C"),
+    ])
 
 
-def halfcheetah(results: summaries.Results) -> list[Claim]:
-    """"The fused agent learns much faster than the new agent, and overtakes the parent agents by the
-    end"; "the highest mean reward and lowest standard deviation"; the premise and the compute claim.
-
-    "Faster" compares the whole training curve's mean (the area under it); "overtakes by the end"
-    the curve's end (``summaries.curve_end``)."""
+def halfcheetah(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+    """Primary: Table V's top row, OT against naive averaging, "the fused agent learns much faster
+    than the new agent" (the whole training curve's mean, the area under it). Exploratory: "overtakes
+    the parent agents by the end" (the curve's end, ``summaries.curve_end``), "lowest standard
+    deviation" (its "highest mean" is claim 1), the compute claim."""
+    config = _config("halfcheetah", config)
     speed = {a: summaries.curve_mean(results, a) for a in ("fused", "new")}
     end = {a: summaries.curve_end(results, a) for a in ("fused", "original 1", "original 2")}
-    return [
-        _highest_mean("HalfCheetah", results),
+    return decide_family([
+        *_primaries("HalfCheetah", results, config),
         make("HalfCheetah", "the fused agent learns much faster than the new agent (whole-curve mean)", "faster",
-             verdicts.compare(speed, "fused", ["new"], digits=0)),
+             verdicts.compare(speed, "fused", ["new"], digits=0, equivalence=config.equivalence_margin),
+             where="Sec. IV-C", primary=4),
         make("HalfCheetah", "the fused agent overtakes the parent agents by the end of retraining (curve end)",
-             "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0)),
-        _mean_and_std("HalfCheetah", results),
-        *_ot_against_naive("HalfCheetah", results),
+             "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0), where="Sec. IV-C"),
+        _lowest_std("HalfCheetah", results),
         less_compute("HalfCheetah", results),
-    ]
+    ])
 
 
 def halfcheetah_kinematics(motion: Mapping[int, Mapping[str, Mapping[str, float]]]) -> list[Claim]:
@@ -162,88 +200,105 @@ def halfcheetah_kinematics(motion: Mapping[int, Mapping[str, Mapping[str, float]
     ]
 
 
-def fetchreach(results: summaries.Results, threshold: float = -2.5) -> list[Claim]:
-    """Table V's top row and spread ("the highest mean reward as well as the lowest standard
-    deviation"); "surpassing -2.5 rewards per episode by 25,000 timesteps ... approximately 100,000
-    timesteps for the next best agent"; consistency; the premise and the compute claim."""
-    return [
-        _highest_mean("FetchReach", results),
-        _mean_and_std("FetchReach", results),
-        *_speed("FetchReach", results, threshold),
-        consistent("FetchReach", results, threshold),
-        *_ot_against_naive("FetchReach", results),
+def fetchreach(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+    """Primary: Table V's top row, OT against naive averaging, "much faster than the rest, surpassing
+    -2.5 rewards per episode by 25,000 timesteps". Exploratory: the lowest std (its "highest mean"
+    is claim 1), "approximately 100,000 timesteps for the next best agent", consistency, the compute claim."""
+    config = _config("fetchreach", config)
+    return decide_family([
+        *_primaries("FetchReach", results, config),
+        *_speed("FetchReach", results, config.threshold, "Sec. IV-D"),
+        _lowest_std("FetchReach", results),
+        consistent("FetchReach", results, config.threshold, where="Sec. IV-D"),
         less_compute("FetchReach", results),
-    ]
+    ])
 
 
-def mnist(results: list[dict[str, Any]]) -> list[Claim]:
-    """Table III ("the fused model exhibits the highest final test accuracy as well as the lowest
-    final test loss"), the speed claim ("surpassing 95 % / 90 % after only 2 epochs ... at least 4
-    epochs for the next best"), the confusion matrix ("mainly predicts true positives and true
-    negatives") and the premise, from ``renaissance.mnist.run_sweep``'s results."""
+def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
+    """Primary: Table III's accuracy ("the fused model exhibits the highest final test accuracy"), OT
+    against naive averaging before and after, and the speed claim ("much faster ... surpassing 95 % /
+    90 % after only 2 epochs", and before every other model). Exploratory: the lowest loss, "at least
+    4 epochs for the next best", the confusion matrix ("mainly predicts true positives and true
+    negatives"). From ``renaissance.mnist.run_sweep``'s results; ``config``: its ``MnistConfig``
+    (the equivalence margin)."""
     from . import mnist as mn
 
+    e = (config or mn.MnistConfig()).equivalence_margin
     arms = [a for a in mn.ARMS if a in paper.MNIST_RETRAINED]
     test = {k: {a: np.array([100 * r["arms"][a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
     rivals = [a for a in arms if a != "fused"]
+    table = paper.MNIST_RETRAINED
+    acc_margins = {a: round(table["fused"]["acc"] - table[a]["acc"], 2) for a in rivals}
+    loss_margins = {a: round(table[a]["loss"] - table["fused"]["loss"], 2) for a in rivals}
     c = paper.MNIST_CLAIM
     reach = mn.epochs_to_claim(results, c["train_acc"], c["val_acc"])
-    fused_by = [e is not None and e <= c["fused_epochs"] for e in reach["fused"]]
-    next_best = [min((e for a in rivals if (e := reach[a][i]) is not None), default=None) for i in range(len(results))]
+    others = [a for a in mn.ARMS if a != "fused"]
+    next_best = [min((e_ for a in others if (e_ := reach[a][i]) is not None), default=None) for i in range(len(results))]
     conf = [np.asarray(r["arms"]["fused"]["test"]["confusion"]) for r in results]
     (tp, fn), (fp, tn) = paper.MNIST_CONFUSION_FUSED
     before = {"fused": np.array([100 * r["fused_before_retraining"]["ot"]["acc"] for r in results]),
               "naive averaging": np.array([100 * r["fused_before_retraining"]["average"]["acc"] for r in results])}
-    return [
+    shown = ["never" if x is None else f"epoch {x}" for x in reach["fused"]]
+    fused_first = [f is not None and (nb is None or f < nb) for f, nb in zip(reach["fused"], next_best)]
+    return decide_family([
         make("MNIST", "Table III: the fused model has the highest final test accuracy (%)",
-             f"fused {paper.MNIST_RETRAINED['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3)),
+             f"fused {table['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3,
+                                                                  margins=acc_margins, equivalence=e),
+             where="Table III", primary=1),
+        make("MNIST", "OT fusion starts above naive averaging on the new task (test accuracy %, before retraining)",
+             PREMISE, verdicts.compare(before, "fused", ["naive averaging"], equivalence=e), where="Sec. III",
+             primary=2),
+        make("MNIST", "the OT-fused model ends above the naive-averaging model (test accuracy %, after retraining)",
+             PREMISE, verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused",
+                                       ["naive averaging"], digits=3, equivalence=e), where="Sec. III", primary=3),
+        make("MNIST", "the fused model is faster than the rest: it passes 95 % training and 90 % validation accuracy "
+             "after 2 epochs, and before every other model", "2 epochs; the next best at least 4",
+             with_per_seed(verdicts.share([x is not None and x <= c["fused_epochs"] for x in reach["fused"]]), shown),
+             with_per_seed(verdicts.share(fused_first), [f"fused {f}, next {'never' if nb is None else f'epoch {nb}'}"
+                                                         for f, nb in zip(shown, next_best)]),
+             labels=("by epoch 2", "before every other model"), where="Sec. IV-A", primary=4),
         make("MNIST", "Table III: the fused model has the lowest final test loss (%)",
-             f"fused {paper.MNIST_RETRAINED['fused']['loss']} %",
-             verdicts.compare(test["loss"], "fused", rivals, larger=False, digits=3)),
-        make("MNIST", "the fused model passes 95 % training and 90 % validation accuracy after 2 epochs", "2 epochs",
-             with_per_seed(verdicts.share(fused_by), ["never" if e is None else f"epoch {e}" for e in reach["fused"]])),
+             f"fused {table['fused']['loss']} %",
+             verdicts.compare(test["loss"], "fused", rivals, larger=False, digits=3, margins=loss_margins),
+             where="Table III"),
         make("MNIST", "the next best model needs at least 4 epochs", "4 epochs",
-             with_per_seed(verdicts.share([e is None or e >= c["next_best_epochs"] for e in next_best]),
-                            ["never" if e is None else f"epoch {e}" for e in next_best])),
+             with_per_seed(verdicts.share([x is None or x >= c["next_best_epochs"] for x in next_best]),
+                           ["never" if x is None else f"epoch {x}" for x in next_best]), where="Sec. IV-A"),
         make("MNIST", "the fused model mainly predicts true positives and true negatives "
              "(both rows of its normalised confusion matrix above one half)",
              f"true-positive rate {tp}, false-positive rate {fp}",
              with_per_seed(verdicts.share([m[0, 0] > 0.5 and m[1, 1] > 0.5 for m in conf]),
-                            [f"TPR {m[0, 0]:.3f} FPR {m[1, 0]:.3f}" for m in conf])),
-        make("MNIST", "OT fusion starts above naive averaging on the new task (test accuracy %, before retraining)",
-             "naive averaging is ineffective (Sec. III)", verdicts.compare(before, "fused", ["naive averaging"])),
-        make("MNIST", "the OT-fused model ends above the naive-averaging model (test accuracy %, after retraining)",
-             "naive averaging is ineffective (Sec. III)",
-             verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused", ["naive averaging"],
-                              digits=3)),
-    ]
+                           [f"TPR {m[0, 0]:.3f} FPR {m[1, 0]:.3f}" for m in conf]), where="Fig. 4"),
+    ])
 
 
 SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah, "fetchreach": fetchreach}
 
 
-def score(section: str, results: summaries.Results, threshold: float | None = None) -> list[Claim]:
-    """The claims of RL section ``section`` (a key of ``SECTIONS``), at the config's ``threshold``
-    when the section's claims have one (HalfCheetah's have none)."""
-    if section not in SECTIONS:
-        raise ValueError(f"no claims for {section!r}: the paper's RL sections are {sorted(SECTIONS)}")
-    fn = SECTIONS[section]
-    return fn(results) if threshold is None or section == "halfcheetah" else fn(results, threshold)
+def score(config: TaskConfig, results: summaries.Results) -> list[Claim]:
+    """The claims of the RL section ``config.name`` (a key of ``SECTIONS``) on ``results``, with
+    ``config``'s threshold and practical margin (either protocol)."""
+    if config.name not in SECTIONS:
+        raise ValueError(f"no claims for {config.name!r}: the paper's RL sections are {sorted(SECTIONS)}")
+    return SECTIONS[config.name](results, config)
 
 
-def compare_protocols(section: str, ours: summaries.Results, published: summaries.Results,
-                      threshold: float | None = None) -> "report.FullTable":
-    """``side_by_side`` of RL section ``section``'s claims (a key of ``SECTIONS``) on our sweep and
-    the as-published one, as a table (empty while the as-published sweep has no finished seed)."""
+def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, published_config: TaskConfig,
+                      published: summaries.Results) -> "report.FullTable":
+    """``side_by_side`` of an RL section's claims on our sweep and the as-published one, as a table
+    (empty while the as-published sweep has no finished seed)."""
     import pandas as pd
 
     from .report import FullTable
 
     if not published:
         return FullTable(pd.DataFrame())
-    return FullTable(pd.DataFrame(side_by_side(score(section, ours, threshold), score(section, published, threshold))))
+    return FullTable(pd.DataFrame(side_by_side(score(ours_config, ours), score(published_config, published))),
+                     caption=legend())
 
 
-__all__ = ["ABOUT", "CONTRADICTED", "Claim", "INCONCLUSIVE", "PARTLY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS",
-           "compare_protocols", "counts", "fetchreach", "for_task", "halfcheetah", "halfcheetah_kinematics", "mnist",
-           "reacher", "rows", "score", "seeds_needed_table", "side_by_side", "summary", "table", "walker2d"]
+__all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
+           "PAPER_ROWS", "PRIMARY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
+           "decide_family", "fetchreach", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
+           "on_papers_scale", "paper_margins", "power_table", "reacher", "rows", "score", "side_by_side", "summary",
+           "table", "walker2d"]

@@ -129,6 +129,10 @@ class MnistConfig:
     train_fraction: float = 1.0
     """fraction of the 60,000 training images used (1.0 = paper; smoke scale uses less)"""
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    equivalence_margin: float = 0.1
+    """analysis only, never in the cache key: the practical margin (test accuracy, percentage points)
+    of the verdicts' equivalence test. Table III prints accuracies to 0.1 %, its smallest difference:
+    10 of the 10,000 test images"""
     """seeds; each trains its own parents. The paper ran one, we run five for spread."""
 
     # How the paper's author ran it (julia-lina-tan/rl-policy-fusion, classification_nn_fusion.ipynb,
@@ -159,6 +163,7 @@ class MnistConfig:
         when they are not ours (so results made before they existed keep their key)."""
         d = dataclasses.asdict(self)
         d.pop("seeds")
+        d.pop("equivalence_margin")  # the analysis's, not the training's
         for name, default in MNIST_PROTOCOL_DEFAULTS.items():
             if d[name] == default:
                 d.pop(name)

@@ -105,6 +105,9 @@ class TaskConfig:
     """learning-curve grid step: mean return of training episodes ending in each window"""
     threshold: float | None = None
     """return threshold of the paper's speed claim, if any"""
+    equivalence_margin: float | None = None
+    """analysis only, never in the cache key: the practical margin of the verdicts' equivalence test
+    (two arms whose mean returns differ by less are equivalent for a robot's purposes); None: no test"""
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
     """seeds; each trains its own parents"""
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -163,7 +166,7 @@ class TaskConfig:
         return {**{p: kw(k) for p, k in zip(parents_of(self), self.parent_kwargs)}, "new domain": kw(self.new_kwargs)}
 
     def key(self) -> str:
-        """Cache key of the task's jobs: every field but ``seeds``.
+        """Cache key of the task's jobs: every field but ``seeds`` and ``equivalence_margin``.
 
         ``trainer`` enters only when it is not "sb3": SB3's loop made the results committed
         before the field existed, and their key must not move. ``extra_arms`` never enters: an
@@ -171,6 +174,7 @@ class TaskConfig:
         d = dataclasses.asdict(self)
         d.pop("seeds")
         d.pop("extra_arms")
+        d.pop("equivalence_margin")  # the analysis's, not the training's
         if d["trainer"] == "sb3":
             d.pop("trainer")
         for name, default in PROTOCOL_DEFAULTS.items():  # ours: as before the fields existed

@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
+from scipy import stats
 
 
 def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> str:
@@ -22,17 +23,26 @@ class FullTable:
     """A ``pandas.DataFrame`` shown whole: no cell cut at pandas' 50 characters, in HTML (JupyterLab,
     nbconvert) and in plain text (a terminal, a text output) alike. ``.frame`` is the frame."""
 
-    def __init__(self, frame: "pd.DataFrame"):
+    def __init__(self, frame: "pd.DataFrame", caption: str = ""):
         self.frame = frame
+        self.caption = caption
+        """Markdown shown above the table (a claims table's legend)"""
 
     def _repr_html_(self) -> str:
-        return self.frame.to_html(index=False, na_rep="—")
+        head = ""
+        if self.caption:
+            import html
+
+            items = "".join(f"<li>{html.escape(line.lstrip('- ')).replace('**', '')}</li>"
+                            for line in self.caption.splitlines() if line.strip())
+            head = f"<ul>{items}</ul>"
+        return head + self.frame.to_html(index=False, na_rep="—")
 
     def __repr__(self) -> str:
         """One block per row, a line per column: long cells read whole without a padded grid."""
         if not len(self.frame):
             return "(no rows)"
-        blocks = []
+        blocks = [self.caption.replace("**", "")] if self.caption else []
         for _, row in self.frame.iterrows():
             blocks.append("\n".join(f"{col}: {'—' if v is None or v != v else v}" for col, v in row.items()))
         return "\n\n".join(blocks)
@@ -57,7 +67,8 @@ def arm_colors(arms: Sequence[str]) -> dict[str, tuple]:
 def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylabel: str,
                xlabel: str, ours: Sequence[str] = (), threshold: float | None = None,
                threshold_label: str = "the paper's threshold") -> None:
-    """One line per arm: mean over seeds with a 95% normal band (mean ± 1.96 s.e.).
+    """One line per arm: mean over seeds with a 95 % t band (mean ± t(0.975, n - 1) s.e., n the seeds
+    with an episode ending in the window: at 5 seeds the quantile is 2.78, not 1.96).
 
     ``runs[arm]`` has shape ``(n_seeds, len(x))``; arms named in ``ours`` (not in the paper)
     are drawn dashed and labelled "(ours)". ``threshold``: a dotted line, named in the legend.
@@ -69,11 +80,13 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # windows where no episode ended: NaN, not drawn
             m = np.nanmean(y, axis=0)
-            se = np.nanstd(y, axis=0, ddof=1) / np.sqrt(len(y)) if len(y) > 1 else None
+            n = np.sum(np.isfinite(y), axis=0)
+            se = np.nanstd(y, axis=0, ddof=1) / np.sqrt(n) if len(y) > 1 else None
+            half = None if se is None else stats.t.ppf(0.975, np.maximum(n - 1, 1)) * np.where(n > 1, se, np.nan)
         label = f"{arm} (ours)" if arm in ours else arm
         ax.plot(x, m, color=colors[arm], ls="--" if arm in ours else "-", label=label)
-        if se is not None:
-            ax.fill_between(x, m - 1.96 * se, m + 1.96 * se, color=colors[arm], alpha=0.2, lw=0)
+        if half is not None:
+            ax.fill_between(x, m - half, m + half, color=colors[arm], alpha=0.2, lw=0)
     if threshold is not None:
         ax.axhline(threshold, color="grey", lw=0.8, ls=":", label=f"{threshold_label} ({threshold:g})")
     ax.set_xlabel(xlabel)

@@ -78,7 +78,7 @@ def after_table(config: TaskConfig, results: summaries.Results, paper_section: s
 def plot_curves(config: TaskConfig, results: summaries.Results, title: str | None = None,
                 threshold_label: str = "threshold") -> plt.Figure:
     """The retraining curves: per arm the mean over seeds of the training-episode returns on the
-    timestep grid, with a 95 % band (± 1.96 standard errors across seeds), and the task's
+    timestep grid, with a 95 % t band across seeds (``report.plot_bands``), and the task's
     threshold (when it states one) in the legend. Arms beyond the paper's are drawn dashed."""
     grid, curves = summaries.curves_by_arm(results, arms_of(config))
     fig, ax = plt.subplots(figsize=(9, 4.5))

@@ -89,8 +89,10 @@ def write_config(task: TaskConfig, scale: str) -> Path:
     """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
     what made it (``list_runs`` reads it)."""
     path = sweep_dir(task, scale) / "config.json"
+    fields = dataclasses.asdict(task)
+    fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder
     record = json.loads(json.dumps({"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale,
-                                    "key": task.key(), "config": dataclasses.asdict(task)}, default=str))
+                                    "key": task.key(), "config": fields}, default=str))
     if not path.exists() or cache.read_json(path) != record:
         cache.atomic_write_json(path, record)
     return path

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from collections.abc import Callable, Collection
 from typing import Any, ClassVar
 
+from . import paper
 from .protocol import TaskConfig
 from .training import PPOConfig
 
@@ -14,6 +15,17 @@ from .training import PPOConfig
 #: side; notebooks/02_reacher.py, tests/test_trainer_agreement.py), several times faster.
 #: Reacher itself keeps SB3's loop: its committed results are SB3's.
 LATER_SECTIONS_TRAINER = "population"
+
+#: The verdicts' practical margin (``TaskConfig.equivalence_margin``), declared from the paper's numbers
+#: alone, before any arm's differences were read against it: two agents whose mean returns differ by
+#: less than 5 % of the paper's own fused agent's return (Table V) are equivalent for a robot's
+#: purposes. The pre-registration fixes it.
+PRACTICAL_SHARE = 0.05
+
+
+def _practical(title: str) -> float:
+    return round(PRACTICAL_SHARE * abs(paper.RETRAINED[title]["fused"][0]), 2)
+
 
 #: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).
 SMOKE = dict(parent_steps=1024, retrain_steps=1024, eval_episodes=1, curve_every=256, seeds=(0,))
@@ -32,6 +44,8 @@ class ReacherConfig(TaskConfig):
                             "approximately 350,000 timesteps for the next best agent")
     threshold: float | None = 15.0
     """paper: "the fused agent surpasses 15 rewards per episode after 200,000 timesteps" """
+    equivalence_margin: float | None = _practical("Reacher")
+    """5 % of the paper's fused return (PRACTICAL_SHARE): 0.85, about 9 steps at the target an episode"""
 
 
 def _coefs(**c: float) -> tuple[tuple[str, float], ...]:
@@ -54,6 +68,8 @@ class Walker2dConfig(TaskConfig):
     new_kwargs: tuple = (("power_coefs", _coefs(foot_joint=30.0, foot_left_joint=30.0)),)
     threshold: float | None = 1000.0
     """the claim's "surpassing 1000 rewards per episode" """
+    equivalence_margin: float | None = _practical("Walker2d")
+    """5 % of the paper's fused return (PRACTICAL_SHARE): 76.03"""
 
 
 # The paper gives HalfCheetah no numbers: parent 1 has "greater thigh and shin power, but reduced
@@ -81,6 +97,8 @@ class HalfCheetahConfig(TaskConfig):
     env_id: str = "renaissance/HalfCheetahPower-v0"
     parent_kwargs: tuple = ((("power_coefs", _cheetah(4 / 3, 2 / 3)),), (("power_coefs", _cheetah(2 / 3, 4 / 3)),))
     new_kwargs: tuple = (("power_coefs", _cheetah(1.0, 1.0)),)
+    equivalence_margin: float | None = _practical("HalfCheetah")
+    """5 % of the paper's fused return (PRACTICAL_SHARE): 140.51"""
 
 
 
@@ -128,6 +146,10 @@ class FetchReachConfig(TaskConfig):
     """the claim is at 25k steps: a 5k grid resolves it"""
     threshold: float | None = -2.5
     """the claim's "surpassing -2.5 rewards per episode" """
+    equivalence_margin: float | None = 1.0
+    """deviation: PRACTICAL_SHARE of the paper's -5.05 is 0.25, on the paper's dense scale. Under the
+    sparse reward a return counts the steps away from the goal, so the margin is one step in 50 an
+    episode (2 % of it); the as-published protocol's dense reward takes 0.25 (PUBLISHED_ANALYSIS)"""
 
 
 # ---------------------------------------------------------------------------
@@ -149,6 +171,12 @@ PUBLISHED_FIELDS = dict(init="shared", fusion_scope="actor weights", align_outpu
 PUBLISHED_ENV_KWARGS: dict[str, tuple[tuple[str, Any], ...]] = {
     "halfcheetah": (("episode_end", "pybulletgym"),),
     "fetchreach": (("reward_type", "dense"),),
+}
+
+#: Analysis fields the paper's protocol changes with an env keyword: FetchReach's dense reward is on
+#: the paper's scale, where the practical margin is PRACTICAL_SHARE of the paper's fused return.
+PUBLISHED_ANALYSIS: dict[str, dict[str, dict[str, Any]]] = {
+    "fetchreach": {"reward_type": {"equivalence_margin": _practical("FetchReach")}},
 }
 
 PROTOCOLS = ("ours", "published")
@@ -184,6 +212,8 @@ def as_published(config: TaskConfig, only: Collection[str] | None = None) -> Tas
     parents = tuple(_with_kwargs(p, extra) for p in config.parent_kwargs)
     if config.name == "reacher":
         parents = parents[::-1]
+    for k in taken:
+        fields.update(PUBLISHED_ANALYSIS.get(config.name, {}).get(k, {}))
     return dataclasses.replace(config, **fields, trainer="population", parent_kwargs=parents,
                                new_kwargs=_with_kwargs(config.new_kwargs, extra))
 

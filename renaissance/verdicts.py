@@ -1,23 +1,51 @@
 """One verdict rule for every claim of the paper, decided from per-seed data.
 
-Each claim is *reproduced*, *contradicted* or *inconclusive*, and *partly* where a claim has
-parts whose verdicts split. The rule, for a one-sided level ``ALPHA``:
+A claim has one or more *parts* (a ``Decision`` each); a part rests on one or more elementary
+*tests*: a ``Comparison`` of two arms paired by seed, or a ``ShareTest`` of the seeds where a
+statement holds. Every test is one-sided at the level ``ALPHA``.
 
-- **Comparative claims** ("the fused agent ends above B", "... ends highest"): the per-seed
-  values of the two arms, paired by seed (the arms of a seed share parents and evaluation
-  episodes), are compared by a one-sided paired t-test on the differences ``d = a - b``, in the
-  claimed direction and in the other, each at level ``ALPHA`` after Holm's correction over the
-  comparisons the claim makes (the fused arm against each of four rivals: four). Reproduced when
-  every comparison shows the claimed order; contradicted when any shows the reverse; inconclusive
-  otherwise. A claim about the smallest value (a lowest std) compares ``b - a``.
-- **Threshold claims** ("the fused agent passes 15 by 200k steps"): the share of seeds where it
-  holds, with its Clopper-Pearson interval; an exact one-sided binomial test against one half
-  says whether it holds in most seeds (reproduced), in few (contradicted), or cannot tell.
+**Comparisons** (``compare``: arm ``a`` claimed above each rival ``b``). The per-seed differences
+``d = a - b`` (``b - a`` for a claim about the smaller value) are tested by one-sided paired
+t-tests. The t-test decides; the exact paired sign-flip test's p is reported beside it as the
+distribution-free check (``sign_flip_p``), and the row says where the two disagree. Why the t-test:
+at 5 seeds the sign-flip p moves in steps of 1/32, so after Holm's correction over four rivals it
+cannot reach 0.05 on a union side at all; the t-test is the test whose power the pre-registration
+computes. Its normality is doubtful where the differences split into two groups: ``bimodal`` flags
+them, and the row says that the mean is of a mixture.
 
-Every comparison carries its statistic (the mean paired difference), a bootstrap percentile
-interval over seeds (paired resampling) and the seeds it rests on. ``seeds_needed`` estimates,
-by resampling the observed per-seed values, how many seeds would decide an inconclusive verdict
-at the observed effect.
+**Outcomes of a part**, in this order:
+
+- *reproduced*: every test of the part shows the claimed order at its level. An "every rival" claim
+  is an intersection-union test (Berger 1982): it holds when each comparison holds at ``ALPHA``,
+  with no correction.
+- *contradicted*: some test shows the reverse order. "Some rival is above" is a union: the reverse
+  p-values of all the claim's tests are Holm-corrected together.
+- *not testable*: some comparison is of arms that are identical in every seed (d = 0).
+- *equivalent*: some comparison lies within the task's declared practical margin ``e`` (TOST:
+  both one-sided tests of ``|d| >= e`` reject; Holm over the claim's comparisons), so the claimed
+  order does not hold by any margin that matters.
+- *paper's margin ruled out*: the paper reports a margin ``m > 0`` of the claimed arm over a rival
+  and a one-sided test rejects ``d >= m`` (Holm over the claim's margins).
+- *inconclusive*: none of these; these seeds cannot tell.
+
+**A claim of parts** (``combine``) is contradicted when any part is contradicted, reproduced when
+every part is, *partly* when some parts are reproduced and none contradicted, and otherwise takes
+the first of not testable, equivalent, paper's margin ruled out that a part has.
+
+**Shares** (``share``): the seeds where a statement holds, an exact one-sided binomial test against
+one half each way, and the one-sided Clopper-Pearson bounds that agree with those tests.
+
+**Intervals** are paired t-intervals at ``CONFIDENCE = 1 - 2 ALPHA``: each end is a one-sided
+``1 - ALPHA`` bound, so the lower end is above 0 exactly when the claimed-order test rejects at
+``ALPHA``, the interval lies inside ``(-e, e)`` exactly when TOST declares equivalence, and its
+upper end is below ``m`` exactly when the margin test rejects. Where Holm lowers a level, the
+decision is stricter than the interval.
+
+**A family** (``family_levels``): a section's primary claims are one family. Per kind of decision
+(reproduced, contradicted, equivalent, margin ruled out), each claim contributes one p-value
+(``Claim``-level: the largest claimed-order p of its tests, the smallest Holm-adjusted p of the
+others), and Holm's step-down over the claims sets the level each claim is decided at, so the
+family-wise error of each kind is at most ``ALPHA``.
 """
 from __future__ import annotations
 
@@ -28,35 +56,68 @@ import numpy as np
 from scipy import stats
 
 REPRODUCED, CONTRADICTED, INCONCLUSIVE, PARTLY = "reproduced", "contradicted", "inconclusive", "partly"
+EQUIVALENT, MARGIN_RULED_OUT, NOT_TESTABLE = "equivalent", "paper's margin ruled out", "not testable"
+OUTCOMES = (REPRODUCED, PARTLY, EQUIVALENT, MARGIN_RULED_OUT, INCONCLUSIVE, NOT_TESTABLE, CONTRADICTED)
+"""every verdict, in the order tables count them"""
+LEGEND = {
+    REPRODUCED: "every comparison of the claim shows the claimed order (one-sided, each at its level)",
+    PARTLY: "some parts of the claim are reproduced, none is contradicted, the rest undecided",
+    EQUIVALENT: "a comparison lies within the task's declared practical margin (TOST): no difference that matters",
+    MARGIN_RULED_OUT: "the data reject the paper's own margin of the fused agent over a rival (d >= m)",
+    INCONCLUSIVE: "these seeds cannot tell; not a failure of the paper",
+    NOT_TESTABLE: "the compared arms are identical in every seed, so no number of seeds can order them",
+    CONTRADICTED: "some comparison shows the reverse of the claimed order (Holm over the claim's comparisons)",
+}
+"""one line per outcome, shown above every claims table"""
 ALPHA = 0.05
-"""one-sided level of every test, after Holm's correction within a claim"""
-CONFIDENCE = 0.95
-"""level of the reported intervals"""
-BOOTSTRAP = 10_000
-"""bootstrap resamples of the seeds for an interval"""
-MAX_SEEDS = 50
-"""``seeds_needed`` looks no further"""
+"""one-sided level of every test (Holm lowers it on union sides and across a family)"""
+CONFIDENCE = 1 - 2 * ALPHA
+"""level of the reported two-sided intervals: each end a one-sided 1 - ALPHA bound"""
+KINDS = ("claimed", "reverse", "equivalent", "margin")
+"""the kinds of decision a test feeds, each with its own level"""
+SIGN_FLIP_EXACT = 16
+"""up to this many seeds the sign-flip p enumerates every sign pattern; beyond, 200,000 draws"""
+SPLIT = 3.0
+"""``bimodal``: a gap this many times the larger group's range splits the values in two"""
 
 
-def one_sided_p(d: np.ndarray) -> tuple[float, float]:
-    """One-sided paired t-test p-values of ``d`` (per-seed differences): (mean > 0, mean < 0).
+def one_sided_p(d: np.ndarray, null: float = 0.0) -> tuple[float, float]:
+    """One-sided one-sample t-test p-values of ``d`` against ``null``: (mean > null, mean < null).
 
-    Fewer than two seeds decide nothing (1, 1). Differences that are all equal decide by their
-    sign alone (a t statistic would divide by zero)."""
+    Fewer than two finite values decide nothing (1, 1). Values that are all equal decide by
+    their side of ``null`` alone (a t statistic would divide by zero)."""
     d = np.asarray(d, dtype=float)
     if len(d) < 2 or not np.isfinite(d).all():
         return 1.0, 1.0
     if np.ptp(d) == 0:
-        return (0.0, 1.0) if d[0] > 0 else (1.0, 0.0) if d[0] < 0 else (1.0, 1.0)
-    greater = float(stats.ttest_1samp(d, 0.0, alternative="greater").pvalue)
-    less = float(stats.ttest_1samp(d, 0.0, alternative="less").pvalue)
+        return (0.0, 1.0) if d[0] > null else (1.0, 0.0) if d[0] < null else (1.0, 1.0)
+    greater = float(stats.ttest_1samp(d, null, alternative="greater").pvalue)
+    less = float(stats.ttest_1samp(d, null, alternative="less").pvalue)
     return greater, less
+
+
+def sign_flip_p(d: np.ndarray) -> tuple[float, float]:
+    """Exact paired sign-flip (randomisation) test of ``d``: (mean > 0, mean < 0). Under the null
+    that the arms are exchangeable within a seed, every sign pattern is equally likely; p is the
+    share of patterns whose mean is at least (at most) the observed one. At 5 seeds its smallest
+    value is 1/32."""
+    d = np.asarray(d, dtype=float)
+    n = len(d)
+    if n < 2 or not np.isfinite(d).all():
+        return 1.0, 1.0
+    if n <= SIGN_FLIP_EXACT:
+        signs = ((np.arange(2 ** n)[:, None] >> np.arange(n)) & 1) * 2 - 1
+    else:
+        signs = np.random.default_rng(0).choice([-1, 1], size=(200_000, n))
+    means = (signs * d).mean(axis=1)
+    observed, tol = d.mean(), 1e-12 * max(1.0, float(np.abs(d).max()))
+    return float(np.mean(means >= observed - tol)), float(np.mean(means <= observed + tol))
 
 
 def holm(p: Sequence[float]) -> np.ndarray:
     """Holm's step-down adjusted p-values (each compared with the level as it is)."""
     p = np.asarray(p, dtype=float)
-    order = np.argsort(p)
+    order = np.argsort(p, kind="stable")
     m = len(p)
     adjusted = np.empty(m)
     running = 0.0
@@ -66,170 +127,286 @@ def holm(p: Sequence[float]) -> np.ndarray:
     return adjusted
 
 
-def bootstrap_interval(d: np.ndarray, confidence: float = CONFIDENCE, resamples: int = BOOTSTRAP,
-                       seed: int = 0) -> tuple[float, float]:
-    """Percentile interval of the mean of ``d`` over resampled seeds (NaN for fewer than two)."""
+def holm_levels(p: Sequence[float], alpha: float = ALPHA) -> np.ndarray:
+    """The level Holm's step-down compares each p-value with: ``alpha / (m - rank)`` up to the
+    first p that fails; from there on, that failing level, which none of the rest can pass."""
+    p = np.asarray(p, dtype=float)
+    m = len(p)
+    levels = np.empty(m)
+    order = np.argsort(p, kind="stable")
+    stopped = None
+    for rank, i in enumerate(order):
+        level = alpha / (m - rank)
+        if stopped is None and not p[i] < level:
+            stopped = level
+        levels[i] = level if stopped is None else stopped
+    return levels
+
+
+def t_interval(d: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Two-sided t-interval of the mean of ``d`` (NaN for fewer than two values)."""
     d = np.asarray(d, dtype=float)
     if len(d) < 2:
         return float("nan"), float("nan")
-    rng = np.random.default_rng(seed)
-    means = d[rng.integers(0, len(d), size=(resamples, len(d)))].mean(axis=1)
-    lo, hi = np.quantile(means, [(1 - confidence) / 2, (1 + confidence) / 2])
-    return float(lo), float(hi)
+    half = stats.t.ppf((1 + confidence) / 2, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
+    return float(d.mean() - half), float(d.mean() + half)
+
+
+def bimodal(x: Sequence[float], digits: int = 2) -> str | None:
+    """Do the values split into two groups of two or more, by a gap ``SPLIT`` times the larger
+    group's range? The text says how, else None."""
+    x = np.sort(np.asarray(x, dtype=float))
+    if len(x) < 4 or not np.isfinite(x).all():
+        return None
+    gaps = np.diff(x)
+    i = int(np.argmax(gaps))
+    low, high = x[:i + 1], x[i + 1:]
+    if min(len(low), len(high)) < 2 or gaps[i] <= SPLIT * max(np.ptp(low), np.ptp(high)):
+        return None
+    return (f"bimodal: {len(low)} and {len(high)} seeds split by a gap of {gaps[i]:.{digits}f}, "
+            f"so the mean is of a mixture and the t-test's normality is doubtful (the sign-flip p is the check)")
 
 
 @dataclass(frozen=True)
 class Comparison:
-    """One paired comparison of a claim: ``a`` claimed above ``b``."""
+    """One paired comparison: ``a`` claimed above ``b``. Every p-value is unadjusted."""
 
     a: str
     b: str
     differences: tuple[float, ...]
     """per seed, ``a - b`` (or ``b - a`` for a claim about the smaller value)"""
     p_claimed: float
-    """Holm-adjusted one-sided p-value of the claimed order"""
+    """one-sided paired t-test of the claimed order"""
     p_reverse: float
-    """Holm-adjusted one-sided p-value of the reverse order"""
+    """one-sided paired t-test of the reverse order"""
+    p_sign_flip: tuple[float, float]
+    """the exact sign-flip test's (claimed, reverse) p"""
     interval: tuple[float, float]
+    """paired t-interval at ``CONFIDENCE``"""
+    margin: float | None = None
+    """the paper's margin of ``a`` over ``b`` (its Table V), where it applies and is positive"""
+    p_margin: float | None = None
+    """one-sided test of ``d >= margin`` (small: the paper's margin is ruled out)"""
+    equivalence: float | None = None
+    """the task's declared practical margin ``e``"""
+    p_equivalent: float | None = None
+    """TOST of ``|d| >= e`` (small: equivalent within ``e``)"""
 
     @property
     def mean(self) -> float:
         return float(np.mean(self.differences))
 
     @property
-    def outcome(self) -> str:
-        if self.p_claimed < ALPHA:
-            return REPRODUCED
-        if self.p_reverse < ALPHA:
-            return CONTRADICTED
-        return INCONCLUSIVE
+    def identical(self) -> bool:
+        """the arms are identical in every seed"""
+        return len(self.differences) > 0 and all(x == 0 for x in self.differences)
 
     def text(self, digits: int = 2) -> str:
         lo, hi = self.interval
-        return (f"{self.a} - {self.b}: {self.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}], "
-                f"p = {self.p_claimed:.3f} (reverse {self.p_reverse:.3f})")
+        out = (f"{self.a} - {self.b}: {self.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}], "
+               f"t p = {self.p_claimed:.3f} (reverse {self.p_reverse:.3f}), sign-flip p = {self.p_sign_flip[0]:.3f}")
+        if self.identical:
+            return f"{self.a} - {self.b}: 0 in every seed (identical arms)"
+        if self.margin is not None:
+            out += f"; paper's margin {self.margin:+.{digits}f}: p = {self.p_margin:.3f}"
+        if self.equivalence is not None:
+            out += f"; within ±{self.equivalence:.{digits}g}: p = {self.p_equivalent:.3f}"
+        if (flag := bimodal(self.differences, digits)) is not None:
+            out += f" ({flag})"
+        if (self.p_claimed < ALPHA) != (self.p_sign_flip[0] < ALPHA):
+            out += f" (the t-test and the sign-flip test disagree at {ALPHA:g})"
+        return out
+
+
+@dataclass(frozen=True)
+class ShareTest:
+    """The seeds where a statement holds: ``k`` of ``n``, exact one-sided binomial tests against one half."""
+
+    k: int
+    n: int
+    p_claimed: float
+    """P(X >= k) at one half: it holds in most seeds"""
+    p_reverse: float
+    """P(X <= k) at one half: it holds in few"""
+    identical: bool = False
+    p_margin: float | None = None
+    p_equivalent: float | None = None
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """one-sided Clopper-Pearson bounds at 1 - ALPHA: (lower, upper)"""
+        k, n = self.k, self.n
+        lower = 0.0 if k == 0 else float(stats.beta.ppf(ALPHA, k, n - k + 1))
+        upper = 1.0 if k == n else float(stats.beta.ppf(1 - ALPHA, k + 1, n - k))
+        return lower, upper
+
+    def text(self) -> str:
+        lo, hi = self.bounds
+        return (f"{self.k} of {self.n} seeds ({self.k / self.n:.0%}; one-sided {1 - ALPHA:.0%} bounds: at least "
+                f"{lo:.0%}, at most {hi:.0%}); p = {self.p_claimed:.3f} for most seeds, {self.p_reverse:.3f} for few")
+
+
+Test = Comparison | ShareTest
+
+
+@dataclass(frozen=True)
+class Levels:
+    """The level each kind of decision is taken at: ``ALPHA`` alone, lower inside a family."""
+
+    claimed: float = ALPHA
+    reverse: float = ALPHA
+    equivalent: float = ALPHA
+    margin: float = ALPHA
 
 
 @dataclass(frozen=True)
 class Decision:
-    """A verdict with what it rests on: the statistic, its interval, the seeds."""
+    """One part of a claim: its tests, the seeds, and their text."""
 
-    verdict: str
-    statistic: str
-    """the claim's statistic and interval, as short text"""
+    tests: tuple[Test, ...]
     seeds: int
-    comparisons: tuple[Comparison, ...] = ()
-    share: tuple[int, int] | None = None
-    """threshold claims: (seeds where it holds, seeds)"""
     per_seed: str = ""
     """the per-seed values, as short text"""
-    tests: int = field(default=1)
-    """how many tests the claim makes (the Holm family)"""
+    digits: int = 2
+    larger: bool = True
+    """False: a claim about the smaller value (differences are rival - claimed)"""
+
+    @property
+    def comparisons(self) -> tuple[Comparison, ...]:
+        return tuple(t for t in self.tests if isinstance(t, Comparison))
+
+    @property
+    def share(self) -> tuple[int, int] | None:
+        """threshold claims: (seeds where it holds, seeds)"""
+        shares = [t for t in self.tests if isinstance(t, ShareTest)]
+        return (shares[0].k, shares[0].n) if shares else None
+
+    @property
+    def statistic(self) -> str:
+        """the part's statistic and interval, as short text"""
+        texts = [t.text(self.digits) if isinstance(t, Comparison) else t.text() for t in self.tests]
+        return "; ".join(texts) + ("" if self.larger else " (smaller is better: differences are rival - claimed)")
+
+    @property
+    def verdict(self) -> str:
+        """the part's outcome taken alone, at ``ALPHA``"""
+        return decide([self])[1][0]
 
 
-def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequence[str],
-            larger: bool = True, digits: int = 2) -> Decision:
-    """Is arm ``claimed`` above every arm of ``rivals`` (below, with ``larger=False``)?
-
-    ``values[arm]``: one value per seed, the same seeds in the same order for every arm (paired).
-    Reproduced when every comparison shows the claimed order after Holm's correction,
-    contradicted when any shows the reverse, else inconclusive.
-    """
-    a = np.asarray(values[claimed], dtype=float)
-    if not rivals:
-        raise ValueError("compare needs at least one rival")
-    for r in rivals:
-        if len(values[r]) != len(a):
-            raise ValueError(f"{r!r} has {len(values[r])} seeds, {claimed!r} has {len(a)}: values must be paired")
-    diffs = [(a - np.asarray(values[r], dtype=float)) * (1 if larger else -1) for r in rivals]
-    ps = [one_sided_p(d) for d in diffs]
-    p_claimed, p_reverse = holm([p[0] for p in ps]), holm([p[1] for p in ps])
-    comparisons = tuple(Comparison(claimed, r, tuple(map(float, d)), float(pc), float(pr), bootstrap_interval(d))
-                        for r, d, pc, pr in zip(rivals, diffs, p_claimed, p_reverse))
-    outcomes = [c.outcome for c in comparisons]
-    verdict = (REPRODUCED if all(o == REPRODUCED for o in outcomes) else
-               CONTRADICTED if any(o == CONTRADICTED for o in outcomes) else INCONCLUSIVE)
-    sign = "" if larger else " (smaller is better: differences are rival - claimed)"
-    per_seed = "; ".join(f"{arm}: " + ", ".join(f"{v:.{digits}f}" for v in values[arm]) for arm in (claimed, *rivals))
-    return Decision(verdict, "; ".join(c.text(digits) for c in comparisons) + sign, len(a), comparisons,
-                    per_seed=per_seed, tests=len(rivals))
+def decide(parts: Sequence[Decision], levels: Levels = Levels()) -> tuple[str, list[str]]:
+    """The rule (module docstring) on a claim's parts: (the claim's verdict, each part's)."""
+    tests = [(i, t) for i, part in enumerate(parts) for t in part.tests]
+    reverse = holm([t.p_reverse for _, t in tests])
+    equivalent = holm_where([t.p_equivalent for _, t in tests])
+    margin = holm_where([t.p_margin for _, t in tests])
+    out = []
+    for i, part in enumerate(parts):
+        mine = [j for j, (k, _) in enumerate(tests) if k == i]
+        if part.tests and all(t.p_claimed < levels.claimed for t in part.tests):
+            out.append(REPRODUCED)
+        elif any(reverse[j] < levels.reverse for j in mine):
+            out.append(CONTRADICTED)
+        elif any(tests[j][1].identical for j in mine):
+            out.append(NOT_TESTABLE)
+        elif any(equivalent[j] < levels.equivalent for j in mine):
+            out.append(EQUIVALENT)
+        elif any(margin[j] < levels.margin for j in mine):
+            out.append(MARGIN_RULED_OUT)
+        else:
+            out.append(INCONCLUSIVE)
+    return combine(out), out
 
 
-def share(hits: Sequence[bool], confidence: float = CONFIDENCE) -> Decision:
-    """Does a claim hold in most seeds? ``hits``: per seed, whether it held there."""
-    hits = [bool(h) for h in hits]
-    k, n = sum(hits), len(hits)
-    if n == 0:
-        return Decision(INCONCLUSIVE, "no seeds", 0, share=(0, 0))
-    above = float(stats.binomtest(k, n, 0.5, alternative="greater").pvalue)
-    below = float(stats.binomtest(k, n, 0.5, alternative="less").pvalue)
-    ci = stats.binomtest(k, n).proportion_ci(confidence_level=confidence, method="exact")
-    verdict = REPRODUCED if above < ALPHA else CONTRADICTED if below < ALPHA else INCONCLUSIVE
-    text = (f"{k} of {n} seeds ({k / n:.0%}, {confidence:.0%} interval {ci.low:.0%}-{ci.high:.0%}); "
-            f"p = {above:.3f} for most seeds, {below:.3f} for few")
-    return Decision(verdict, text, n, share=(k, n), per_seed=", ".join("yes" if h else "no" for h in hits))
+def claim_p(parts: Sequence[Decision]) -> dict[str, float]:
+    """One p-value per kind of decision for a whole claim, as a family's Holm takes them: the
+    largest claimed-order p of its tests (intersection-union), the smallest within-claim Holm-adjusted
+    p of the others (union); 1 where a kind has no test."""
+    tests = [t for part in parts for t in part.tests]
+    if not tests:
+        return dict.fromkeys(KINDS, 1.0)
+    return {"claimed": max(t.p_claimed for t in tests), "reverse": float(holm([t.p_reverse for t in tests]).min()),
+            "equivalent": float(np.min(holm_where([t.p_equivalent for t in tests]))),
+            "margin": float(np.min(holm_where([t.p_margin for t in tests])))}
 
 
-def combine(parts: Sequence[Decision]) -> str:
-    """A claim of several parts: all reproduced -> reproduced; all contradicted -> contradicted;
-    all inconclusive -> inconclusive; a split -> partly."""
-    verdicts = {p.verdict for p in parts}
-    return verdicts.pop() if len(verdicts) == 1 else PARTLY
+def family_levels(ps: Sequence[Mapping[str, float]], alpha: float = ALPHA) -> list[Levels]:
+    """Holm's step-down over a family of claims, kind by kind: the ``Levels`` each claim is decided at.
+    ``ps``: each claim's ``claim_p``."""
+    if not ps:
+        return []
+    by_kind = {kind: holm_levels([p[kind] for p in ps], alpha) for kind in KINDS}
+    return [Levels(**{kind: float(by_kind[kind][i]) for kind in KINDS}) for i in range(len(ps))]
 
 
-def seeds_needed(decision: Decision, max_seeds: int = MAX_SEEDS, power: float = 0.8, trials: int = 400,
-                 seed: int = 0) -> int | None:
-    """For an inconclusive decision: the fewest seeds at which resampling the observed per-seed
-    values (the effect as observed) decides it, one way or the other, in ``power`` of the trials
-    (for a share, exactly: binomial at the observed share); None when even ``max_seeds`` would not
-    (or there is no effect to detect). A decided verdict: its own seeds."""
-    if decision.verdict != INCONCLUSIVE:
-        return decision.seeds
-    rng = np.random.default_rng(seed)
-    if decision.share is not None:
-        k, n = decision.share
-        if n == 0 or 2 * k == n:
-            return None
-        for m in range(n + 1, max_seeds + 1):
-            x = np.arange(m + 1)
-            # the counts the exact one-sided tests decide: P(X >= x) or P(X <= x) below ALPHA at one half
-            decides = (stats.binom.sf(x - 1, m, 0.5) < ALPHA) | (stats.binom.cdf(x, m, 0.5) < ALPHA)
-            if stats.binom.pmf(x, m, k / n)[decides].sum() >= power:  # exact, no resampling needed
-                return m
-        return None
-    diffs = np.array([c.differences for c in decision.comparisons], dtype=float)  # (comparisons, seeds)
-    if diffs.size == 0 or not np.any(diffs.mean(axis=1)):
-        return None
-    for m in range(decision.seeds + 1, max_seeds + 1):
-        picks = rng.integers(0, diffs.shape[1], size=(trials, m))  # the same seeds for every comparison: paired
-        sample = diffs[:, picks]  # (comparisons, trials, m)
-        claimed, reverse = _holm_rows(_t_p(sample, greater=True)), _holm_rows(_t_p(sample, greater=False))
-        decided = (claimed < ALPHA).all(axis=0) | (reverse < ALPHA).any(axis=0)
-        if decided.mean() >= power:
-            return m
-    return None
-
-
-def _t_p(sample: np.ndarray, greater: bool) -> np.ndarray:
-    """``one_sided_p`` over the last axis of ``sample``, vectorised (constant rows decided by sign)."""
-    n = sample.shape[-1]
-    mean, sd = sample.mean(axis=-1), sample.std(axis=-1, ddof=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(sd > 0, mean / (sd / np.sqrt(n)), np.sign(mean) * np.inf)
-    p = stats.t.sf(t if greater else -t, df=n - 1)
-    return np.where(np.isnan(t), 1.0, p)
-
-
-def _holm_rows(p: np.ndarray) -> np.ndarray:
-    """``holm`` along axis 0 (comparisons) for every column (trial) at once."""
-    m = p.shape[0]
-    order = np.argsort(p, axis=0)
-    ranked = np.take_along_axis(p, order, axis=0) * (m - np.arange(m))[:, None]
-    ranked = np.minimum(1.0, np.maximum.accumulate(ranked, axis=0))
-    out = np.empty_like(p)
-    np.put_along_axis(out, order, ranked, axis=0)
+def holm_where(p: Sequence[float | None]) -> np.ndarray:
+    """Holm over the p-values that exist; 1 where there is none."""
+    out = np.ones(len(p))
+    where = [i for i, x in enumerate(p) if x is not None]
+    if where:
+        out[where] = holm([p[i] for i in where])
     return out
 
 
-__all__ = ["ALPHA", "CONFIDENCE", "CONTRADICTED", "Comparison", "Decision", "INCONCLUSIVE", "PARTLY", "REPRODUCED",
-           "bootstrap_interval", "combine", "compare", "holm", "one_sided_p", "seeds_needed", "share"]
+def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequence[str], larger: bool = True,
+            digits: int = 2, margins: Mapping[str, float] | None = None, equivalence: float | None = None) -> Decision:
+    """Is arm ``claimed`` above every arm of ``rivals`` (below, with ``larger=False``)?
+
+    ``values[arm]``: one value per seed, the same seeds in the same order for every arm (paired).
+    ``margins[rival]``: the paper's margin of ``claimed`` over that rival, in the claimed direction
+    (tested only where positive). ``equivalence``: the task's practical margin (> 0) for TOST.
+    """
+    if not rivals:
+        raise ValueError("compare needs at least one rival")
+    if equivalence is not None and not equivalence > 0:
+        raise ValueError(f"an equivalence margin must be positive, got {equivalence!r}")
+    a = np.asarray(values[claimed], dtype=float)
+    for r in rivals:
+        if len(values[r]) != len(a):
+            raise ValueError(f"{r!r} has {len(values[r])} seeds, {claimed!r} has {len(a)}: values must be paired")
+    tests = []
+    for r in rivals:
+        d = (a - np.asarray(values[r], dtype=float)) * (1 if larger else -1)
+        p_claimed, p_reverse = one_sided_p(d)
+        m = (margins or {}).get(r)
+        m = float(m) if m is not None and m > 0 else None
+        tost = None
+        if equivalence is not None:
+            tost = max(one_sided_p(d, -equivalence)[0], one_sided_p(d, equivalence)[1])
+        tests.append(Comparison(claimed, r, tuple(map(float, d)), p_claimed, p_reverse, sign_flip_p(d), t_interval(d),
+                                m, None if m is None else one_sided_p(d, m)[1], equivalence, tost))
+    per_seed = "; ".join(f"{arm}: " + ", ".join(f"{v:.{digits}f}" for v in values[arm]) for arm in (claimed, *rivals))
+    return Decision(tuple(tests), len(a), per_seed, digits, larger)
+
+
+def share(hits: Sequence[bool]) -> Decision:
+    """Does a statement hold in most seeds? ``hits``: per seed, whether it held there."""
+    hits = [bool(h) for h in hits]
+    k, n = sum(hits), len(hits)
+    if n == 0:
+        return Decision((), 0)
+    above = float(stats.binomtest(k, n, 0.5, alternative="greater").pvalue)
+    below = float(stats.binomtest(k, n, 0.5, alternative="less").pvalue)
+    return Decision((ShareTest(k, n, above, below),), n, ", ".join("yes" if h else "no" for h in hits))
+
+
+def combine(verdicts: Sequence[str]) -> str:
+    """A claim's verdict from its parts' (module docstring)."""
+    v = list(verdicts)
+    if not v:
+        return INCONCLUSIVE
+    if CONTRADICTED in v:
+        return CONTRADICTED
+    if all(x == REPRODUCED for x in v):
+        return REPRODUCED
+    if REPRODUCED in v or PARTLY in v:
+        return PARTLY
+    for outcome in (NOT_TESTABLE, EQUIVALENT, MARGIN_RULED_OUT):
+        if outcome in v:
+            return outcome
+    return INCONCLUSIVE
+
+
+__all__ = ["ALPHA", "CONFIDENCE", "CONTRADICTED", "Comparison", "Decision", "EQUIVALENT", "INCONCLUSIVE", "KINDS",
+           "LEGEND", "Levels", "MARGIN_RULED_OUT", "NOT_TESTABLE", "OUTCOMES", "PARTLY", "REPRODUCED", "ShareTest",
+           "bimodal", "claim_p", "combine", "compare", "decide", "family_levels", "holm", "holm_levels", "holm_where", "one_sided_p",
+           "share", "sign_flip_p", "t_interval"]

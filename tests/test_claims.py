@@ -44,18 +44,25 @@ def test_table_v_is_a_paired_test_against_every_rival():
     assert "fused - new: +" in best.ours and "fused: " in best.per_seed
     behind = dict(ahead, **{"original 1": noisy([900.0, 950.0])})
     assert by_claim(claims.walker2d(fake(curves, behind)))[best.claim].verdict == claims.CONTRADICTED
-    # fused above new in some seeds and below in others: five seeds cannot tell
+    # fused above new in some seeds and below in others: five seeds cannot order them, but they do
+    # rule out the paper's Table V margin over the new agent (+548.57)
     tied = dict(ahead, new=lambda s: [300.0 + (40.0 if s % 2 else -40.0) + 3 * s] * 2)
-    assert by_claim(claims.walker2d(fake(curves, tied)))[best.claim].verdict == claims.INCONCLUSIVE
+    assert by_claim(claims.walker2d(fake(curves, tied)))[best.claim].verdict == claims.MARGIN_RULED_OUT
+    wide = dict(tied, new=lambda s: [300.0 + (900.0 if s % 2 else -900.0) + 3 * s] * 2)
+    assert "new +548.57: not ruled out" in by_claim(claims.walker2d(fake(curves, wide)))[best.claim].margin_text()
 
 
 def test_a_claim_of_parts_that_split_is_partly():
     curves = {a: [0.0] * 5 for a in ARMS}
     # fused has the highest max and mean, but its worst episode is the lowest of all
     after = {a: noisy([100.0, 110.0]) for a in ARMS} | {"fused": noisy([10.0, 900.0], 0.5)}
-    c = by_claim(claims.walker2d(fake(curves, after)))["the fused agent has the highest minimum, maximum and mean evaluation reward"]
-    assert [p.verdict for p in c.parts] == [claims.CONTRADICTED, claims.REPRODUCED, claims.REPRODUCED]
-    assert c.verdict == claims.PARTLY and "min (contradicted): " in c.ours
+    c = by_claim(claims.walker2d(fake(curves, after)))[
+        "the fused agent has the highest minimum and maximum evaluation reward (the mean: claim 1)"]
+    assert c.part_verdicts == [claims.CONTRADICTED, claims.REPRODUCED]
+    assert c.verdict == claims.CONTRADICTED and "min (contradicted): " in c.ours  # a contradicted part contradicts
+    lows = dict(after, fused=noisy([100.0, 900.0], 0.5))  # min level with the rest, max above: partly
+    c = by_claim(claims.walker2d(fake(curves, lows)))[c.claim]
+    assert c.part_verdicts[1] == claims.REPRODUCED and c.verdict == claims.PARTLY
 
 
 def test_only_one_above_the_threshold_is_decided_per_seed():
@@ -113,7 +120,11 @@ def test_less_compute_compares_steps_to_each_rivals_final_return():
     slow = dict(curves, fused=[k / 2 for k in range(40)])  # half as fast: never reaches their end
     compute = next(x for x in claims.reacher(fake(slow, {a: [0.0] for a in ARMS}, grid=GRID))
                    if x.claim.startswith("the fused start reaches"))
-    assert compute.verdict == claims.CONTRADICTED and "never" in compute.per_seed
+    # 0 of 5 in each of three parts: p = 1/32 each, 3/32 after Holm over the three: undecided at 5 seeds
+    assert compute.verdict == claims.INCONCLUSIVE and "never" in compute.per_seed
+    compute = next(x for x in claims.reacher(fake(slow, {a: [0.0] for a in ARMS}, grid=GRID, seeds=8))
+                   if x.claim.startswith("the fused start reaches"))
+    assert compute.verdict == claims.CONTRADICTED
 
 
 def test_ot_against_naive_averaging_before_and_after_retraining():
@@ -122,7 +133,8 @@ def test_ot_against_naive_averaging_before_and_after_retraining():
     before = {"fused": noisy([50.0], 2.0), "naive averaging": noisy([-10.0])}
     c = by_claim(claims.walker2d(fake(curves, after, before)))
     assert c["OT fusion starts above naive averaging on the new domain (before retraining)"].verdict == claims.REPRODUCED
-    assert c["the OT-fused agent ends above the naive-averaging agent after retraining"].verdict == claims.INCONCLUSIVE
+    # every arm ends at the same values in every seed: the arms are identical, no seeds can order them
+    assert c["the OT-fused agent ends above the naive-averaging agent after retraining"].verdict == claims.NOT_TESTABLE
 
 
 def test_kinematics_claims_compare_joint_motion_profiles():
@@ -147,20 +159,39 @@ def test_tables_show_every_claims_text_whole():
     for c in rows:
         assert c.claim in text and c.claim in html
         assert c.ours in text and c.per_seed in text
-    assert "..." not in text and list(table.frame.columns) == ["claim", "paper", "verdict", "ours", "per seed", "seeds", "seeds needed"]
+    assert "..." not in text and list(table.frame.columns) == ["claim", "status", "paper", "verdict", "ours", "per seed",
+                                                                "seeds"]
+    assert all(line.lstrip("- ").split(":")[0] in text for line in claims.legend().replace("**", "").splitlines())
+    assert list(table.frame["status"][:4]) == [f"primary ({k})" for k in (1, 2, 3, 4)]  # primary claims first
     counts = claims.counts(rows)
-    assert counts.loc["Walker2d"].sum() == len(rows)
+    assert counts.loc["Walker2d"].values.sum() == len(rows)
+    assert counts.loc[("Walker2d", "primary")].sum() == 4
 
 
-def test_seeds_needed_is_listed_for_undecided_claims_only():
+def test_each_section_declares_four_primary_claims_decided_as_one_family():
+    curves = {a: [0.0] * 5 for a in ARMS}
+    rows = claims.walker2d(fake(curves, {a: noisy([1.0, 2.0]) for a in ARMS}))
+    primary = sorted(c.primary for c in rows if c.primary)
+    assert primary == [1, 2, 3, 4] and all(c.levels.claimed < verdicts.ALPHA for c in rows if c.primary)
+    assert all(c.levels == verdicts.Levels() for c in rows if not c.primary)
+    # no exploratory claim repeats claim 1's test (the mean after retraining against every rival)
+    assert not any("mean" in lbl for c in rows for lbl in c.labels)
+
+
+def test_design_power_uses_the_spread_not_the_observed_effect():
     curves = {a: [0.0] * 5 for a in ARMS}
     after = {a: noisy([1.0]) for a in ARMS} | {"fused": lambda s: [1.0 + 0.4 * np.sin(3.1 * s + 1) + 0.3 + 0.5 * (-1) ** s]}
     rows = claims.walker2d(fake(curves, after))
-    needed = claims.seeds_needed_table(rows)
-    undecided = {c.claim for c in rows if any(p.verdict == verdicts.INCONCLUSIVE for p in c.parts)}
-    assert set(needed["claim"]) == undecided and undecided
-    for n in needed["seeds needed"]:
-        assert n.startswith("more than") or SEEDS < int(n) <= verdicts.MAX_SEEDS
+    table = claims.power_table(rows)
+    assert set(table["claim"]) == {1, 2, 3, 4}
+    row = table[(table["claim"] == 1) & (table["test"] == "fused - new")].iloc[0]
+    assert row["paper's margin"] == claims.paper_margins("Walker2d")["new"] and row["sd"] > 0
+    # the paper's Walker2d margins are hundreds of times this spread: a handful of seeds detects them
+    assert int(row["seeds at the paper's margin"]) <= 5
+    # shifting every fused value moves the observed effect, not the spread: the design is unchanged
+    shifted = dict(after, fused=lambda s: [x + 50.0 for x in after["fused"](s)])
+    again = claims.power_table(claims.walker2d(fake(curves, shifted)))
+    assert again["seeds at the paper's margin"].equals(table["seeds at the paper's margin"])
 
 
 @pytest.mark.parametrize("section", ["mnist", *claims.SECTIONS])
@@ -171,11 +202,11 @@ def test_every_section_scores_its_committed_full_results(section):
 
     if section == "mnist":
         results = mnist.run_sweep(mnist.MnistConfig.for_scale("full"), "full")
-        rows = claims.mnist(results)
+        rows = claims.mnist(results, mnist.MnistConfig.for_scale("full"))
     else:
         config = tasks.task_config(section, "full")
         results = sweep.load_results(config, "full")
         if not results:
             pytest.skip(f"no committed full results for {section}")
-        rows = claims.score(section, results, config.threshold)
+        rows = claims.score(config, results)
     assert rows and all(r.verdict in claims.VERDICTS for r in rows)

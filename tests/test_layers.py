@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "renaissance"
 #: ``population`` train; sweeps, summaries, renders and tasks use them; claims and the command
 #: line come last.
 LAYERS = (
-    {"fusion", "cache", "progress", "scale", "paper", "verdicts", "training"},
+    {"fusion", "cache", "progress", "scale", "paper", "verdicts", "power", "training"},
     {"observations", "mnist_data", "figures"},
     {"mnist"},
     {"policies", "episodes"},
@@ -22,6 +22,8 @@ LAYERS = (
     {"kinematics", "oneshot", "report"},
     {"section", "claim"},
     {"claims"},
+    {"preregistration"},
+    {"answer"},
     {"__main__"},
 )
 LEVEL = {m: i for i, layer in enumerate(LAYERS) for m in layer}

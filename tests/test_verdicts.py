@@ -1,19 +1,21 @@
 """The verdict rule: every outcome is reachable on synthetic per-seed data, and each test is the stated one."""
 import numpy as np
 import pytest
+from scipy import stats
 
-from renaissance import verdicts as v
+from renaissance import power, verdicts as v
+
+AHEAD = {"fused": [10.0, 11.0, 12.0, 10.5, 11.5], "new": [1.0, 2.0, 1.5, 0.5, 1.2], "naive": [3.0, 2.0, 4.0, 3.5, 2.5]}
 
 
 def test_every_outcome_of_a_comparative_claim_is_reachable():
-    ahead = {"fused": [10.0, 11.0, 12.0, 10.5, 11.5], "new": [1.0, 2.0, 1.5, 0.5, 1.2], "naive": [3.0, 2.0, 4.0, 3.5, 2.5]}
-    assert v.compare(ahead, "fused", ["new", "naive"]).verdict == v.REPRODUCED
-    behind = {**ahead, "naive": [20.0, 21.0, 22.0, 20.5, 21.5]}
+    assert v.compare(AHEAD, "fused", ["new", "naive"]).verdict == v.REPRODUCED
+    behind = {**AHEAD, "naive": [20.0, 21.0, 22.0, 20.5, 21.5]}
     assert v.compare(behind, "fused", ["new", "naive"]).verdict == v.CONTRADICTED
     tied = {"fused": [1.0, 2.0, 3.0, 4.0, 5.0], "new": [2.0, 1.0, 4.0, 3.0, 5.5]}
     assert v.compare(tied, "fused", ["new"]).verdict == v.INCONCLUSIVE
     # a claim about the smallest value: lower is the claimed order
-    assert v.compare(ahead, "new", ["fused", "naive"], larger=False).verdict == v.REPRODUCED
+    assert v.compare(AHEAD, "new", ["fused", "naive"], larger=False).verdict == v.REPRODUCED
 
 
 def test_comparisons_are_paired_by_seed():
@@ -25,47 +27,130 @@ def test_comparisons_are_paired_by_seed():
     assert "fused - new: +1.10" in d.statistic and "fused: " in d.per_seed
 
 
-def test_holms_correction_is_applied_within_a_claim():
-    assert np.allclose(v.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
-    # four rivals each at one-sided p of about 0.02: alone it would pass, four of them do not
+def test_every_rival_is_intersection_union_where_holm_would_not_reproduce():
+    # four rivals, each at one-sided p of about 0.02: each holds at 0.05, so all four hold (Berger
+    # 1982), though Holm over four would ask 0.0125 of the smallest
     d = np.array([1.0, 2.2, -0.4, 1.6, 0.2]) * 0.75 + 0.3
     p = v.one_sided_p(d)[0]
-    assert p < v.ALPHA < 4 * p
+    assert p < v.ALPHA < 4 * p and not (v.holm([p] * 4) < v.ALPHA).any()
     values = {"fused": list(d), **{f"r{i}": [0.0] * 5 for i in range(4)}}
-    assert v.compare(values, "fused", ["r0"]).verdict == v.REPRODUCED
-    assert v.compare(values, "fused", ["r0", "r1", "r2", "r3"]).verdict == v.INCONCLUSIVE
+    assert v.compare(values, "fused", ["r0", "r1", "r2", "r3"]).verdict == v.REPRODUCED
 
 
-def test_every_outcome_of_a_threshold_claim_is_reachable():
-    assert v.share([True] * 5).verdict == v.REPRODUCED  # p = 1/32
-    assert v.share([False] * 5).verdict == v.CONTRADICTED
-    assert v.share([True, True, True, False, False]).verdict == v.INCONCLUSIVE
-    assert v.share([True, True, True, True, False]).verdict == v.INCONCLUSIVE  # p = 6/32
-    d = v.share([True] * 5)
-    assert d.share == (5, 5) and "5 of 5 seeds" in d.statistic and "interval 48%-100%" in d.statistic
+def test_the_reverse_side_is_a_union_and_holm_corrected():
+    # one rival above the fused arm at p ~ 0.02: alone, contradicted; among four, not at Holm's 0.0125
+    d = -(np.array([1.0, 2.2, -0.4, 1.6, 0.2]) * 0.75 + 0.3)
+    one = {"fused": list(d), "r0": [0.0] * 5}
+    assert v.compare(one, "fused", ["r0"]).verdict == v.CONTRADICTED
+    four = {**one, **{f"r{i}": [-5.0, -6.0, -5.5, -5.2, -5.8] for i in range(1, 4)}}
+    assert v.compare(four, "fused", ["r0", "r1", "r2", "r3"]).verdict == v.INCONCLUSIVE
+    assert np.allclose(v.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
 
 
-def test_parts_that_split_make_partly():
-    yes, no, unsure = v.share([True] * 5), v.share([False] * 5), v.share([True, False] * 2)
-    assert v.combine([yes, yes]) == v.REPRODUCED
-    assert v.combine([no, no]) == v.CONTRADICTED
-    assert v.combine([unsure]) == v.INCONCLUSIVE
-    assert v.combine([yes, no]) == v.PARTLY and v.combine([yes, unsure]) == v.PARTLY
+def test_identical_arms_are_not_testable():
+    same = {"fused": [1.0, 2.0, 3.0, 4.0, 5.0], "naive": [1.0, 2.0, 3.0, 4.0, 5.0]}
+    d = v.compare(same, "fused", ["naive"], equivalence=0.5)
+    assert d.verdict == v.NOT_TESTABLE and "identical arms" in d.statistic
+    # one identical rival among others: the claim can never be reproduced
+    assert v.compare({**same, "new": [0.0] * 5}, "fused", ["new", "naive"]).verdict == v.NOT_TESTABLE
 
 
-def test_seeds_needed_grows_as_the_effect_shrinks_and_is_none_without_one():
-    clear = v.compare({"a": [1.5, -0.5, 2.5, 0.3, 0.7], "b": [0.0] * 5}, "a", ["b"])  # mean 0.9, sd 1.1
-    faint = v.compare({"a": [0.6, -0.8, 1.6, 0.0, -0.4], "b": [0.0] * 5}, "a", ["b"])  # mean 0.2
-    assert clear.verdict == faint.verdict == v.INCONCLUSIVE
-    n_clear, n_faint = v.seeds_needed(clear), v.seeds_needed(faint)
-    assert n_clear is not None and 5 < n_clear <= v.MAX_SEEDS
-    assert n_faint is None or n_faint > n_clear
-    none = v.compare({"a": [1.0, -1.0, 1.0, -1.0], "b": [0.0] * 4}, "a", ["b"])
-    assert v.seeds_needed(none) is None  # mean difference 0: no number of seeds decides it
-    assert v.seeds_needed(v.share([True, True, False, False])) is None
-    assert 6 < v.seeds_needed(v.share([True, True, True, False, True, True])) <= v.MAX_SEEDS  # 5 of 6
-    decided = v.share([True] * 5)
-    assert v.seeds_needed(decided) == 5
+def test_tost_within_the_practical_margin_is_equivalent():
+    close = {"fused": [5.0, 6.0, 7.0, 8.0, 9.0], "naive": [5.1, 5.9, 7.05, 7.9, 9.1]}
+    assert v.compare(close, "fused", ["naive"], equivalence=0.5).verdict == v.EQUIVALENT
+    assert v.compare(close, "fused", ["naive"]).verdict == v.INCONCLUSIVE  # no margin declared: no test
+    lo, hi = v.t_interval(np.subtract(close["fused"], close["naive"]))
+    assert -0.5 < lo < hi < 0.5  # the 90 % interval inside the margin is TOST at 0.05
+    wide = {"fused": [5.0, 6.0, 7.0, 8.0, 9.0], "naive": [3.0, 8.0, 6.0, 10.0, 8.0]}
+    assert v.compare(wide, "fused", ["naive"], equivalence=0.5).verdict == v.INCONCLUSIVE
+    with pytest.raises(ValueError, match="must be positive"):
+        v.compare(close, "fused", ["naive"], equivalence=0.0)
+
+
+def test_the_papers_margin_is_ruled_out_when_the_data_reject_it():
+    # the fused arm is a little ahead, undecidedly, but nowhere near the paper's 500
+    values = {"fused": [900.0, 720.0, 1010.0, 850.0, 640.0], "new": [880.0, 760.0, 950.0, 900.0, 610.0]}
+    d = v.compare(values, "fused", ["new"], margins={"new": 500.0})
+    assert d.verdict == v.MARGIN_RULED_OUT and "paper's margin +500.00: p = 0.000" in d.statistic
+    assert v.compare(values, "fused", ["new"], margins={"new": 10.0}).verdict == v.INCONCLUSIVE
+    # a margin the paper does not claim (zero or negative) is not tested
+    assert v.compare(values, "fused", ["new"], margins={"new": -10.0}).tests[0].p_margin is None
+
+
+def test_a_conjunctive_claim_with_a_contradicted_part_is_contradicted():
+    yes, no, unsure = v.share([True] * 10), v.share([False] * 10), v.share([True, False] * 2)
+    assert v.decide([yes, yes])[0] == v.REPRODUCED
+    assert v.decide([no, no])[0] == v.CONTRADICTED
+    assert v.decide([unsure])[0] == v.INCONCLUSIVE
+    assert v.decide([yes, unsure])[0] == v.PARTLY
+    # {reproduced, contradicted} and {inconclusive, contradicted, contradicted} are contradicted, not "partly"
+    assert v.combine([v.REPRODUCED, v.CONTRADICTED]) == v.CONTRADICTED
+    assert v.combine([v.INCONCLUSIVE, v.CONTRADICTED, v.CONTRADICTED]) == v.CONTRADICTED
+    assert v.combine([v.INCONCLUSIVE, v.EQUIVALENT]) == v.EQUIVALENT
+
+
+def test_a_family_lowers_the_levels_by_holms_step_down():
+    assert np.allclose(v.holm_levels([0.01, 0.04, 0.03]), [0.05 / 3, 0.05 / 2, 0.05 / 2])  # stops at 0.03 >= 0.025
+    assert np.allclose(v.holm_levels([0.001, 0.02, 0.03]), [0.05 / 3, 0.05 / 2, 0.05])
+    strong = v.compare(AHEAD, "fused", ["new"])
+    faint = v.compare({"fused": list(np.array([1.0, 2.2, -0.4, 1.6, 0.2]) * 0.75 + 0.15), "new": [0.0] * 5}, "fused",
+                      ["new"])
+    assert faint.verdict == v.REPRODUCED  # p ~ 0.037 alone
+    # a family of three: the strong claim passes Holm's first step, the two faint ones fail its second
+    levels = v.family_levels([v.claim_p([strong]), v.claim_p([faint]), v.claim_p([faint])])
+    assert v.decide([strong], levels[0])[0] == v.REPRODUCED
+    assert levels[1].claimed == levels[2].claimed == pytest.approx(0.05 / 2)
+    assert v.decide([faint], levels[1])[0] == v.INCONCLUSIVE
+
+
+def test_the_sign_flip_p_is_exact():
+    assert v.sign_flip_p([1.0, 2.0, 3.0, 4.0, 5.0]) == (1 / 32, 1.0)
+    assert v.sign_flip_p([1.0, 2.0, 3.0, 4.0, -0.5])[0] == pytest.approx(2 / 32)  # flipping the 0.5 alone ties it
+    d = v.compare(AHEAD, "fused", ["new"])
+    assert d.tests[0].p_sign_flip[0] == pytest.approx(1 / 32) and "sign-flip p = 0.031" in d.statistic
+
+
+def test_intervals_agree_with_the_one_sided_tests():
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        d = rng.normal(0.5, 1.0, size=5)
+        lo, hi = v.t_interval(d)
+        greater, less = v.one_sided_p(d)
+        assert (lo > 0) == (greater < v.ALPHA) and (hi < 0) == (less < v.ALPHA)
+    assert v.CONFIDENCE == pytest.approx(0.90)
+
+
+def test_share_bounds_agree_with_the_binomial_tests():
+    for n in (5, 12, 20):
+        for k in range(n + 1):
+            t = v.share([True] * k + [False] * (n - k)).tests[0]
+            lower, upper = t.bounds
+            assert (lower > 0.5) == (t.p_claimed < v.ALPHA) and (upper < 0.5) == (t.p_reverse < v.ALPHA)
+    assert "5 of 5 seeds (100%; one-sided 95% bounds: at least 55%" in v.share([True] * 5).statistic
+    assert v.share([True] * 4 + [False]).verdict == v.INCONCLUSIVE  # p = 6/32
+
+
+def test_bimodal_differences_are_flagged():
+    fetch = [-48.5, -46.6, 0.2, 0.1, 0.1]
+    assert "2 and 3 seeds" in v.bimodal(fetch) and "mixture" in v.bimodal(fetch)
+    assert v.bimodal([1.0, 2.0, 3.0, 4.0, 5.0]) is None and v.bimodal([0.0] * 5) is None
+    d = v.compare({"fused": fetch, "new": [0.0] * 5}, "fused", ["new"])
+    assert "bimodal" in d.statistic
+
+
+def test_design_power_is_the_noncentral_t_and_grows_with_the_effect():
+    # sd 1, effect 1, one-sided 0.05: 80 % power needs 8 seeds (normal approximation: 6.2)
+    assert power.paired_t_seeds(1.0, 1.0, 0.05) == 8
+    assert power.paired_t_power(8, 1.0, 1.0, 0.05) >= 0.8 > power.paired_t_power(7, 1.0, 1.0, 0.05)
+    assert power.paired_t_seeds(1.0, 0.7, 0.05) > 8 and power.paired_t_seeds(1.0, 0.1, 0.05) is None  # beyond 20
+    # simulated power agrees with the formula
+    rng = np.random.default_rng(0)
+    d = rng.normal(1.0, 1.0, size=(20_000, 8))
+    t = d.mean(axis=1) / (d.std(axis=1, ddof=1) / np.sqrt(8))
+    assert np.mean(t > stats.t.ppf(0.95, 7)) == pytest.approx(power.paired_t_power(8, 1.0, 1.0, 0.05), abs=0.01)
+    # 5 of 5 seeds is the only count that decides at 5: power 0.9^5 = 0.59; 7 of 8 decides, at 0.81
+    assert power.share_power(5, 0.9, 0.05) == pytest.approx(0.9 ** 5) and power.share_seeds(0.9, 0.05) == 8
+    assert power.share_seeds(0.9, 0.0125) > 5
 
 
 def test_unpaired_values_are_refused():

@@ -1,0 +1,152 @@
+"""The one-screen answer: one row per primary claim per section, under both protocols.
+
+``one_screen`` puts, for each section's primary claims (``claim.PRIMARY``), the paper's words and
+where they stand, our verdict under each protocol, the effect that binds the verdict with its
+interval, whether the paper's margin is ruled out, the planned confirmatory seeds, and a "why"
+(``why``) generated from the decisions: not testable, the protocol (which fields), the paper,
+our reconstruction, or underpowered. ``reading`` turns the same rows into sentences, so that no
+count in 06's reading is typed by hand.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from . import mnist, tasks, verdicts
+from .claim import PRIMARY, Claim
+from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED, Comparison,
+                       ShareTest)
+
+RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
+"""sections whose variants we had to reconstruct, and how"""
+
+
+def differing_fields(section: str) -> list[str]:
+    """The ways the paper's protocol differs from ours in ``section`` (README, "The paper's own protocol")."""
+    if section == "MNIST":
+        return sorted(mnist.MNIST_PUBLISHED)
+    return list(tasks.published_differences(tasks.SECTION_TITLES[section]))
+
+
+def binding(c: Claim) -> str:
+    """The effect that binds ``c``'s verdict, with its interval: for comparisons the one with the
+    largest claimed-order p (an intersection-union claim stands or falls by it), for shares each part's count."""
+    tests = [t for p in c.parts for t in p.tests]
+    if not tests:
+        return "—"
+    if all(isinstance(t, ShareTest) for t in tests):
+        labels = c.labels or ("",) * len(c.parts)
+        return "; ".join(f"{label + ': ' if label else ''}{p.share[0]} of {p.share[1]} seeds"
+                         for label, p in zip(labels, c.parts))
+    comparisons = [t for t in tests if isinstance(t, Comparison)]
+    t = max(comparisons, key=lambda x: (x.p_claimed, -x.mean))
+    digits = next(p.digits for p in c.parts if t in p.tests)
+    if t.identical:
+        return f"{t.a} - {t.b}: 0 in every seed (identical)"
+    lo, hi = t.interval
+    flag = " (bimodal)" if verdicts.bimodal(t.differences) else ""
+    return f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]{flag}"
+
+
+def margins(c: Claim) -> str:
+    """Which of the paper's margins these seeds rule out, at the claim's level."""
+    cs = c.comparisons
+    adjusted = verdicts.holm_where([x.p_margin for x in cs])
+    out, kept = [], []
+    for x, a in zip(cs, adjusted):
+        if x.margin is not None:
+            (out if a < c.levels.margin else kept).append(f"{x.b} ({x.margin:+g})")
+    if not out and not kept:
+        return "— (the paper prints none here)"
+    return "; ".join(([f"ruled out: {', '.join(out)}"] if out else []) + ([f"not ruled out: {', '.join(kept)}"] if kept else []))
+
+
+def why(section: str, ours: Claim | None, published: Claim | None, plan: Mapping[str, Any] | None) -> str:
+    """Why the verdicts are what they are, from the decisions alone."""
+    v = {"ours": ours.verdict if ours else None, "published": published.verdict if published else None}
+    reasons = []
+    for name, c in (("ours", ours), ("as published", published)):
+        if c is not None and c.verdict == NOT_TESTABLE:
+            same = [f"{x.a} and {x.b}" for x in c.comparisons if x.identical]
+            reasons.append(f"not testable ({name}): {', '.join(same)} are identical in every seed")
+    if v["ours"] and v["published"] and v["ours"] != v["published"]:
+        reasons.append(f"the protocol: {', '.join(differing_fields(section))} differ together")
+    decided = {REPRODUCED: None, CONTRADICTED: "the paper: the reverse order holds",
+               MARGIN_RULED_OUT: "the paper: its margin is ruled out", EQUIVALENT: "the paper: no difference that matters"}
+    for name, verdict in v.items():
+        if verdict in decided and decided[verdict] and (v["ours"] == v["published"] or name == "ours"):
+            reasons.append(decided[verdict] + ("" if v["ours"] == v["published"] else f" ({name})"))
+            break
+    if INCONCLUSIVE in v.values() or "partly" in v.values():
+        counts = []
+        for name, protocol in (("ours", "ours"), ("as published", "published")):
+            entry = (plan or {}).get("sections", {}).get(section, {}).get(protocol)
+            c = ours if protocol == "ours" else published
+            if entry and c is not None and c.verdict in (INCONCLUSIVE, "partly"):
+                tests = [t for t in entry["power"] if t["claim"] == c.primary and "power at the plan's seeds" in t]
+                low = min((t["power at the plan's seeds"] for t in tests), default=None)
+                counts.append(f"{name}: {len(entry['seeds'])} seeds planned"
+                              + ("" if low is None else f", its weakest test at power {low:.2f}"))
+        reasons.append("underpowered at 5 seeds" + (f" ({'; '.join(counts)})" if counts else ""))
+    if section in RECONSTRUCTED:
+        reasons.append(RECONSTRUCTED[section])
+    return "; ".join(reasons) if reasons else "—"
+
+
+def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[str, Any] | None = None,
+               confirmatory: Mapping[tuple[str, str], Sequence[Claim]] | None = None) -> "pd.DataFrame":
+    """One row per primary claim per section. ``scored[(section, protocol)]``: that sweep's claims
+    (protocol "ours" or "published"); ``plan``: the pre-registration (its seeds per section);
+    ``confirmatory``: the planned seeds' claims, where some are scored."""
+    import pandas as pd
+
+    rows = []
+    for section in dict.fromkeys(s for s, _ in scored):
+        by = {p: {c.primary: c for c in scored.get((section, p), ()) if c.primary} for p in ("ours", "published")}
+        conf = {p: {c.primary: c for c in (confirmatory or {}).get((section, p), ()) if c.primary}
+                for p in ("ours", "published")}
+        for number in PRIMARY:
+            o, p = by["ours"].get(number), by["published"].get(number)
+            if o is None and p is None:
+                continue
+            c = o or p
+            planned = {q: len((plan or {}).get("sections", {}).get(section, {}).get(q, {}).get("seeds", ()))
+                       for q in ("ours", "published")}
+            rows.append({
+                "section": section, "claim": f"({number}) {PRIMARY[number]}", "the paper": f"{c.paper} ({c.where})",
+                "ours": o.verdict if o else "pending", "as published": p.verdict if p else "pending",
+                "effect, ours [90 % t]": binding(o) if o else "—",
+                "effect, as published [90 % t]": binding(p) if p else "—",
+                "paper's margin, ours": margins(o) if o else "—",
+                "paper's margin, as published": margins(p) if p else "—",
+                "why": why(section, o, p, plan),
+                "confirmatory (seeds)": " / ".join(
+                    f"{conf[q][number].verdict} ({conf[q][number].seeds})" if number in conf[q] else
+                    f"pending ({planned[q]} planned)" if planned[q] else "—" for q in ("ours", "published")),
+            })
+    return pd.DataFrame(rows)
+
+
+def reading(frame: "pd.DataFrame") -> str:
+    """The one-screen table in sentences: per primary claim, how many sections reproduce it, and
+    which, under each protocol (Markdown). Every count is counted here."""
+    lines = []
+    sections = list(dict.fromkeys(frame["section"]))
+    for claim in dict.fromkeys(frame["claim"]):
+        rows = frame[frame["claim"] == claim]
+        parts = []
+        for column, name in (("ours", "ours"), ("as published", "as published")):
+            by = {v: list(rows.loc[rows[column] == v, "section"]) for v in dict.fromkeys(rows[column])}
+            parts.append(f"under {name}, " + "; ".join(f"{v} in {len(s)} of {len(rows)} ({', '.join(s)})"
+                                                       for v, s in by.items()))
+        lines.append(f"- **{claim}**: " + "; ".join(parts) + ".")
+    n = len(frame)
+    decided = {q: int(np.sum(~frame[q].isin([INCONCLUSIVE, "pending"]))) for q in ("ours", "as published")}
+    lines.append(f"- Of the {n} primary rows over {len(sections)} sections, the pilot decides {decided['ours']} under "
+                 f"ours and {decided['as published']} as published (any verdict but inconclusive).")
+    return "\n".join(lines)
+
+
+__all__ = ["RECONSTRUCTED", "binding", "differing_fields", "margins", "one_screen", "reading", "why"]

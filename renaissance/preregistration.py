@@ -1,0 +1,213 @@
+"""The pre-registration: the confirmatory plan, derived from the pilot, and the analysis that reads it.
+
+``derive`` turns the pilot's claims (seeds 0-4) into a plan: per section and protocol, the primary
+claims, their tests, margins and level, and a seed count from design-stage power
+(``claim.power_table``: the between-seed spread of the pilot's paired differences, never its
+observed effects). ``write`` commits it as ``data/preregistration/plan.json``; once confirmatory
+results exist it changes only by a dated amendment file beside it (``amendments``).
+
+``planned_results`` is the confirmatory analysis' one door to the results: exactly the seeds the
+plan names, no more (a pilot seed or a seed beyond the plan never enters) and no fewer (a planned
+seed not finished yet is named in the error, or left out only when asked, and then said).
+
+The seed count, per section and protocol: for each primary claim's tests (a not-testable one
+needs none), the seeds for ``power.POWER`` at the paper's margin where the paper prints one, else
+at the declared practical margin, else (a share) at ``power.SHARE_ALTERNATIVE``, at the level
+Holm's first step gives the family; the plan takes the largest need that ``power.MAX_SEEDS``
+seeds can meet, at least ``MIN_SEEDS``. A test that needs more than the cap does not drive the
+count (more seeds would not make it decide): it runs underpowered, and the plan records every
+test's power at the planned count.
+"""
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import cache, claims, mnist, power, sweep, tasks, verdicts
+from .claim import Claim
+
+PLAN = cache.REPO_ROOT / "data" / "preregistration" / "plan.json"
+"""the committed plan"""
+FIRST_FRESH_SEED = 5
+"""seeds 0-4 are the pilot; the confirmatory seeds start here"""
+MIN_SEEDS = 5
+"""no plan runs fewer confirmatory seeds than the pilot had"""
+POOLING = ("fresh only: the confirmatory analysis scores the fresh seeds alone. Seeds 0-4 are the pilot: "
+           "their spread set the seed counts and their effects were read before this plan was written, so "
+           "they do not enter a confirmatory test")
+SECTIONS = ("MNIST", *tasks.SECTION_TITLES)
+PROTOCOLS = {"ours": "ours", "as published": "published"}
+
+
+def config_of(section: str, protocol: str, scale: str = "full") -> Any:
+    """The config a section runs under ``protocol`` ("ours" or "published"): a ``TaskConfig``, or MNIST's."""
+    if protocol not in PROTOCOLS.values():
+        raise ValueError(f"unknown protocol {protocol!r}: expected one of {list(PROTOCOLS.values())}")
+    if section == "MNIST":
+        config = mnist.MnistConfig.for_scale(scale)
+        return mnist.as_published(config) if protocol == "published" else config
+    if section not in tasks.SECTION_TITLES:
+        raise ValueError(f"unknown section {section!r}: expected one of {list(SECTIONS)}")
+    return tasks.task_config(tasks.SECTION_TITLES[section], scale, protocol=protocol)
+
+
+def score(section: str, config: Any, results: Any) -> list[Claim]:
+    """Every claim of ``section`` on ``results`` (MNIST's: a list of seed results; RL: ``{seed: jobs}``)."""
+    return claims.mnist(results, config) if section == "MNIST" else claims.score(config, results)
+
+
+def load(section: str, config: Any, scale: str = "full") -> Any:
+    """The finished results of ``config``'s seeds, read from the cache; nothing is trained."""
+    if section == "MNIST":
+        done = tuple(s for s in config.seeds if (mnist.seed_dir(config, s, scale) / "result.json").exists())
+        return mnist.run_sweep(dataclasses.replace(config, seeds=done), scale) if done else []
+    return sweep.load_results(config, scale)
+
+
+def _key(section: str, config: Any) -> str:
+    return config.job_key() if section == "MNIST" else config.key()
+
+
+def _need(row: Mapping[str, Any]) -> tuple[str, int | None] | None:
+    """The seeds one test of ``claim.power_table`` asks for, and at what effect; None: not testable."""
+    for column, what in (("seeds at the paper's margin", "the paper's margin"),
+                         ("seeds at the practical margin", "the practical margin"),
+                         ("seeds at the share alternative", f"a share of {power.SHARE_ALTERNATIVE:g}")):
+        value = row.get(column)
+        if isinstance(value, str):
+            if value == "not testable":
+                return None
+            return what, None if value.startswith("more than") else int(value)
+    return None
+
+
+def _power_at(n: int, test: Mapping[str, Any], alpha: float) -> float:
+    """The power one test has at ``n`` seeds, at the effect it was planned for."""
+    if test["at"].startswith("a share"):
+        return power.share_power(n, power.SHARE_ALTERNATIVE, alpha)
+    effect = test["paper's margin"] if test["at"] == "the paper's margin" else test["practical margin"]
+    return power.paired_t_power(n, test["sd"], effect, alpha)
+
+
+def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | None = None,
+           configs: Mapping[tuple[str, str], Any] | None = None) -> dict[str, Any]:
+    """The plan from the pilot's claims, ``{(section, protocol): claims}`` (module docstring);
+    ``configs[(section, protocol)]``: the config each ran, whose cache key and margin the plan records."""
+    plan: dict[str, Any] = {
+        "registered": registered or datetime.date.today().isoformat(),
+        "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": power.MAX_SEEDS, "min_seeds": MIN_SEEDS,
+        "share_alternative": power.SHARE_ALTERNATIVE, "practical_share": tasks.PRACTICAL_SHARE,
+        "rule": "renaissance.verdicts: one-sided paired t-tests at alpha; intersection-union for every-rival claims; "
+                "Holm on the reverse side, over equivalence (TOST) and margin tests, and over each section's primary "
+                "family (kind by kind); exact binomial tests on shares",
+        "pooling": POOLING, "first_fresh_seed": FIRST_FRESH_SEED, "sections": {},
+    }
+    for (section, protocol), scored in pilots.items():
+        primary = sorted((c for c in scored if c.primary), key=lambda c: c.primary)
+        table = claims.power_table(primary)
+        family = len(primary)
+        alpha = verdicts.ALPHA / max(1, family)
+        needs, tests = [], []
+        for row in table.to_dict("records"):
+            need = _need(row)
+            tests.append({"claim": int(row["claim"]), "test": row["test"],
+                          "sd": None if row["sd"] != row["sd"] else round(float(row["sd"]), 4),
+                          "paper's margin": row["paper's margin"] if row["paper's margin"] == row["paper's margin"] else None,
+                          "practical margin": row["practical margin"] if row["practical margin"] == row["practical margin"]
+                          else None, "seeds needed": None if need is None else need[1],
+                          "at": "not testable" if need is None else need[0]})
+            if need is not None:
+                needs.append(need[1])
+        reachable = [x for x in needs if x is not None]
+        n = min(power.MAX_SEEDS, max([MIN_SEEDS, *reachable]))
+        for t in tests:
+            if t["at"] != "not testable":
+                t["power at the plan's seeds"] = round(_power_at(n, t, alpha), 3)
+        beyond = len(needs) - len(reachable)
+        entry = plan["sections"].setdefault(section, {})
+        config = (configs or {}).get((section, protocol))
+        entry[protocol] = {
+            "config key": None if config is None else _key(section, config),
+            "equivalence margin": None if config is None else config.equivalence_margin,
+            "seeds": list(range(FIRST_FRESH_SEED, FIRST_FRESH_SEED + n)), "pilot seeds": scored[0].seeds if scored else 0,
+            "family": family, "first-step level": alpha,
+            "primary": [{"number": c.primary, "claim": c.claim, "paper": c.paper, "where": c.where,
+                                      "tests": [t["test"] for t in tests if t["claim"] == c.primary]} for c in primary],
+            "power": tests,
+            "why this count": (f"the largest need of a primary test that {power.MAX_SEEDS} seeds can power "
+                               f"({max(reachable) if reachable else 0}), at least {MIN_SEEDS}; {beyond} test(s) need more "
+                               f"than {power.MAX_SEEDS} and run underpowered (their power at this count is recorded)"),
+        }
+    return plan
+
+
+def write(plan: Mapping[str, Any], path: Path = PLAN, force: bool = False) -> Path:
+    """Commit ``plan`` to ``path``; refuses to replace an existing plan unless ``force`` (the plan
+    is fixed once results exist: change it by an amendment)."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise FileExistsError(f"{cache.shown_path(path)} exists: a registered plan changes only by a dated amendment")
+    cache.atomic_write_bytes(path, (json.dumps(plan, indent=1, default=_json) + "\n").encode())
+    return path
+
+
+def _json(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"{type(x).__name__} is not JSON")
+
+
+def read(path: Path = PLAN) -> dict[str, Any]:
+    """The committed plan (with its amendments listed under ``"amendments"``)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no pre-registration at {cache.shown_path(path)}")
+    plan = json.loads(path.read_text())
+    plan["amendments"] = [json.loads(p.read_text()) for p in amendments(path)]
+    return plan
+
+
+def amendments(path: Path = PLAN) -> list[Path]:
+    """The dated amendment files beside the plan (``amendment-YYYY-MM-DD*.json``), oldest first."""
+    return sorted(Path(path).parent.glob("amendment-*.json"))
+
+
+def planned_seeds(plan: Mapping[str, Any], section: str, protocol: str) -> list[int]:
+    """The confirmatory seeds the plan names for ``section`` under ``protocol``."""
+    try:
+        return list(plan["sections"][section][protocol]["seeds"])
+    except KeyError:
+        raise ValueError(f"the plan names no seeds for {section} under {protocol!r}") from None
+
+
+def planned_results(results: Any, seeds: Sequence[int], allow_missing: bool = False) -> tuple[Any, list[int]]:
+    """Exactly the results of ``seeds``: ``(results, missing)``. ``results``: ``{seed: jobs}`` (RL)
+    or a list of seed results carrying ``"seed"`` (MNIST). A planned seed not finished raises,
+    unless ``allow_missing`` (then it is returned in ``missing``)."""
+    by_seed = dict(results) if isinstance(results, Mapping) else {r["seed"]: r for r in results}
+    missing = [s for s in seeds if s not in by_seed]
+    if missing and not allow_missing:
+        raise ValueError(f"the confirmatory analysis needs seeds {missing}, which are not finished")
+    kept = [s for s in seeds if s in by_seed]
+    return ({s: by_seed[s] for s in kept} if isinstance(results, Mapping) else [by_seed[s] for s in kept]), missing
+
+
+def confirmatory(section: str, protocol: str, plan: Mapping[str, Any] | None = None, scale: str = "full",
+                 allow_missing: bool = True) -> tuple[list[Claim], list[int]]:
+    """The section's claims on the plan's confirmatory seeds under ``protocol``, and the planned seeds
+    still missing. Scores exactly the planned seeds (``planned_results``)."""
+    plan = plan if plan is not None else read()
+    seeds = planned_seeds(plan, section, protocol)
+    config = dataclasses.replace(config_of(section, protocol, scale), seeds=tuple(seeds))
+    results, missing = planned_results(load(section, config, scale), seeds, allow_missing)
+    return (score(section, config, results) if len(results) >= 2 else []), missing
+
+
+__all__ = ["FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
+           "confirmatory", "derive", "load", "planned_results", "planned_seeds", "read", "score", "write"]

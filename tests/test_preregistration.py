@@ -1,0 +1,71 @@
+"""The pre-registration: the committed plan names fresh seeds only, a registered plan is never
+overwritten, and the confirmatory analysis scores exactly the seeds the plan names."""
+import numpy as np
+import pytest
+
+from renaissance import claims, power, preregistration as pr
+from renaissance.protocol import ARMS, PARENTS
+
+
+def fake(seeds):
+    """``{seed: jobs}`` whose fused arm is ahead by a seed-dependent amount (the seed is readable back)."""
+    out = {}
+    for s in seeds:
+        jobs = {p: {"eval_own": [1.0], "eval_new": [1.0]} for p in PARENTS}
+        for a in ARMS:
+            after = [100.0 + s] if a == "fused" else [10.0 + (hash(a) % 7)]
+            jobs[a] = {"curve": [0.0] * 5, "grid": list(range(1, 6)), "eval_before": [float(s)], "eval_after": after}
+        out[s] = jobs
+    return out
+
+
+def test_the_confirmatory_analysis_scores_exactly_the_planned_seeds():
+    results = fake(range(12))  # the pilot's 0-4, the planned 5-9, and two seeds beyond the plan
+    plan = {"sections": {"Walker2d": {"ours": {"seeds": [5, 6, 7, 8, 9]}}}}
+    planned, missing = pr.planned_results(results, pr.planned_seeds(plan, "Walker2d", "ours"))
+    assert list(planned) == [5, 6, 7, 8, 9] and missing == []
+    best = claims.walker2d(planned)[0]
+    assert best.seeds == 5
+    assert best.parts[0].per_seed.startswith("fused: 105.00, 106.00, 107.00, 108.00, 109.00;")  # seeds 5-9, in order
+    with pytest.raises(ValueError, match=r"needs seeds \[10, 11\]"):
+        pr.planned_results(fake(range(10)), [8, 9, 10, 11])
+    partial, missing = pr.planned_results(fake(range(10)), [8, 9, 10, 11], allow_missing=True)
+    assert list(partial) == [8, 9] and missing == [10, 11]
+    # MNIST's results are a list of seed results
+    listed, _ = pr.planned_results([{"seed": s} for s in range(8)], [6, 7])
+    assert [r["seed"] for r in listed] == [6, 7]
+    with pytest.raises(ValueError, match="names no seeds for Reacher"):
+        pr.planned_seeds(plan, "Reacher", "ours")
+
+
+def test_the_count_comes_from_power_within_the_cap():
+    pilot = claims.walker2d(fake(range(5)))
+    plan = pr.derive({("Walker2d", "ours"): pilot}, registered="2026-12-18")
+    entry = plan["sections"]["Walker2d"]["ours"]
+    assert pr.MIN_SEEDS <= len(entry["seeds"]) <= power.MAX_SEEDS and entry["seeds"][0] == pr.FIRST_FRESH_SEED
+    assert {t["claim"] for t in entry["power"]} == {1, 2, 3, 4} and entry["family"] == 4
+    for t in entry["power"]:
+        assert t["at"] == "not testable" or 0 <= t["power at the plan's seeds"] <= 1
+
+
+def test_the_committed_plan_names_fresh_seeds_for_every_section_and_protocol():
+    plan = pr.read()
+    assert plan["registered"] == "2026-12-18" and plan["pooling"].startswith("fresh only")
+    for section in pr.SECTIONS:
+        for protocol in pr.PROTOCOLS.values():
+            seeds = pr.planned_seeds(plan, section, protocol)
+            assert seeds == list(range(pr.FIRST_FRESH_SEED, pr.FIRST_FRESH_SEED + len(seeds)))
+            assert pr.MIN_SEEDS <= len(seeds) <= power.MAX_SEEDS
+            entry = plan["sections"][section][protocol]
+            config = pr.config_of(section, protocol)
+            assert entry["config key"] == (config.job_key() if section == "MNIST" else config.key())
+            assert entry["equivalence margin"] == config.equivalence_margin
+
+
+def test_a_registered_plan_is_not_overwritten(tmp_path):
+    path = pr.write({"registered": "2026-12-18", "sections": {}}, tmp_path / "plan.json")
+    with pytest.raises(FileExistsError, match="changes only by a dated amendment"):
+        pr.write({"registered": "2026-12-19", "sections": {}}, path)
+    (tmp_path / "amendment-2026-12-20.json").write_text('{"why": "a test"}')
+    assert pr.read(path)["amendments"] == [{"why": "a test"}] and pr.read(path)["registered"] == "2026-12-18"
+    assert np.isclose(pr.read()["alpha"], 0.05)
