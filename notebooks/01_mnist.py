@@ -212,28 +212,22 @@ display(claims.table(scored))
 Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (committed results, 5 seeds; the tables above are the
-# evidence, and where they disagree with this paragraph, they win).
+# **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
+
+# %%
+Markdown(claims.reading(scored))
+
+# %% [markdown]
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table II)*: our parents are more accurate than the paper's and their test loss is
 #   several times lower. The paper's losses may come from the author's set-up (see the next
 #   section: it trains otherwise than the text lets one guess).
 # - *Fused model before retraining*: the paper's "classifies some digits correctly but not all"
 #   holds only loosely. Our OT-fused parents answer "no" to almost every image, so their accuracy
-#   on the new task sits near the share of "no" in the test set; naive averaging is above it in
-#   three seeds and level in two, so the premise that naive averaging is the worse start is
-#   inconclusive here, leaning the other way.
-# - *Table III*: inconclusive, not contradicted. The fused model is ahead of the new model and of
-#   the retrained 1s parent in every seed, by a tenth of a percent or so, but level with the
-#   retrained 0s parent (their paired difference is a few hundredths of a percent, with an interval
-#   across zero); with Holm's correction over three rivals, five seeds do not decide it, and at this
-#   effect no number of seeds up to 50 would. The old "largest mean wins" verdict read that tie as
-#   "not reproduced".
-# - *Speed ("fused passes 95%/90% after 2 epochs, the next best needs at least 4")*: the first
-#   half is reproduced in every seed; the second is contradicted in every seed: every arm, a model
-#   from scratch included, meets both thresholds by epoch 2.
-# - *Confusion matrix*: reproduced, and our fused model's false-positive rate is far below the
-#   paper's (the per-seed rates are in the claims table).
+#   on the new task sits near the share of "no" in the test set.
+# - *Speed*: the paper's "2 epochs" is not a sign that the fused start learns faster: a model from
+#   scratch meets both thresholds as early (the speed claim's second part above).
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours

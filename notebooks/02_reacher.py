@@ -221,27 +221,19 @@ display(claims.table(scored))
 Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (committed results, 5 seeds; the tables above are the
-# evidence, and where they disagree with this paragraph, they win).
+# **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
+
+# %%
+Markdown(claims.reading(scored))
+
+# %% [markdown]
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: close to the paper but lower on average, with a large spread across
-#   seeds: SB3-default PPO does not master a quadrant in 500k steps in every seed.
-# - *Table V*: inconclusive, and for one reason. The fused agent ends above the new agent and
-#   both retrained originals by wide margins, but naive averaging ends level with it (a paired
-#   difference of +0.54, its interval across zero), and with Holm's correction over four rivals
-#   five seeds cannot call the top spot. The old "largest mean wins" verdict called it
-#   reproduced. Naive averaging, the paper's worst arm, is here as good as OT fusion after
-#   retraining, though OT fusion is the better start before it (reproduced: the fused start is
-#   above naive averaging's in every seed). The new agent mostly fails to learn the two-quadrant
-#   task within 500k steps, far below the paper's 16.6.
-# - *Speed ("fused passes 15 by 200k steps, the next best needs about 350k")*: the first half is
-#   reproduced in every seed, on the training-episode curve (which includes exploration noise).
-#   The second is inconclusive: in 3 of 5 seeds naive averaging passes 15 as early as the fused
-#   agent does, far sooner than 350k.
-# - *Consistency and compute*: the fused curve stays above 15 once past it in 3 of 5 seeds
-#   (inconclusive). It reaches the new agent's and retrained parent 1's final returns in a
-#   fraction of their steps in every seed (reproduced), and parent 2's in 4 of 5 (inconclusive):
-#   the abstract's "less time and computational resources" is partly reproduced.
+#   seeds: SB3-default PPO does not always master a quadrant in 500k steps.
+# - *The new agent* mostly fails to learn the two-quadrant task within 500k steps, far below the
+#   paper's 16.64, which is what puts the fused agent far above it.
+# - *Speed* is read on the training-episode curve, which includes exploration noise.
 # - *Before retraining*: no starting point does well on the new domain; the fused start is not a
 #   good policy by itself, it is a good initialisation.
 
@@ -294,18 +286,14 @@ display(Markdown(section.protocol_reading("Reacher", results, published, publish
 #   further from the paper's 20.10 and 19.57: the shared initialisation and PPO seed do not explain
 #   the paper's stronger parents.
 # - *What fusion becomes*: with one shared initialisation, OT moves 6 to 16 of the 64 first-layer
-#   neurons and none in the later layers (under ours, 61-64 of 64 in every layer). The fused and
-#   naive starts differ in every seed, but by little (the table above).
+#   neurons and none in the later layers (under ours, 61-64 of 64 a layer). The fused and
+#   naive starts differ, but by little (the table above).
 # - *Table V*: the fused agent's mean is all but unchanged (15.57 against 15.64), and so is naive
-#   averaging's. What moves is the new agent: it learns the two-quadrant task in most seeds under
+#   averaging's. What moves is the new agent: its mean is far higher under
 #   the paper's protocol (13.93 against 2.87). Both are fresh networks trained alike; only their
 #   seeds differ, so with 5 seeds the new arm is mostly seed luck. Under both protocols the
 #   fused agent's lead over the arms that learn is small and undecided.
-# - *Verdicts*: the speed claim (15 by 200k steps) is reproduced under ours and undecided under
-#   the paper's (4 of 5 seeds); consistency is contradicted under the paper's (the
-#   fused curve dips below 15 in every seed) and undecided under ours; OT fusion's better start
-#   than naive averaging is reproduced under ours only. The paper's own protocol makes its
-#   Reacher claims no more true than ours does.
+# - *Verdicts*: the table above scores both protocols by the same rule, claim by claim.
 
 # %% [markdown]
 # ## Appendix: the population trainer against SB3's loop

@@ -162,28 +162,24 @@ display(claims.table(scored))
 Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
-# they disagree with this paragraph, they win).
+# **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
+
+# %%
+Markdown(claims.reading(scored))
+
+# %% [markdown]
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: in the paper's range (ours 738 and 680 against its 660.8 and 728.28),
 #   with the population trainer and SB3's default PPO.
-# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start is often already a walker
-#   on the new domain (501 on average, against 42 for naive averaging and 40 for a fresh
-#   network): the premise that matching neurons beats naive averaging is reproduced here, by
-#   +458.59 per seed with an interval well above zero. The fused start is still below both
-#   parents' own starts on the new domain (768 and 687).
+# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start scores far above naive
+#   averaging and a fresh network on the new domain (501 on average, against 42 and 40), though
+#   below both parents' own starts there (768 and 687). A better start did not make a better
+#   end: see claims (2) and (3) above.
 # - *After retraining*: the paper's picture of a fused agent far above every other arm is not
-#   what we see. The retrained parent 1 ends above the fused agent in every seed (a paired
-#   difference of -288.94), and parent 2 and naive averaging in most, but with Holm's correction
-#   over four rivals five seeds call none of it: Table V and the "highest minimum, maximum and
-#   mean" claim are inconclusive. Naive averaging, the worst start, ends level with or above the
-#   fused agent: a better start did not make a better end.
-# - *"The only one surpassing 1000"*: contradicted. No fused training curve ends above 1000 in
-#   any seed (one retrained parent 1 does), so the consistency claim fails with it.
-# - *Compute*: the fused start reaches the new agent's final return sooner in 4 of 5 seeds
-#   (inconclusive) and never reaches the retrained parents' final returns as fast as they do
-#   (contradicted): "less time and computational resources" is partly reproduced, against
-#   training from scratch only.
+#   what we see; its Table V margins over the retrained parents and naive averaging are ruled out
+#   (claim 1 above), whatever the order of the arms turns out to be. What these returns mean for a
+#   walker (standing earns most of them) is the behaviour issue's question.
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -235,7 +231,7 @@ display(Markdown(section.protocol_reading("Walker2d", results, published, publis
 #   columns): the shared initialisation takes parent 1's own seed, so only parent 2 and the arms
 #   start differently. Parent 2 scores 697.22 against 680.21.
 # - *What fusion becomes*: one shared initialisation leaves the parents' neurons in the order they
-#   started in. OT moves no hidden neuron in any seed, so its hidden layers are naive
+#   started in. OT moves no hidden neuron (the alignment table), so its hidden layers are naive
 #   averaging's. In seeds 0 and 4 it moves nothing at all, and the fused arm trains exactly as
 #   naive averaging does. In seeds 1-3 the only thing it moves is the action layer, where
 #   aligning the outputs (Algorithm 1 to i = N) swaps 4, 5 and 3 of the 6 joints' outputs: the
@@ -247,11 +243,7 @@ display(Markdown(section.protocol_reading("Walker2d", results, published, publis
 #   by either protocol. Under the paper's, the "fused" arm is naive averaging with some actions
 #   swapped, and its mean ends below plain naive averaging's (the paired test is undecided: see
 #   the verdicts). The retrained parent 1 has the highest mean under both (1034.48 and 933.92).
-# - *Verdicts*: one changes. OT fusion's better start than naive averaging is reproduced under
-#   ours (+458.59) and inconclusive under the paper's (-121.13, the swapped actions). Every other
-#   Walker2d verdict is the same under both protocols: the highest mean is inconclusive, the
-#   "only one surpassing 1000" and consistency claims are contradicted, "less compute" is partly
-#   reproduced. The paper's own protocol does not make its Walker2d claims true.
+# - *Verdicts*: the table above scores both protocols by the same rule, claim by claim.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -195,33 +195,23 @@ display(claims.table(scored))
 Markdown(claims.summary(scored))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
-# they disagree with this paragraph, they win).
+# **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
+
+# %%
+Markdown(claims.reading(scored))
+
+# %% [markdown]
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: parent 1 (thighs and shins at 4/3 of stock, feet at 2/3) learns to run
 #   (2477, against the paper's 2258.43). Parent 2 (the reverse) is much weaker than the paper's
-#   (1006 against 2013.14) and varies a lot across seeds. With our reading of "reduced thigh and
-#   shin power", 500k steps of PPO often do not find a fast gait for parent 2's robot. This is a
-#   consequence of our coefficients (the paper gives none), and another reading would give other
-#   parents.
+#   (1006 against 2013.14) and varies a lot across seeds. This is a consequence of our
+#   coefficients (the paper gives none), and another reading would give other parents.
 # - *Before retraining*: the fused start is far better than a fresh network (-105 against -1411)
 #   but far below parent 1 on the new domain (1333): parent 1 runs on the stock robot almost as
-#   it is. Naive averaging (-772) is below the fused start in three seeds of five, so the premise
-#   is inconclusive here.
-# - *Learning speed*: reproduced against the new agent: the fused agent's whole-curve mean is
-#   above the new agent's by +532 per seed, its interval above zero. But the retrained parent 1
-#   is ahead of every arm from the first step to the last.
-# - *After retraining (Table V)*: inconclusive, leaning against the paper. The retrained parent 1
-#   ends above the fused agent in every seed (-509.19 per seed), naive averaging and the new agent
-#   level with it; only the retrained parent 2 is behind. "Overtakes the parent agents by the end"
-#   is contradicted: the fused curve ends below parent 1's in every seed, significantly after
-#   Holm's correction. The lowest episode std is not the fused agent's either (inconclusive).
-# - *Compute*: the fused start reaches the retrained parent 2's final return sooner in every seed
-#   and the new agent's in 4 of 5, but never parent 1's: partly reproduced.
-# - *Kinematics*: the retrained parents keep their parents' joint motion in 4 of 5 seeds
-#   (inconclusive at 5 seeds; the first half of the paper's claim). The fused agent's joint
-#   motion is not closer to the new agent's than to the retrained originals' in any seed
-#   (contradicted on our measure). The new agents' own profiles differ a lot from seed to seed:
+#   it is.
+# - *The retrained parent 1* is ahead of every arm from the first step to the last (the curves).
+# - *Kinematics*: the new agents' own joint-motion profiles differ a lot from seed to seed:
 #   independent runs find different gaits, which makes "the new domain's kinematics" a loose
 #   target.
 # - *Our choice of coefficients*: the verdicts above hold for the 4/3, 2/3 reading. It is the
@@ -332,34 +322,26 @@ else:
 #   looked: it stays a sensitivity run, not run.
 # - *In the training, not the evaluation*: evaluated with the same episode end, the as-published
 #   parent 2 still scores far above ours, 1608.53 against 1006.16 with no episode end and 1792.57
-#   against 685.60 with pybulletgym's. Our parents, trained where a fall never ends an episode, are
+#   against 685.60 with pybulletgym's. Our parents, trained where a fall does not end an episode, are
 #   cut short by pybulletgym's rule (parent 1: 2476.89 becomes 1421.87); the as-published ones
 #   barely move (2164.32 and 2147.36).
 # - *Which training difference*: the episode end. With pybulletgym's episode end alone and ours
 #   for the rest, parent 2 scores 1963.12, above the as-published 1792.57 and against our 1006.16
 #   (122 % of the way; the line under the table above). Parent 1 is the as-published one exactly
-#   (2164.32). So the episode end alone accounts for the whole of parent 2's gap, and the shared
-#   initialisation adds nothing to it.
-# - *Fusion*: the as-published parents align by the identity in every seed, so the fused arm
-#   starts as naive averaging does and trains exactly as it does, episode for episode, in every
-#   seed: both end at 2333.07. Every "OT against naive averaging" comparison under the paper's
-#   protocol is of an arm with itself (differences of +0.00). Its verdict, "inconclusive", means
-#   "not testable" there, not "undecided at 5 seeds".
+#   (2164.32). So the episode end alone accounts for the whole of parent 2's gap. Whether the
+#   shared initialisation adds to it, alone, rests on no isolating run (`--only init`); parent 1,
+#   trained from its own seed under both, cannot tell.
+# - *Fusion*: the as-published parents align by the identity (the alignment table), so the fused
+#   arm starts as naive averaging does and trains exactly as it does, episode for episode: both
+#   end at 2333.07. Every "OT against naive averaging" comparison under the paper's protocol is
+#   of an arm with itself, and the rule says so: "not testable".
 # - *Table V*: the retrained originals gain the most from the paper's protocol. Original 2 ends at
 #   2515.27 against our 1362.54: it starts from the stronger parent 2, with its trained Adam
 #   state. Original 1 ends at 2825.88 against 2634.16. The fused agent ends at 2333.07 (ours
 #   2124.97, the paper's 2810.22) and the new agent at 1951.71 (ours 2166.59). Original 1 ends
 #   highest under both protocols, above the fused agent by 492.80 per seed under the paper's
 #   (509.19 under ours).
-# - *Verdicts*: none of the seven HalfCheetah claims scored under both protocols changes verdict
-#   (the kinematics claims are scored under ours only). Inside "less compute", the parts move:
-#   against the new agent the fused start is faster in 5 of 5 seeds (reproduced; ours 4 of 5),
-#   against the retrained parent 2 in 1 of 5 (inconclusive; ours 5 of 5, reproduced), now that the
-#   retrained parent 2 is strong; against parent 1 in 0 of 5 under both. "Overtakes the parents"
-#   stays contradicted: at the curve end the fused agent is behind original 1 by 201 (ours 512),
-#   level with original 2 (+5; ours +668). Learning faster than the new agent stays reproduced
-#   (+604 on the whole-curve mean; ours +532). The paper's own protocol does not make its
-#   HalfCheetah claims true either.
+# - *Verdicts*: the table above scores both protocols by the same rule, claim by claim.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -247,36 +247,29 @@ display(claims.table(scored_reaching))
 Markdown(claims.summary(scored_reaching))
 
 # %% [markdown]
-# **Reading the verdict at full scale** (5 seeds; the tables above are the evidence, and where
-# they disagree with this paragraph, they win).
+# **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
+
+# %%
+Markdown(claims.reading(scored))
+
+# %% [markdown]
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
-# - *Parents (Table IV)*: parent 2 (top right) learns in every seed, close to the paper's -1.48.
-#   Parent 1 (bottom left) learns in 3 of 5 seeds. In seeds 0 and 1 it never does: a return of
-#   -50, no success, and a training curve flat for all 500k steps. Its reach profile shows what
-#   it learned instead: it drives the gripper away from the goal, with most of its action
-#   components at the bounds. The goals are reachable (the scripted controller above succeeds in
-#   every episode of every domain), so this is PPO with SB3's defaults failing to find the sparse
-#   reward from that start, not a broken region. We did not tune anything to rescue it. The
-#   paper's single seed (-2.69) learned.
-# - *The two modes*: every arm that starts from a failed parent 1 fails with it. In seeds 0 and
-#   1, the fused agent, the retrained parent 1 and naive averaging all end near -50, while the
-#   new agent and the retrained parent 2 reach the goal. Neither fusion can undo a parent that
-#   points the arm away from the table. The pooled Table V mixes the two modes, and the split
-#   tables are the better reading.
-# - *Table V*: inconclusive over 5 seeds (the failed seeds put the fused agent far below the new
-#   agent there). On the seeds where both parents reach, the fused agent's mean is the highest
-#   (-1.60, against -1.73 for new and naive averaging), but by a few tenths of a reward on 50-step
-#   episodes, inside one episode's std; the three-seed table above says whether even that is
-#   decided. Where our arms reach the goal, their returns after retraining are better than the
-#   paper's, whose evaluation set-up is not stated, so we leave this gap unexplained.
-# - *Speed (-2.5 by 25k steps)*: inconclusive: the fused curve is at -2.5 by 25k in 2 of 5 seeds,
-#   at 55k in a third, and never in the failed two. "The next best needs about 100k" is
-#   contradicted in every seed: the retrained parent 2 is at -2.5 from its first 5k to 10k steps,
-#   because parent 2 already solves most of the new domain before retraining. Consistency, by
-#   the stated rule (at or above -2.5 at 90 % of the points after first passing it), is
-#   contradicted, narrowly: two seeds stay there at 88 % and 89 % of their later points.
-# - *Before retraining*: OT fusion starts above naive averaging in 2 of the 3 seeds where both
-#   parents work (the per-seed values are in the claims table), inconclusive overall.
+# - *Parents (Table IV)*: parent 2 (top right) learns in each of our seeds, close to the paper's
+#   -1.48. Parent 1 (bottom left) fails in seeds 0 and 1: a return of -50, no success, and a
+#   training curve flat for all 500k steps. Its reach profile shows what it learned instead: it
+#   drives the gripper away from the goal, with most of its action components at the bounds. The
+#   goals are reachable (the scripted controller above succeeds in each episode of each domain),
+#   so this is PPO with SB3's defaults failing to find the sparse reward from that start, not a
+#   broken region. We did not tune anything to rescue it. The paper's single seed (-2.69) learned.
+# - *The two modes*: the arms that start from a failed parent 1 fail with it. In seeds 0 and
+#   1, the fused agent, the retrained parent 1 and naive averaging end near -50, while the new
+#   agent and the retrained parent 2 reach the goal. The pooled Table V mixes the two modes (the
+#   claims flag the bimodal comparisons), and the split tables are the better reading.
+# - *Where our arms reach the goal*, their returns after retraining are better than the paper's,
+#   whose evaluation set-up is not stated, so we leave this gap unexplained.
+# - *"The next best needs about 100k"*: the retrained parent 2 is at -2.5 from its first 5k to 10k
+#   steps, because parent 2 already solves most of the new domain before retraining.
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -323,21 +316,19 @@ display(Markdown(section.protocol_reading("FetchReach", results, published, publ
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
 # disagree with this paragraph, they win).
 #
-# - *The dense reward is what matters.* Under it both parents learn in every seed (-0.49 and
-#   -1.53 on their own regions), so the failure mode of our sparse-reward sweep, a parent 1 that
-#   never finds the goal and drags every arm built on it to -50, is gone. The paper's parents
+# - *The protocol's parents learn.* Under it both parents reach their goals (-0.49 and -1.53 on
+#   their own regions), so the failure mode of our sparse-reward sweep, a parent 1 that fails to
+#   find the goal and drags the arms built on it to -50, is gone. Whether the dense reward alone
+#   does it rests on no isolating run (`--only reward_type`): all the differences changed together. The paper's parents
 #   (-2.69 and -1.48) look like these, not like ours: further evidence that its FetchReach ran
 #   the dense reward.
-# - *Speed and consistency*: with working parents, the fused agent is above -2.5 by 25k steps in
-#   every seed and stays there (both reproduced), where under ours both were undecided or
-#   contradicted. "The next best needs about 100k" is contradicted under both: here the retrained
-#   parent 1 is above -2.5 from its first 5k steps.
+# - *Verdicts*: the table above scores both protocols by the same rule, claim by claim.
 # - *What fusion becomes*: with one shared initialisation, OT moves no first-layer neuron and 2
-#   to 16 of the 64 second-layer neurons (under ours, 61-64 of 64 in every layer); in seed 0 it
+#   to 16 of the 64 second-layer neurons (under ours, 61-64 of 64 a layer); in seed 0 it
 #   moves nothing, and the fused arm trains exactly as naive averaging. The two starts differ by
-#   at most 0.04 in any seed.
+#   little (the alignment table).
 # - *Table V*: every arm ends within a few hundredths of a reward of the others, so "the fused
-#   agent ends highest" stays inconclusive; our arms end far closer to the goal than the paper's
+#   agent ends highest" is not reproduced; our arms end far closer to the goal than the paper's
 #   (-5 to -8), whose evaluation we cannot reconstruct.
 
 # %% [markdown]

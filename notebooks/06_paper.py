@@ -32,7 +32,8 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, figures, kinematics, mnist, paper, protocol, section, summaries, sweep, tasks
+from renaissance import (answer, claims, figures, kinematics, mnist, paper, preregistration, protocol, section, summaries,
+                         sweep, tasks, verdicts)
 from renaissance.policies import actor_layers
 from renaissance.protocol import ARMS, PARENTS, kw
 from renaissance.report import FullTable, architecture_table, job_colors
@@ -43,6 +44,31 @@ configs = {title: tasks.task_config(name, SCALE) for title, name in tasks.SECTIO
 results = {title: sweep.load_results(c, SCALE) for title, c in configs.items()}
 pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
           name="committed results").to_frame()
+
+# %% [markdown]
+# ## The answer, on one screen
+# One row per primary claim per section (`claim.PRIMARY`: (1) the fused agent ends highest, Table
+# III / V; (2) OT fusion starts above naive averaging; (3) it ends above naive averaging; (4) the
+# section's speed claim), decided as one family per section and protocol by the rule of
+# `renaissance.verdicts` (README, "Verdicts"). The columns: the paper's words and where they stand,
+# the verdict under our protocol and the paper's own, the effect that binds the verdict (the
+# comparison with the largest claimed-order p, or each part's count) with its 90 % t-interval,
+# whether the paper's own margin is ruled out, why, and the confirmatory run the pre-registration
+# plans (`data/preregistration/plan.json`). These are the 5 pilot seeds; every per-seed table is in
+# the appendix at the end.
+
+# %%
+pilot = preregistration.pilot(SCALE)
+plan = preregistration.read()
+screen = answer.one_screen(pilot, plan, preregistration.confirmatory_all(plan, SCALE))
+display(Markdown(claims.legend()))
+FullTable(screen)
+
+# %% [markdown]
+# The same rows in sentences, counted from the table (`answer.reading`):
+
+# %%
+Markdown(answer.reading(screen))
 
 # %% [markdown]
 # ## Table I: network widths (input, hidden 1, hidden 2, output)
@@ -93,8 +119,8 @@ plt.show()
 
 # %% [markdown]
 # ## Table IV (parents on their own variant) and Table V (after retraining)
-# Each cell is the paper's mean, then ours as the mean over seeds with a 95 % percentile bootstrap
-# interval over seeds in brackets.
+# Each cell is the paper's mean, then ours as the mean over seeds with a 95 % t-interval over seeds
+# in brackets.
 
 # %%
 def cell(t: str, name: str, key: str, paper_value) -> str:
@@ -102,7 +128,7 @@ def cell(t: str, name: str, key: str, paper_value) -> str:
     ours = "pending"
     if r:
         v = summaries.seed_means(r, name, key)
-        lo, hi = summaries.bootstrap_ci(v)
+        lo, hi = verdicts.t_interval(v, 0.95)
         ours = f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]" if len(v) > 1 else f"{v.mean():.2f}"
     return f"{paper_value[0]:.2f} | {ours}"
 
@@ -117,34 +143,20 @@ display(table_iv.rename_axis("Table IV: paper | ours"))
 table_v.rename_axis("Table V: paper | ours")
 
 # %% [markdown]
-# ## Every claim of the paper's sections
+# ## Design-stage power and the pre-registration
+# For each primary test: the between-seed standard deviation of its paired differences over the
+# pilot's seeds (never the observed effect), and the seeds for 80 % power to detect (a) the paper's
+# margin and (b) the declared practical margin (`TaskConfig.equivalence_margin`: 5 % of the paper's
+# fused return; MNIST 0.1 percentage points), at the level of Holm's first step over the family
+# and with each of a claim's tests at the power that leaves the claim 80 % (`claim.power_table`).
+# A share's alternative is a share of 0.9. The plan (`preregistration.derive`, committed before
+# any further seed) takes per section and protocol the largest need a capped count of 20 can
+# meet; a test that needs more runs underpowered, with its power recorded.
 
 # %%
-mnist_results = mnist.run_sweep(mnist.MnistConfig.for_scale(SCALE), SCALE)  # reads the cache at full scale
-scored = claims.mnist(mnist_results)
-pending = []
-for t, name in tasks.SECTION_TITLES.items():
-    if name in claims.SECTIONS and results[t]:
-        scored += claims.score(name, results[t], configs[t].threshold)
-        if name == "halfcheetah":  # joint-motion profiles from rollouts of the committed models (cached)
-            motion = {s: kinematics.seed_motion(configs[t], SCALE, s) for s in results[t]}
-            scored += claims.halfcheetah_kinematics(motion)
-    else:
-        pending.append(t)
-print("sections pending: " + (", ".join(pending) if pending else "none"))
-display(Markdown(claims.summary(scored)))
-claims.table(scored, section=True)
-
-# %% [markdown]
-# ## Seeds needed
-# For every claim these seeds leave undecided, how many seeds would decide it one way or the other
-# in 80 % of resampled experiments at the effect we observe (`verdicts.seeds_needed`: the observed
-# per-seed values resampled, the same test and correction; a share claim exactly, by the binomial
-# at the observed share). "More than 50" means more seeds are not worth their compute at this
-# effect; a small number means a few more seeds would settle it.
-
-# %%
-FullTable(claims.seeds_needed_table(scored))
+power = pd.concat([claims.power_table(c).assign(protocol=p) for (s_, p), c in pilot.items() if c], ignore_index=True)
+display(FullTable(power))
+FullTable(preregistration.seeds_table(plan))
 
 # %% [markdown]
 # ## Both protocols: our verdicts beside the paper's own protocol's
@@ -159,21 +171,17 @@ FullTable(claims.seeds_needed_table(scored))
 # %%
 published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)
              for t, name in tasks.SECTION_TITLES.items()}
-mnist_published = mnist.run_sweep(mnist.as_published(mnist.MnistConfig.for_scale(SCALE)), SCALE)  # committed at full scale
-both = [{"section": "MNIST", **row, "seeds (ours / as published)": f"{len(mnist_results)} / {len(mnist_published)}",
-         "fields that differ": ", ".join(sorted(mnist.MNIST_PUBLISHED))}
-        for row in claims.side_by_side(claims.mnist(mnist_results), claims.mnist(mnist_published))]
-for t, name in tasks.SECTION_TITLES.items():
-    if results[t] and published[t]:
-        fields = sorted(tasks.PUBLISHED_FIELDS) + [k for k, _ in tasks.PUBLISHED_ENV_KWARGS.get(name, ())]
-        for row in claims.side_by_side(claims.score(name, results[t], configs[t].threshold),
-                                       claims.score(name, published[t], configs[t].threshold)):
-            both.append({"section": t, **row, "seeds (ours / as published)": f"{len(results[t])} / {len(published[t])}",
+both = []
+for t in preregistration.SECTIONS:
+    ours_, theirs = pilot[(t, "ours")], pilot[(t, "published")]
+    if ours_ and theirs:
+        fields = answer.differing_fields(t)
+        for row in claims.side_by_side(ours_, theirs):
+            both.append({"section": t, **row, "seeds (ours / as published)": f"{ours_[0].seeds} / {theirs[0].seeds}",
                          "fields that differ": ", ".join(fields)})
 print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
 if both:
     both = pd.DataFrame(both)
-    display(FullTable(both.drop(columns="fields that differ")))
     changed = both[both["verdict changes"]]
     per_section = both.groupby("section", sort=False)["verdict changes"].sum()
     print(f"verdicts that change: {len(changed)} of {len(both)} claims; "
@@ -219,47 +227,45 @@ aggregate.round(3)
 # ## Verdicts, counted
 
 # %%
-claims.counts(scored)
+display(claims.counts([c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]).rename_axis(["ours", None]))
+claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in cs]).rename_axis(["as published", None])
 
 # %% [markdown]
-# **Reading the paper as a whole** (MNIST, Reacher, Walker2d, HalfCheetah and FetchReach at 5
-# seeds each, scored by the one rule of `renaissance.verdicts`; the tables above are the
-# evidence, and where they disagree with this paragraph, they win).
+# **Reading the paper as a whole** (the one-screen table and its sentences at the top are the
+# answer; they are generated from the decisions, and where this paragraph disagrees with them,
+# they win).
 #
-# - *Most claims are undecided at 5 seeds, and that is the main finding about the evidence.* The
-#   paper's claims rest on one run each; with 5 paired seeds and Holm's correction, most of our
-#   comparisons cannot tell the arms apart. The verdict counts above say how many. The seeds-needed
-#   table says which would be worth more seeds: some would settle with 8 to 22 seeds, some need 32
-#   to 42, and many more than 50, where more compute would not pay at the effects we see.
-# - *The central claim* (the OT-fused network ends highest, Table V and Table III) is
-#   inconclusive in every section, contradicted in none. But it leans against the paper on the
-#   locomotion tasks: on Walker2d and HalfCheetah the retrained parent 1 ends above the fused
-#   agent in every seed, and on FetchReach the fused agent fails with a failed parent.
-# - *The premise* (naive averaging is ineffective): before retraining, OT fusion is the better
-#   start on Reacher and Walker2d (reproduced), undecided on HalfCheetah and FetchReach, and on
-#   MNIST naive averaging leans ahead. After retraining, naive averaging ends level with OT
-#   fusion in every section (inconclusive everywhere): the better start does not carry through.
-#   Across the RL tasks the naive arm's IQM is even a little above the fused arm's, inside the
-#   intervals, and P(fused > naive) is about one half.
-# - *What reproduces* is narrower than the paper's text: the fused start learns faster than a
-#   fresh network (Reacher's 15 by 200k steps, MNIST's 2 epochs, HalfCheetah's whole curve), and
-#   it reaches the new agent's final return in fewer steps in most seeds. Against the retrained
-#   parents, "less time and computational resources" holds only in part: against Reacher's
-#   parent 1 and HalfCheetah's weak parent 2, never against Walker2d's or HalfCheetah's parent 1.
-# - *What is contradicted*: the claims that the other arms are slow (MNIST's "at least 4 epochs",
-#   FetchReach's "about 100,000 timesteps": some other arm is as fast), that the fused agent
-#   alone passes 1000 on Walker2d or overtakes both parents on HalfCheetah, that its HalfCheetah
-#   gait is the new agent's, and that its Walker2d and FetchReach curves stay above the threshold.
-# - *Both protocols*: the paper's own protocol changes 7 of the 37 verdicts scored under both: 4
-#   of 8 on Reacher, 1 of 7 on Walker2d, 2 of 8 on FetchReach, none on MNIST or HalfCheetah (the
-#   table above lists them and the fields that differ; the section notebooks read each change).
-#   Of the 7, the paper's protocol turns 2 into "reproduced" (both FetchReach ones, under its
-#   dense reward) and moves 5 away from it (Reacher's 4 and Walker2d's 1). The central claim, the
-#   fused agent ending highest, stays inconclusive in every section under both protocols.
+# - *What five seeds decide.* Under the intersection-union rule, with Holm over each section's
+#   primary family, the pilot decides the rows the sentences at the top count. Most decisions are
+#   not the paper's claims reproduced but its margins ruled out: where our returns are on the
+#   paper's scale, the data reject the gaps its Table V prints between the fused agent and its
+#   rivals, even where they cannot order the arms.
+# - *Not testable is not undecided.* Where the fused arm is naive averaging throughout (the
+#   paper's protocol on HalfCheetah), OT against naive averaging is not testable: no number of
+#   seeds orders an arm against itself.
+# - *What the rest needs.* The power table gives each undecided primary test's seeds at the
+#   paper's margin and at the practical margin, from the spread of the pilot's differences; the
+#   pre-registration fixes those counts, and the confirmatory run scores only its fresh seeds.
+# - *Both protocols*: the paper's own protocol changes verdicts in the sections the count above
+#   the alignment table lists; each change rests on all of that section's differences together.
 # - *What the paper's protocol does to fusion*: with one shared initialisation the parents'
-#   neurons stay in the order they started in, so OT moves few of them. On average it moves
-#   12.2 first-layer neurons and none after on Reacher, no hidden neuron on Walker2d (only
-#   actions: 2.4 of 6), 6.0 second-layer neurons on FetchReach, and nothing at all on HalfCheetah,
-#   against 62.4 to 63.6 of 64 a layer under ours. Where it moves nothing (2 of 5 Walker2d seeds,
-#   1 of 5 FetchReach seeds, 5 of 5 HalfCheetah seeds), the fused arm is naive averaging. Under the paper's protocol, "OT fusion against naive
-#   averaging" compares two nearly identical starts, and its verdicts say little about OT.
+#   neurons stay in the order they started in, so OT moves few of them (the alignment table);
+#   where it moves nothing, the fused arm is naive averaging, and "OT fusion against naive
+#   averaging" compares an arm with itself.
+
+# %% [markdown]
+# ## Appendix: every claim, per seed
+# Every claim of the pilot under our protocol, with its per-seed values (the sections' own
+# notebooks print the same rows), then every claim under both protocols side by side.
+
+# %%
+scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
+for t, name in tasks.SECTION_TITLES.items():
+    if name == "halfcheetah" and results[t]:  # joint-motion profiles from rollouts of the committed models (cached)
+        motion = {s: kinematics.seed_motion(configs[t], SCALE, s) for s in results[t]}
+        scored += claims.halfcheetah_kinematics(motion)
+display(Markdown(claims.summary(scored)))
+claims.table(scored, section=True)
+
+# %%
+FullTable(both.drop(columns="fields that differ")) if len(both) else "no section has both protocols yet"

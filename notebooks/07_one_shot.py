@@ -31,7 +31,7 @@
 # Inputs: for MNIST, 2,000 training images of the new task (0 or 1 vs the rest); for each RL
 # section, the new domain's observations from 10 deterministic episodes of each parent. We measure each variant
 # on the new task before any retraining, beside each parent. The bar for a one-shot fusion worth
-# using is at least the better parent's score. The section notebooks stay the paper's protocol.
+# using is at least the better parent's score. The section notebooks run our protocol, with the paper's own beside it.
 
 # %% tags=["parameters"]
 import os
@@ -148,7 +148,7 @@ display_table
 # - *MNIST*: the correction is what matters. It lifts the paper's weights-OT fusion from 79.05 %
 #   (near the share of "no" in the test set: it says "no" to almost everything) to 86.49 %, and
 #   it helps naive averaging as much (86.61 %). Matching by activations instead of weights
-#   changes little. No variant reaches the better parent (parent 1s, 89.52 %) in any seed, so
+#   changes little. No variant reaches the better parent (parent 1s, 89.52 %) on average, so
 #   none is a one-shot fusion worth using here.
 # - *Reacher*: no variant clears the bar either. The returns before retraining are small and
 #   vary a lot across seeds, the parents' included (2.17 and 4.52 on the two-quadrant domain).
@@ -164,19 +164,18 @@ display_table
 #   correction does not help weight matching (-248.60 with it), but it does help activation
 #   matching, which then beats weights-OT + correction (-179.48 against -248.60), though not the
 #   paper's uncorrected fusion. Naive averaging is the worst (-771.92).
-# - *FetchReach*: parent 2 alone (-1.88 on the new domain) is the better parent in every seed,
-#   and no fusion comes close. In seeds 0 and 1 parent 1 never learned, and every fusion with it
-#   fails. The correction helps a little on average (-21.12 with weight matching, against -23.36
+# - *FetchReach*: parent 2 alone (-1.88 on the new domain) is the better parent, and no fusion
+#   comes close. In seeds 0 and 1 parent 1 did not learn, and the fusions with it fail. The correction helps a little on average (-21.12 with weight matching, against -23.36
 #   without it), and it reaches the better parent in one seed only (weights-OT + correction).
 # - *Across sections*: no one-shot fusion is worth using in the sense of the bar: none reaches the
-#   better parent in every seed of any section. The correction helps where the fusion is already
+#   better parent throughout any section (the table above counts the seeds). The correction helps where the fusion is already
 #   close to a working policy (MNIST, Walker2d), and does little where it is far from one.
 #   Activation matching beats weight matching only once, on HalfCheetah with the correction.
 # - *The sixth arm* (naive averaging + correction, retrained): a better start did not learn
 #   faster. It starts higher than the paper's fused agent (2.73 against 1.96), but its mean
 #   training curve over the first 100k steps is lower (8.44 against 9.48), and so is its mean
 #   over the whole 500k (13.76 against 15.30). It ends a little lower (14.86 against 15.64 after
-#   retraining), and one of its 5 seeds never reaches 15. By the project's verdict rule (the
+#   retraining), and one of its 5 seeds does not reach 15. By the project's verdict rule (the
 #   paired tests printed above), neither gap is decided at 5 seeds. The honest summary: on
 #   Reacher the one-shot correction buys a slightly better zero-shot policy, and nothing
 #   measurable after retraining.

@@ -232,6 +232,36 @@ def legend() -> str:
     return "\n".join(f"- **{v}**: {verdicts.LEGEND[v]}" for v in VERDICTS)
 
 
+def reading(claims: Sequence[Claim]) -> str:
+    """The claims in sentences, generated from their decisions (Markdown): per claim its status,
+    verdict, and per test the effect with its interval and the seeds where the claimed order
+    holds, so that no count in a reading is typed by hand."""
+    out = []
+    for c in sorted(claims, key=lambda c: (c.primary is None, c.primary or 0)):
+        bits = []
+        labels = c.labels or ("",) * len(c.parts)
+        for label, part, verdict in zip(labels, c.parts, c.part_verdicts):
+            head = f"{label} ({verdict}): " if len(c.parts) > 1 else ""
+            texts = []
+            for t in part.tests:
+                if isinstance(t, verdicts.ShareTest):
+                    texts.append(f"it holds in {t.k} of {t.n} seeds")
+                elif t.identical:
+                    texts.append(f"{t.a} and {t.b} are identical in all {len(t.differences)} seeds")
+                else:
+                    lo, hi = t.interval
+                    k = sum(x > 0 for x in t.differences)
+                    flag = ", bimodal" if verdicts.bimodal(t.differences) else ""
+                    texts.append(f"{t.a} - {t.b} {t.mean:+.{part.digits}f} [{lo:+.{part.digits}f}, {hi:+.{part.digits}f}], "
+                                 f"the claimed order in {k} of {len(t.differences)} seeds{flag}")
+            bits.append(head + "; ".join(texts))
+        margin = c.margin_text()
+        ruled = [m.split(":")[0] for m in margin.split("; ") if ": ruled out" in m]
+        tail = f" The paper's margin is ruled out over {', '.join(ruled)}." if ruled else ""
+        out.append(f"- *{c.status}*: {c.claim}: **{c.verdict}**. " + " | ".join(bits) + "." + tail)
+    return "\n".join(out)
+
+
 def table(claims: Sequence[Claim], section: bool = False) -> "report.FullTable":
     """The claims as a table whose text is never cut (HTML and plain text alike), primary claims first,
     with the verdicts' legend above it."""
@@ -337,5 +367,5 @@ def summary(claims: Sequence[Claim]) -> str:
 
 __all__ = ["CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
            "PRIMARY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts",
-           "decide_family", "for_task", "highest_mean", "legend", "less_compute", "make", "ot_against_naive", "per_arm",
+           "decide_family", "for_task", "highest_mean", "legend", "reading", "less_compute", "make", "ot_against_naive", "per_arm",
            "power_table", "rows", "side_by_side", "summary", "table", "with_per_seed"]

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import paper, summaries, verdicts
 from .claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task, highest_mean, legend,
-                    less_compute, make, ot_against_naive, per_arm, power_table, rows, side_by_side, summary, table,
+                    less_compute, make, ot_against_naive, per_arm, power_table, reading, rows, side_by_side, summary, table,
                     with_per_seed)
 from .protocol import ARMS, TaskConfig
 from .verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
@@ -300,5 +300,5 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
 __all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
            "PAPER_ROWS", "PRIMARY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
            "decide_family", "fetchreach", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
-           "on_papers_scale", "paper_margins", "power_table", "reacher", "rows", "score", "side_by_side", "summary",
+           "on_papers_scale", "paper_margins", "power_table", "reacher", "reading", "rows", "score", "side_by_side", "summary",
            "table", "walker2d"]

@@ -209,5 +209,32 @@ def confirmatory(section: str, protocol: str, plan: Mapping[str, Any] | None = N
     return (score(section, config, results) if len(results) >= 2 else []), missing
 
 
-__all__ = ["FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
+def pilot(scale: str = "full") -> dict[tuple[str, str], list[Claim]]:
+    """Every section's claims on its finished pilot seeds, under both protocols: ``{(section, protocol): claims}``."""
+    out = {}
+    for section in SECTIONS:
+        for protocol in PROTOCOLS.values():
+            config = config_of(section, protocol, scale)
+            results = load(section, config, scale)
+            out[(section, protocol)] = score(section, config, results) if len(results) else []
+    return out
+
+
+def confirmatory_all(plan: Mapping[str, Any] | None = None, scale: str = "full") -> dict[tuple[str, str], list[Claim]]:
+    """Every section's claims on the plan's confirmatory seeds finished so far (empty until two are)."""
+    plan = plan if plan is not None else read()
+    return {(s, p): confirmatory(s, p, plan, scale)[0] for s in SECTIONS for p in PROTOCOLS.values()
+            if p in plan["sections"].get(s, {})}
+
+
+def seeds_table(plan: Mapping[str, Any]) -> "pd.DataFrame":
+    """The plan's confirmatory seeds per section and protocol, and why that many."""
+    import pandas as pd
+
+    return pd.DataFrame([{"section": s, "protocol": p, "seeds": f"{e['seeds'][0]}-{e['seeds'][-1]} ({len(e['seeds'])})",
+                          "why this count": e["why this count"]}
+                         for s, entries in plan["sections"].items() for p, e in entries.items()])
+
+
+__all__ = ["confirmatory_all", "pilot", "seeds_table", "FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
            "confirmatory", "derive", "load", "planned_results", "planned_seeds", "read", "score", "write"]

@@ -121,3 +121,16 @@ def test_every_number_in_a_reading_is_shown_by_an_output(script):
     outputs = {value(t) for text in texts for t in numbers(text)}
     missing = sorted({t for r in readings(nb) for t in numbers(r) if not shown(t, outputs)}, key=value)
     assert not missing, f"{script.name}: its readings state {missing}, which no output shows: print them, or render the reading"
+
+
+COUNT_LIKE = re.compile(r"every seed|all seeds|any seed|no seed|each seed|level with|\bin most\b|\bnever\b", re.I)
+
+
+@pytest.mark.parametrize("script", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_reading_types_a_count_by_hand(script):
+    """A count-like phrase ("in every seed", "level with", "never") typed into a reading is a count no
+    cell made: it goes wrong unseen when seeds are added (03 once said "in every seed" of a 4 of 5).
+    Generate it from the decisions (``claims.reading``) or print it and refer to the output."""
+    nb = json.loads(script.with_suffix(".ipynb").read_text())
+    found = sorted({m.group().lower() for r in readings(nb) for m in COUNT_LIKE.finditer(r)})
+    assert not found, f"{script.name}: its readings type {found}: compute them, or generate the sentence"
