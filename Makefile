@@ -27,10 +27,13 @@ data/mnist.npz: | $(STAMP)
 
 data: $(STAMP) data/mnist.npz
 
+# The template (00) is a how-to, not a section of the paper: it runs at smoke scale, as it is
+# committed, so that the paper's command never waits on training a pendulum.
 reproduce: data
 	@for nb in $(NOTEBOOKS); do \
-	  echo "== $$nb (RENAISSANCE_SCALE=$(SCALE))"; \
-	  RENAISSANCE_SCALE=$(SCALE) RENAISSANCE_PROGRESS=0 $(PY) tools/execute_notebook.py $$nb || exit 1; \
+	  scale=$(SCALE); case $$nb in notebooks/00_*) scale=smoke;; esac; \
+	  echo "== $$nb (RENAISSANCE_SCALE=$$scale)"; \
+	  RENAISSANCE_SCALE=$$scale RENAISSANCE_PROGRESS=0 $(PY) tools/execute_notebook.py $$nb || exit 1; \
 	done
 
 # Two workers (pytest-xdist): the notebooks in order in one (conftest.py), the unit tests

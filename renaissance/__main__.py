@@ -53,6 +53,12 @@ def build_parser() -> argparse.ArgumentParser:
                          "start a LocalCluster of --workers processes on this machine. Workers need this package "
                          "installed, not the results folder: only this process reads and writes the cache")
 
+    co = sub.add_parser("confirm", help="run (or resume) the pre-registered confirmatory seeds of a section "
+                        "(data/preregistration/plan.json)")
+    co.add_argument("section", choices=["mnist", *sorted(TASKS)], help="a section of the plan")
+    co.add_argument("--protocol", choices=["ours", "published"], default="ours")
+    co.add_argument("--workers", type=int, default=2, help="worker processes for an RL section (default 2)")
+
     be = sub.add_parser("bench", help="steps/s of the simulator, SB3's PPO and the project's PPO, interleaved")
     be.add_argument("task", choices=sorted(TASKS))
     be.add_argument("--steps", type=int, default=16_384, help="steps per row (a multiple of n_steps=2048)")
@@ -100,6 +106,8 @@ def main(argv: list[str] | None = None) -> int:
             return sweep_command(args)
         if args.command == "bench":
             return bench_command(args)
+        if args.command == "confirm":
+            return confirm_command(args)
         if args.command == "runs":
             return runs_command(args)
     except ValueError as e:
@@ -157,6 +165,27 @@ def sweep_command(args: argparse.Namespace) -> int:
         return 1
     what = "seeds with both parents" if args.parents_only else "seeds complete"
     print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} {what}, in {sweep.sweep_dir(config, scale)}")
+    return 0
+
+
+def confirm_command(args: argparse.Namespace) -> int:
+    """The plan's seeds of one section under one protocol, at full scale: trained where missing
+    (resumable like any sweep), then a line saying how many of them are finished."""
+    from . import mnist, preregistration, sweep, tasks
+
+    title = "MNIST" if args.section == "mnist" else next(t for t, n in tasks.SECTION_TITLES.items() if n == args.section)
+    seeds = preregistration.planned_seeds(preregistration.read(), title, args.protocol)
+    config = dataclasses.replace(preregistration.config_of(title, args.protocol, "full"), seeds=tuple(seeds))
+    print(f"{title}, {args.protocol}: the plan's seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})", flush=True)
+    if title == "MNIST":
+        results = mnist.run_sweep(config, "full")
+    else:
+        try:
+            results = sweep.run_sweep(config, "full", max_workers=args.workers, log=lambda line: print(line, flush=True))
+        except sweep.SweepError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 1
+    print(f"{title}, {args.protocol}: {len(results)} of {len(seeds)} planned seeds finished")
     return 0
 
 
