@@ -48,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--parents-only", action="store_true",
                     help="train only the parents (Table IV): a look at a variant's parents before spending the arms' "
                          "compute; a later run without it trains the arms from them")
+    sw.add_argument("--max-population", type=int, default=None, metavar="K",
+                    help="the largest population unit (default: none; see sweep_units)")
     sw.add_argument("--dask", metavar="ADDRESS",
                     help="run the jobs on a Dask cluster: a scheduler's address (tcp://host:8786), or 'local' to "
                          "start a LocalCluster of --workers processes on this machine. Workers need this package "
@@ -58,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("section", choices=["mnist", *sorted(TASKS)], help="a section of the plan")
     co.add_argument("--protocol", choices=["ours", "published"], default="ours")
     co.add_argument("--workers", type=int, default=2, help="worker processes for an RL section (default 2)")
+    co.add_argument("--max-population", type=int, default=8, metavar="K",
+                    help="the largest population unit (default 8: an interruption loses at most a unit in flight "
+                         "per worker, about 40 minutes of a locomotion unit)")
 
     be = sub.add_parser("bench", help="steps/s of the simulator, SB3's PPO and the project's PPO, interleaved")
     be.add_argument("task", choices=sorted(TASKS))
@@ -156,10 +161,10 @@ def sweep_command(args: argparse.Namespace) -> int:
             with sweep.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
                 print(f"Dask: {args.dask}, {threads} worker threads")
                 results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads, log=log,
-                                          parents_only=args.parents_only)
+                                          parents_only=args.parents_only, max_population=args.max_population)
         else:
             results = sweep.run_sweep(config, scale, max_workers=args.workers, log=log,
-                                      parents_only=args.parents_only)
+                                      parents_only=args.parents_only, max_population=args.max_population)
     except sweep.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -181,7 +186,8 @@ def confirm_command(args: argparse.Namespace) -> int:
         results = mnist.run_sweep(config, "full")
     else:
         try:
-            results = sweep.run_sweep(config, "full", max_workers=args.workers, log=lambda line: print(line, flush=True))
+            results = sweep.run_sweep(config, "full", max_workers=args.workers, log=lambda line: print(line, flush=True),
+                                      max_population=args.max_population)
         except sweep.SweepError as e:
             print(f"error: {e}", file=sys.stderr)
             return 1

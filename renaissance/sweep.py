@@ -202,7 +202,8 @@ def split_evenly(jobs: list[Job], parts: int, smallest: int = 1) -> list[Unit]:
     return [u for u in out if u]
 
 
-def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False) -> list[Unit]:
+def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False,
+                max_population: int | None = None) -> list[Unit]:
     """What runs together, among the jobs not yet finished (seed-major).
 
     SB3's loop: one job at a time. The population trainer: the pending parents of every seed
@@ -211,7 +212,13 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     size (of two agents at least), so that no core idles while another trains the last seeds. Grouping moves no number:
     an agent's parameters, Adam state and episodes are bitwise the same whichever agents and
     however many (two or more) train beside it (``tests/test_population.py``); a job that would
-    train alone gets a ballast twin (``execute_unit``). Each result records its unit."""
+    train alone gets a ballast twin (``execute_unit``). Each result records its unit.
+
+    ``max_population``: no unit holds more agents than this; a group is cut into as many units
+    as that takes (at least ``workers``). An interruption loses the units in flight, so a cap
+    bounds the loss: a locomotion unit of 8 agents is about 40 minutes of one core."""
+    if max_population is not None and max_population < MIN_POPULATION:
+        raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
     pending = [j for j in sweep_jobs(task, scale, parents_only) if not j.done]
     if task.trainer == "sb3":
         return [(j,) for j in pending]
@@ -226,7 +233,10 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
         # step count) train apart from those with a fresh one
         trained = [j for j in arms if task.original_optimizer == "trained" and original_index(j.name) is not None]
         groups += [[j for j in arms if j not in trained], trained]
-    return [u for group in groups for u in split_evenly(group, workers, MIN_POPULATION)]
+    def parts(group: list[Job]) -> int:
+        return workers if max_population is None else max(workers, -(-len(group) // max_population))
+
+    return [u for group in groups for u in split_evenly(group, parts(group), MIN_POPULATION)]
 
 
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
@@ -268,8 +278,10 @@ def _needs(unit: Unit) -> set[Job]:
 
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
               progress: bool = True, log: Callable[[str], None] | None = None,
-              parents_only: bool = False) -> dict[int, dict[str, dict[str, Any]]]:
+              parents_only: bool = False, max_population: int | None = None) -> dict[int, dict[str, dict[str, Any]]]:
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
+
+    ``max_population``: the largest unit of the population trainer (``sweep_units``).
 
     ``parents_only``: run the parents alone (Table IV), and return the seeds with both parents
     finished, parents only: a look at a variant's parents before its arms' compute is spent. A
@@ -292,7 +304,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
     jobs = sweep_jobs(task, scale, parents_only)
     write_config(task, scale)
-    pending = sweep_units(task, scale, max_workers, parents_only)
+    pending = sweep_units(task, scale, max_workers, parents_only, max_population)
     if executor is None and scale == "smoke":
         executor = InlineExecutor()
     reason = needs_this_process(task) if executor is None else None

@@ -452,3 +452,14 @@ def test_own_tasks_write_apart_from_the_papers_results_with_their_config_beside_
     assert config["class"] == "renaissance.tasks.ReacherConfig"
     [run] = sweep.list_runs()
     assert run["task"] == "my-reacher" and run["seeds complete"] == 1 and run["jobs finished"] == 7
+
+
+def test_a_population_cap_bounds_every_unit_and_covers_every_pending_job(results_root):
+    task = dataclasses.replace(TINY, trainer="population", seeds=tuple(range(6)))
+    free = sweep.sweep_units(task, "test", workers=2)
+    assert [len(u) for u in free] == [6, 6, 15, 15]  # the 12 parents, then the 30 arms, over two workers
+    capped = sweep.sweep_units(task, "test", workers=2, max_population=4)
+    assert max(len(u) for u in capped) <= 4 and len(capped) == 3 + 8
+    assert sorted(map(str, (j for u in capped for j in u))) == sorted(map(str, (j for u in free for j in u)))
+    with pytest.raises(ValueError, match="max_population must be at least 2"):
+        sweep.sweep_units(task, "test", max_population=1)
