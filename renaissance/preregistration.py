@@ -164,12 +164,21 @@ def _json(x: Any) -> Any:
 
 
 def read(path: Path = PLAN) -> dict[str, Any]:
-    """The committed plan (with its amendments listed under ``"amendments"``)."""
+    """The committed plan as amended: its amendments listed under ``"amendments"``, and those
+    that move a config key (``"config keys"``: ``{section: {protocol: {"from", "to"}}}``) applied."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no pre-registration at {cache.shown_path(path)}")
     plan = json.loads(path.read_text())
     plan["amendments"] = [json.loads(p.read_text()) for p in amendments(path)]
+    for amendment in plan["amendments"]:  # bookkeeping amendments: the folders' keys moved, nothing else
+        for section, entries in amendment.get("config keys", {}).items():
+            for protocol, move in entries.items():
+                entry = plan["sections"][section][protocol]
+                if entry["config key"] != move["from"]:
+                    raise ValueError(f"amendment of {amendment['date']}: {section} {protocol}'s key is "
+                                     f"{entry['config key']}, not {move['from']}")
+                entry["config key"] = move["to"]
     return plan
 
 

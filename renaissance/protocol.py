@@ -166,7 +166,8 @@ class TaskConfig:
         return {**{p: kw(k) for p, k in zip(parents_of(self), self.parent_kwargs)}, "new domain": kw(self.new_kwargs)}
 
     def key(self) -> str:
-        """Cache key of the task's jobs: every field but ``seeds`` and ``equivalence_margin``.
+        """Cache key of the task's jobs: every field that trains, so not ``seeds`` nor the analysis's
+        ``threshold`` and ``equivalence_margin`` (changing a number the claims read retrains nothing).
 
         ``trainer`` enters only when it is not "sb3": SB3's loop made the results committed
         before the field existed, and their key must not move. ``extra_arms`` never enters: an
@@ -175,6 +176,7 @@ class TaskConfig:
         d.pop("seeds")
         d.pop("extra_arms")
         d.pop("equivalence_margin")  # the analysis's, not the training's
+        d.pop("threshold")  # the claims', not the training's (tools/migrate_cache_keys.py moved the folders once)
         if d["trainer"] == "sb3":
             d.pop("trainer")
         for name, default in PROTOCOL_DEFAULTS.items():  # ours: as before the fields existed

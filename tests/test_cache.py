@@ -40,3 +40,33 @@ def test_manifest_detects_tampering(tmp_path, capsys):
 @pytest.mark.parametrize("manifest", sorted(RESULTS.rglob(cache.MANIFEST)), ids=lambda p: str(p.parent.relative_to(RESULTS)))
 def test_committed_results_match_their_manifest(manifest):
     assert cache.verify_manifest(manifest.parent) == []
+
+
+def test_committed_folders_sit_at_their_configs_keys_and_hold_the_results_they_held():
+    """``threshold`` left the cache key (issue 31): every committed sweep folder moved once
+    (tools/migrate_cache_keys.py). Each is named by its config's key now, and its results are byte
+    for byte those it held under its old name (tests/data, recorded before the move)."""
+    import hashlib
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    from renaissance import cache
+
+    here = Path(__file__).parent
+    spec = importlib.util.spec_from_file_location("migrate", here.parent / "tools" / "migrate_cache_keys.py")
+    migrate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(migrate)
+    before = json.loads((here / "data" / "committed_results_before_key_migration.json").read_text())
+    seen = set()
+    for path in sorted(cache.results_dir().glob("*/full/*/config.json")):
+        folder, record = path.parent, json.loads(path.read_text())
+        config = migrate.rebuild(record)
+        assert folder.name == config.key() == record["key"], f"{folder} is not at its key {config.key()}"
+        old = f"{folder.parent.parent.name}/{record['previous keys'][-1]}"
+        blobs = [f"{r.relative_to(folder)}:{hashlib.sha256(r.read_bytes()).hexdigest()}"
+                 for r in sorted(folder.glob("seed*/*/result.json"))]
+        assert hashlib.sha256("\n".join(blobs).encode()).hexdigest() == before[old]["sha256"], old
+        seen.add(old)
+    assert seen == set(before)
+    assert migrate.migrate(cache.results_dir() / "mnist") == []  # nothing left to move, and MNIST has no threshold

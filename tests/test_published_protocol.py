@@ -18,8 +18,8 @@ from renaissance.training import PPOConfig
 
 #: The cache keys of the committed results (data/results/<task>/full/<key>): the protocol fields'
 #: defaults must leave them where they are.
-COMMITTED_KEYS = {"reacher": "ed019e54d5a8", "walker2d": "88bdf608c1dd", "halfcheetah": "5a191229b839",
-                  "fetchreach": "1723f97a04a4"}
+COMMITTED_KEYS = {"reacher": "a95dba6177df", "walker2d": "596cc2660668", "halfcheetah": "00e67b0fa883",
+                  "fetchreach": "3d6674c2ee71"}
 
 TINY = dataclasses.replace(
     tasks.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
@@ -35,7 +35,7 @@ def test_the_defaults_keep_the_committed_cache_keys():
     for name, key in COMMITTED_KEYS.items():
         assert tasks.task_config(name, "full").key() == key
     population = dataclasses.replace(tasks.task_config("reacher", "full"), trainer="population")
-    assert population.key() == "881fe57f8cb8"
+    assert population.key() == "694e339d2cb9"
     for field, value in tasks.PUBLISHED_FIELDS.items():  # each field, alone, moves the key
         assert dataclasses.replace(tasks.ReacherConfig(), **{field: value}).key() != COMMITTED_KEYS["reacher"]
 
@@ -56,8 +56,8 @@ def test_as_published_sets_every_field_and_the_sections_env_keywords():
         dataclasses.replace(TINY, init="same")
 
 
-PUBLISHED_KEYS = {"reacher": "96342b9c6968", "walker2d": "29969ead3b8f", "halfcheetah": "5f437933b059",
-                  "fetchreach": "72050b2cb576"}
+PUBLISHED_KEYS = {"reacher": "ae7e6d0f08fe", "walker2d": "0d2730d8b279", "halfcheetah": "09cb7fede42f",
+                  "fetchreach": "74638b39ea4d"}
 
 
 def test_each_difference_alone_runs_under_its_own_key_and_all_of_them_keep_the_committed_one():

@@ -52,8 +52,9 @@ def test_task_names_and_errors():
 
 
 def test_the_reacher_cache_key_never_moves():
-    """The committed Reacher results live under this key: a change here orphans them."""
-    assert tasks.ReacherConfig().key() == "ed019e54d5a8"
+    """The committed Reacher results live under this key: a change here orphans them (it moved once,
+    when ``threshold`` left the key: tools/migrate_cache_keys.py)."""
+    assert tasks.ReacherConfig().key() == "a95dba6177df"
 
 
 def test_sections_after_the_reacher_check_use_the_population_trainer():
