@@ -360,22 +360,30 @@ class Population:
     # ------------------------------------------------------------------
 
     def learn(self, total_timesteps: int, reset_num_timesteps: bool = True,
-              progress: Callable[[int], None] | None = None) -> tuple[list[Episodes], float]:
+              progress: Callable[[int], None] | None = None, checkpoint=None) -> tuple[list[Episodes], float]:
         """Train every agent for ``total_timesteps`` more steps, as ``model.learn(total_timesteps,
         reset_num_timesteps=...)`` would; ``reset_num_timesteps=False`` continues the last call.
 
         Returns each agent's finished training episodes ``(timestep, return, length)`` and the
         wall-clock seconds of the whole population. ``progress(steps_done)`` after each rollout.
+        ``checkpoint`` (a ``renaissance.checkpoints.Checkpoint``): save the whole state every few
+        rollouts, and resume from it where it exists (bitwise as if never interrupted).
         """
         ref = self.models[0]
-        if reset_num_timesteps or ref._last_obs is None:
-            for m in self.models:
-                m.num_timesteps, m._episode_num, m._n_updates = 0, 0, 0
-            self._reset()
-        target = ref.num_timesteps + total_timesteps
+        before = 0.0
+        if checkpoint is not None:
+            checkpoint.attach(self)
+        if checkpoint is not None and checkpoint.exists():
+            target, episodes, before = checkpoint.restore(self, checkpoint.load())
+        else:
+            if reset_num_timesteps or ref._last_obs is None:
+                for m in self.models:
+                    m.num_timesteps, m._episode_num, m._n_updates = 0, 0, 0
+                self._reset()
+            target = ref.num_timesteps + total_timesteps
+            episodes: list[Episodes] = [[] for _ in range(self.K)]
         buffer = RolloutBuffer(ref.n_steps, self.flat_space, ref.action_space, device="cpu",
                                gamma=ref.gamma, gae_lambda=ref.gae_lambda, n_envs=self.K)
-        episodes: list[Episodes] = [[] for _ in range(self.K)]
         t0 = time.perf_counter()
         with _flush_denormal():
             while ref.num_timesteps < target:
@@ -385,7 +393,9 @@ class Population:
                 self.train_on(Rollout.of(buffer))
                 if progress is not None:
                     progress(ref.num_timesteps)
-        seconds = time.perf_counter() - t0
+                if checkpoint is not None and checkpoint.due() and ref.num_timesteps < target:
+                    checkpoint.save(self, target, episodes, before + time.perf_counter() - t0)
+        seconds = before + time.perf_counter() - t0
         self.export()
         return episodes, seconds
 

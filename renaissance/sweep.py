@@ -17,6 +17,7 @@ have finished; every finished job stays on disk for the next run.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import multiprocessing as mp
 import re
@@ -239,15 +240,28 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     return [u for group in groups for u in split_evenly(group, parts(group), MIN_POPULATION)]
 
 
-def execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
-    """Run a unit's jobs from their inputs alone (no filesystem): SB3's loop for a single job of
-    an "sb3" task, else the population trainer over all of them in lockstep (with a ballast
-    twin for a job alone, see ``MIN_POPULATION``), on one torch thread as ``execute``."""
+def checkpoint_path(unit: Unit) -> Path:
+    """Where a population unit keeps its checkpoint (``renaissance.checkpoints``): under
+    ``<data>/checkpoints/`` (ignored by git), named by the unit's jobs, so that a rerun of the same
+    pending jobs finds it and any other unit does not."""
+    task, scale = unit[0].task, unit[0].scale
+    name = hashlib.sha256("\n".join(map(str, unit)).encode()).hexdigest()[:16]
+    return cache.data_dir() / "checkpoints" / task.name / scale / task.key() / f"{name}.pt"
+
+
+def execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
+                 checkpoint: str | None = None) -> list[tuple[dict[str, Any], Artifact]]:
+    """Run a unit's jobs from their inputs alone: SB3's loop for a single job of an "sb3" task,
+    else the population trainer over all of them in lockstep (with a ballast twin for a job
+    alone, see ``MIN_POPULATION``), on one torch thread as ``execute``. ``checkpoint``: a file
+    path where a population saves its state every few rollouts and resumes from (the one
+    filesystem access a unit makes; None on a cluster without a shared filesystem)."""
     with one_thread():
-        return _execute_unit(unit, inputs)
+        return _execute_unit(unit, inputs, checkpoint)
 
 
-def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple[dict[str, Any], Artifact]]:
+def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
+                  checkpoint: str | None = None) -> list[tuple[dict[str, Any], Artifact]]:
     if unit[0].task.trainer == "sb3":
         return [execute(j, inp) for j, inp in zip(unit, inputs)]
     from .population import Population
@@ -261,7 +275,10 @@ def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None]) -> list[tuple
         raise ValueError(f"a population trains every agent for the same steps, got {sorted(steps)}")
     steps = steps.pop()
     agents = starts + ballast
-    episodes, seconds = Population([s.model for s in agents], seeds=[s.seed for s in agents]).learn(steps)
+    from .checkpoints import Checkpoint
+
+    saved = None if checkpoint is None else Checkpoint(checkpoint)
+    episodes, seconds = Population([s.model for s in agents], seeds=[s.seed for s in agents]).learn(steps, checkpoint=saved)
     record = {"trainer": "population", "population_size": len(agents), "seconds": seconds,
               "steps_per_second": steps / seconds, "population_steps_per_second": len(agents) * steps / seconds,
               "unit": [str(j) for j in unit], "ballast": len(ballast)}
@@ -314,6 +331,8 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                 f"define it in an importable module to use {max_workers} worker processes")
         executor = InlineExecutor()
     own = executor is None
+    # a local pool or this process share the filesystem: populations checkpoint (a Dask cluster may not)
+    keeps_checkpoints = (own or isinstance(executor, InlineExecutor)) and task.trainer == "population"
 
     def new_pool() -> Executor:
         return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=worker_init)
@@ -344,16 +363,19 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                 ready = []
             broken = False
             for u in ready[: max(0, max_workers - len(running))]:
+                saved = checkpoint_path(u) if keeps_checkpoints else None
                 try:
-                    running[executor.submit(execute_unit, u, [inputs_of(j) for j in u])] = u
+                    running[executor.submit(execute_unit, u, [inputs_of(j) for j in u],
+                                            None if saved is None else str(saved))] = u
                 except BrokenProcessPool:  # a worker died since the last wait: rebuild below
                     if not own:
                         raise
                     broken = True
                     break
                 pending.remove(u)
-                if log:  # what is in flight: an interruption loses these jobs, and only these
-                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} started "
+                if log:  # what is in flight: an interruption loses these jobs' work since their last checkpoint
+                    resumed = " from its checkpoint" if saved is not None and saved.exists() else ""
+                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} started{resumed} "
                         f"({len(u)} {'job' if len(u) == 1 else 'jobs'})")
             if not running and not broken:
                 break  # only units blocked by failures remain
@@ -379,6 +401,8 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                     if not j.done:  # a rerun unit: keep what had finished before
                         store(j, result, artifact)
                         bar.update(1)
+                if keeps_checkpoints:
+                    checkpoint_path(u).unlink(missing_ok=True)  # its results are stored: nothing to resume
                 bar.set_postfix_str(f"{len(u)} jobs done")
                 if log:
                     log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} done "

@@ -17,7 +17,7 @@ LAYERS = (
     {"mnist"},
     {"policies", "episodes"},
     {"protocol", "population"},
-    {"tasks", "summaries", "render", "executors"},
+    {"tasks", "summaries", "render", "executors", "checkpoints"},
     {"sweep", "bench"},
     {"kinematics", "oneshot", "report"},
     {"section", "claim"},

@@ -463,3 +463,21 @@ def test_a_population_cap_bounds_every_unit_and_covers_every_pending_job(results
     assert sorted(map(str, (j for u in capped for j in u))) == sorted(map(str, (j for u in free for j in u)))
     with pytest.raises(ValueError, match="max_population must be at least 2"):
         sweep.sweep_units(task, "test", max_population=1)
+
+
+def test_a_population_sweep_checkpoints_its_units_and_leaves_no_checkpoint_behind(results_root, monkeypatch):
+    from renaissance import checkpoints
+
+    saved = []
+    real = checkpoints.Checkpoint.save
+    monkeypatch.setattr(checkpoints, "EVERY", 1)
+    monkeypatch.setattr(checkpoints.Checkpoint, "save", lambda self, *a: (saved.append(self.path), real(self, *a)))
+    task = dataclasses.replace(TINY, trainer="population", parent_steps=256, retrain_steps=256)
+    with ThreadPoolExecutor(1) as ex:  # not our pool: no checkpoints
+        sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
+    assert saved == []
+    for j in sweep.sweep_jobs(task, "test"):
+        (j.dir / "result.json").unlink()
+    sweep.run_sweep(task, "test", executor=sweep.InlineExecutor(), max_workers=1, progress=False)
+    assert saved and all(p.is_relative_to(results_root / "checkpoints") for p in saved)
+    assert not list((results_root / "checkpoints").rglob("*.pt"))  # each removed once its unit was stored

@@ -1,0 +1,85 @@
+"""Population checkpoints: a unit killed mid-training (SIGKILL) resumes from its last checkpoint and
+ends bitwise where an uninterrupted unit ends; a replayed simulator lands where it stood."""
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+import torch
+
+from renaissance import tasks
+from renaissance.checkpoints import Checkpoint
+from renaissance.population import Population
+from renaissance.protocol import start_job
+from renaissance.training import GLOBAL_RNG_LOCK, PPOConfig
+
+STEPS = 64 * 30
+TINY = dataclasses.replace(tasks.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
+                           curve_every=64, seeds=(0,), trainer="population",
+                           ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
+NORMALIZED = dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, normalize_obs=True))
+
+
+def population(task):
+    with GLOBAL_RNG_LOCK:
+        starts = [start_job(task, 0, p) for p in ("parent 1", "parent 2")]
+    return Population([s.model for s in starts], seeds=[s.seed for s in starts])
+
+
+def final_state(pop, episodes):
+    return {"episodes": episodes, **{n: p.detach().clone() for n, p in pop.params.items()},
+            "adam": [v["exp_avg_sq"].clone() for v in pop.optimizer.state.values()],
+            "steps": [m.num_timesteps for m in pop.models]}
+
+
+def same(a, b):
+    assert a["episodes"] == b["episodes"] and a["steps"] == b["steps"]
+    for k in a:
+        if isinstance(a[k], torch.Tensor):
+            assert torch.equal(a[k], b[k]), k
+    assert all(torch.equal(x, y) for x, y in zip(a["adam"], b["adam"]))
+
+
+@pytest.mark.parametrize("task", [TINY, NORMALIZED], ids=["plain", "normalized"])
+def test_a_killed_unit_resumes_bitwise(task, tmp_path):
+    pop = population(task)
+    episodes, _ = pop.learn(STEPS)
+    uninterrupted = final_state(pop, episodes)
+
+    path = tmp_path / "unit.pt"
+    script = textwrap.dedent(f"""
+        import dataclasses, sys
+        sys.path.insert(0, {str(os.path.dirname(__file__))!r})
+        from test_checkpoints import TINY, NORMALIZED, STEPS, population
+        from renaissance.checkpoints import Checkpoint
+        population({'NORMALIZED' if task is NORMALIZED else 'TINY'}).learn(STEPS, checkpoint=Checkpoint({str(path)!r}, every=1))
+    """)
+    child = subprocess.Popen([sys.executable, "-c", script], env={**os.environ, "RENAISSANCE_PROGRESS": "0"})
+    try:
+        deadline = time.time() + 120
+        while not path.exists() and time.time() < deadline and child.poll() is None:
+            time.sleep(0.05)
+        time.sleep(0.3)  # a few rollouts on
+        assert child.poll() is None, "the unit finished before it could be killed: raise STEPS"
+        os.kill(child.pid, signal.SIGKILL)
+        child.wait()
+    finally:
+        if child.poll() is None:
+            child.kill()
+    saved = torch.load(path, weights_only=False)
+    done = saved["agents"][0]["num_timesteps"]
+    assert 0 < done < STEPS, done  # killed mid-training, with a checkpoint behind it
+
+    resumed = population(task)
+    episodes, _ = resumed.learn(STEPS, checkpoint=Checkpoint(path, every=1))
+    same(final_state(resumed, episodes), uninterrupted)
+
+
+def test_a_checkpoint_interval_is_at_least_one_rollout(tmp_path):
+    with pytest.raises(ValueError, match="at least one rollout"):
+        Checkpoint(tmp_path / "x.pt", every=0)
