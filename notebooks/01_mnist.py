@@ -218,6 +218,16 @@ Markdown(claims.summary(scored))
 Markdown(claims.reading(scored))
 
 # %% [markdown]
+# ## The confirmatory run
+# The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+
+# %%
+from renaissance import answer
+from renaissance.report import FullTable
+
+FullTable(answer.beside_pilot("MNIST", SCALE))
+
+# %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table II)*: our parents are more accurate than the paper's and their test loss is
@@ -272,6 +282,6 @@ FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results, config), claims
 #   the paper's 8-10 % but still below them, and accuracies a few tenths of a percent lower. Its
 #   parents are as accurate as ours on their own tasks.
 # - It changes no verdict. Under both protocols the arms end within a few tenths of a percent of
-#   each other, the fused model is not decidedly ahead of the retrained parents (Table III is
-#   inconclusive under both), and every arm meets the speed thresholds by epoch 2. The paper's
+#   each other, the fused model is not decidedly ahead of the retrained parents (the verdicts
+#   above), and every arm meets the speed thresholds by epoch 2. The paper's
 #   Table III ranking does not come from the training set-up its notebook shows.

@@ -201,6 +201,16 @@ Markdown(claims.summary(scored))
 Markdown(claims.reading(scored))
 
 # %% [markdown]
+# ## The confirmatory run
+# The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+
+# %%
+from renaissance import answer
+from renaissance.report import FullTable
+
+FullTable(answer.beside_pilot("HalfCheetah", SCALE))
+
+# %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
 #
 # - *Parents (Table IV)*: parent 1 (thighs and shins at 4/3 of stock, feet at 2/3) learns to run

@@ -236,10 +236,11 @@ claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in c
 # they win).
 #
 # - *What five seeds decide.* Under the intersection-union rule, with Holm over each section's
-#   primary family, the pilot decides the rows the sentences at the top count. Most decisions are
-#   not the paper's claims reproduced but its margins ruled out: where our returns are on the
-#   paper's scale, the data reject the gaps its Table V prints between the fused agent and its
-#   rivals, even where they cannot order the arms.
+#   primary family, the pilot decides the rows the sentences at the top count, and says of what
+#   kind each decision is. Besides the paper's claims reproduced or contradicted, two kinds its
+#   text does not consider: its own margins ruled out (where our returns are on the paper's scale,
+#   the data reject the gaps its Table V prints between the fused agent and its rivals, even
+#   where they cannot order the arms), and arms equivalent within a practical margin.
 # - *Not testable is not undecided.* Where the fused arm is naive averaging throughout (the
 #   paper's protocol on HalfCheetah), OT against naive averaging is not testable: no number of
 #   seeds orders an arm against itself.

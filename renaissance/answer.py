@@ -129,6 +129,36 @@ def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[
     return pd.DataFrame(rows)
 
 
+def beside_pilot(section: str, scale: str = "full") -> "pd.DataFrame":
+    """A section's primary claims: the pilot's verdict (seeds 0-4) beside the confirmatory run's
+    (the plan's fresh seeds, scored alone), under both protocols; "pending (k of n)" while the
+    planned seeds are not all finished, with the verdict the finished ones give so far."""
+    import pandas as pd
+
+    from . import preregistration
+
+    plan = preregistration.read()
+    rows: dict[int, dict[str, str]] = {}
+    for protocol, label in (("ours", "ours"), ("published", "as published")):
+        config = preregistration.config_of(section, protocol, scale)
+        results = preregistration.load(section, config, scale)
+        pilot = preregistration.score(section, config, results) if len(results) else []
+        planned = preregistration.planned_seeds(plan, section, protocol)
+        confirmed, missing = preregistration.confirmatory(section, protocol, plan, scale)
+        for c in pilot:
+            if c.primary:
+                rows.setdefault(c.primary, {"claim": f"({c.primary}) {c.claim}"})[f"pilot, {label}"] = f"{c.verdict} ({c.seeds})"
+        for c in confirmed:
+            if c.primary:
+                done = len(planned) - len(missing)
+                rows.setdefault(c.primary, {"claim": f"({c.primary}) {c.claim}"})[f"confirmatory, {label}"] = (
+                    f"{c.verdict} ({c.seeds})" if not missing else f"pending ({done} of {len(planned)}): {c.verdict} so far")
+        for number in rows:
+            rows[number].setdefault(f"confirmatory, {label}", f"pending (0 of {len(planned)})" if not confirmed
+                                    else "—")
+    return pd.DataFrame([rows[k] for k in sorted(rows)])
+
+
 def reading(frame: "pd.DataFrame") -> str:
     """The one-screen table in sentences: per primary claim, how many sections reproduce it, and
     which, under each protocol (Markdown). Every count is counted here."""
@@ -149,4 +179,4 @@ def reading(frame: "pd.DataFrame") -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RECONSTRUCTED", "binding", "differing_fields", "margins", "one_screen", "reading", "why"]
+__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "differing_fields", "margins", "one_screen", "reading", "why"]
