@@ -49,10 +49,35 @@ def needs_this_process(task: TaskConfig) -> str | None:
     return None
 
 
-def worker_init() -> None:
-    """A pool worker trains on one core: the pool provides the parallelism."""
+def registration_of(env_id: str) -> dict | None:
+    """What a spawned worker needs to make ``env_id`` as the driver does: its registry entry, to
+    register there too (an id registered in the user's own module, which a worker never imports).
+    None for the project's envs (a worker imports them), a ``module:id`` spelling (gymnasium
+    imports the module), or an id not registered."""
+    import gymnasium as gym
+
+    import renaissance.envs  # noqa: F401
+
+    if ":" in env_id or env_id not in gym.registry or env_id.startswith("renaissance/"):
+        return None
+    spec = gym.registry[env_id]
+    return {"id": spec.id, "entry_point": spec.entry_point, "kwargs": dict(spec.kwargs),
+            "max_episode_steps": spec.max_episode_steps, "reward_threshold": spec.reward_threshold,
+            "nondeterministic": spec.nondeterministic, "order_enforce": spec.order_enforce,
+            "disable_env_checker": spec.disable_env_checker}
+
+
+def worker_init(registrations: tuple[dict, ...] = ()) -> None:
+    """A pool worker trains on one core (the pool provides the parallelism), and knows the envs
+    the driver registered (``registration_of``)."""
     torch.set_num_threads(1)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if registrations:
+        import gymnasium as gym
+
+        for r in registrations:
+            if r["id"] not in gym.registry:
+                gym.register(**r)
 
 
 @contextlib.contextmanager

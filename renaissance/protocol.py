@@ -143,6 +143,7 @@ class TaskConfig:
     ``model_one.learn`` again on the same model)"""
 
     def __post_init__(self) -> None:
+        _check_fields(self)
         # keyword arguments given as dicts (or lists) become the sorted tuples a cache key needs
         object.__setattr__(self, "parent_kwargs", tuple(_freeze(p) for p in self.parent_kwargs))
         object.__setattr__(self, "new_kwargs", _freeze(self.new_kwargs))
@@ -183,6 +184,52 @@ class TaskConfig:
             if d[name] == default:
                 d.pop(name)
         return cache.config_key(d)
+
+
+def _is_int(x: Any) -> bool:
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def _check_fields(task: "TaskConfig") -> None:
+    """Every field's type and range, before anything is computed: one ``ValueError`` naming the
+    field, what it expects and what it got."""
+    def bad(field_name: str, expected: str, got: Any) -> ValueError:
+        return ValueError(f"TaskConfig.{field_name} must be {expected}, got {got!r} ({type(got).__name__})")
+
+    for name in ("name", "env_id"):
+        if not isinstance(getattr(task, name), str) or not getattr(task, name):
+            raise bad(name, "a non-empty string", getattr(task, name))
+    for name in ("parent_steps", "retrain_steps", "eval_episodes", "curve_every"):
+        if not _is_int(getattr(task, name)) or getattr(task, name) < 1:
+            raise bad(name, "a positive int (e.g. 500_000)", getattr(task, name))
+    if task.threshold is not None and not (_is_number(task.threshold) and np.isfinite(task.threshold)):
+        raise bad("threshold", "None or a finite number (e.g. -900.0)", task.threshold)
+    if task.equivalence_margin is not None and not (_is_number(task.equivalence_margin) and task.equivalence_margin > 0):
+        raise bad("equivalence_margin", "None or a positive number", task.equivalence_margin)
+    seeds = task.seeds
+    if (not isinstance(seeds, (tuple, list)) or not seeds or not all(_is_int(x) and x >= 0 for x in seeds)
+            or len(set(seeds)) != len(seeds)):
+        raise bad("seeds", "a non-empty sequence of distinct non-negative ints (e.g. (0, 1, 2))", seeds)
+    object.__setattr__(task, "seeds", tuple(int(x) for x in seeds))
+    if not isinstance(task.parent_kwargs, (tuple, list)):
+        raise bad("parent_kwargs", "a sequence of each parent's keyword arguments (dicts)", task.parent_kwargs)
+    for k, p in enumerate(task.parent_kwargs, start=1):
+        if not isinstance(p, (dict, tuple, list)):
+            raise ValueError(f"TaskConfig.parent_kwargs: parent {k}'s keyword arguments must be a dict (e.g. "
+                             f"{{'mass': {p!r}}}), got {p!r} ({type(p).__name__})")
+    if not isinstance(task.new_kwargs, (dict, tuple, list)):
+        raise bad("new_kwargs", "a dict of the new domain's keyword arguments", task.new_kwargs)
+    from .training import PPOConfig
+
+    if not isinstance(task.ppo, PPOConfig):
+        raise bad("ppo", "a PPOConfig", task.ppo)
+    if not isinstance(task.extra_arms, (tuple, list)):
+        raise bad("extra_arms", "a sequence of arm names", task.extra_arms)
+    object.__setattr__(task, "extra_arms", tuple(task.extra_arms))
 
 
 def _freeze(value: Any) -> Any:

@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from .scale import SCALES
 from . import cache, paper, summaries, sweep, tasks
 from .fusion import neurons_moved
 from .episodes import evaluate
@@ -41,6 +42,7 @@ PAPER_ARM_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "ori
 def run(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> summaries.Results:
     """The sweep's finished seeds: trains what is missing first (``sweep.run_sweep``), or with
     ``train_missing=False`` only reads what is on disk; prints how many seeds it has."""
+    sweep.check_before_compute(config, scale, SCALES)  # before any folder, pool or training
     results = sweep.run_sweep(config, scale, **sweep_options) if train_missing else sweep.load_results(config, scale)
     if not results:
         raise RuntimeError(f"{config.name} ({scale}): no finished seed to show under "

@@ -30,7 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from . import cache, protocol
-from .executors import InlineExecutor, dask_executor, needs_this_process, worker_init
+from .executors import InlineExecutor, dask_executor, needs_this_process, registration_of, worker_init
+from .scale import SCALES
 from .progress import progress_bar
 from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
 from .training import GLOBAL_RNG_LOCK, one_thread
@@ -293,6 +294,30 @@ def _needs(unit: Unit) -> set[Job]:
     return {p for j in unit for p in j.needs} - set(unit)
 
 
+def check_before_compute(task: TaskConfig, scale: str, scales: Sequence[str] | None = None) -> None:
+    """What would fail later, failing now, before any folder or process exists: the scale (one of
+    ``scales`` where given; else any plain folder name, as the tests' scratch scales), and each
+    variant's env made once with its keyword arguments in this process. One ``ValueError`` naming
+    the variant and what to do."""
+    if scales is not None and scale not in scales:
+        raise ValueError(f"unknown scale {scale!r}: expected one of {tuple(scales)}")
+    if not isinstance(scale, str) or not re.fullmatch(r"[a-z][a-z0-9_-]*", scale):
+        raise ValueError(f"a scale is a plain lowercase name (a results folder), got {scale!r}")
+    if not isinstance(task, TaskConfig):
+        raise ValueError(f"a sweep takes a TaskConfig, got {type(task).__name__}")
+    for where, kwargs in task.domains().items():
+        try:
+            env = protocol.make_env(task.env_id, kwargs)
+        except Exception as e:  # gymnasium's and the env's own errors alike
+            hint = ""
+            if "not found" in str(e) or "doesn't exist" in str(e):
+                hint = (f"; register {task.env_id!r} in an importable module before the sweep, or spell it "
+                        f"'your_module:{task.env_id.split(':')[-1]}' so that gymnasium imports that module")
+            raise ValueError(f"{task.name}, {where}: gym.make({task.env_id!r}, **{kwargs}) fails: "
+                             f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}{hint}") from None
+        env.close()
+
+
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
               progress: bool = True, log: Callable[[str], None] | None = None,
               parents_only: bool = False, max_population: int | None = None) -> dict[int, dict[str, dict[str, Any]]]:
@@ -319,6 +344,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     """
     if max_workers < 1:
         raise ValueError(f"max_workers must be at least 1, got {max_workers}")
+    check_before_compute(task, scale)
     jobs = sweep_jobs(task, scale, parents_only)
     write_config(task, scale)
     pending = sweep_units(task, scale, max_workers, parents_only, max_population)
@@ -334,8 +360,11 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     # a local pool or this process share the filesystem: populations checkpoint (a Dask cluster may not)
     keeps_checkpoints = (own or isinstance(executor, InlineExecutor)) and task.trainer == "population"
 
+    registrations = tuple(r for r in [registration_of(task.env_id)] if r is not None)
+
     def new_pool() -> Executor:
-        return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=worker_init)
+        return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn"), initializer=worker_init,
+                                   initargs=(registrations,))
 
     if own and pending:
         executor = new_pool()

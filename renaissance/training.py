@@ -66,6 +66,35 @@ class PPOConfig:
     normalize_obs: bool = False
     """train under VecNormalize (observations only). Off: SB3 defaults, as the author's notebook"""
 
+    def __post_init__(self) -> None:
+        def bad(name: str, expected: str) -> ValueError:
+            got = getattr(self, name)
+            return ValueError(f"PPOConfig.{name} must be {expected}, got {got!r} ({type(got).__name__})")
+
+        def number(x: Any) -> bool:
+            return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+        for name in ("n_steps", "batch_size", "n_epochs"):
+            x = getattr(self, name)
+            if not isinstance(x, int) or isinstance(x, bool) or x < 1:
+                raise bad(name, "a positive int")
+        if self.n_steps < 2:
+            raise bad("n_steps", "at least 2 (SB3 normalises advantages over a rollout)")
+        for name in ("learning_rate", "clip_range", "max_grad_norm"):
+            if not number(getattr(self, name)) or not getattr(self, name) > 0:
+                raise bad(name, "a positive number")
+        for name in ("gamma", "gae_lambda"):
+            if not number(getattr(self, name)) or not 0 <= getattr(self, name) <= 1:
+                raise bad(name, "a number in [0, 1]")
+        for name in ("ent_coef", "vf_coef"):
+            if not number(getattr(self, name)) or getattr(self, name) < 0:
+                raise bad(name, "a non-negative number")
+        if not isinstance(self.net_arch, (tuple, list)) or not all(isinstance(w, int) and w > 0 for w in self.net_arch):
+            raise bad("net_arch", "a sequence of positive layer widths, e.g. (64, 64)")
+        object.__setattr__(self, "net_arch", tuple(self.net_arch))
+        if not isinstance(self.normalize_obs, bool):
+            raise bad("normalize_obs", "True or False")
+
     def kwargs(self) -> dict[str, Any]:
         """Keyword arguments of ``stable_baselines3.PPO`` (everything but the policy and env)."""
         d = dataclasses.asdict(self)

@@ -210,9 +210,13 @@ from gymnasium.envs.registration import register, registry
 
 class CrashEnv(PendulumEnv):
     def __init__(self, die=False, render_mode=None):
-        if die:
-            os._exit(3)  # the worker process dies, as on a segfault or an out-of-memory kill
         super().__init__(render_mode=render_mode)
+        self.die = die
+
+    def step(self, action):
+        if self.die:
+            os._exit(3)  # the worker process dies, as on a segfault in the physics or an out-of-memory kill
+        return super().step(action)
 
 
 if "Crash-v0" not in registry:
@@ -222,7 +226,7 @@ if "Crash-v0" not in registry:
 
 @pytest.fixture
 def crashing_task(tmp_path, monkeypatch):
-    """Parent 2's environment kills whatever process builds it; everything else is Pendulum."""
+    """Parent 2's environment kills whatever process steps it; everything else is Pendulum."""
     (tmp_path / "crashy_env.py").write_text(CRASHY)
     monkeypatch.syspath_prepend(str(tmp_path))  # spawned workers inherit the parent's sys.path
     monkeypatch.setenv("PYTHONPATH", str(tmp_path))  # and Dask's nannies the environment
@@ -305,7 +309,7 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     from renaissance.__main__ import main
 
     seen = []
-    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only: seen.append(config) or {})
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only, max_population=None: seen.append(config) or {})
     assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
                  "--extra-arm", "activations-OT"]) == 0
     assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
@@ -331,7 +335,7 @@ def test_parents_only_trains_the_parents_and_a_later_sweep_the_arms_from_them(re
     assert all(mtimes(task, "test")[n] == t for n, t in before.items())  # the parents did not train again
 
     seen = []
-    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only:
+    monkeypatch.setattr(sweep, "run_sweep", lambda config, scale, max_workers, log, parents_only, max_population=None:
                         seen.append(parents_only) or {0: {}})
     assert main(["sweep", "reacher", "--scale", "smoke", "--parents-only"]) == 0
     assert seen == [True] and "1/1 seeds with both parents" in capsys.readouterr().out
@@ -375,7 +379,8 @@ def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results
         torch.set_num_threads(threads)
     assert set(results[0]) == set(PARENTS + ARMS)
     broken = dataclasses.replace(TINY, name="broken", parent_kwargs=((("quadrants", (5,)),), (("quadrants", (2,)),)))
-    with pytest.raises(sweep.SweepError, match="broken seed 0 parent 1: ValueError: quadrants must be distinct"):
+    # a bad variant fails before any job, naming the variant (it used to fail inside its job)
+    with pytest.raises(ValueError, match=r"broken, parent 1: gym.make\(.*quadrants must be distinct"):
         sweep.run_sweep(broken, "smoke", progress=False)
 
 
@@ -481,3 +486,41 @@ def test_a_population_sweep_checkpoints_its_units_and_leaves_no_checkpoint_behin
     sweep.run_sweep(task, "test", executor=sweep.InlineExecutor(), max_workers=1, progress=False)
     assert saved and all(p.is_relative_to(results_root / "checkpoints") for p in saved)
     assert not list((results_root / "checkpoints").rglob("*.pt"))  # each removed once its unit was stored
+
+
+def test_an_env_registered_in_ones_own_module_trains_in_worker_processes(results_root):
+    """The id is registered in this process only (tests/own_envs.py): the pool's workers get its
+    registration from the driver, and train (no 'Namespace own not found' in every worker)."""
+    import own_envs  # noqa: F401  (registers own/Pendulum-v0 here, and only here)
+
+    task = protocol.TaskConfig(name="own-pendulum", env_id="own/Pendulum-v0", parent_kwargs=({"g": 9.0}, {"g": 11.0}),
+                               new_kwargs={"g": 10.0}, parent_steps=128, retrain_steps=128, eval_episodes=1,
+                               curve_every=64, seeds=(0,), ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
+    assert sweep.registration_of("own/Pendulum-v0")["entry_point"].endswith("PendulumEnv")
+    assert sweep.registration_of("renaissance/ReacherQuadrants-v0") is None
+    results = sweep.run_sweep(task, "test", max_workers=2, progress=False)
+    assert set(results[0]) == set(PARENTS + ARMS)
+
+
+def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
+    with pytest.raises(ValueError, match="TaskConfig.threshold must be None or a finite number"):
+        dataclasses.replace(TINY, threshold="-900")
+    with pytest.raises(ValueError, match=r"TaskConfig.parent_steps must be a positive int .* got 4000.0 \(float\)"):
+        dataclasses.replace(TINY, parent_steps=4e3)
+    with pytest.raises(ValueError, match="TaskConfig.seeds must be a non-empty sequence"):
+        dataclasses.replace(TINY, seeds=3)
+    with pytest.raises(ValueError, match="parent 1's keyword arguments must be a dict"):
+        dataclasses.replace(TINY, parent_kwargs=[6.0, 10.0])
+    with pytest.raises(ValueError, match="PPOConfig.gamma must be a number in"):
+        PPOConfig(gamma=1.5)
+    from renaissance import section
+
+    with pytest.raises(ValueError, match="unknown scale 'medium'"):
+        section.run(TINY, "medium")
+    typo = dataclasses.replace(TINY, new_kwargs=(("quadrantz", (1,)),))
+    with pytest.raises(ValueError, match=r"reacher, new domain: gym.make\(.*unexpected keyword argument 'quadrantz'"):
+        sweep.run_sweep(typo, "test")
+    unknown = dataclasses.replace(TINY, env_id="nowhere/Env-v0")
+    with pytest.raises(ValueError, match="register 'nowhere/Env-v0' in an importable module"):
+        sweep.run_sweep(unknown, "test")
+    assert not (results_root / "results").exists()  # no folder was made
