@@ -118,6 +118,10 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: every finished job is cached, and population units keep their last checkpoint; "
+              "run the same command again to resume", file=sys.stderr)
+        return 2
     return 0
 
 

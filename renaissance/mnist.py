@@ -22,6 +22,7 @@ import torch
 from torch import nn
 
 from . import cache
+from .docfields import document_fields
 from .fusion import fuse
 from .mnist_data import (  # noqa: F401  (re-exported: renaissance.mnist is the section's one import)
     ARRAYS_SHA256, NO, PICKLE_MEMBER, PICKLE_SHA256, PIXELS, WHEEL, WHEEL_SHA256, YES,
@@ -175,6 +176,8 @@ class MnistConfig:
             if getattr(self, name) not in choices:
                 raise ValueError(f"{name} must be one of {sorted(choices)}, got {getattr(self, name)!r}")
 
+
+document_fields(MnistConfig)
 
 MNIST_PROTOCOL_DEFAULTS = {"optimizer": "adam", "activation": "relu", "pixels": "unit", "drop_other_digit": False,
                            "fusion": "ours"}

@@ -29,6 +29,7 @@ import torch
 from stable_baselines3 import PPO
 
 from . import cache
+from .docfields import document_fields
 from .episodes import (Step, evaluate, evaluate_episodes, make_env, make_vec_env,  # noqa: F401  (re-exported)
                        normalize_obs, play_episode, rollout_observations)
 from .policies import ObsStats, actor_transport_maps, fresh_optimizer, fuse_policies
@@ -230,6 +231,9 @@ def _check_fields(task: "TaskConfig") -> None:
     if not isinstance(task.extra_arms, (tuple, list)):
         raise bad("extra_arms", "a sequence of arm names", task.extra_arms)
     object.__setattr__(task, "extra_arms", tuple(task.extra_arms))
+
+
+document_fields(TaskConfig)
 
 
 def _freeze(value: Any) -> Any:

@@ -20,6 +20,7 @@ import dataclasses
 import hashlib
 import json
 import multiprocessing as mp
+import os
 import re
 import time
 from collections.abc import Callable, Sequence
@@ -294,6 +295,20 @@ def _needs(unit: Unit) -> set[Job]:
     return {p for j in unit for p in j.needs} - set(unit)
 
 
+def check_writable(root: Path) -> None:
+    """``root`` is a folder this process can write into, or can be made as one (nothing is made here)."""
+    root = Path(root)
+    probe = root
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is a file, not a folder "
+                         "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder)")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is not writable "
+                         "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder you can write)")
+
+
 def check_before_compute(task: TaskConfig, scale: str, scales: Sequence[str] | None = None) -> None:
     """What would fail later, failing now, before any folder or process exists: the scale (one of
     ``scales`` where given; else any plain folder name, as the tests' scratch scales), and each
@@ -305,6 +320,7 @@ def check_before_compute(task: TaskConfig, scale: str, scales: Sequence[str] | N
         raise ValueError(f"a scale is a plain lowercase name (a results folder), got {scale!r}")
     if not isinstance(task, TaskConfig):
         raise ValueError(f"a sweep takes a TaskConfig, got {type(task).__name__}")
+    check_writable(cache.task_root(task.name))
     for where, kwargs in task.domains().items():
         try:
             env = protocol.make_env(task.env_id, kwargs)

@@ -7,6 +7,7 @@ from collections.abc import Callable, Collection
 from typing import Any, ClassVar
 
 from . import paper
+from .docfields import document_fields
 from .protocol import TaskConfig
 from .training import PPOConfig
 
@@ -102,6 +103,9 @@ class HalfCheetahConfig(TaskConfig):
 
 
 
+for _cls in (ReacherConfig, Walker2dConfig, HalfCheetahConfig):
+    document_fields(_cls)
+
 #: A milder reading, for a sensitivity run (issue 16). The paper's Table IV puts its parent 2 (weak
 #: thighs and shins) at 2013.14 +/- 8.02, 89 % of its parent 1's 2258.43 and near its stock-robot new
 #: agent's 2244.47 (Table V): the paper's parent-2 robot ran nearly as well as the stock one. Under our
@@ -150,6 +154,9 @@ class FetchReachConfig(TaskConfig):
     """deviation: PRACTICAL_SHARE of the paper's -5.05 is 0.25, on the paper's dense scale. Under the
     sparse reward a return counts the steps away from the goal, so the margin is one step in 50 an
     episode (2 % of it); the as-published protocol's dense reward takes 0.25 (PUBLISHED_ANALYSIS)"""
+
+
+document_fields(FetchReachConfig)
 
 
 # ---------------------------------------------------------------------------

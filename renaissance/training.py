@@ -33,6 +33,8 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 
+from .docfields import document_fields
+
 
 @dataclass(frozen=True)
 class PPOConfig:
@@ -101,6 +103,9 @@ class PPOConfig:
         arch = list(d.pop("net_arch"))
         d.pop("normalize_obs")
         return {**d, "policy_kwargs": {"net_arch": {"pi": arch, "vf": arch}}}
+
+
+document_fields(PPOConfig)
 
 
 def new_ppo(config: PPOConfig, env: Any, seed: int | None, policy: str | None = None) -> PPO:

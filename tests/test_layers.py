@@ -12,6 +12,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "renaissance"
 #: ``population`` train; sweeps, summaries, renders and tasks use them; claims and the command
 #: line come last.
 LAYERS = (
+    {"docfields"},
     {"fusion", "cache", "progress", "scale", "paper", "verdicts", "power", "training"},
     {"observations", "mnist_data", "figures"},
     {"mnist"},

@@ -1,6 +1,7 @@
 """Sweeps: tiny protocols end to end, resuming, failures, the process pool and Dask agreeing."""
 import dataclasses
 import json
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -524,3 +525,34 @@ def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
     with pytest.raises(ValueError, match="register 'nowhere/Env-v0' in an importable module"):
         sweep.run_sweep(unknown, "test")
     assert not (results_root / "results").exists()  # no folder was made
+
+
+def test_a_results_root_that_cannot_be_written_is_one_line_and_exit_code_2(tmp_path, monkeypatch, capsys):
+    from renaissance.__main__ import main
+
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    monkeypatch.setenv("RENAISSANCE_DATA", str(afile))
+    assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is a file, not a folder" in err[0]
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    monkeypatch.setenv("RENAISSANCE_DATA", str(locked / "data"))
+    # this machine's tests run as root, whom permissions do not stop: the check asks os.access
+    monkeypatch.setattr(sweep.os, "access", lambda path, mode: os.fspath(path) != os.fspath(locked))
+    assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is not writable" in err[0] and not (locked / "data").exists()
+
+
+def test_ctrl_c_says_what_is_kept_and_how_to_resume(monkeypatch, capsys):
+    from renaissance.__main__ import main
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep, "run_sweep", interrupted)
+    assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "run the same command again to resume" in err[0]

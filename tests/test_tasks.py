@@ -91,3 +91,15 @@ def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, m
     finally:
         del tasks.TASKS["mine-registered"]
     del sys.modules["my_tasks"]
+
+
+def test_help_shows_every_fields_docstring():
+    from renaissance.protocol import TaskConfig
+    from renaissance.training import PPOConfig
+
+    for cls in (TaskConfig, PPOConfig, tasks.ReacherConfig, tasks.FetchReachConfig):
+        doc = cls.__doc__
+        assert "Fields:" in doc
+    assert "parent_steps = 500000\n        PPO steps per parent (paper: 500k)" in TaskConfig.__doc__
+    assert "equivalence_margin" in tasks.FetchReachConfig.__doc__ and "one step in 50" in tasks.FetchReachConfig.__doc__
+    assert "n_steps = 2048\n        environment steps per rollout" in PPOConfig.__doc__
