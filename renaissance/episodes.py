@@ -70,19 +70,48 @@ def play_episode(env: gym.Env, model: PPO, seed: int, stats: ObsStats | None = N
         obs = next_obs
 
 
+def _torso_x(env: gym.Env) -> float | None:
+    """The walker's torso position along the track (pybullet's walkers), else None."""
+    robot = getattr(env.unwrapped, "robot", None)
+    xyz = getattr(robot, "body_xyz", None)
+    return None if xyz is None else float(xyz[0])
+
+
 def evaluate_episodes(model: PPO, env_id: str, env_kwargs: dict[str, Any], episodes: int, seed: int,
-                      stats: ObsStats | None = None) -> tuple[list[float], list[float] | None]:
+                      stats: ObsStats | None = None, behaviour: list[dict[str, Any]] | None = None
+                      ) -> tuple[list[float], list[float] | None]:
     """Returns of ``episodes`` deterministic episodes (episode ``k`` is reset with ``seed + k``), and
-    each episode's final ``info["is_success"]`` where the env reports one (FetchReach), else None."""
+    each episode's final ``info["is_success"]`` where the env reports one (FetchReach), else None.
+
+    ``behaviour``: a list that gets, per episode, what the body did beside the return (it changes no
+    number): ``steps``, ``terminated`` (the simulator ended it early), ``positive reward steps``
+    (Reacher: steps at the target), and where the env has them ``metres`` (a walker's torso travel
+    along the track) and ``success steps`` (steps with ``info["is_success"]``)."""
     env = make_env(env_id, env_kwargs)
     returns, successes = [], []
     for k in range(episodes):
-        total, info = 0.0, {}
-        for step in play_episode(env, model, seed + k, stats):
-            total, info = total + step.reward, step.info
+        total, info, steps, positive, success_steps, terminated = 0.0, {}, 0, 0, 0, False
+        obs, _ = env.reset(seed=seed + k)  # play_episode's loop, with the torso read at the reset
+        x0 = _torso_x(env)
+        done = False
+        while not done:
+            action, _ = model.predict(normalize_obs(obs, stats), deterministic=True)
+            obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            total += float(reward)
+            steps += 1
+            positive += float(reward) > 0
+            success_steps += bool(info.get("is_success", False))
         returns.append(total)
         if "is_success" in info:
             successes.append(float(info["is_success"]))
+        if behaviour is not None:
+            row: dict[str, Any] = {"steps": steps, "terminated": bool(terminated), "positive reward steps": int(positive)}
+            if x0 is not None:
+                row["metres"] = _torso_x(env) - x0
+            if "is_success" in info:
+                row["success steps"] = int(success_steps)
+            behaviour.append(row)
     env.close()
     return returns, (successes if len(successes) == episodes else None)
 

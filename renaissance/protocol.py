@@ -256,12 +256,15 @@ def kw(pairs: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
 # ---------------------------------------------------------------------------
 
 def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs: tuple[dict[str, Any], int]) -> dict[str, Any]:
-    """``{name: returns}`` of each ``name=(env_kwargs, first seed)``, plus ``name_success`` where reported."""
+    """``{name: returns}`` of each ``name=(env_kwargs, first seed)``, plus ``name_success`` where
+    reported and ``name_behaviour``: per episode, what the body did (``evaluate_episodes``)."""
     out = {}
     for name, (env_kwargs, first) in runs.items():
-        out[name], success = evaluate_episodes(model, task.env_id, env_kwargs, task.eval_episodes, first, stats)
+        body: list[dict[str, Any]] = []
+        out[name], success = evaluate_episodes(model, task.env_id, env_kwargs, task.eval_episodes, first, stats, body)
         if success is not None:
             out[f"{name}_success"] = success
+        out[f"{name}_behaviour"] = body  # what the body did in each episode (renaissance.behaviour reads it)
     return out
 
 

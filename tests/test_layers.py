@@ -20,7 +20,7 @@ LAYERS = (
     {"protocol", "population"},
     {"tasks", "summaries", "render", "executors", "checkpoints"},
     {"sweep", "bench"},
-    {"kinematics", "oneshot", "report"},
+    {"kinematics", "oneshot", "report", "behaviour"},
     {"section", "claim"},
     {"claims"},
     {"preregistration"},
