@@ -1,0 +1,40 @@
+"""What the agents do: behaviour recorded beside the returns, without moving a number, and labelled by
+a stated rule."""
+import numpy as np
+
+from renaissance import behaviour, tasks
+from renaissance.episodes import evaluate_episodes, make_vec_env
+from renaissance.protocol import kw
+from renaissance.training import PPOConfig, new_ppo
+
+
+def test_recording_behaviour_moves_no_return_and_a_fall_is_a_fall():
+    task = tasks.task_config("walker2d", "smoke")
+    model = new_ppo(PPOConfig(n_steps=64), make_vec_env(task.env_id, kw(task.new_kwargs), 0, False), 0)
+    body = []
+    with_body, _ = evaluate_episodes(model, task.env_id, kw(task.new_kwargs), 2, 100, None, body)
+    without, _ = evaluate_episodes(model, task.env_id, kw(task.new_kwargs), 2, 100, None)
+    assert with_body == without and len(body) == 2
+    for b, r in zip(body, with_body):
+        row = behaviour.label(task, b, r)
+        assert set(row) >= {"metres", "velocity", "fell", "gait"}
+        # an untrained walker falls long before the time limit, and the simulator says so
+        assert b["steps"] < 1000 and row["fell"] and row["gait"] == "falls"
+        assert abs(row["metres"]) < behaviour.WALKS_METRES
+
+
+def test_gait_labels_follow_the_stated_threshold():
+    assert behaviour.gait(behaviour.WALKS_METRES, False) == "walks"
+    assert behaviour.gait(np.nextafter(behaviour.WALKS_METRES, 0), False) == "stands"
+    assert behaviour.gait(30.0, True) == "falls"  # a fall ends the episode, however far it got
+
+
+def test_the_table_counts_gaits_per_job_over_seeds():
+    walk = {"return": 1700.0, "steps": 1000, "metres": 17.0, "velocity": 1.03, "fell": False, "gait": "walks"}
+    stand = dict(walk, metres=0.4, gait="stands")
+    fall = dict(walk, steps=80, fell=True, gait="falls")
+    b = {0: {"fused": [stand, stand], "new": [walk, fall]}, 1: {"fused": [stand, walk], "new": [fall, fall]}}
+    t = behaviour.table(b)
+    assert t.loc["fused", "share that walk"] == 0.25 and t.loc["fused", "seeds with a walking episode"] == 1
+    assert t.loc["new", "share that fall"] == 0.75 and t.loc["new", "metres (max)"] == 17.0
+    assert list(behaviour.per_seed(b)["new"]) == [0.5, 0.0]
