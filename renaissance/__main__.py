@@ -208,8 +208,10 @@ def runs_command(args: argparse.Namespace) -> int:
         return 0
     width = max(len(r["task"]) for r in runs)
     for r in runs:
-        print(f"{r['task']:<{width}}  {r['scale']:<5}  {r['key']}  {r['seeds complete']} seeds complete, "
-              f"{r['jobs finished']} jobs finished  {r['folder']}")
+        seeds = f"{r['seeds complete']} seed{'' if r['seeds complete'] == 1 else 's'} complete"
+        jobs = f"{r['jobs finished']} job{'' if r['jobs finished'] == 1 else 's'} finished"
+        print(f"{r['task']:<{width}}  {r['scale']:<5}  {r['key']}  {seeds}, {jobs}  ({r['protocol']})  "
+              f"{cache.shown_path(r['folder'])}")
     return 0
 
 

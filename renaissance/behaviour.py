@@ -152,5 +152,47 @@ def per_seed(behaviour: dict[int, dict[str, list[dict[str, Any]]]], key: str = "
     return {n: np.array([np.mean([e[key] for e in s[n]]) for s in behaviour.values()]) for n in names}
 
 
-__all__ = ["GAITS", "LOCOMOTION", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
+def reading(behaviour: dict[int, dict[str, list[dict[str, Any]]]], verb: str = "walk") -> str:
+    """Per job, in words and counted here: how many of its episodes walk (run), stand and fall, in
+    how many seeds at least one walks, and the mean and largest torso travel (Markdown)."""
+    lines = []
+    for n, row in table(behaviour).iterrows():
+        if "share that walk" not in row:
+            continue
+        eps = int(row["episodes"])
+        k = {g: int(round(row[f"share that {g[:-1]}"] * eps)) for g in GAITS}
+        lines.append(f"- *{n}*: {k['walks']} of {eps} episodes {verb} ({int(row['seeds with a walking episode'])} of "
+                     f"{int(row['seeds'])} seeds have one), {k['stands']} stand, {k['falls']} fall; the torso travels "
+                     f"{row['metres (mean)']:.1f} m on average, {row['metres (max)']:.1f} m at most.")
+    return "\n".join(lines)
+
+
+def returns_by_gait(behaviour: dict[int, dict[str, list[dict[str, Any]]]]) -> dict[str, tuple[int, float, float, float]]:
+    """Over every job's episodes: per gait, ``(episodes, mean return, lowest, highest)``."""
+    eps = [e for s in behaviour.values() for n in s for e in s[n] if "gait" in e]
+    out = {}
+    for g in GAITS:
+        r = [e["return"] for e in eps if e["gait"] == g]
+        if r:
+            out[g] = (len(r), float(np.mean(r)), float(np.min(r)), float(np.max(r)))
+    return out
+
+
+def against_a_single_run(behaviour: dict[int, dict[str, list[dict[str, Any]]]], paper_return: float,
+                         verb: str = "walk") -> str:
+    """What a return such as the paper's single run means here, from these episodes (Markdown): the
+    returns each gait earns, and which gait's range holds ``paper_return``."""
+    by = returns_by_gait(behaviour)
+    if not by:
+        return ""
+    parts = [f"an episode that {g[:-1] if g.endswith('s') else g}s scores {m:.0f} on average ({lo:.0f} to {hi:.0f}, "
+             f"{n} episodes)".replace(f"{GAITS[0][:-1]}s", f"{verb}s") for g, (n, m, lo, hi) in by.items()]
+    holds = [g for g, (_, _, lo, hi) in by.items() if lo <= paper_return <= hi]
+    where = ("in no gait's range here" if not holds else
+             "only in the range of the episodes that " + (verb if holds == ["walks"] else holds[0][:-1]) if len(holds) == 1
+             else "in the ranges of " + " and ".join(holds))
+    return f"Here {'; '.join(parts)}. The paper's single run, at {paper_return:.2f}, lies {where}."
+
+
+__all__ = ["against_a_single_run", "returns_by_gait", "reading", "GAITS", "LOCOMOTION", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
            "per_seed", "table"]

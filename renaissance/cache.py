@@ -117,6 +117,27 @@ def sha256_file(path: Path) -> str:
 MANIFEST = "MANIFEST.json"
 
 
+def machine() -> dict[str, Any]:
+    """What made a result, as far as its float path goes: the CPU, and the versions of the libraries
+    whose kernels compute it (a result replays bitwise only on a machine whose float path is the same)."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    versions = {}
+    for name in ("torch", "numpy", "stable_baselines3", "pybullet", "mujoco", "gymnasium", "POT"):
+        try:
+            versions[name] = version(name)
+        except PackageNotFoundError:
+            pass
+    return {"cpu": cpu, "python": platform.python_version(), **versions}
+
+
 def write_manifest(root: Path) -> Path:
     """Record every file under ``root`` (sha256 and size) in ``root/MANIFEST.json``."""
     root = Path(root)

@@ -200,6 +200,29 @@ def halfcheetah_kinematics(motion: Mapping[int, Mapping[str, Mapping[str, float]
     ]
 
 
+def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list[dict[str, Any]]]]) -> list[Claim]:
+    """The paper's behaviour claims, measurable (exploratory): Walker2d "the fused agent is able to
+    walk forward in a natural-looking manner", HalfCheetah "able to run forward". Per seed, the
+    share of the fused agent's evaluation episodes that walk (``behaviour.gait``): (a) it walks in
+    most of its episodes, in most seeds (a share of seeds); (b) its share against each rival's,
+    paired by seed. "Natural-looking" is not measured."""
+    from . import behaviour as bh
+
+    verb = "walks" if section == "Walker2d" else "runs"
+    shares = bh.per_seed(dict(behaviour), "walks")
+    if "fused" not in shares:
+        return []
+    rivals = [a for a in shares if a != "fused"]
+    where = "Sec. IV-C"
+    return [
+        make(section, f"the fused agent {verb} forward: in most of its evaluation episodes (at least "
+             f"{bh.WALKS_METRES:g} m, not falling), in most seeds", f"{verb} forward",
+             with_per_seed(verdicts.share(shares["fused"] > 0.5), [f"{x:.0%}" for x in shares["fused"]]), where=where),
+        make(section, f"the fused agent {verb} forward in more of its episodes than each rival (share of episodes, "
+             f"paired by seed)", f"{verb} forward", verdicts.compare(shares, "fused", rivals), where=where),
+    ]
+
+
 def fetchreach(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging, "much faster than the rest, surpassing
     -2.5 rewards per episode by 25,000 timesteps". Exploratory: the lowest std (its "highest mean"
@@ -299,6 +322,6 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
 
 __all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
            "PAPER_ROWS", "PRIMARY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
-           "decide_family", "fetchreach", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
+           "decide_family", "fetchreach", "locomotion_behaviour", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
            "on_papers_scale", "paper_margins", "power_table", "reacher", "reading", "rows", "score", "side_by_side", "summary",
            "table", "walker2d"]

@@ -265,6 +265,7 @@ def _evaluations(model: PPO, task: "TaskConfig", stats: ObsStats | None, **runs:
         if success is not None:
             out[f"{name}_success"] = success
         out[f"{name}_behaviour"] = body  # what the body did in each episode (renaissance.behaviour reads it)
+        out[f"{name}_episode_seeds"] = [first + k for k in range(task.eval_episodes)]  # to replay them without the code
     return out
 
 
@@ -465,7 +466,7 @@ def start_job(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | 
 
 def sb3_record(steps: int, seconds: float) -> dict[str, Any]:
     """What a result records of SB3's loop (``training.learn``) having trained it."""
-    return {"trainer": "sb3", "seconds": seconds, "steps_per_second": steps / seconds}
+    return {"trainer": "sb3", "seconds": seconds, "steps_per_second": steps / seconds, "machine": cache.machine()}
 
 
 def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], Artifact]:

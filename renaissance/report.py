@@ -68,7 +68,8 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
                xlabel: str, ours: Sequence[str] = (), threshold: float | None = None,
                threshold_label: str = "the paper's threshold") -> None:
     """One line per arm: mean over seeds with a 95 % t band (mean ± t(0.975, n - 1) s.e., n the seeds
-    with an episode ending in the window: at 5 seeds the quantile is 2.78, not 1.96).
+    with an episode ending in the window: at 5 seeds the quantile is 2.78, not 1.96), clipped to the
+    seeds' own range, and each seed's curve faint behind it.
 
     ``runs[arm]`` has shape ``(n_seeds, len(x))``; arms named in ``ours`` (not in the paper)
     are drawn dashed and labelled "(ours)". ``threshold``: a dotted line, named in the legend.
@@ -86,7 +87,14 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
         label = f"{arm} (ours)" if arm in ours else arm
         ax.plot(x, m, color=colors[arm], ls="--" if arm in ours else "-", label=label)
         if half is not None:
-            ax.fill_between(x, m - half, m + half, color=colors[arm], alpha=0.2, lw=0)
+            # clipped to the seeds' own range: a band for the mean beyond every run (above a reward's
+            # maximum, say, where seeds split into two modes) says nothing about them
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, hi = np.nanmin(y, axis=0), np.nanmax(y, axis=0)
+            ax.fill_between(x, np.maximum(m - half, lo), np.minimum(m + half, hi), color=colors[arm], alpha=0.2, lw=0)
+            for run in y:  # each seed, faint: where seeds split, the mean line is no run's
+                ax.plot(x, run, color=colors[arm], lw=0.5, alpha=0.3)
     if threshold is not None:
         ax.axhline(threshold, color="grey", lw=0.8, ls=":", label=f"{threshold_label} ({threshold:g})")
     ax.set_xlabel(xlabel)

@@ -120,9 +120,15 @@ def list_runs() -> list[dict[str, Any]]:
             # MNIST keeps a seed's whole run in one result.json: one job a seed
             whole = {s for s in seeds if (s / "result.json").exists()}
             complete = [s for s in seeds if s in whole or finished[s] >= per_seed]
+            differs = [f"{k}={fields[k]}" for k, default in protocol.PROTOCOL_DEFAULTS.items()
+                       if k in fields and fields[k] != default]
+            what = ("as published" if len(differs) == len(protocol.PROTOCOL_DEFAULTS) else
+                    ", ".join(differs) if differs else "ours") if fields else "—"
+            if fields.get("trainer") and fields["trainer"] != "sb3":
+                what += f"; trainer {fields['trainer']}"
             out.append({"task": d.parent.parent.name, "scale": d.parent.name, "key": d.name,
                         "seeds complete": len(complete), "jobs finished": sum(finished.values()) + len(whole),
-                        "config": config.get("class", "—"), "folder": str(d)})
+                        "config": config.get("class", "—"), "protocol": what, "folder": str(d)})
     return out
 
 
@@ -283,7 +289,7 @@ def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
     episodes, seconds = Population([s.model for s in agents], seeds=[s.seed for s in agents]).learn(steps, checkpoint=saved)
     record = {"trainer": "population", "population_size": len(agents), "seconds": seconds,
               "steps_per_second": steps / seconds, "population_steps_per_second": len(agents) * steps / seconds,
-              "unit": [str(j) for j in unit], "ballast": len(ballast)}
+              "unit": [str(j) for j in unit], "ballast": len(ballast), "machine": cache.machine()}
     return [s.finish(e, record) for s, e in zip(starts, episodes)]
 
 

@@ -203,6 +203,8 @@ class Comparison:
 
     def text(self, digits: int = 2) -> str:
         lo, hi = self.interval
+        if len(self.differences) < 2:
+            return f"{self.a} - {self.b}: {self.mean:+.{digits}f} (one seed: no interval, no test)"
         out = (f"{self.a} - {self.b}: {self.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}], "
                f"t p = {self.p_claimed:.3f} (reverse {self.p_reverse:.3f}), sign-flip p = {self.p_sign_flip[0]:.3f}")
         if self.identical:

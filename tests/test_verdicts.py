@@ -158,3 +158,8 @@ def test_unpaired_values_are_refused():
         v.compare({"a": [1.0, 2.0], "b": [1.0]}, "a", ["b"])
     with pytest.raises(ValueError, match="at least one rival"):
         v.compare({"a": [1.0, 2.0]}, "a", [])
+
+
+def test_one_seed_prints_no_interval_and_decides_nothing():
+    d = v.compare({"fused": [3.0], "new": [1.0]}, "fused", ["new"])
+    assert d.verdict == v.INCONCLUSIVE and "one seed: no interval, no test" in d.statistic and "nan" not in d.statistic
