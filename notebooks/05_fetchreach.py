@@ -342,6 +342,17 @@ display(Markdown(section.protocol_reading("FetchReach", results, published, publ
 #   (-5 to -8), whose evaluation we cannot reconstruct.
 
 # %% [markdown]
+# ## What the agents do
+# The paper: the fused agent "is able to quickly and consistently move its end-effector to target positions located anywhere over the central area". Per seed, the share of an arm's new-domain evaluation episodes that end at the goal (recorded by the sweep). Where seeds split into failure and success (a parent that never finds the goal fails the arms built on it), the failure rate and the return given success are decided apart (`claims.fetchreach_behaviour`: an exact McNemar test on the seeds where one arm fails and the other does not, then paired t-tests on the seeds where every arm succeeds). Exploratory, both protocols.
+
+# %%
+for label, r in {"ours": results, "as published": published}.items():
+    moves = claims.fetchreach_behaviour(r)
+    print(label)
+    display(claims.table(moves))
+    display(Markdown(claims.reading(moves)))
+
+# %% [markdown]
 # ## Appendix: throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured

@@ -165,6 +165,11 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
         for name, pop in pops.items():
             seconds[name] += pop.learn(n, reset_num_timesteps=(r == 0))[1]
 
+    profiles = {}
+    for name, pop in pops.items():  # where one population step's time goes
+        total = seconds[name]
+        parts = {k: v for k, v in pop.seconds.items()}
+        profiles[name] = {**{k: v / total for k, v in parts.items()}, "other": 1 - sum(parts.values()) / total}
     diff = max((a - b).abs().max().item() for a, b in zip(sb3.policy.state_dict().values(),
                                                            ours.policy.state_dict().values()))
     rate = {k: steps / s for k, s in seconds.items()}
@@ -180,6 +185,7 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
         "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"],
                                  **{name: rate[name] for name in pops}},
         "max_abs_param_diff": diff,
+        "population_profile": profiles,
         "machine": {"python": platform.python_version(), "torch": torch.__version__,
                     "stable_baselines3": stable_baselines3.__version__, "cpus": os.cpu_count(),
                     "load_average_before": load_before, "load_average_after": os.getloadavg()[0]},
@@ -199,6 +205,8 @@ def format_bench(report: dict[str, Any]) -> str:
     lines = [f"{report['task']} ({report['env_id']}), {report['steps']:,} steps a row, one core",
              f"{'row':32s} {'steps/s':>9s} {'x sb3':>7s} {'x simulator':>12s} {'x sim in loop':>14s}"]
     lines += [f"{name:32s} {v:9.0f} {v / sb3:7.2f} {v / sim:12.2f} {v / in_loop:14.2f}" for name, v in rows]
+    for name, parts in report.get("population_profile", {}).items():
+        lines.append(f"{name}: " + ", ".join(f"{k} {v:.0%}" for k, v in parts.items()) + " of its time")
     m = report["machine"]
     lines.append(f"physics is {report['physics_share_of_simulator']:.0%} of a simulator step; "
                  f"max |param(sb3_defaults) - param(project)| = {report['max_abs_param_diff']:.3g}")

@@ -223,6 +223,44 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     ]
 
 
+SUCCEEDS = 0.5
+"""FetchReach: an arm *fails* in a seed when it reaches the goal in no more than this share of its evaluation episodes"""
+REACHES = 0.9
+""""reaches targets anywhere over the central area": at least this share of a seed's evaluation episodes succeed"""
+
+
+def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
+    """FetchReach's behaviour claims, exploratory. "The fused agent is able to quickly and
+    consistently move its end-effector to target positions located anywhere over the central area":
+    per seed, the share of its new-domain evaluation episodes that end at the goal (``REACHES``).
+    Where seeds split into failure and success (a parent that never finds the goal fails the arms
+    built on it), the failure rate and the return given success are decided apart: the fused agent
+    fails (``SUCCEEDS``) in no more seeds than each rival (exact McNemar, paired), and on the seeds
+    where both succeed it ends above each rival (paired t-tests)."""
+    rate = {a: np.array([np.mean(r[a].get("eval_after_success", [np.nan])) for r in results.values()]) for a in ARMS}
+    if not np.isfinite(rate["fused"]).all():
+        return []
+    returns = per_arm(results, "eval_after")
+    fails = {a: rate[a] <= SUCCEEDS for a in ARMS}
+    parts, labels, given = [], [], []
+    for a in RIVALS:
+        parts.append(verdicts.paired_failures(fails["fused"], fails[a], "fused", a))
+        labels.append(f"fails less than {a}")
+    both = [i for i in range(len(results)) if not fails["fused"][i] and not any(fails[a][i] for a in RIVALS)]
+    out = [
+        make("FetchReach", f"the fused agent reaches targets anywhere over the central area: at least {REACHES:.0%} of "
+             "its evaluation episodes end at the goal, in most seeds", "quickly and consistently, anywhere",
+             with_per_seed(verdicts.share(rate["fused"] >= REACHES), [f"{x:.0%}" for x in rate["fused"]]), where="Sec. IV-D"),
+        make("FetchReach", "the fused agent fails in fewer seeds than each rival (failure: the goal reached in at most "
+             f"{SUCCEEDS:.0%} of a seed's episodes; exact McNemar, paired)", "—", *parts, labels=labels, where="Sec. IV-D"),
+    ]
+    if len(both) >= 2:
+        out.append(make("FetchReach", f"given success (the {len(both)} seeds where every arm succeeds), the fused agent "
+                        "ends above each rival", "fused, the highest",
+                        verdicts.compare({a: returns[a][both] for a in ARMS}, "fused", RIVALS), where="Table V"))
+    return out
+
+
 def fetchreach(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging, "much faster than the rest, surpassing
     -2.5 rewards per episode by 25,000 timesteps". Exploratory: the lowest std (its "highest mean"
@@ -322,6 +360,6 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
 
 __all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
            "PAPER_ROWS", "PRIMARY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
-           "decide_family", "fetchreach", "locomotion_behaviour", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
+           "decide_family", "fetchreach", "fetchreach_behaviour", "locomotion_behaviour", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
            "on_papers_scale", "paper_margins", "power_table", "reacher", "reading", "rows", "score", "side_by_side", "summary",
            "table", "walker2d"]

@@ -161,6 +161,8 @@ class Population:
                                           **{**ref.policy.optimizer_kwargs, "foreach": True})
         self._import_adam_state()
         self.last_grad_norms: torch.Tensor | None = None  # (K,) before clipping, of the last minibatch
+        self.seconds = {"env": 0.0, "forward": 0.0, "update": 0.0}
+        """wall-clock seconds spent stepping the envs, in the rollout forwards and in the updates (the bench's profile)"""
 
     @staticmethod
     def _linears(seq: nn.Sequential, prefix: str) -> list[str]:
@@ -270,7 +272,9 @@ class Population:
         obs = np.stack([self._flat(o) for o in raw])
         starts = np.concatenate([m._last_episode_starts for m in self.models])
         dones = np.zeros(self.K, dtype=bool)
+        clock = time.perf_counter
         for _ in range(ref.n_steps):
+            t0 = clock()
             with torch.inference_mode():
                 mean, values = self.forward(torch.as_tensor(obs).unsqueeze(1))
                 mean, values = mean.squeeze(1), values.squeeze(1)
@@ -280,6 +284,8 @@ class Population:
                 # = log_prob(actions, mean), since (actions - mean) / std = eps (equal to rounding)
                 log_probs = (-0.5 * eps ** 2 - log_std - LOG_SQRT_2PI).sum(-1)
             actions_np = actions.numpy()
+            t1 = clock()
+            self.seconds["forward"] += t1 - t0
             clipped = np.clip(actions_np, low, high)
             rewards = np.zeros(self.K, dtype=np.float32)
             new_obs = np.empty_like(obs)
@@ -294,6 +300,7 @@ class Population:
                     m.ep_info_buffer.extend([info["episode"]])
                 if dones[k] and info.get("terminal_observation") is not None and info.get("TimeLimit.truncated", False):
                     terminal.append((k, info["terminal_observation"]))
+            self.seconds["env"] += clock() - t1
             for k, t_obs in terminal:  # SB3's bootstrap of a truncated episode (its issue #633)
                 with torch.inference_mode():
                     x = torch.as_tensor(self._flat(t_obs)).view(1, 1, -1).expand(self.K, 1, -1)
@@ -390,7 +397,9 @@ class Population:
                 self.collect(buffer, episodes)
                 for m in self.models:
                     m._update_current_progress_remaining(m.num_timesteps, target)
+                t_update = time.perf_counter()
                 self.train_on(Rollout.of(buffer))
+                self.seconds["update"] += time.perf_counter() - t_update
                 if progress is not None:
                     progress(ref.num_timesteps)
                 if checkpoint is not None and checkpoint.due() and ref.num_timesteps < target:

@@ -10,6 +10,8 @@ import numpy as np
 import seaborn as sns
 from scipy import stats
 
+from .verdicts import bimodal
+
 
 def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> str:
     """``"m ± s"`` over seeds (sample std, ddof=1; just ``m`` for one value)."""
@@ -69,7 +71,8 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
                threshold_label: str = "the paper's threshold") -> None:
     """One line per arm: mean over seeds with a 95 % t band (mean ± t(0.975, n - 1) s.e., n the seeds
     with an episode ending in the window: at 5 seeds the quantile is 2.78, not 1.96), clipped to the
-    seeds' own range, and each seed's curve faint behind it.
+    seeds' own range; where the seeds' final values split in two (``verdicts.bimodal``), each seed's
+    curve is drawn faint behind the mean, which is then no run's.
 
     ``runs[arm]`` has shape ``(n_seeds, len(x))``; arms named in ``ours`` (not in the paper)
     are drawn dashed and labelled "(ours)". ``threshold``: a dotted line, named in the legend.
@@ -93,8 +96,10 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
                 warnings.simplefilter("ignore", RuntimeWarning)
                 lo, hi = np.nanmin(y, axis=0), np.nanmax(y, axis=0)
             ax.fill_between(x, np.maximum(m - half, lo), np.minimum(m + half, hi), color=colors[arm], alpha=0.2, lw=0)
-            for run in y:  # each seed, faint: where seeds split, the mean line is no run's
-                ax.plot(x, run, color=colors[arm], lw=0.5, alpha=0.3)
+            ends = [row[np.isfinite(row)][-1] for row in y if np.isfinite(row).any()]
+            if bimodal(ends) is not None:  # seeds split in two: the mean line is no run's, so draw each, faint
+                for run in y:
+                    ax.plot(x, run, color=colors[arm], lw=0.6, alpha=0.35)
     if threshold is not None:
         ax.axhline(threshold, color="grey", lw=0.8, ls=":", label=f"{threshold_label} ({threshold:g})")
     ax.set_xlabel(xlabel)
@@ -162,7 +167,7 @@ def plot_frames(frames: "Frames", ncols: int = 4, crop: tuple[int, int] = (8, 8)
     the env's marks (the Reacher target) circled in white."""
     images = frames.images
     nrows = int(np.ceil(len(images) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.6 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(2.8 * ncols, 2.3 * nrows), squeeze=False)  # a notebook stays under 1 MB
     for ax in axes.ravel():
         ax.axis("off")
     for ax, image, step, marks in zip(axes.ravel(), images, frames.steps, frames.marks):

@@ -243,6 +243,8 @@ class ShareTest:
         return lower, upper
 
     def text(self) -> str:
+        if self.n == 0:
+            return "no seed tells them apart (the same outcome in every seed)"
         lo, hi = self.bounds
         return (f"{self.k} of {self.n} seeds ({self.k / self.n:.0%}; one-sided {1 - ALPHA:.0%} bounds: at least "
                 f"{lo:.0%}, at most {hi:.0%}); p = {self.p_claimed:.3f} for most seeds, {self.p_reverse:.3f} for few")
@@ -391,6 +393,28 @@ def share(hits: Sequence[bool]) -> Decision:
     return Decision((ShareTest(k, n, above, below),), n, ", ".join("yes" if h else "no" for h in hits))
 
 
+def paired_failures(fails: Sequence[bool], rival_fails: Sequence[bool], claimed: str = "claimed",
+                    rival: str = "rival") -> Decision:
+    """Does the claimed arm fail in fewer seeds than the rival? An exact McNemar test, paired by seed:
+    among the seeds where exactly one of the two fails, the share where it is the rival, against one
+    half (``ShareTest`` over the discordant seeds). For outcomes that split into failure and success,
+    decided apart from the performance given success."""
+    fails, rival_fails = [bool(x) for x in fails], [bool(x) for x in rival_fails]
+    if len(fails) != len(rival_fails):
+        raise ValueError(f"{rival!r} has {len(rival_fails)} seeds, {claimed!r} has {len(fails)}: values must be paired")
+    better = sum(r and not f for f, r in zip(fails, rival_fails))
+    worse = sum(f and not r for f, r in zip(fails, rival_fails))
+    d = better + worse
+    if d == 0:
+        test = ShareTest(0, 0, 1.0, 1.0)
+    else:
+        test = ShareTest(better, d, float(stats.binomtest(better, d, 0.5, alternative="greater").pvalue),
+                         float(stats.binomtest(better, d, 0.5, alternative="less").pvalue))
+    per_seed = (f"{claimed} fails in {sum(fails)} of {len(fails)} seeds, {rival} in {sum(rival_fails)}; "
+                f"of the {d} seeds where one fails, it is {rival} in {better}")
+    return Decision((test,), len(fails), per_seed)
+
+
 def combine(verdicts: Sequence[str]) -> str:
     """A claim's verdict from its parts' (module docstring)."""
     v = list(verdicts)
@@ -410,5 +434,5 @@ def combine(verdicts: Sequence[str]) -> str:
 
 __all__ = ["ALPHA", "CONFIDENCE", "CONTRADICTED", "Comparison", "Decision", "EQUIVALENT", "INCONCLUSIVE", "KINDS",
            "LEGEND", "Levels", "MARGIN_RULED_OUT", "NOT_TESTABLE", "OUTCOMES", "PARTLY", "REPRODUCED", "ShareTest",
-           "bimodal", "claim_p", "combine", "compare", "decide", "family_levels", "holm", "holm_levels", "holm_where", "one_sided_p",
+           "bimodal", "claim_p", "combine", "compare", "decide", "family_levels", "holm", "holm_levels", "holm_where", "one_sided_p", "paired_failures",
            "share", "sign_flip_p", "t_interval"]

@@ -81,6 +81,9 @@ def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3",
                                                    "population_k2_stock_env"}
     assert report["max_abs_param_diff"] == 0.0
+    profile = report["population_profile"]["population_k3"]  # where a population step's time goes
+    assert set(profile) == {"env", "forward", "update", "other"} and abs(sum(profile.values()) - 1) < 1e-9
+    assert min(profile["env"], profile["forward"], profile["update"]) > 0
     printed = capsys.readouterr().out
     assert "PPO: project" in printed and "PPO: population_k3" in printed and "x sim in loop" in printed
     assert "physics alone" in printed and "stock calls" in printed and "of a simulator step" in printed

@@ -163,3 +163,13 @@ def test_unpaired_values_are_refused():
 def test_one_seed_prints_no_interval_and_decides_nothing():
     d = v.compare({"fused": [3.0], "new": [1.0]}, "fused", ["new"])
     assert d.verdict == v.INCONCLUSIVE and "one seed: no interval, no test" in d.statistic and "nan" not in d.statistic
+
+
+def test_failures_are_decided_apart_by_an_exact_paired_test():
+    # the rival fails in 9 seeds where the claimed arm succeeds, never the reverse: 9 of 9 discordant
+    d = v.paired_failures([False] * 10, [True] * 9 + [False], "fused", "new")
+    assert d.verdict == v.REPRODUCED and d.share == (9, 9) and "of the 9 seeds where one fails, it is new in 9" in d.per_seed
+    assert v.paired_failures([True] * 3 + [False] * 7, [False] * 10).verdict == v.INCONCLUSIVE  # 0 of 3: p = 1/8
+    assert v.paired_failures([True] * 5 + [False] * 5, [False] * 10).verdict == v.CONTRADICTED  # 0 of 5: p = 1/32
+    same = v.paired_failures([True, False, True], [True, False, True])
+    assert same.verdict == v.INCONCLUSIVE and "no seed tells them apart" in same.statistic
