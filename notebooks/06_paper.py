@@ -71,6 +71,23 @@ FullTable(screen)
 Markdown(answer.reading(screen))
 
 # %% [markdown]
+# ## What the Walker2d agents do
+# Walker2d's returns rank agents that mostly do not walk: the walker earns +1 a step upright and
+# about 61 per metre travelled (notebook 03, "What the agents do", has the rule, both protocols,
+# and the replays' drift from the recorded returns on this machine). Per arm, counted from the
+# evaluation episodes:
+
+# %%
+from renaissance import behaviour
+
+for label, name in (("ours", "ours"), ("as published", "published")):
+    c = tasks.task_config("walker2d", SCALE, protocol=name)
+    moves = behaviour.of_jobs(c, SCALE, protocol.arms_of(c))
+    if moves:
+        display(Markdown(f"**{label}**\n\n" + behaviour.reading(moves) + "\n\n"
+                         + behaviour.against_a_single_run(moves, paper.RETRAINED["Walker2d"]["fused"][0])))
+
+# %% [markdown]
 # ## Table I: network widths (input, hidden 1, hidden 2, output)
 
 # %%
