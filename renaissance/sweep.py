@@ -96,7 +96,10 @@ def write_config(task: TaskConfig, scale: str) -> Path:
     fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder
     record = json.loads(json.dumps({"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale,
                                     "key": task.key(), "config": fields}, default=str))
-    if not path.exists() or cache.read_json(path) != record:
+    old = cache.read_json(path) if path.exists() else None
+    if old is not None and old.get("key") == record["key"] and "previous keys" in old:
+        record["previous keys"] = old["previous keys"]  # where the folder was before a key moved (tools/)
+    if old != record:
         cache.atomic_write_json(path, record)
     return path
 

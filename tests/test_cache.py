@@ -64,8 +64,10 @@ def test_committed_folders_sit_at_their_configs_keys_and_hold_the_results_they_h
         config = migrate.rebuild(record)
         assert folder.name == config.key() == record["key"], f"{folder} is not at its key {config.key()}"
         old = f"{folder.parent.parent.name}/{record['previous keys'][-1]}"
+        # the seeds the folder held before the move (seeds run since, the confirmatory ones, are new)
         blobs = [f"{r.relative_to(folder)}:{hashlib.sha256(r.read_bytes()).hexdigest()}"
-                 for r in sorted(folder.glob("seed*/*/result.json"))]
+                 for r in sorted(folder.glob("seed[0-4]/*/result.json"))]
+        assert len(blobs) == before[old]["results"], old
         assert hashlib.sha256("\n".join(blobs).encode()).hexdigest() == before[old]["sha256"], old
         seen.add(old)
     assert seen == set(before)

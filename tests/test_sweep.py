@@ -556,3 +556,12 @@ def test_ctrl_c_says_what_is_kept_and_how_to_resume(monkeypatch, capsys):
     assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "run the same command again to resume" in err[0]
+
+
+def test_a_sweep_keeps_the_record_of_where_its_folder_was_before_a_key_moved(results_root):
+    path = sweep.write_config(TINY, "test")
+    record = json.loads(path.read_text())
+    record["previous keys"] = ["0123456789ab"]
+    path.write_text(json.dumps(record))
+    sweep.write_config(TINY, "test")  # as every run_sweep does
+    assert json.loads(path.read_text())["previous keys"] == ["0123456789ab"]
