@@ -175,7 +175,7 @@ def merge_stats(stats: Sequence[VecNormalize | ObsStats]) -> ObsStats:
 
     Accepts ``VecNormalize`` wrappers or ``ObsStats``: what the fused model normalises with.
     """
-    stats = [ObsStats.of(s, f"parent {i}") for i, s in enumerate(stats)]
+    stats = [ObsStats.of(s, f"parent {i}") for i, s in enumerate(stats, start=1)]
     if len({s.keys for s in stats}) != 1:
         raise ValueError("the parents' normalisation statistics are for different observation layouts")
     rms = RunningMeanStd(shape=stats[0].mean.shape)

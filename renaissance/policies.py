@@ -179,7 +179,7 @@ def _load_model(path: str | Path) -> PPO:
 def _layers_to_fuse(models, normalizers, names, method):
     """The checked parents, their actors' and critics' layers in raw-observation space (each
     parent's normalisation folded into its first layer), the per-parent and the merged statistics."""
-    names = list(names) if names is not None else [f"parent {i}" for i in range(len(models))]
+    names = list(names) if names is not None else [f"parent {i + 1}" for i in range(len(models))]  # from 1, as everywhere
     models = [_load_model(m) if isinstance(m, (str, Path)) else m for m in models]
     per_parent = _check_parents(models, normalizers, names, method)
     stats = merge_stats(per_parent) if per_parent is not None else None

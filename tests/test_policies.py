@@ -263,15 +263,15 @@ def test_api_rejects_non_finite_parents_and_mismatched_statistics():
         b.policy.log_std[0] = float("nan")
     with pytest.raises(ValueError, match="^b.zip: parameter log_std contains NaN or infinite values$"):
         fuse_policies([a, b], names=["a.zip", "b.zip"])
-    with pytest.raises(ValueError, match=r"parent 1: normalisation statistics have shape \(5,\) but the model observes \(9,\)"):
+    with pytest.raises(ValueError, match=r"parent 2: normalisation statistics have shape \(5,\) but the model observes \(9,\)"):
         fuse_policies([a, ppo(2)], normalizers=[stats(1), stats(2, dim=5)])
     bad = stats(3)
     bad.var[0] = float("inf")
-    with pytest.raises(ValueError, match="parent 0: normalisation statistics contain NaN or infinite values"):
+    with pytest.raises(ValueError, match="parent 1: normalisation statistics contain NaN or infinite values"):
         fuse_policies([a, ppo(2)], normalizers=[bad, stats(2)])
     with pytest.raises(ValueError, match="either every parent or none"):
         fuse_policies([a, ppo(2)], normalizers=[stats(1), None])
-    with pytest.raises(ValueError, match="parent 1: not a VecNormalize"):
+    with pytest.raises(ValueError, match="parent 2: not a VecNormalize"):
         fuse_policies([a, ppo(2)], normalizers=[stats(1), {"mean": 0}])
 
 
