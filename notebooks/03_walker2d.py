@@ -260,20 +260,10 @@ display(Markdown(section.protocol_reading("Walker2d", results, published, publis
 # Walker2d's returns of 600-1,000 can be earned without walking: the pybullet walker earns +1 a step for staying upright, and about 61 per metre of forward travel. `renaissance.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory).
 
 # %%
-from renaissance import behaviour
-from renaissance.protocol import arms_of
+from renaissance import answer
 
-print(f"gait rule: walks at {behaviour.WALKS_METRES:g} m or more")
-for label, c in {"ours": config, "as published": published_config}.items():
-    moves = behaviour.of_jobs(c, SCALE, arms_of(c))
-    if not moves:
-        print(f"{label}: no finished seed")
-        continue
-    print(f"{label}: replay drift {behaviour.drift(moves)}")
-    display(behaviour.table(moves).round(2))
-    display(Markdown(behaviour.reading(moves, "walk")))
-    display(Markdown(behaviour.against_a_single_run(moves, paper.RETRAINED["Walker2d"]["fused"][0])))
-    display(claims.table(claims.locomotion_behaviour("Walker2d", moves)))
+for out in answer.what_the_agents_do("Walker2d", {"ours": config, "as published": published_config}, SCALE, "walk"):
+    display(out)
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

@@ -52,15 +52,33 @@ def binding(c: Claim) -> str:
 
 def margins(c: Claim) -> str:
     """Which of the paper's margins these seeds rule out, at the claim's level."""
-    cs = c.comparisons
-    adjusted = verdicts.holm_where([x.p_margin for x in cs])
-    out, kept = [], []
-    for x, a in zip(cs, adjusted):
-        if x.margin is not None:
-            (out if a < c.levels.margin else kept).append(f"{x.b} ({x.margin:+g})")
-    if not out and not kept:
+    found = c.paper_margins()
+    out = [f"{x.b} ({x.margin:+g})" for x, _, ruled in found if ruled]
+    kept = [f"{x.b} ({x.margin:+g})" for x, _, ruled in found if not ruled]
+    if not found:
         return "— (the paper prints none here)"
     return "; ".join(([f"ruled out: {', '.join(out)}"] if out else []) + ([f"not ruled out: {', '.join(kept)}"] if kept else []))
+
+
+def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb: str = "walk") -> list[Any]:
+    """A locomotion section's behaviour, per protocol (``configs``: label to config): the replay
+    drift, the gait table, the counted reading, what the paper's single run means here, and the
+    behaviour claims. A list of things to ``display``."""
+    from . import behaviour, claims, paper
+    from .protocol import arms_of
+    from IPython.display import Markdown
+
+    out: list[Any] = [f"gait rule: {verb}s at {behaviour.WALKS_METRES:g} m or more"]
+    for label, c in configs.items():
+        moves = behaviour.of_jobs(c, scale, arms_of(c))
+        if not moves:
+            out.append(f"{label}: no finished seed")
+            continue
+        out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
+                Markdown(behaviour.reading(moves, verb)),
+                Markdown(behaviour.against_a_single_run(moves, paper.RETRAINED[title]["fused"][0], verb)),
+                claims.table(claims.locomotion_behaviour(title, moves))]
+    return out
 
 
 def why(section: str, ours: Claim | None, published: Claim | None, plan: Mapping[str, Any] | None) -> str:
@@ -179,4 +197,4 @@ def reading(frame: "pd.DataFrame") -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "differing_fields", "margins", "one_screen", "reading", "why"]
+__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]

@@ -185,12 +185,15 @@ def against_a_single_run(behaviour: dict[int, dict[str, list[dict[str, Any]]]], 
     by = returns_by_gait(behaviour)
     if not by:
         return ""
-    parts = [f"an episode that {g[:-1] if g.endswith('s') else g}s scores {m:.0f} on average ({lo:.0f} to {hi:.0f}, "
-             f"{n} episodes)".replace(f"{GAITS[0][:-1]}s", f"{verb}s") for g, (n, m, lo, hi) in by.items()]
+    def does(g: str) -> str:  # "walks" in the caller's verb ("runs" for HalfCheetah), the others as they are
+        return f"{verb}s" if g == "walks" else g
+
+    parts = [f"an episode that {does(g)} scores {m:.0f} on average ({lo:.0f} to {hi:.0f}, {n} episodes)"
+             for g, (n, m, lo, hi) in by.items()]
     holds = [g for g, (_, _, lo, hi) in by.items() if lo <= paper_return <= hi]
     where = ("in no gait's range here" if not holds else
-             "only in the range of the episodes that " + (verb if holds == ["walks"] else holds[0][:-1]) if len(holds) == 1
-             else "in the ranges of " + " and ".join(holds))
+             f"only in the range of the episodes that {does(holds[0])[:-1]}" if len(holds) == 1
+             else "in the ranges of the episodes that " + " and ".join(does(g)[:-1] for g in holds))
     return f"Here {'; '.join(parts)}. The paper's single run, at {paper_return:.2f}, lies {where}."
 
 

@@ -82,13 +82,17 @@ class Claim:
     def comparisons(self) -> list[Comparison]:
         return [c for p in self.parts for c in p.comparisons]
 
-    def margin_text(self, digits: int = 2) -> str:
-        """The paper's margins and whether these seeds rule them out ("—" where the paper gives none)."""
+    def paper_margins(self) -> list[tuple[Comparison, float, bool]]:
+        """Each comparison with a paper's margin: ``(comparison, Holm-adjusted p, ruled out at the claim's level)``."""
         cs = self.comparisons
         adjusted = verdicts.holm_where([c.p_margin for c in cs])
-        out = [f"{c.b} {c.margin:+.{digits}f}: {'ruled out' if a < self.levels.margin else 'not ruled out'} "
+        return [(c, float(a), bool(a < self.levels.margin)) for c, a in zip(cs, adjusted) if c.margin is not None]
+
+    def margin_text(self, digits: int = 2) -> str:
+        """The paper's margins and whether these seeds rule them out ("—" where the paper gives none)."""
+        out = [f"{c.b} {c.margin:+.{digits}f}: {'ruled out' if ruled else 'not ruled out'} "
                f"(p = {c.p_margin:.3f}, Holm-adjusted {a:.3f}, level {self.levels.margin:.4f})"
-               for c, a in zip(cs, adjusted) if c.margin is not None]
+               for c, a, ruled in self.paper_margins()]
         return "; ".join(out) if out else "—"
 
     def row(self) -> dict[str, Any]:
@@ -255,8 +259,7 @@ def reading(claims: Sequence[Claim]) -> str:
                     texts.append(f"{t.a} - {t.b} {t.mean:+.{part.digits}f} [{lo:+.{part.digits}f}, {hi:+.{part.digits}f}], "
                                  f"the claimed order in {k} of {len(t.differences)} seeds{flag}")
             bits.append(head + "; ".join(texts))
-        margin = c.margin_text()
-        ruled = [m.split(":")[0] for m in margin.split("; ") if ": ruled out" in m]
+        ruled = [f"{m.b} {m.margin:+.{c.parts[0].digits}f}" for m, _, out in c.paper_margins() if out]
         tail = f" The paper's margin is ruled out over {', '.join(ruled)}." if ruled else ""
         out.append(f"- *{c.status}*: {c.claim}: **{c.verdict}**. " + " | ".join(bits) + "." + tail)
     return "\n".join(out)
