@@ -74,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--stock-population", type=int, nargs="*", default=[5], metavar="K",
                     help="population rows whose envs run the stock simulator calls (default: 5, the sweeps' "
                          "old units; none: skip them)")
+    be.add_argument("--separate-population", type=int, nargs="*", default=[25], metavar="K",
+                    help="population rows whose agents' envs step one by one, not ahead together (default: 25, "
+                         "the units before envs._lockstep; none: skip them)")
 
     sub.add_parser("runs", help="list every sweep folder on disk: the paper's results and your own runs")
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
@@ -221,7 +224,8 @@ def bench_command(args: argparse.Namespace) -> int:
     if args.json:
         _check_out_folder(Path(args.json), "--json")
     report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
-                             populations=tuple(args.population), stock_populations=tuple(args.stock_population))
+                             populations=tuple(args.population), stock_populations=tuple(args.stock_population),
+                             separate_populations=tuple(args.separate_population))
     print(bench.format_bench(report))
     if args.json:
         bench.write_report(report, args.json)

@@ -14,7 +14,11 @@ touches them all alike), on the task's new-domain environment:
 - ``project``: the same PPO on the project's training path (``training.learn``);
 - ``population_k<K>``: K agents trained in lockstep by ``renaissance.population`` (the same PPO,
   not bitwise), as agent-steps per second: all K agents' steps over the population's time;
-  ``population_k<K>_stock_env`` the same with the stock simulator calls.
+  ``population_k<K>_stock_env`` the same with the stock simulator calls, and
+  ``population_k<K>_separate`` with each agent's env stepped on its own (``step_together=False``,
+  the units before ``envs._lockstep``);
+- ``lockstep_k<K>``: K envs alone, random actions, stepped ahead together (``step_ahead``) where
+  the env offers it (the walker robots), as env-steps per second over all K.
 
 The two PPO rows train from the same seed, one rollout at a time in turn; each keeps its own
 copy of the global random streams (torch, numpy, python), swapped in around its turn, so that
@@ -99,19 +103,44 @@ class _PhysicsClock:
 
 
 def run_bench(task: TaskConfig, steps: int = 16_384, seed: int = 0,
-              populations: tuple[int, ...] = (1, 5, 10, 25), stock_populations: tuple[int, ...] = (5,)) -> dict[str, Any]:
+              populations: tuple[int, ...] = (1, 5, 10, 25), stock_populations: tuple[int, ...] = (5,),
+              separate_populations: tuple[int, ...] = (25,)) -> dict[str, Any]:
     """Steps per second of the rows (module docstring) over ``steps`` steps each (per agent).
     ``stock_populations``: population rows whose agents' envs run the stock calls (``fast=False``),
-    the sweeps' units before the faster envs, for a before-and-after ratio in one run."""
+    the sweeps' units before the faster envs, for a before-and-after ratio in one run;
+    ``separate_populations``: rows whose agents' envs step one by one, not together."""
     n = task.ppo.n_steps
     if steps < n or steps % n:
         raise ValueError(f"--steps must be a positive multiple of the rollout length n_steps={n}, got {steps}")
     with one_thread():  # one core, as a sweep's job runs; the caller's thread count comes back after
-        return _run_bench(task, steps, seed, populations, stock_populations)
+        return _run_bench(task, steps, seed, populations, stock_populations, separate_populations)
+
+
+class _Lockstep:
+    """K envs of the new domain stepped with random actions, ahead together where they can be."""
+
+    def __init__(self, task: TaskConfig, K: int, seed: int) -> None:
+        self.envs = [make_env(task.env_id, kw(task.new_kwargs)) for _ in range(K)]
+        for k, e in enumerate(self.envs):
+            e.reset(seed=seed + k)
+            e.action_space.seed(seed + k)
+        self.ahead = getattr(type(self.envs[0].unwrapped), "step_ahead", None)
+
+    def run(self, n: int) -> float:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            actions = [e.action_space.sample() for e in self.envs]
+            if self.ahead is not None:
+                self.ahead([e.unwrapped for e in self.envs], actions)
+            for e, a in zip(self.envs, actions):
+                *_, terminated, truncated, _ = e.step(a)
+                if terminated or truncated:
+                    e.reset()
+        return time.perf_counter() - t0
 
 
 def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, ...],
-               stock_populations: tuple[int, ...]) -> dict[str, Any]:
+               stock_populations: tuple[int, ...], separate_populations: tuple[int, ...]) -> dict[str, Any]:
     n = task.ppo.n_steps
     load_before = os.getloadavg()[0]
     env_kwargs = kw(task.new_kwargs)
@@ -129,14 +158,18 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
     sb3, sb3_streams = _ppo_arm(task, seed)
     ours, our_streams = _ppo_arm(task, seed)
     pops = {}
-    for K, fast in [(K, True) for K in populations] + [(K, False) for K in stock_populations]:
+    kinds = ([(K, True, True, "") for K in populations] + [(K, False, True, "_stock_env") for K in stock_populations]
+             + [(K, True, False, "_separate") for K in separate_populations])
+    for K, fast, together, suffix in kinds:
         if K < 1:
             raise ValueError(f"--population sizes must be at least 1, got {K}")
         with _Streams():  # the population draws from its own generators; keep the globals untouched
             agents = [_ppo_arm(task, seed + k, fast)[0] for k in range(K)]
-        pops[f"population_k{K}" + ("" if fast else "_stock_env")] = Population(agents, seeds=[seed + k for k in range(K)])
+        pops[f"population_k{K}{suffix}"] = Population(agents, seeds=[seed + k for k in range(K)], step_together=together)
+    locksteps = {f"lockstep_k{K}": _Lockstep(task, K, seed) for K in populations if K > 1}
 
-    seconds = dict.fromkeys(("simulator", "simulator_stock", "simulator_in_loop", "sb3_defaults", "project", *pops), 0.0)
+    seconds = dict.fromkeys(("simulator", "simulator_stock", "simulator_in_loop", "sb3_defaults", "project", *pops,
+                             *locksteps), 0.0)
     for r in range(steps // n):
         for name, env in (("simulator", sim), ("simulator_stock", stock)):
             t0 = time.perf_counter()
@@ -164,6 +197,8 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
             seconds["project"] += time.perf_counter() - t0
         for name, pop in pops.items():
             seconds[name] += pop.learn(n, reset_num_timesteps=(r == 0))[1]
+        for name, lockstep in locksteps.items():
+            seconds[name] += lockstep.run(n)
 
     profiles = {}
     for name, pop in pops.items():  # where one population step's time goes
@@ -175,6 +210,8 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
     rate = {k: steps / s for k, s in seconds.items()}
     for name, pop in pops.items():
         rate[name] *= pop.K  # agent-steps per second: all K agents' steps
+    for name, lockstep in locksteps.items():
+        rate[name] *= len(lockstep.envs)
     return {
         "task": task.name, "env_id": task.env_id, "env_kwargs": env_kwargs, "steps": steps,
         "physics_steps_per_second": steps / physics.seconds,
@@ -184,6 +221,7 @@ def _run_bench(task: TaskConfig, steps: int, seed: int, populations: tuple[int, 
         "simulator_in_loop_steps_per_second": rate["simulator_in_loop"],
         "ppo_steps_per_second": {"sb3_defaults": rate["sb3_defaults"], "project": rate["project"],
                                  **{name: rate[name] for name in pops}},
+        "lockstep_steps_per_second": {name: rate[name] for name in locksteps},
         "max_abs_param_diff": diff,
         "population_profile": profiles,
         "machine": {"python": platform.python_version(), "torch": torch.__version__,
@@ -200,6 +238,7 @@ def format_bench(report: dict[str, Any]) -> str:
             ("simulator (random actions)", sim),
             ("simulator, stock calls", report["simulator_stock_steps_per_second"]),
             ("simulator + policy forward", report["simulator_in_loop_steps_per_second"])]
+    rows += [(f"envs alone: {k}", v) for k, v in report.get("lockstep_steps_per_second", {}).items()]
     rows += [(f"PPO: {k}", v) for k, v in report["ppo_steps_per_second"].items()]
     in_loop = report["simulator_in_loop_steps_per_second"]
     lines = [f"{report['task']} ({report['env_id']}), {report['steps']:,} steps a row, one core",

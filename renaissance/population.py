@@ -132,10 +132,12 @@ class Population:
     """K PPO agents (each bound to its own one-env VecEnv) trained in lockstep; see the module docstring.
 
     ``seeds``: each agent's seed for its action noise and minibatch orders (default: the
-    ``seed`` each model was created or seeded with, else its index).
+    ``seed`` each model was created or seeded with, else its index). ``step_together``: envs
+    whose class offers ``step_ahead`` (the walker robots) are stepped ahead together each step,
+    their arithmetic as ``(K, ...)`` arrays, bitwise their own steps (``envs._lockstep``).
     """
 
-    def __init__(self, models: Sequence[PPO], seeds: Sequence[int] | None = None):
+    def __init__(self, models: Sequence[PPO], seeds: Sequence[int] | None = None, step_together: bool = True):
         models = list(models)
         _check(models)
         self.models = models
@@ -161,6 +163,7 @@ class Population:
                                           **{**ref.policy.optimizer_kwargs, "foreach": True})
         self._import_adam_state()
         self.last_grad_norms: torch.Tensor | None = None  # (K,) before clipping, of the last minibatch
+        self.step_together = step_together
         self.seconds = {"env": 0.0, "forward": 0.0, "update": 0.0}
         """wall-clock seconds spent stepping the envs, in the rollout forwards and in the updates (the bench's profile)"""
 
@@ -233,15 +236,28 @@ class Population:
             m._last_obs = m.get_env().reset()
             m._last_episode_starts = np.ones((1,), dtype=bool)
 
+    def _ahead_groups(self, envs: list) -> list[tuple[Callable, list[int]]]:
+        """The agents whose envs can be stepped ahead together: ``(step_ahead, agent indices)``
+        per env class family (plain one-env ``DummyVecEnv`` only: VecNormalize steps its own way)."""
+        if not self.step_together:
+            return []
+        groups: dict[Callable, list[int]] = {}
+        for k, venv in enumerate(envs):
+            hook = getattr(type(venv.envs[0].unwrapped), "step_ahead", None) if type(venv) is DummyVecEnv else None
+            if hook is not None:
+                groups.setdefault(hook, []).append(k)
+        return list(groups.items())
+
     @staticmethod
     def _step(venv, action: np.ndarray) -> tuple[np.ndarray, float, bool, dict]:
-        """One step of a one-env VecEnv: ``(obs, reward, done, info)`` as SB3's VecEnv gives them."""
+        """One step of a one-env VecEnv by ``action`` ``(act_dim,)``: ``(obs, reward, done, info)``
+        as SB3's VecEnv gives them."""
         if type(venv) is not DummyVecEnv:  # VecNormalize and others: their own step
-            o, r, d, infos = venv.step(action)
+            o, r, d, infos = venv.step(action[None])
             return ({k: v[0] for k, v in o.items()} if isinstance(o, dict) else o[0]), r[0], d[0], infos[0]
         # DummyVecEnv.step_wait for one env, without its deep copy of the info dicts
         env = venv.envs[0]
-        obs, reward, terminated, truncated, info = env.step(action[0])
+        obs, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
         info["TimeLimit.truncated"] = truncated and not terminated
         if done:
@@ -272,6 +288,7 @@ class Population:
         obs = np.stack([self._flat(o) for o in raw])
         starts = np.concatenate([m._last_episode_starts for m in self.models])
         dones = np.zeros(self.K, dtype=bool)
+        ahead = self._ahead_groups(envs)
         clock = time.perf_counter
         for _ in range(ref.n_steps):
             t0 = clock()
@@ -286,12 +303,14 @@ class Population:
             actions_np = actions.numpy()
             t1 = clock()
             self.seconds["forward"] += t1 - t0
-            clipped = np.clip(actions_np, low, high)
+            clipped = list(np.clip(actions_np, low, high))  # each agent's row, the very object its env steps by
+            for step_ahead, members in ahead:
+                step_ahead([envs[k].envs[0].unwrapped for k in members], [clipped[k] for k in members])
             rewards = np.zeros(self.K, dtype=np.float32)
             new_obs = np.empty_like(obs)
             terminal: list[tuple[int, np.ndarray]] = []
             for k, (m, env) in enumerate(zip(self.models, envs)):
-                raw[k], rewards[k], dones[k], info = self._step(env, clipped[k: k + 1])
+                raw[k], rewards[k], dones[k], info = self._step(env, clipped[k])
                 new_obs[k] = self._flat(raw[k])
                 m.num_timesteps += 1
                 if "episode" in info:

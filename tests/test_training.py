@@ -69,7 +69,7 @@ def test_rollout_forwards_run_in_inference_mode_and_training_keeps_autograd():
 def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "reacher", "--steps", "2048", "--population", "1", "3", "--stock-population", "2",
-                 "--json", str(out)]) == 0
+                 "--separate-population", "3", "--json", str(out)]) == 0
     import json
 
     report = json.loads(out.read_text())
@@ -79,13 +79,15 @@ def test_bench_command_reports_every_row_and_zero_difference(tmp_path, capsys):
     assert report["physics_steps_per_second"] > report["simulator_steps_per_second"]
     assert 0 < report["physics_share_of_simulator"] < 1
     assert set(report["ppo_steps_per_second"]) == {"sb3_defaults", "project", "population_k1", "population_k3",
-                                                   "population_k2_stock_env"}
+                                                   "population_k2_stock_env", "population_k3_separate"}
+    assert set(report["lockstep_steps_per_second"]) == {"lockstep_k3"}  # K envs alone (Reacher: one by one)
     assert report["max_abs_param_diff"] == 0.0
     profile = report["population_profile"]["population_k3"]  # where a population step's time goes
     assert set(profile) == {"env", "forward", "update", "other"} and abs(sum(profile.values()) - 1) < 1e-9
     assert min(profile["env"], profile["forward"], profile["update"]) > 0
     printed = capsys.readouterr().out
     assert "PPO: project" in printed and "PPO: population_k3" in printed and "x sim in loop" in printed
+    assert "envs alone: lockstep_k3" in printed
     assert "physics alone" in printed and "stock calls" in printed and "of a simulator step" in printed
     assert main(["bench", "reacher", "--steps", "1000"]) == 2
     assert "multiple of the rollout length n_steps=2048" in capsys.readouterr().err

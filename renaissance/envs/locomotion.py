@@ -20,7 +20,8 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from ._pybullet import PybulletFixes  # first: silences pybullet's import
-from ._batched import BatchedWalker, BatchedWalkerEnv
+from ._batched import BatchedWalker
+from ._lockstep import LockstepWalkerEnv
 from pybullet_envs_gymnasium.gym_locomotion_envs import HalfCheetahBulletEnv, Walker2DBulletEnv
 from pybullet_envs_gymnasium.robot_locomotors import HalfCheetah, Walker2D
 
@@ -104,7 +105,7 @@ class _FollowCamera:
         return {j.joint_name: j.power_coef for j in self.robot.ordered_joints}
 
 
-class Walker2DPowerEnv(PybulletFixes, _FollowCamera, BatchedWalkerEnv, Walker2DBulletEnv):
+class Walker2DPowerEnv(PybulletFixes, _FollowCamera, LockstepWalkerEnv, Walker2DBulletEnv):
     """``Walker2DBulletEnv`` whose joints have ``power_coefs`` (paper: feet 40/10 and 20/25; new 30/30).
 
     ``fast=False`` steps through the stock per-joint pybullet calls (the same numbers, slower)."""
@@ -124,7 +125,7 @@ class Walker2DPowerEnv(PybulletFixes, _FollowCamera, BatchedWalkerEnv, Walker2DB
 HALFCHEETAH_EPISODE_ENDS = ("never", "pybulletgym")
 
 
-class HalfCheetahPowerEnv(PybulletFixes, _FollowCamera, BatchedWalkerEnv, HalfCheetahBulletEnv):
+class HalfCheetahPowerEnv(PybulletFixes, _FollowCamera, LockstepWalkerEnv, HalfCheetahBulletEnv):
     """``HalfCheetahBulletEnv`` whose joints have ``power_coefs``.
 
     ``episode_end``: ``"never"`` (the stock env) or ``"pybulletgym"`` (see ``HALFCHEETAH_EPISODE_ENDS``).
