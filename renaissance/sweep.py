@@ -90,15 +90,19 @@ def sweep_dir(task: TaskConfig, scale: str) -> Path:
 
 def write_config(task: TaskConfig, scale: str) -> Path:
     """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
-    what made it (``list_runs`` reads it)."""
+    what made it (``list_runs`` reads it); its ``seeds`` are every seed run into the folder."""
     path = sweep_dir(task, scale) / "config.json"
     fields = dataclasses.asdict(task)
     fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder
     record = json.loads(json.dumps({"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale,
                                     "key": task.key(), "config": fields}, default=str))
     old = cache.read_json(path) if path.exists() else None
-    if old is not None and old.get("key") == record["key"] and "previous keys" in old:
-        record["previous keys"] = old["previous keys"]  # where the folder was before a key moved (tools/)
+    if old is not None and old.get("key") == record["key"]:
+        if "previous keys" in old:
+            record["previous keys"] = old["previous keys"]  # where the folder was before a key moved (tools/)
+        # every seed run into the folder (the pilot's and a confirmatory run's), not the last run's alone
+        ran = set(old.get("config", {}).get("seeds", ())) | set(record["config"]["seeds"])
+        record["config"]["seeds"] = sorted(ran)
     if old != record:
         cache.atomic_write_json(path, record)
     return path

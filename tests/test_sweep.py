@@ -565,3 +565,10 @@ def test_a_sweep_keeps_the_record_of_where_its_folder_was_before_a_key_moved(res
     path.write_text(json.dumps(record))
     sweep.write_config(TINY, "test")  # as every run_sweep does
     assert json.loads(path.read_text())["previous keys"] == ["0123456789ab"]
+
+
+def test_a_folders_config_records_every_seed_run_into_it(results_root):
+    pilot = dataclasses.replace(TINY, seeds=(0, 1))
+    path = sweep.write_config(pilot, "test")
+    sweep.write_config(dataclasses.replace(TINY, seeds=(5, 6)), "test")  # a confirmatory run's fresh seeds
+    assert json.loads(path.read_text())["config"]["seeds"] == [0, 1, 5, 6]
