@@ -1,4 +1,4 @@
-"""Command line: ``python -m renaissance {fuse,sweep,runs,bench,manifest} ...`` (``--help`` on each).
+"""Command line: ``python -m renaissance {fuse,sweep,confirm,runs,costs,bench,manifest} ...`` (``--help`` on each).
 
 Every error is one line on stderr naming the file (or argument) and the problem, with exit
 status 2; nothing is written unless everything checked out.
@@ -79,6 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
                          "the units before envs._lockstep; none: skip them)")
 
     sub.add_parser("runs", help="list every sweep folder on disk: the paper's results and your own runs")
+    cs = sub.add_parser("costs", help="the paper's compute from the sweeps' recorded unit times (renaissance.costs)")
+    cs.add_argument("--bench", nargs="*", default=[], metavar="JSON",
+                    help="bench reports (bench --json) of one run: each task's speedup is its population_k25 row "
+                         "over population_k25_separate, and its rate the population_k10 row")
+    cs.add_argument("--workers", type=int, default=2)
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
     mf.add_argument("--check", action="store_true", help="verify instead of writing")
@@ -118,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
             return confirm_command(args)
         if args.command == "runs":
             return runs_command(args)
+        if args.command == "costs":
+            return costs_command(args)
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -215,6 +222,27 @@ def runs_command(args: argparse.Namespace) -> int:
         jobs = f"{r['jobs finished']} job{'' if r['jobs finished'] == 1 else 's'} finished"
         print(f"{r['task']:<{width}}  {r['scale']:<5}  {r['key']}  {seeds}, {jobs}  ({r['protocol']})  "
               f"{cache.shown_path(r['folder'])}")
+    return 0
+
+
+def costs_command(args: argparse.Namespace) -> int:
+    import json
+
+    from . import costs
+
+    speedups, rates = {}, {}
+    for path in args.bench:
+        try:
+            report = json.loads(Path(path).read_text())
+            rows = report["ppo_steps_per_second"]
+        except (OSError, ValueError, KeyError) as e:
+            raise ValueError(f"--bench {path}: not a bench report ({e})") from None
+        if "population_k25" in rows and "population_k25_separate" in rows:
+            speedups[report["task"]] = rows["population_k25"] / rows["population_k25_separate"]
+        if "population_k10" in rows:
+            rates[report["task"]] = rows["population_k10"]
+    table = costs.estimate(speedups, rates if len(rates) == 4 else None, workers=args.workers)
+    print(table.round(2).to_string(index=False))
     return 0
 
 

@@ -40,6 +40,8 @@ WALKS_METRES = 5.0
 """an episode walks (or runs) when the torso travels at least this far forward (module docstring)"""
 GAITS = ("walks", "stands", "falls")
 LOCOMOTION = ("walker2d", "halfcheetah")
+VERBS = {"walker2d": "walk", "halfcheetah": "run"}
+"""what a locomotion task's episode that travels ``WALKS_METRES`` does, in the tables' words"""
 
 
 PYBULLET_DT = 0.0165
@@ -135,13 +137,30 @@ def table(behaviour: dict[int, dict[str, list[dict[str, Any]]]]) -> pd.DataFrame
                        for g in GAITS},
                     "seeds with a walking episode": int(sum(any(e["gait"] == "walks" for e in s[n])
                                                             for s in behaviour.values()))}
-        elif eps and "success" in eps[0]:
-            row |= {"success rate": float(np.mean([e["success"] for e in eps])),
+        elif eps and eps[0].get("success within tolerance at the end") is not None:
+            row |= {"success rate": float(np.mean([e["success within tolerance at the end"] for e in eps])),
                     "share of steps within tolerance": float(np.mean([e["share within tolerance"] for e in eps]))}
         elif eps and "steps at target" in eps[0]:
             row |= {"steps at target (mean)": float(np.mean([e["steps at target"] for e in eps]))}
         rows[n] = row
     return pd.DataFrame(rows).T
+
+
+def columns(behaviour: dict[int, dict[str, list[dict[str, Any]]]], verb: str = "walk") -> pd.DataFrame:
+    """Per job, the behaviour columns beside a returns table (Tables IV and V): locomotion the
+    mean metres and "k of n" episodes that walk (``verb``); FetchReach the success rate; Reacher
+    the mean steps at the target. Counted here from every seed's episodes."""
+    out = {}
+    for n, row in table(behaviour).iterrows():
+        eps = int(row["episodes"])
+        if "share that walk" in row and not pd.isna(row["share that walk"]):
+            out[n] = {"metres (mean)": f"{row['metres (mean)']:.1f}",
+                      f"episodes that {verb}": f"{int(round(row['share that walk'] * eps))} of {eps}"}
+        elif "success rate" in row and not pd.isna(row["success rate"]):
+            out[n] = {"success": f"{row['success rate']:.0%} of {eps}"}
+        elif "steps at target (mean)" in row and not pd.isna(row["steps at target (mean)"]):
+            out[n] = {"steps at target (mean)": f"{row['steps at target (mean)']:.1f}"}
+    return pd.DataFrame(out).T
 
 
 def per_seed(behaviour: dict[int, dict[str, list[dict[str, Any]]]], key: str = "walks") -> dict[str, np.ndarray]:
@@ -197,5 +216,5 @@ def against_a_single_run(behaviour: dict[int, dict[str, list[dict[str, Any]]]], 
     return f"Here {'; '.join(parts)}. The paper's single run, at {paper_return:.2f}, lies {where}."
 
 
-__all__ = ["against_a_single_run", "returns_by_gait", "reading", "GAITS", "LOCOMOTION", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
+__all__ = ["against_a_single_run", "columns", "returns_by_gait", "reading", "GAITS", "LOCOMOTION", "VERBS", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
            "per_seed", "table"]

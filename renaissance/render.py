@@ -190,6 +190,28 @@ def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: 
     return picks
 
 
+def episodes_by_gait(results: dict[int, dict[str, dict[str, Any]]], moves: dict[int, dict[str, list[dict[str, Any]]]],
+                     arm: str = "fused", gaits: Sequence[str] = ("walks", "stands"), verb: str = "walk") -> list[Pick] | None:
+    """Where ``arm``'s evaluation episodes after retraining (``moves``: ``behaviour.of_jobs``, one
+    row per episode with its ``gait`` and ``metres``) hold more than one of ``gaits``, one episode
+    of each: the median-return episode of that gait over every seed, labelled with its gait and
+    metres; None when they hold one gait or none (then ``representative_episodes`` picks)."""
+    found = {g: [(float(results[s][arm]["eval_after"][k]), s, k, e["metres"])
+                 for s in sorted(moves) if arm in moves[s] and s in results
+                 for k, e in enumerate(moves[s][arm]) if e.get("gait") == g] for g in gaits}
+    found = {g: sorted(v) for g, v in found.items() if v}
+    if len(found) < 2:
+        return None
+    picks = []
+    for g, episodes in found.items():
+        ret, seed, k, metres = episodes[(len(episodes) - 1) // 2]
+        does = f"{verb}s" if g == "walks" else g
+        picks.append(Pick(seed, k, eval_seed_of(seed) + 50 + k, ret,
+                          f"an episode that {does} ({metres:.1f} m; the median return of the {len(episodes)} that do, "
+                          f"seed {seed})"))
+    return picks
+
+
 class Animation:
     """Frames as an animated PNG, displayed as ``image/png`` (plays wherever notebooks are read;
     see the module docstring). ``every``: keep every ``every``-th frame; ``shrink``: keep every
@@ -228,7 +250,7 @@ class Animation:
 
 
 __all__ = ["Animation", "Frames", "Pick", "animation_gif", "domain_picture", "modes", "render_episode",
-           "representative_episodes", "world_outline"]
+           "episodes_by_gait", "representative_episodes", "world_outline"]
 
 
 def animation_gif(frames: Frames, every: int = 1, scale: float = 0.5, fps: int = 15) -> bytes:

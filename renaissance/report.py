@@ -397,16 +397,20 @@ def config_table(config) -> "pd.DataFrame":
 
 
 def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3, clip: int | None = 300,
-                 strip: int = 8, ncols: int = 4, **animation) -> None:
-    """Render ``arm``'s representative evaluation episodes (``render.representative_episodes``),
-    each replayed as the evaluation played it: a line with the recorded and replayed returns, a
-    filmstrip of ``strip`` frames, and an animation of its first ``clip`` steps (all of it for None)."""
+                 strip: int = 8, ncols: int = 4, moves=None, verb: str = "walk", **animation) -> None:
+    """Render ``arm``'s representative evaluation episodes, each replayed as the evaluation played
+    it: a line with the recorded and replayed returns, a filmstrip of ``strip`` frames spread over
+    the whole episode, and an animation of its first ``clip`` steps (all of it for None). With
+    ``moves`` (``behaviour.of_jobs``), an arm whose episodes both walk and stand shows one of each
+    (``render.episodes_by_gait``); otherwise the median episode, or one per return mode
+    (``render.representative_episodes``)."""
     from IPython.display import display
 
     from . import render, sweep
     from .protocol import kw
 
-    for pick in render.representative_episodes(results, arm):
+    picks = render.episodes_by_gait(results, moves, arm, verb=verb) if moves else None
+    for pick in picks or render.representative_episodes(results, arm):
         model, stats = sweep.load_job_model(config, scale, pick.seed, arm)
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                         stats=stats, every=every, before=pick.before)

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .scale import SCALES
-from . import cache, paper, summaries, sweep, tasks
+from . import behaviour, cache, paper, summaries, sweep, tasks
 from .fusion import neurons_moved
 from .episodes import evaluate
 from .protocol import ARMS, PARENTS, TaskConfig, arms_of, evaluated_on, fused_arm_maps, parents_of
@@ -61,10 +61,21 @@ def _reward_table(results: summaries.Results, names: tuple[str, ...], key: str, 
     return table if paper_section else table.drop(columns="paper")
 
 
-def parents_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None) -> pd.DataFrame:
+def _with_behaviour(table: pd.DataFrame, config: TaskConfig, scale: str | None, names: Sequence[str]) -> pd.DataFrame:
+    moves = behaviour.of_jobs(config, scale, names) if scale is not None else None
+    if not moves:
+        return table
+    return table.join(behaviour.columns(moves, behaviour.VERBS.get(config.name, "walk"))).fillna("—")
+
+
+def parents_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None,
+                  scale: str | None = None) -> pd.DataFrame:
     """Table IV: each parent on its own variant, "mean ± episode std", the std across seeds, the
-    seeds; the paper's column when ``paper_section`` names one of its tables' columns."""
-    return _reward_table(results, parents_of(config), "eval_own", paper.PARENTS, PAPER_PARENT_ROWS, paper_section)
+    seeds; the paper's column when ``paper_section`` names one of its tables' columns; with
+    ``scale``, what the agents do in those episodes (``behaviour.columns`` of ``behaviour.of_jobs``:
+    recorded, or replayed once and cached)."""
+    table = _reward_table(results, parents_of(config), "eval_own", paper.PARENTS, PAPER_PARENT_ROWS, paper_section)
+    return _with_behaviour(table, config, scale, parents_of(config))
 
 
 def before_table(config: TaskConfig, results: summaries.Results, digits: int = 1) -> pd.DataFrame:
@@ -72,9 +83,11 @@ def before_table(config: TaskConfig, results: summaries.Results, digits: int = 1
     return _before_table(summaries.eval_table(results, arms_of(config), "eval_before"), digits)
 
 
-def after_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None) -> pd.DataFrame:
+def after_table(config: TaskConfig, results: summaries.Results, paper_section: str | None = None,
+                scale: str | None = None) -> pd.DataFrame:
     """Table V: every arm after retraining on the new domain, as ``parents_table``."""
-    return _reward_table(results, arms_of(config), "eval_after", paper.RETRAINED, PAPER_ARM_ROWS, paper_section)
+    table = _reward_table(results, arms_of(config), "eval_after", paper.RETRAINED, PAPER_ARM_ROWS, paper_section)
+    return _with_behaviour(table, config, scale, arms_of(config))
 
 
 def plot_curves(config: TaskConfig, results: summaries.Results, title: str | None = None,

@@ -38,3 +38,18 @@ def test_the_table_counts_gaits_per_job_over_seeds():
     assert t.loc["fused", "share that walk"] == 0.25 and t.loc["fused", "seeds with a walking episode"] == 1
     assert t.loc["new", "share that fall"] == 0.75 and t.loc["new", "metres (max)"] == 17.0
     assert list(behaviour.per_seed(b)["new"]) == [0.5, 0.0]
+
+
+def test_the_behaviour_columns_beside_a_returns_table_count_episodes():
+    walk = {"return": 1700.0, "steps": 1000, "metres": 17.0, "velocity": 1.03, "fell": False, "gait": "walks"}
+    stand = dict(walk, metres=1.0, gait="stands")
+    b = {0: {"fused": [stand, stand], "new": [walk, stand]}, 1: {"fused": [stand, walk], "new": [walk, walk]}}
+    cols = behaviour.columns(b)
+    assert cols.loc["fused", "episodes that walk"] == "1 of 4" and cols.loc["new", "episodes that walk"] == "3 of 4"
+    assert cols.loc["new", "metres (mean)"] == "13.0"
+    reach = {"return": -3.0, "steps": 50, "share within tolerance": 0.5}
+    fetch = {0: {"fused": [dict(reach, **{"success within tolerance at the end": True}),
+                           dict(reach, **{"success within tolerance at the end": False})]}}
+    assert behaviour.columns(fetch).loc["fused", "success"] == "50% of 2"
+    reacher = {0: {"new": [{"return": 1.0, "steps": 150, "steps at target": 12}, {"return": 2.0, "steps": 150, "steps at target": 3}]}}
+    assert behaviour.columns(reacher).loc["new", "steps at target (mean)"] == "7.5"

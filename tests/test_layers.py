@@ -24,7 +24,7 @@ LAYERS = (
     {"section", "claim"},
     {"claims"},
     {"preregistration"},
-    {"answer"},
+    {"answer", "costs"},
     {"__main__"},
 )
 LEVEL = {m: i for i, layer in enumerate(LAYERS) for m in layer}

@@ -57,3 +57,18 @@ def test_an_animation_is_an_apng_that_html_export_keeps():
     with pytest.raises(ValueError, match="no frames"):
         render.Animation(render.Frames([], [], []))
     del rng
+
+
+def test_an_arm_that_both_walks_and_stands_renders_one_episode_of_each():
+    from renaissance.protocol import eval_seed_of
+
+    returns = {0: [900.0, 1700.0, 950.0], 1: [1000.0, 880.0, 1600.0]}
+    gaits = {0: ["stands", "walks", "stands"], 1: ["stands", "stands", "walks"]}
+    results = {s: {"fused": {"eval_after": r}} for s, r in returns.items()}
+    moves = {s: {"fused": [{"gait": g, "metres": 17.0 if g == "walks" else 0.3} for g in gaits[s]]} for s in gaits}
+    walks, stands = render.episodes_by_gait(results, moves)
+    assert (walks.seed, walks.index, walks.reward) == (1, 2, 1600.0)  # the lower middle of 1600 and 1700
+    assert (stands.seed, stands.index, stands.reward) == (0, 0, 900.0)  # 880, 900, 950, 1000: the lower middle
+    assert stands.reset_seed == eval_seed_of(0) + 50 and "walks (17.0 m" in walks.label
+    only_standing = {s: {"fused": [dict(e, gait="stands") for e in m["fused"]]} for s, m in moves.items()}
+    assert render.episodes_by_gait(results, only_standing) is None

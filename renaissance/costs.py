@@ -1,0 +1,78 @@
+"""What the paper's sections cost in compute, read from the sweeps' own records.
+
+Every finished job records its trainer's time. A population job records its unit's agent-steps
+per second (``population_steps_per_second``: all K agents' steps over the unit's wall time), so
+its share of one core is ``steps / population_steps_per_second``; an SB3 job ran alone in its
+process and records its ``seconds``. A seed's CPU time is the sum over its jobs, and a section's
+wall time on ``workers`` cores about that over ``workers`` (the sweeps keep every worker busy with
+units of several seeds, longest first; a last unit running alone makes the real wall a little
+longer).
+
+The records hold the day's host as much as the code: the same units ran 2.5x apart on two days
+(README, Speed). ``speedup`` scales them by a ratio of rates measured in one bench run (the
+current path over the path the records ran on), for an estimate on today's code.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from . import cache, preregistration, protocol, sweep, tasks
+
+
+def job_cpu_seconds(result: Mapping[str, Any]) -> float:
+    """One core's seconds a finished job took: its share of its population unit, or its own seconds."""
+    rate = result.get("population_steps_per_second")
+    return result["steps"] / rate if rate else float(result["seconds"])
+
+
+def seed_cpu_seconds(config: tasks.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
+    """CPU seconds of each of ``seeds`` whose jobs all finished (a seed with a job missing is left out)."""
+    out = {}
+    for seed in seeds:
+        paths = [sweep.job_dir(config, scale, seed, name) / "result.json" for name in (*protocol.parents_of(config), *protocol.arms_of(config))]
+        if paths and all(p.exists() for p in paths):
+            out[seed] = sum(job_cpu_seconds(cache.read_json(p)) for p in paths)
+    return out
+
+
+def steps_per_seed(config: tasks.TaskConfig) -> int:
+    """PPO steps of one seed: its parents' and its arms'."""
+    return len(config.parent_kwargs) * config.parent_steps + len(protocol.arms_of(config)) * config.retrain_steps
+
+
+def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, float] | None = None, workers: int = 2,
+             plan: Mapping[str, Any] | None = None, scale: str = "full") -> "pd.DataFrame":
+    """Per RL section and protocol: the pilot's recorded CPU hours per seed (seeds 0-4) and the
+    finished fresh seeds' (the confirmatory run's, recorded on its own days); the wall hours of
+    5 seeds on ``workers`` cores as recorded, and scaled by ``speedups[task]`` (default 1); with
+    ``rates[task]`` (one core's agent-steps per second in a bench run), the same from that rate;
+    and the pre-registered fresh seeds left, in wall hours scaled as the 5 seeds."""
+    import pandas as pd
+
+    plan = preregistration.read() if plan is None else plan
+    speedups = speedups or {}
+    rows = []
+    for section, task in tasks.SECTION_TITLES.items():
+        for label, name in preregistration.PROTOCOLS.items():
+            config = preregistration.config_of(section, name, scale)
+            pilot = seed_cpu_seconds(config, range(preregistration.FIRST_FRESH_SEED), scale)
+            if not pilot:
+                continue
+            per_seed = sum(pilot.values()) / len(pilot) / 3600
+            s = speedups.get(task, 1.0)
+            fresh = preregistration.planned_seeds(plan, section, name)
+            done = seed_cpu_seconds(config, fresh, scale)
+            left = len(fresh) - len(done)
+            row = {"section": section, "protocol": label, "CPU h per seed (pilot)": per_seed,
+                   "CPU h per seed (fresh)": sum(done.values()) / len(done) / 3600 if done else float("nan"),
+                   "5 seeds, wall h (recorded)": 5 * per_seed / workers, "speedup": s,
+                   "5 seeds, wall h (scaled)": 5 * per_seed / workers / s}
+            if rates is not None:
+                row["5 seeds, wall h (bench rate)"] = 5 * steps_per_seed(config) / rates[task] / workers / 3600
+            rows.append({**row, "planned fresh seeds": len(fresh), "finished": len(done),
+                         "left, wall h (scaled)": left * per_seed / workers / s})
+    return pd.DataFrame(rows)
+
+
+__all__ = ["estimate", "job_cpu_seconds", "seed_cpu_seconds", "steps_per_seed"]

@@ -1,0 +1,32 @@
+"""The compute estimate reads the sweeps' own records: a job's share of a core, a seed's sum."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from renaissance import cache, costs, protocol, sweep, tasks
+
+CONFIG = dataclasses.replace(tasks.ReacherConfig(), parent_steps=1000, retrain_steps=2000, seeds=(0, 1))
+
+
+@pytest.fixture
+def results_root(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    return tmp_path
+
+
+def test_a_population_job_costs_its_share_of_its_unit_and_an_sb3_job_its_seconds():
+    assert costs.job_cpu_seconds({"steps": 1000, "population_steps_per_second": 250.0, "seconds": 99.0}) == 4.0
+    assert costs.job_cpu_seconds({"steps": 1000, "seconds": 7.5}) == 7.5
+
+
+def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(results_root):
+    names = (*protocol.parents_of(CONFIG), *protocol.arms_of(CONFIG))
+    for seed in (0, 1):
+        for name in names[: None if seed == 0 else -1]:  # seed 1 misses its last arm
+            path = sweep.job_dir(CONFIG, "full", seed, name) / "result.json"
+            path.parent.mkdir(parents=True)
+            cache.atomic_write_json(path, {"steps": 1000, "population_steps_per_second": 500.0})
+    assert costs.seed_cpu_seconds(CONFIG, (0, 1)) == {0: 2.0 * len(names)}
+    assert costs.steps_per_seed(CONFIG) == 2 * 1000 + 5 * 2000
