@@ -81,8 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("runs", help="list every sweep folder on disk: the paper's results and your own runs")
     cs = sub.add_parser("costs", help="the paper's compute from the sweeps' recorded unit times (renaissance.costs)")
     cs.add_argument("--bench", nargs="*", default=[], metavar="JSON",
-                    help="bench reports (bench --json) of one run: each task's speedup is its population_k25 row "
-                         "over population_k25_separate, and its rate the population_k10 row")
+                    help="bench reports (bench --json) of one run: a task whose envs step ahead together has the "
+                         "speedup of its population_k25 row over population_k25_separate (others 1); its rates are "
+                         "the population_k10 row and, for SB3's loop, the project row")
     cs.add_argument("--workers", type=int, default=2)
     mf = sub.add_parser("manifest", help="write (or --check) MANIFEST.json of a results directory")
     mf.add_argument("root")
@@ -237,10 +238,10 @@ def costs_command(args: argparse.Namespace) -> int:
             rows = report["ppo_steps_per_second"]
         except (OSError, ValueError, KeyError) as e:
             raise ValueError(f"--bench {path}: not a bench report ({e})") from None
-        if "population_k25" in rows and "population_k25_separate" in rows:
+        if report.get("steps_ahead_together") and "population_k25" in rows and "population_k25_separate" in rows:
             speedups[report["task"]] = rows["population_k25"] / rows["population_k25_separate"]
         if "population_k10" in rows:
-            rates[report["task"]] = rows["population_k10"]
+            rates[report["task"]] = {"population": rows["population_k10"], "sb3": rows["project"]}
     table = costs.estimate(speedups, rates if len(rates) == 4 else None, workers=args.workers)
     print(table.round(2).to_string(index=False))
     return 0

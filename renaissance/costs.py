@@ -41,13 +41,15 @@ def steps_per_seed(config: tasks.TaskConfig) -> int:
     return len(config.parent_kwargs) * config.parent_steps + len(protocol.arms_of(config)) * config.retrain_steps
 
 
-def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, float] | None = None, workers: int = 2,
+def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Mapping[str, float]] | None = None,
+             workers: int = 2,
              plan: Mapping[str, Any] | None = None, scale: str = "full") -> "pd.DataFrame":
     """Per RL section and protocol: the pilot's recorded CPU hours per seed (seeds 0-4) and the
     finished fresh seeds' (the confirmatory run's, recorded on its own days); the wall hours of
     5 seeds on ``workers`` cores as recorded, and scaled by ``speedups[task]`` (default 1); with
-    ``rates[task]`` (one core's agent-steps per second in a bench run), the same from that rate;
-    and the pre-registered fresh seeds left, in wall hours scaled as the 5 seeds."""
+    ``rates[task][trainer]`` (one core's agent-steps per second in a bench run, for the trainer the
+    section runs with: ``"sb3"`` or ``"population"``), the same from that rate;
+    and the pre-registered fresh seeds left, in wall hours both ways."""
     import pandas as pd
 
     plan = preregistration.read() if plan is None else plan
@@ -69,9 +71,13 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, fl
                    "5 seeds, wall h (recorded)": 5 * per_seed / workers, "speedup": s,
                    "5 seeds, wall h (scaled)": 5 * per_seed / workers / s}
             if rates is not None:
-                row["5 seeds, wall h (bench rate)"] = 5 * steps_per_seed(config) / rates[task] / workers / 3600
-            rows.append({**row, "planned fresh seeds": len(fresh), "finished": len(done),
-                         "left, wall h (scaled)": left * per_seed / workers / s})
+                rate = rates[task][config.trainer]  # the trainer the section's config runs with
+                row["5 seeds, wall h (bench rate)"] = 5 * steps_per_seed(config) / rate / workers / 3600
+            row |= {"planned fresh seeds": len(fresh), "finished": len(done),
+                    "left, wall h (scaled)": left * per_seed / workers / s}
+            if rates is not None:
+                row["left, wall h (bench rate)"] = left / 5 * row["5 seeds, wall h (bench rate)"]
+            rows.append(row)
     return pd.DataFrame(rows)
 
 
