@@ -66,6 +66,22 @@ mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
 mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int})
 
 # %% [markdown]
+# ### Why activation matching moves from one machine to another
+# The numbers above are cached beside each seed's results (`one_shot_v1_batch2000.json`), so a
+# rerun reads them. Recomputed on another CPU, activations-OT gave other numbers: its coupling
+# rests on sums of 2,000 activations, which another CPU's kernels round differently in the last
+# bits. Here each seed's matching images are nudged by one part in 10^12 (four draws), far less
+# than any image's own noise, and each variant is fused again: where a draw pairs other neurons,
+# the coupling has near-ties that a float path decides. Weights-OT matches on the weights alone
+# and reads no activation sums.
+
+# %%
+nudged = {s: oneshot.float_path_spread(mnist_config, SCALE, s, ["weights-OT (paper)", "activations-OT",
+                                                                  "activations-OT + correction"], data=data)
+          for s in mnist_config.seeds}
+oneshot.spread_table(nudged)
+
+# %% [markdown]
 # ## The RL sections: new-domain reward before retraining
 # Every RL section whose parents are committed, evaluated on the same 10 new-domain episodes as
 # every arm "before retraining" in its notebook (so the parents' rows equal their `eval_new`

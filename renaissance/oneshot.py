@@ -15,6 +15,7 @@ an RL section, observations of the new domain from the parents' own deterministi
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -52,19 +53,82 @@ def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float
     return out
 
 
+def _mnist_inputs(config: mnist.MnistConfig, seed: int, batch: int, data: dict[str, np.ndarray] | None):
+    data = mnist.load_mnist() if data is None else data
+    task = mnist.make_task(data, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
+    inputs = task.x_train[torch.randperm(len(task.x_train), generator=torch.Generator().manual_seed(seed))[:batch]]
+    return task, inputs
+
+
 def mnist_one_shot(config: mnist.MnistConfig, scale: str, seed: int, batch: int = 2000,
                    data: dict[str, np.ndarray] | None = None) -> dict[str, dict[str, Any]]:
     """New-task test accuracy, loss and confusion of each parent and each ``VARIANTS`` fusion of
-    seed ``seed``'s MNIST parents; matching and correction use ``batch`` new-task training images."""
-    data = mnist.load_mnist() if data is None else data
-    task = mnist.make_task(data, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
+    seed ``seed``'s MNIST parents; matching and correction use ``batch`` new-task training images.
+
+    Cached beside the seed's results (``one_shot_v<VERSION>.json``), as the RL sections' are: the
+    activation coupling depends on the CPU's float rounding (``float_path_spread``), so a machine
+    reads the committed numbers rather than its own recomputation."""
+    path = mnist.seed_dir(config, seed, scale) / f"one_shot_v{VERSION}_batch{batch}.json"
+    if path.exists():
+        return cache.read_json(path)
+    task, inputs = _mnist_inputs(config, seed, batch, data)
     parents = mnist.load_parents(config, seed, scale)
     names = ["".join(map(str, d)) + "s" for d in config.parent_digits]
-    inputs = task.x_train[torch.randperm(len(task.x_train), generator=torch.Generator().manual_seed(seed))[:batch]]
     out = {f"parent {n} alone": mnist.evaluate(p, task.x_test, task.y_test) for n, p in zip(names, parents)}
     for name, options in VARIANTS.items():
         out[name] = mnist.evaluate(fuse(parents, inputs=inputs, **options), task.x_test, task.y_test)
+    cache.atomic_write_json(path, out)
     return out
+
+
+def float_path_spread(config: mnist.MnistConfig, scale: str, seed: int, variants: Sequence[str],
+                      relative: float = 1e-12, draws: int = 4, batch: int = 2000,
+                      data: dict[str, np.ndarray] | None = None) -> dict[str, dict[str, float]]:
+    """How far a fusion's new-task accuracy moves when its matching inputs move by one part in
+    ``1 / relative`` (each input value times ``1 + relative * noise``, ``draws`` draws): a stand-in
+    for another CPU's float rounding, which differs from this one's in the last bits (about 1e-16)
+    of every sum. Per variant: the accuracy (%) unperturbed, the lowest and highest over the
+    draws, the test loss (%, as ``mnist_bar``) and its largest shift, and the draws whose coupling
+    moved (fused weights apart by more than 1e-6)."""
+    task, inputs = _mnist_inputs(config, seed, batch, data)
+    parents = mnist.load_parents(config, seed, scale)
+    out = {}
+    for name in variants:
+        options = VARIANTS[name]
+        base_model = fuse(parents, inputs=inputs, **options)
+        first = mnist.evaluate(base_model, task.x_test, task.y_test)
+        base, base_loss = 100 * first["acc"], 100 * first["loss"]
+        accs, losses, moved = [], [], 0
+        for d in range(draws):
+            noise = torch.randn(inputs.shape, generator=torch.Generator().manual_seed(1000 + d), dtype=torch.float64)
+            nudged = inputs.double() * (1 + relative * noise)  # matched in float64, as fuse computes activations
+            model = fuse(parents, inputs=nudged, **options)
+            result = mnist.evaluate(model, task.x_test, task.y_test)
+            accs.append(100 * result["acc"])
+            losses.append(100 * result["loss"])
+            # a coupling that moved pairs other neurons: weights apart by far more than the nudge
+            with torch.no_grad():
+                moved += any(float((a - b).abs().max()) > 1e-6 for a, b in zip(model.parameters(), base_model.parameters()))
+        out[name] = {"accuracy": base, "lowest": min(accs), "highest": max(accs), "loss": base_loss,
+                     "largest loss shift": max(abs(x - base_loss) for x in losses), "draws": draws,
+                     "draws whose coupling moved": moved}
+    return out
+
+
+def spread_table(spread: dict[int, dict[str, dict[str, float]]]) -> "pd.DataFrame":
+    """``float_path_spread`` over seeds, per variant: the draws whose coupling moved ("k of n") and
+    the largest accuracy shift (percentage points) any draw of any seed made."""
+    import pandas as pd
+
+    names = list(next(iter(spread.values()))) if spread else []
+    rows = {}
+    for n in names:
+        per = [s[n] for s in spread.values()]
+        moved, draws = sum(p["draws whose coupling moved"] for p in per), sum(p["draws"] for p in per)
+        shift = max(max(abs(p["lowest"] - p["accuracy"]), abs(p["highest"] - p["accuracy"])) for p in per)
+        rows[n] = {"draws whose coupling moved": f"{moved} of {draws}", "largest accuracy shift (points)": round(shift, 3),
+                   "largest test-loss shift (points)": round(max(p["largest loss shift"] for p in per), 3)}
+    return pd.DataFrame(rows).T
 
 
 def mnist_bar(results: dict[int, dict[str, dict[str, Any]]]) -> dict[str, dict[str, float]]:
@@ -110,4 +174,4 @@ def best_variant(table: dict[str, dict[str, float]], score: str) -> dict[str, An
             "paper": fused["weights-OT (paper)"][score]}
 
 
-__all__ = ["VARIANTS", "bar", "best_variant", "mnist_bar", "mnist_one_shot", "rl_one_shot"]
+__all__ = ["VARIANTS", "bar", "best_variant", "float_path_spread", "mnist_bar", "mnist_one_shot", "rl_one_shot", "spread_table"]

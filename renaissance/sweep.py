@@ -90,7 +90,7 @@ def sweep_dir(task: TaskConfig, scale: str) -> Path:
 
 def write_config(task: TaskConfig, scale: str) -> Path:
     """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
-    what made it (``list_runs`` reads it); its ``seeds`` are every seed run into the folder."""
+    what made it (``list_runs`` reads it); its ``seeds`` and ``extra_arms`` are every one run into the folder."""
     path = sweep_dir(task, scale) / "config.json"
     fields = dataclasses.asdict(task)
     fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder
@@ -100,9 +100,11 @@ def write_config(task: TaskConfig, scale: str) -> Path:
     if old is not None and old.get("key") == record["key"]:
         if "previous keys" in old:
             record["previous keys"] = old["previous keys"]  # where the folder was before a key moved (tools/)
-        # every seed run into the folder (the pilot's and a confirmatory run's), not the last run's alone
-        ran = set(old.get("config", {}).get("seeds", ())) | set(record["config"]["seeds"])
-        record["config"]["seeds"] = sorted(ran)
+        # every seed and extra arm run into the folder (the pilot's and a confirmatory run's; a
+        # notebook's extra arm beside the paper's five), not the last run's alone
+        before = old.get("config", {})
+        record["config"]["seeds"] = sorted(set(before.get("seeds", ())) | set(record["config"]["seeds"]))
+        record["config"]["extra_arms"] = list(dict.fromkeys([*before.get("extra_arms", ()), *record["config"]["extra_arms"]]))
     if old != record:
         cache.atomic_write_json(path, record)
     return path

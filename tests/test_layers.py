@@ -17,6 +17,7 @@ LAYERS = (
     {"observations", "mnist_data", "figures"},
     {"mnist"},
     {"policies", "episodes"},
+    {"population_policy", "population_sb3"},
     {"protocol", "population"},
     {"tasks", "summaries", "render", "executors", "checkpoints"},
     {"sweep", "bench"},

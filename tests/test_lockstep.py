@@ -102,6 +102,7 @@ def test_envs_that_cannot_step_ahead_are_left_alone():
 
 def test_a_population_trains_bitwise_the_same_with_its_robots_stepped_together():
     from renaissance.population import Population
+    from renaissance.population_sb3 import ahead_groups
     from renaissance.training import PPOConfig, new_ppo, one_thread
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -114,7 +115,7 @@ def test_a_population_trains_bitwise_the_same_with_its_robots_stepped_together()
             venv = make_vec_env(config.env_id, env_kwargs=env_kwargs, seed=10 + k, n_envs=1)
             models.append(new_ppo(ppo, venv, seed=10 + k))
         pop = Population(models, seeds=[10, 11, 12], step_together=together)
-        assert len(pop._ahead_groups([m.get_env() for m in models])) == together  # the path under test runs
+        assert pop.step_together == together and len(ahead_groups([m.get_env() for m in models])) == 1  # the path runs
         with one_thread():  # as a sweep's unit runs (torch's threads would fight on 2 cores)
             pop.learn(3 * 256)
         return [(m.policy.state_dict(), m.policy.optimizer.state_dict()) for m in models]

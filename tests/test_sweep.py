@@ -572,3 +572,6 @@ def test_a_folders_config_records_every_seed_run_into_it(results_root):
     path = sweep.write_config(pilot, "test")
     sweep.write_config(dataclasses.replace(TINY, seeds=(5, 6)), "test")  # a confirmatory run's fresh seeds
     assert json.loads(path.read_text())["config"]["seeds"] == [0, 1, 5, 6]
+    sweep.write_config(dataclasses.replace(TINY, extra_arms=("one-shot: naive averaging",)), "test")  # 07's arm
+    sweep.write_config(TINY, "test")  # 02's run, without it
+    assert json.loads(path.read_text())["config"]["extra_arms"] == ["one-shot: naive averaging"]
