@@ -101,7 +101,7 @@ pd.DataFrame({k: {"new-task test acc (%)": mean_std([e["acc"] for e in v], 100),
               for k, v in before.items()}).T
 
 # %% [markdown]
-# ### Predictions of the fused model without retraining
+# ### Fig. 3: predictions of the fused model without retraining
 # Seed 0's parents are read back from disk and fused again here (fusion is deterministic).
 # Each image is titled with the prediction; **false negatives are red**. The sample is
 # the first 40 test images that are 0s or 1s plus the first 20 others.
@@ -120,7 +120,7 @@ plt.show()
 
 # %% [markdown]
 # ## After retraining on 0-or-1 vs rest
-# ### Confusion matrix of the fused model
+# ### Fig. 4: confusion matrix of the fused model
 # Normalised per true label on the 10,000 test images; ours is the mean over seeds.
 
 # %%
@@ -131,7 +131,7 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# ### Accuracy over the retraining epochs
+# ### Fig. 6: accuracy over the retraining epochs
 # Lines are means over seeds, bands 95% normal intervals (± 1.96 standard errors).
 # Training accuracy is the running average over each epoch's batches (as Keras reports it);
 # validation accuracy is measured at the end of each epoch, and at epoch 0 before any step

@@ -125,7 +125,7 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "Reacher")
+section.parents_table(config, results, "Reacher", scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
@@ -135,7 +135,7 @@ section.parents_table(config, results, "Reacher")
 section.before_table(config, results, digits=2)
 
 # %% [markdown]
-# ## Retraining curves
+# ## Fig. 8: retraining curves (the paper's "Retraining curves for Reacher environment")
 # Mean return of the training episodes that end in each window of the timestep grid
 # (`curve_every` steps), so exploration noise is included; lines are means over seeds,
 # bands 95% normal intervals (± 1.96 standard errors across seeds).
@@ -150,7 +150,7 @@ plt.show()
 # 10 deterministic evaluation episodes per seed, the same episodes for every arm.
 
 # %%
-section.after_table(config, results, "Reacher")
+section.after_table(config, results, "Reacher", scale=SCALE)
 
 # %% [markdown]
 # ## The speed claim
@@ -164,7 +164,7 @@ reach = summaries.threshold_table(results, claim["threshold"])
 pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
-# ## Renders of the fused agent after retraining
+# ## Fig. 7: renders of the fused agent after retraining
 # The evaluation episode with the median return in the seed whose fused agent has the median
 # mean (one per mode when that seed's returns fall into two; `render.representative_episodes`),
 # replayed as the evaluation played it, seen from above (x to the right, y up; the target,

@@ -38,7 +38,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import claims, paper, section, summaries, tasks
+from renaissance import behaviour, claims, paper, section, summaries, tasks
 from renaissance.protocol import ARMS, PARENTS
 from renaissance.report import architecture_table, coefficients_table, config_table, show_renders, throughput_tables
 from renaissance.scale import SCALES
@@ -92,7 +92,7 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "Walker2d")
+section.parents_table(config, results, "Walker2d", scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
@@ -101,7 +101,7 @@ section.parents_table(config, results, "Walker2d")
 section.before_table(config, results)
 
 # %% [markdown]
-# ## Retraining curves (the paper's "Retraining curves for Walker2d environment")
+# ## Fig. 10: retraining curves (the paper's "Retraining curves for Walker2d environment")
 # Mean return of the training episodes that end in each window of the timestep grid, so
 # exploration noise is included. Lines are means over seeds, and the bands are 95% normal
 # intervals (± 1.96 standard errors across seeds).
@@ -116,7 +116,7 @@ plt.show()
 # ## Table V (Walker2d column): after retraining
 
 # %%
-section.after_table(config, results, "Walker2d")
+section.after_table(config, results, "Walker2d", scale=SCALE)
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest minimum, maximum and mean reward"
@@ -128,11 +128,13 @@ extremes = summaries.episode_extremes(results, ARMS, "eval_after")
 pd.DataFrame(extremes).T.round(1)
 
 # %% [markdown]
-# ## Renders of the fused agent after retraining
-# Which episode: the seed whose fused agent has the median mean evaluation reward, and in it the
-# evaluation episode with the median return; when that seed's ten returns fall into two modes
-# (the widest gap between them is over half their range), the median episode of each mode
-# (`render.representative_episodes`). Each is replayed as the evaluation played it (the same
+# ## Fig. 9: renders of the fused agent after retraining
+# Which episode: where the fused agent's evaluation episodes both walk and stand (the gait labels
+# of "What the agents do" below), one of each, the median return among the episodes of that gait
+# over every seed (`render.episodes_by_gait`). Otherwise the seed whose fused agent has the median
+# mean evaluation reward, and in it the evaluation episode with the median return; when that
+# seed's ten returns fall into two modes (the widest gap between them is over half their range),
+# the median episode of each mode (`render.representative_episodes`). Each is replayed as the evaluation played it (the same
 # policy, reset seed and preceding episodes in one env), and its return is printed beside the
 # recorded one: where they differ, the replay has drifted from the recorded run, and the frames
 # show that policy from that reset rather than the recorded run itself. A camera follows the
@@ -140,7 +142,8 @@ pd.DataFrame(extremes).T.round(1)
 # 3 steps).
 
 # %%
-show_renders(config, SCALE, results, clip=240, strip=6, ncols=6)  # one row of 6 frames and 4 s: the notebook stays under 1 MB
+# one row of 6 frames and 4 s a render: the notebook stays under 1 MB
+show_renders(config, SCALE, results, clip=240, strip=6, ncols=6, moves=behaviour.of_jobs(config, SCALE, ["fused"]))
 
 # %% [markdown]
 # ## Verdict
@@ -178,18 +181,23 @@ from renaissance.report import FullTable
 FullTable(answer.beside_pilot("Walker2d", SCALE))
 
 # %% [markdown]
-# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
-#
-# - *Parents (Table IV)*: in the paper's range (ours 738 and 680 against its 660.8 and 728.28),
-#   with the population trainer and SB3's default PPO.
-# - *Before retraining*: unlike Reacher and MNIST, the OT-fused start scores far above naive
-#   averaging and a fresh network on the new domain (501 on average, against 42 and 40), though
-#   below both parents' own starts there (768 and 687). A better start did not make a better
-#   end: see claims (2) and (3) above.
-# - *After retraining*: the paper's picture of a fused agent far above every other arm is not
-#   what we see; its Table V margins over the retrained parents and naive averaging are ruled out
-#   (claim 1 above), whatever the order of the arms turns out to be. What these returns mean for a
-#   walker (standing earns most of them) is the behaviour issue's question.
+# **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win; its numbers are computed here from the same results).
+
+# %%
+own = [parents_own[p]["mean"] for p in PARENTS]
+theirs = [paper.PARENTS["Walker2d"][k][0] for k in ("first", "second")]
+parents_new = summaries.eval_table(results, PARENTS, "eval_new")
+Markdown(
+    f"- *Parents (Table IV)*: ours {own[0]:.0f} and {own[1]:.0f} against the paper's {theirs[0]} and {theirs[1]}, with the "
+    "population trainer and SB3's default PPO.\n"
+    f"- *Before retraining*: the OT-fused start scores {before['fused']['mean']:.0f} on average on the new domain, naive "
+    f"averaging {before['naive averaging']['mean']:.0f} and a fresh network {before['new']['mean']:.0f}; the parents' own "
+    f"starts there are {parents_new['parent 1']['mean']:.0f} and {parents_new['parent 2']['mean']:.0f}. Whether a better "
+    "start made a better end is claims (2) and (3) above.\n"
+    "- *After retraining*: the verdicts above say which of the paper's Table V margins the seeds rule out. What these "
+    "returns mean for a walker (standing earns most of them) is the section \"What the agents do\" below, with the "
+    "share of each arm's episodes that walk beside Table V's returns."
+)
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours

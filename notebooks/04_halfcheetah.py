@@ -98,7 +98,7 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "HalfCheetah")
+section.parents_table(config, results, "HalfCheetah", scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
@@ -107,7 +107,7 @@ section.parents_table(config, results, "HalfCheetah")
 section.before_table(config, results)
 
 # %% [markdown]
-# ## Retraining curves (the paper's "Retraining curves for HalfCheetah environment")
+# ## Fig. 12: retraining curves (the paper's "Retraining curves for HalfCheetah environment")
 # Mean return of the training episodes that end in each window of the timestep grid, so
 # exploration noise is included. Lines are means over seeds, and the bands are 95% normal
 # intervals (± 1.96 standard errors across seeds).
@@ -122,7 +122,7 @@ plt.show()
 # ## Table V (HalfCheetah column): after retraining
 
 # %%
-section.after_table(config, results, "HalfCheetah")
+section.after_table(config, results, "HalfCheetah", scale=SCALE)
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest mean reward and lowest standard
@@ -134,7 +134,7 @@ extremes = summaries.episode_extremes(results, ARMS, "eval_after")
 pd.DataFrame(extremes).T.round(1)
 
 # %% [markdown]
-# ## Renders of the fused agent after retraining
+# ## Fig. 11: renders of the fused agent after retraining
 # Which episode: the seed whose fused agent has the median mean evaluation reward, and in it the
 # evaluation episode with the median return; when that seed's ten returns fall into two modes
 # (the widest gap between them is over half their range), the median episode of each mode

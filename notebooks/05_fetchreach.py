@@ -103,7 +103,7 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "FetchReach")
+section.parents_table(config, results, "FetchReach", scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
@@ -112,7 +112,7 @@ section.parents_table(config, results, "FetchReach")
 section.before_table(config, results, digits=2)
 
 # %% [markdown]
-# ## Retraining curves
+# ## Fig. 14: retraining curves (the paper's "Retraining curves for FetchReach environment")
 # Mean return of the training episodes that end in each window of the timestep grid, so
 # exploration noise is included. Lines are means over seeds, and the bands are 95% normal
 # intervals (± 1.96 standard errors across seeds).
@@ -129,7 +129,7 @@ plt.show()
 # ## Table V (FetchReach column): after retraining
 
 # %%
-section.after_table(config, results, "FetchReach")
+section.after_table(config, results, "FetchReach", scale=SCALE)
 
 # %% [markdown]
 # Success rates (the env's `is_success` at an episode's end), beside the returns: the share of the
@@ -195,7 +195,7 @@ plt.show()
 pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed {s}" for s in results], dtype=object).T
 
 # %% [markdown]
-# ## Renders of the fused agent after retraining
+# ## Fig. 13: renders of the fused agent after retraining
 # For each group above (both parents reach / a parent does not), the evaluation episode with the
 # median return in the group's seed whose fused agent has the median mean, one per mode where the
 # returns fall into two (`render.representative_episodes`), replayed as the evaluation played it,

@@ -98,27 +98,34 @@ pd.DataFrame({t: {"paper": paper.ARCHITECTURE[t], "ours (actor)": widths.get(t, 
 
 # %% [markdown]
 # ## Fig. 1 and Fig. 2: the method, drawn from committed models
-# The paper's two method figures are diagrams. Here they are drawn from Walker2d's first seed:
-# Fig. 1 from its parents' and arms' results, Fig. 2 from its two parents' first actor layers (64
-# neurons, each a 22-dimensional incoming weight vector with its bias). The projection on two
-# principal axes loses most of 23 dimensions, so the matrix beside it shows the matching in full.
+# The paper's two method figures are diagrams. Here they are drawn from Walker2d's median seed (by
+# the fused agent's final evaluation return): Fig. 1 from its parents' and every arm's results, on
+# one y-scale, Fig. 2 from its two parents' first actor layers (64 neurons, each a 22-dimensional
+# incoming weight vector with its bias). The projection on two principal axes loses most of 23
+# dimensions, so the panels below it show the matching in full: the ground-cost matrix in both
+# networks' own neuron order with the coupling where it falls, and the distances of matched
+# neurons against index-paired ones (what naive averaging pairs) and against the matches with a
+# third network trained independently (the seed's new agent, trained from scratch on the new domain).
 
 # %%
 walker = configs["Walker2d"]
 if results["Walker2d"]:
-    first_seed = next(iter(results["Walker2d"]))
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.2))
-    figures.plot_concept(axes, results["Walker2d"][first_seed], job_colors())
+    seed = figures.median_seed(results["Walker2d"])
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
+    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(), protocol.parents_of(walker),
+                         protocol.arms_of(walker), seed=seed)
     fig.tight_layout()
     plt.show()
-    parents = [actor_layers(sweep.load_job_model(walker, SCALE, first_seed, p)[0])[0] for p in PARENTS]
-    fig, axes = plt.subplots(1, 2, figsize=(15, 5.8))
-    matching = figures.plot_ot_technique(axes[0], *parents)
+    layer = lambda job: actor_layers(sweep.load_job_model(walker, SCALE, seed, job)[0])[0]  # noqa: E731
+    parents = [layer(p) for p in protocol.parents_of(walker)]
+    fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
+    figures.plot_ot_technique(axes[0], *parents)
     figures.plot_coupling(axes[1], *parents)
+    distances = figures.matching_distances(*parents, layer("new"))
+    figures.plot_matching_distances(axes[2], distances, third="the new agent")
     fig.tight_layout()
     plt.show()
-    print(f"mean distance between coupled neurons {matching['matched distance']:.3f}; between neurons of the "
-          f"same index (what naive averaging pairs) {matching['index-paired distance']:.3f}")
+    print("; ".join(f"{k}: mean distance {v.mean():.3f}" for k, v in distances.items()))
 
 # %% [markdown]
 # ## Fig. 5: the RL environments (one render of each new domain)
