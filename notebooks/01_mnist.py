@@ -132,7 +132,8 @@ plt.show()
 
 # %% [markdown]
 # ### Fig. 6: accuracy over the retraining epochs
-# Lines are means over seeds, bands 95% normal intervals (± 1.96 standard errors).
+# Lines are means over seeds, bands 95 % t intervals (mean ± t(0.975, n - 1) standard errors across
+# the n seeds), clipped to the seeds' own range.
 # Training accuracy is the running average over each epoch's batches (as Keras reports it);
 # validation accuracy is measured at the end of each epoch, and at epoch 0 before any step
 # (the starting point each arm brings to the new task).

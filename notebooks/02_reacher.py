@@ -138,7 +138,7 @@ section.before_table(config, results, digits=2)
 # ## Fig. 8: retraining curves (the paper's "Retraining curves for Reacher environment")
 # Mean return of the training episodes that end in each window of the timestep grid
 # (`curve_every` steps), so exploration noise is included; lines are means over seeds,
-# bands 95% normal intervals (± 1.96 standard errors across seeds).
+# bands 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
 fig = section.plot_curves(config, results, f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)",

@@ -114,8 +114,8 @@ section.before_table(config, results, digits=2)
 # %% [markdown]
 # ## Fig. 14: retraining curves (the paper's "Retraining curves for FetchReach environment")
 # Mean return of the training episodes that end in each window of the timestep grid, so
-# exploration noise is included. Lines are means over seeds, and the bands are 95% normal
-# intervals (± 1.96 standard errors across seeds).
+# exploration noise is included. Lines are means over seeds, and the bands are
+# 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
 fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
