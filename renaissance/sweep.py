@@ -20,12 +20,10 @@ import dataclasses
 import hashlib
 import json
 import multiprocessing as mp
-import os
 import re
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,6 +31,9 @@ from typing import Any
 from . import cache, protocol
 from .executors import InlineExecutor, dask_executor, needs_this_process, registration_of, worker_init
 from .scale import SCALES
+from .preflight import check_before_compute, check_writable  # noqa: F401  (sweep.check_*: their old home)
+from .runs import list_runs  # noqa: F401  (sweep.list_runs: its old home)
+from .scheduler import UnitScheduler
 from .progress import progress_bar
 from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
 from .training import GLOBAL_RNG_LOCK, one_thread
@@ -108,37 +109,6 @@ def write_config(task: TaskConfig, scale: str) -> Path:
     if old != record:
         cache.atomic_write_json(path, record)
     return path
-
-
-def list_runs() -> list[dict[str, Any]]:
-    """Every sweep folder on disk (the paper's results and one's own runs): task, scale, key,
-    seeds with every job finished, jobs finished, the folder, and the config class when a
-    ``config.json`` says it."""
-    out = []
-    for root in dict.fromkeys((cache.results_dir(), cache.runs_dir())):
-        for d in sorted(root.glob("*/*/*/")):
-            if not d.is_dir() or not any(d.glob("seed*")):
-                continue
-            seeds = sorted(d.glob("seed*"))
-            config = cache.read_json(d / "config.json") if (d / "config.json").exists() else {}
-            fields = config.get("config", {})
-            # a seed's jobs: N parents, then arms_of's new, fused, N originals, naive averaging and extras
-            n_parents = len(fields.get("parent_kwargs", ())) or len(protocol.PARENTS)
-            per_seed = 2 * n_parents + 3 + len(fields.get("extra_arms", ()))
-            finished = {s: sum((j / "result.json").exists() for j in s.iterdir() if j.is_dir()) for s in seeds}
-            # MNIST keeps a seed's whole run in one result.json: one job a seed
-            whole = {s for s in seeds if (s / "result.json").exists()}
-            complete = [s for s in seeds if s in whole or finished[s] >= per_seed]
-            differs = [f"{k}={fields[k]}" for k, default in protocol.PROTOCOL_DEFAULTS.items()
-                       if k in fields and fields[k] != default]
-            what = ("as published" if len(differs) == len(protocol.PROTOCOL_DEFAULTS) else
-                    ", ".join(differs) if differs else "ours") if fields else "—"
-            if fields.get("trainer") and fields["trainer"] != "sb3":
-                what += f"; trainer {fields['trainer']}"
-            out.append({"task": d.parent.parent.name, "scale": d.parent.name, "key": d.name,
-                        "seeds complete": len(complete), "jobs finished": sum(finished.values()) + len(whole),
-                        "config": config.get("class", "—"), "protocol": what, "folder": str(d)})
-    return out
 
 
 def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
@@ -310,45 +280,6 @@ def _needs(unit: Unit) -> set[Job]:
     return {p for j in unit for p in j.needs} - set(unit)
 
 
-def check_writable(root: Path) -> None:
-    """``root`` is a folder this process can write into, or can be made as one (nothing is made here)."""
-    root = Path(root)
-    probe = root
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is a file, not a folder "
-                         "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder)")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is not writable "
-                         "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder you can write)")
-
-
-def check_before_compute(task: TaskConfig, scale: str, scales: Sequence[str] | None = None) -> None:
-    """What would fail later, failing now, before any folder or process exists: the scale (one of
-    ``scales`` where given; else any plain folder name, as the tests' scratch scales), and each
-    variant's env made once with its keyword arguments in this process. One ``ValueError`` naming
-    the variant and what to do."""
-    if scales is not None and scale not in scales:
-        raise ValueError(f"unknown scale {scale!r}: expected one of {tuple(scales)}")
-    if not isinstance(scale, str) or not re.fullmatch(r"[a-z][a-z0-9_-]*", scale):
-        raise ValueError(f"a scale is a plain lowercase name (a results folder), got {scale!r}")
-    if not isinstance(task, TaskConfig):
-        raise ValueError(f"a sweep takes a TaskConfig, got {type(task).__name__}")
-    check_writable(cache.task_root(task.name))
-    for where, kwargs in task.domains().items():
-        try:
-            env = protocol.make_env(task.env_id, kwargs)
-        except Exception as e:  # gymnasium's and the env's own errors alike
-            hint = ""
-            if "not found" in str(e) or "doesn't exist" in str(e):
-                hint = (f"; register {task.env_id!r} in an importable module before the sweep, or spell it "
-                        f"'your_module:{task.env_id.split(':')[-1]}' so that gymnasium imports that module")
-            raise ValueError(f"{task.name}, {where}: gym.make({task.env_id!r}, **{kwargs}) fails: "
-                             f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}{hint}") from None
-        env.close()
-
-
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
               progress: bool = True, log: Callable[[str], None] | None = None,
               parents_only: bool = False, max_population: int | None = None) -> dict[int, dict[str, dict[str, Any]]]:
@@ -399,85 +330,40 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
 
     if own and pending:
         executor = new_pool()
-    n_done = sum(j.done for j in jobs)
-    bar = progress_bar(total=len(jobs), initial=n_done, desc=f"{task.name} jobs", disable=not progress)
-    running: dict[Future, Unit] = {}
-    failed: dict[Job, str] = {}
-    suspects: set[Unit] = set()  # were running when a local pool broke: rerun alone
+    bar = progress_bar(total=len(jobs), initial=sum(j.done for j in jobs), desc=f"{task.name} jobs", disable=not progress)
 
-    def fail(unit: Unit, why: str) -> None:
-        for j in unit:
-            if not j.done:
-                failed[j] = why
+    def submit(pool: Executor, u: Unit) -> Future:
+        saved = checkpoint_path(u) if keeps_checkpoints else None
+        fut = pool.submit(execute_unit, u, [inputs_of(j) for j in u], None if saved is None else str(saved))
+        if log:  # what is in flight: an interruption loses these jobs' work since their last checkpoint
+            resumed = " from its checkpoint" if saved is not None and saved.exists() else ""
+            log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} started{resumed} "
+                f"({len(u)} {'job' if len(u) == 1 else 'jobs'})")
+        return fut
 
+    def finish(u: Unit, outputs) -> None:
+        for j, (result, artifact) in zip(u, outputs):
+            if not j.done:  # a rerun unit: keep what had finished before
+                store(j, result, artifact)
+                bar.update(1)
+        if keeps_checkpoints:
+            checkpoint_path(u).unlink(missing_ok=True)  # its results are stored: nothing to resume
+        bar.set_postfix_str(f"{len(u)} jobs done")
+        if log:
+            log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} done ({sum(j.done for j in jobs)}/{len(jobs)} jobs)")
+
+    def on_fail(u: Unit, why: str) -> None:
+        if log:
+            log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} FAILED: {why}")
+
+    scheduler = UnitScheduler(pending, _needs, executor, max_workers, submit, finish,
+                              new_pool=new_pool if own else None, on_fail=on_fail)
     try:
-        while pending or running:
-            for u in [u for u in pending if _needs(u) & set(failed)]:
-                fail(u, "not run: a parent failed")
-                pending.remove(u)
-            ready = [u for u in pending if all(p.done for p in _needs(u))]
-            isolated = [u for u in ready if u in suspects]
-            if isolated:
-                ready = isolated[:1] if not running else []
-            elif any(u in suspects for u in running.values()):
-                ready = []
-            broken = False
-            for u in ready[: max(0, max_workers - len(running))]:
-                saved = checkpoint_path(u) if keeps_checkpoints else None
-                try:
-                    running[executor.submit(execute_unit, u, [inputs_of(j) for j in u],
-                                            None if saved is None else str(saved))] = u
-                except BrokenProcessPool:  # a worker died since the last wait: rebuild below
-                    if not own:
-                        raise
-                    broken = True
-                    break
-                pending.remove(u)
-                if log:  # what is in flight: an interruption loses these jobs' work since their last checkpoint
-                    resumed = " from its checkpoint" if saved is not None and saved.exists() else ""
-                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} started{resumed} "
-                        f"({len(u)} {'job' if len(u) == 1 else 'jobs'})")
-            if not running and not broken:
-                break  # only units blocked by failures remain
-            finished = wait(running, return_when=FIRST_COMPLETED)[0] if running else set()
-            for fut in finished:
-                u = running.pop(fut)
-                try:
-                    outputs = fut.result()
-                except BrokenProcessPool as e:
-                    broken = True
-                    if own and u not in suspects:
-                        suspects.add(u)
-                        pending.insert(0, u)
-                    else:
-                        fail(u, f"its worker process died ({e})".splitlines()[0])
-                    continue
-                except Exception as e:  # a worker's error (or a Dask worker lost for good): this unit alone
-                    fail(u, f"{type(e).__name__}: {e}".splitlines()[0])
-                    if log:
-                        log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} FAILED: {failed[u[0]]}")
-                    continue
-                for j, (result, artifact) in zip(u, outputs):
-                    if not j.done:  # a rerun unit: keep what had finished before
-                        store(j, result, artifact)
-                        bar.update(1)
-                if keeps_checkpoints:
-                    checkpoint_path(u).unlink(missing_ok=True)  # its results are stored: nothing to resume
-                bar.set_postfix_str(f"{len(u)} jobs done")
-                if log:
-                    log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} done "
-                        f"({sum(j.done for j in jobs)}/{len(jobs)} jobs)")
-            if broken and own:
-                for fut, u in list(running.items()):  # the rest of the broken pool's units
-                    running.pop(fut)
-                    suspects.add(u)
-                    pending.insert(0, u)
-                executor.shutdown(cancel_futures=True)
-                executor = new_pool()
+        failed = scheduler.run()
     finally:
         bar.close()
-        if own and executor is not None:
-            executor.shutdown(cancel_futures=True)
+        if own and scheduler.executor is not None:
+            scheduler.executor.shutdown(cancel_futures=True)
     if failed:
         lines = "\n".join(f"  {j}: {why}" for j, why in failed.items())
         rest = len(jobs) - len(failed)

@@ -19,7 +19,7 @@ LAYERS = (
     {"policies", "episodes"},
     {"population_policy", "population_sb3"},
     {"protocol", "population"},
-    {"tasks", "summaries", "render", "executors", "checkpoints"},
+    {"tasks", "summaries", "render", "executors", "checkpoints", "scheduler", "preflight", "runs"},
     {"sweep", "bench"},
     {"kinematics", "oneshot", "report", "behaviour"},
     {"section", "claim"},

@@ -528,6 +528,7 @@ def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
 
 
 def test_a_results_root_that_cannot_be_written_is_one_line_and_exit_code_2(tmp_path, monkeypatch, capsys):
+    from renaissance import preflight
     from renaissance.__main__ import main
 
     afile = tmp_path / "afile"
@@ -540,7 +541,7 @@ def test_a_results_root_that_cannot_be_written_is_one_line_and_exit_code_2(tmp_p
     locked.mkdir()
     monkeypatch.setenv("RENAISSANCE_DATA", str(locked / "data"))
     # this machine's tests run as root, whom permissions do not stop: the check asks os.access
-    monkeypatch.setattr(sweep.os, "access", lambda path, mode: os.fspath(path) != os.fspath(locked))
+    monkeypatch.setattr(preflight.os, "access", lambda path, mode: os.fspath(path) != os.fspath(locked))
     assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not writable" in err[0] and not (locked / "data").exists()
