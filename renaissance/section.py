@@ -31,7 +31,8 @@ from .fusion import neurons_moved
 from .episodes import evaluate
 from .protocol import ARMS, PARENTS, TaskConfig, arms_of, evaluated_on, fused_arm_maps, parents_of
 from .report import before_table as _before_table
-from .report import plot_bands, reward_table
+from .plots import plot_bands
+from .report import reward_table
 
 #: The paper's Table IV row of each parent, and Table V row of each arm.
 PAPER_PARENT_ROWS = {"parent 1": "first", "parent 2": "second"}
