@@ -117,12 +117,31 @@ section.before_table(config, results, digits=2)
 # exploration noise is included. Lines are means over seeds, and the bands are
 # 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
+# %% [markdown]
+# The seeds split in two: where a parent never reaches its own goals, the arms built on it start
+# from a policy that reaches for nothing. So the curves are drawn apart first, for the seeds in
+# which both parents reach their own goals (at least half their evaluation episodes successful,
+# `summaries.by_parents_reaching` on the reach profiles of "Where the gripper goes" below) and for
+# the others; pooled, below them, the bands span the two modes.
+
+# %%
+reach = {s: kinematics.seed_reach(config, SCALE, s) for s in results}
+groups = summaries.by_parents_reaching(results, reach)
+fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
+for ax, (label, g) in zip(axes[0], groups.items()):
+    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain",
+               threshold=config.threshold)
+    ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{label}: seeds {list(g)}")
+plt.show()
+
 # %%
 fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
 ax = fig.axes[0]
 ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
 ax.legend(fontsize=8)
-ax.set_title(f"FetchReach, retraining on the new domain ({len(results)} seeds)")
+ax.set_title(f"FetchReach, retraining on the new domain, every seed pooled ({len(results)} seeds)")
 plt.show()
 
 # %% [markdown]
@@ -148,7 +167,6 @@ pd.DataFrame(summaries.success_table(results)).T.round(2)
 # Means over seeds; `seeds reaching` counts the seeds with at least half the episodes successful.
 
 # %%
-reach = {s: kinematics.seed_reach(config, SCALE, s) for s in results}
 display(pd.DataFrame(summaries.reach_summary(reach)).T.round(3).astype({"seeds reaching": int, "seeds": int}))
 fig, ax = plt.subplots(figsize=(9, 3.8))
 plot_reach(ax, reach)
@@ -169,23 +187,8 @@ pd.DataFrame(kinematics.scripted_reach(config)).T.round(3)
 # half of the evaluation episodes successful) and the others.
 
 # %%
-groups = summaries.by_parents_reaching(results, reach)
 pd.DataFrame({f"{label} (seeds {list(g)})": {a: v["mean"] for a, v in summaries.eval_table(g, ARMS, "eval_after").items()}
               for label, g in groups.items()}).round(2)
-
-# %% [markdown]
-# The retraining curves, split the same way (with both groups pooled, the bands above span the
-# two modes).
-
-# %%
-fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
-for ax, (label, g) in zip(axes[0], groups.items()):
-    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain",
-               threshold=config.threshold)
-    ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{label}: seeds {list(g)}")
-plt.show()
 
 # %% [markdown]
 # First grid timestep at which each arm's training curve reaches -2.5, per seed (the grid is 5k
