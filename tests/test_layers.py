@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "renaissance"
 #: ``population`` train; sweeps, summaries, renders and tasks use them; claims and the command
 #: line come last.
 LAYERS = (
-    {"docfields"},
+    {"docfields", "mlp_layers"},
     {"fusion", "cache", "progress", "scale", "paper", "verdicts", "power", "training"},
     {"observations", "mnist_data", "figures"},
     {"mnist"},
