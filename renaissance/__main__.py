@@ -229,7 +229,7 @@ def runs_command(args: argparse.Namespace) -> int:
 def costs_command(args: argparse.Namespace) -> int:
     import json
 
-    from . import costs
+    from . import costs, tasks
 
     speedups, rates = {}, {}
     for path in args.bench:
@@ -242,7 +242,8 @@ def costs_command(args: argparse.Namespace) -> int:
             speedups[report["task"]] = rows["population_k25"] / rows["population_k25_separate"]
         if "population_k10" in rows:
             rates[report["task"]] = {"population": rows["population_k10"], "sb3": rows["project"]}
-    table = costs.estimate(speedups, rates if len(rates) == 4 else None, workers=args.workers)
+    every_task = set(tasks.SECTION_TITLES.values()) <= set(rates)  # a bench rate for each section, or none used
+    table = costs.estimate(speedups, rates if every_task else None, workers=args.workers)
     print(table.round(2).to_string(index=False))
     return 0
 
