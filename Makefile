@@ -23,7 +23,7 @@ $(STAMP): environment.lock pyproject.toml
 	touch $@
 
 data/mnist.npz: | $(STAMP)
-	$(PY) -m renaissance.mnist prepare
+	$(PY) -m renaissance.paper.mnist prepare
 
 data: $(STAMP) data/mnist.npz
 

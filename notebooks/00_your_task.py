@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt
 from gymnasium.envs.classic_control.pendulum import PendulumEnv
 from IPython.display import Markdown, display
 
-from renaissance import claims, section, tasks
+from renaissance import claim, section, tasks
 from renaissance.protocol import TaskConfig
 from renaissance.report import architecture_table, config_table, show_renders
 from renaissance.training import PPOConfig
@@ -128,9 +128,9 @@ section.after_table(config, results)
 # with an exact binomial test). At smoke scale there are too few seeds to decide anything.
 
 # %%
-scored = claims.for_task(config, results)
-display(claims.table(scored))
-Markdown(claims.summary(scored))
+scored = claim.for_task(config, results)
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # ## The fused agent after retraining

@@ -39,9 +39,11 @@ import pandas as pd
 from IPython.display import Markdown, display
 import torch
 
-from renaissance import claims, mnist, paper
+from renaissance import paper
+from renaissance.paper import claims, mnist
 from renaissance.fusion import fuse
-from renaissance.report import FullTable, mean_std, plot_bands, plot_confusion, plot_predictions
+from renaissance.report import FullTable, mean_std, plot_bands
+from renaissance.paper.plots import plot_confusion, plot_predictions
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -223,7 +225,7 @@ Markdown(claims.reading(scored))
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 
 # %%
-from renaissance import answer
+from renaissance.paper import answer
 from renaissance.report import FullTable
 
 FullTable(answer.beside_pilot("MNIST", SCALE))

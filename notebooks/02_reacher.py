@@ -35,24 +35,11 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import dataclasses
+from renaissance.paper import reacher
+from renaissance.paper.notebook import SectionNotebook
 
-import matplotlib.pyplot as plt
-import numpy as np
-import pandas as pd
-from scipy.stats import mannwhitneyu
-from IPython.display import Markdown, display
-
-from renaissance import claims, paper, protocol, render, section, summaries, sweep, tasks, training
-from renaissance.policies import actor_layers, critic_layers
-from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import config_table, plot_bands, plot_domains, plot_frames
-from renaissance.envs.reacher import reach_radius, target_distances
-from renaissance.scale import SCALES
-
-assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = tasks.for_scale(tasks.ReacherConfig(), SCALE)
-config_table(config)
+nb = SectionNotebook("reacher", SCALE, TRAIN_MISSING)
+nb.config_table()
 
 # %% [markdown]
 # ## Setup
@@ -81,10 +68,7 @@ config_table(config)
 # Table I's Reacher column against our networks:
 
 # %%
-model = training.new_ppo(config.ppo, protocol.make_env(config.env_id, kw(config.new_kwargs)), seed=0)
-shape = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
-pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["Reacher"], "ours, actor": shape(actor_layers(model)),
-              "ours, critic": shape(critic_layers(model))}, index=["input", "hidden 1", "hidden 2", "output"])
+nb.architecture_table()
 
 # %% [markdown]
 # The three domains, seen from above (pybullet's headless renderer; x to the right, y up). Each
@@ -95,18 +79,7 @@ pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["Reacher"], "ours, actor": s
 # the best an agent can do there is to come as close as the arm allows.
 
 # %%
-domains = {"parent 1: quadrant 1": config.parent_kwargs[0], "parent 2: quadrant 2": config.parent_kwargs[1],
-           "new domain: quadrants 1 and 2": config.new_kwargs}
-pictures = {title: render.domain_picture(config.env_id, kw(kwargs), resets=300, seed=3)
-            for title, kwargs in domains.items()}
-radius = reach_radius()
-outline = render.world_outline(config.env_id, kw(config.new_kwargs), radius)
-fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-plot_domains(axes, pictures, outline=outline, outline_label=f"the arm's reach ({radius:.2f} m)")
-plt.show()
-beyond = {title: float(np.mean(target_distances(kw(kwargs)["quadrants"], 300, seed=3) > radius))
-          for title, kwargs in domains.items()}
-print("share of the 300 targets beyond the arm's reach: " + ", ".join(f"{t} {v:.0%}" for t, v in beyond.items()))
+reacher.domains_figure(nb.config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -116,7 +89,7 @@ print("share of the 300 targets beyond the arm's reach: " + ", ".join(f"{t} {v:.
 # runs the whole protocol with tiny budgets.
 
 # %%
-results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
+results = nb.run()
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -125,14 +98,14 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "Reacher", scale=SCALE)
+nb.parents_table()
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 # The same 10 evaluation episodes (targets in quadrants 1 and 2) for every arm of a seed.
 
 # %%
-section.before_table(config, results, digits=2)
+nb.before_table(digits=2)
 
 # %% [markdown]
 # ## Fig. 8: retraining curves (the paper's "Retraining curves for Reacher environment")
@@ -141,16 +114,14 @@ section.before_table(config, results, digits=2)
 # bands 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-fig = section.plot_curves(config, results, f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)",
-                          threshold_label="the paper's threshold")
-plt.show()
+nb.curves(f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)")
 
 # %% [markdown]
 # ## Table V (Reacher column): after retraining
 # 10 deterministic evaluation episodes per seed, the same episodes for every arm.
 
 # %%
-section.after_table(config, results, "Reacher", scale=SCALE)
+nb.after_table()
 
 # %% [markdown]
 # ## The speed claim
@@ -159,9 +130,7 @@ section.after_table(config, results, "Reacher", scale=SCALE)
 # arm's training curve reaches the threshold, per seed (`None`: not within the budget).
 
 # %%
-claim = paper.SPEED_CLAIMS["Reacher"]
-reach = summaries.threshold_table(results, claim["threshold"])
-pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
+nb.steps_table()
 
 # %% [markdown]
 # ## Fig. 7: renders of the fused agent after retraining
@@ -172,42 +141,14 @@ pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 # then the whole episode as an animation.
 
 # %%
-for pick in render.representative_episodes(results, "fused"):
-    model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
-    episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
-                                    every=2, before=pick.before)
-    target = target_distances(kw(config.new_kwargs)["quadrants"], 1, seed=pick.reset_seed)[0]
-    print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} (replayed here "
-          f"{episode.reward:.2f}); its target is {target:.2f} m from the base, "
-          f"{'within' if target <= radius else 'beyond'} the arm's reach ({radius:.2f} m)")
-    plot_frames(episode.until(60).pick(6), ncols=6)
-    plt.show()
-    display(render.Animation(episode, fps=15))
+reacher.renders(nb.config, SCALE, results)
 
 # %% [markdown]
 # ## Verdict
 # First the evidence, computed from the numbers above:
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-before = summaries.eval_table(results, ARMS, "eval_before")
-after = summaries.eval_table(results, ARMS, "eval_after")
-best = max(ARMS, key=lambda a: after[a]["mean"])
-steadiest = min(ARMS, key=lambda a: after[a]["episode_std"])
-fused_by = [s is not None and s <= claim["fused_steps"] for s in reach["fused"]]
-others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
-print(f"Scale: {SCALE}, {len(results)} seeds.")
-print(f"1. Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
-      f"vs the paper's {paper.PARENTS['Reacher']['first'][0]} / {paper.PARENTS['Reacher']['second'][0]}.")
-print(f"2. Highest mean reward after retraining (paper: fused): {best} ({after[best]['mean']:.2f}; "
-      f"fused {after['fused']['mean']:.2f} ± {after['fused']['seed_std']:.2f} across seeds).")
-print(f"3. Lowest episode std after retraining (paper: fused): {steadiest} ({after[steadiest]['episode_std']:.2f}; "
-      f"fused {after['fused']['episode_std']:.2f}).")
-print(f"4. Fused passes {claim['threshold']} by {claim['fused_steps']:,} steps in {sum(fused_by)}/{len(fused_by)} seeds; "
-      f"other arms doing the same (seeds): {others_by}.")
-print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.2f}, naive averaging "
-      f"{before['naive averaging']['mean']:.2f}, originals {before['original 1']['mean']:.2f} / "
-      f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
+reacher.evidence(nb.config, results, SCALE)
 
 # %% [markdown]
 # The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
@@ -216,25 +157,20 @@ print(f"5. Before retraining on the new domain: fused {before['fused']['mean']:.
 # The cross-task notebook shows the same rows.
 
 # %%
-scored = claims.reacher(results, config)
-display(claims.table(scored))
-Markdown(claims.summary(scored))
+nb.verdicts()
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claims.reading(scored))
+nb.reading()
 
 # %% [markdown]
 # ## The confirmatory run
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 
 # %%
-from renaissance import answer
-from renaissance.report import FullTable
-
-FullTable(answer.beside_pilot("Reacher", SCALE))
+nb.confirmatory()
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -261,14 +197,10 @@ FullTable(answer.beside_pilot("Reacher", SCALE))
 # done, Table V's when its arms are (`python -m renaissance sweep reacher --protocol published`).
 
 # %%
-published_config, published, published_parents = section.run_published("reacher", SCALE, TRAIN_MISSING)
-for caption, table in section.protocol_tables("Reacher", results, published, published_parents).items():
-    print(caption)
-    display(table)
+nb.published_tables()
 
 # %%
-if published:
-    display(claims.compare_protocols(config, results, published_config, published))
+nb.compare_protocols()
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
@@ -277,16 +209,14 @@ if published:
 # naive averaging), and the fused minus the naive arm's mean return before and after retraining.
 
 # %%
-for name, c in {"ours": config, "as published": published_config}.items():
-    print(name)
-    display(section.alignment_table(c, SCALE).round(2))
+nb.alignment()
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-display(Markdown(section.protocol_reading("Reacher", results, published, published_parents)))
+nb.protocol_reading()
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -318,45 +248,7 @@ display(Markdown(section.protocol_reading("Reacher", results, published, publish
 # only large differences can be detected, so the curves and the speed claim are shown as well.
 
 # %%
-pop_config = dataclasses.replace(config, trainer="population")
-pop_results = (sweep.run_sweep(pop_config, SCALE) if TRAIN_MISSING else sweep.load_results(pop_config, SCALE))
-rows = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + \
-       [(a, k) for a in ARMS for k in ("eval_before", "eval_after")]
-comparison = summaries.compare_runs(results, pop_results, rows) if pop_results else {}
-print(f"population trainer: {len(pop_results)} of {len(config.seeds)} seeds complete")
-pd.DataFrame(comparison).T.rename(columns={"mean a": "SB3 loop", "mean b": "population",
-                                           "std a": "SB3 std", "std b": "population std"}).round(3)
-
-# %%
-if pop_results:
-    grid, curves = summaries.curves_by_arm(results)
-    _, pop_curves = summaries.curves_by_arm(pop_results)
-    fig, axes = plt.subplots(1, len(ARMS), figsize=(16, 3.2), sharey=True)
-    for ax, arm in zip(axes, ARMS):
-        plot_bands(ax, grid, {"SB3 loop": curves[arm], "population": pop_curves[arm]}, "", "timesteps")
-        ax.set_title(arm)
-    axes[0].set_ylabel("mean training-episode reward")
-    fig.tight_layout()
-    plt.show()
-    pop_reach = summaries.threshold_table(pop_results, claim["threshold"])
-    display(pd.concat({"SB3 loop": pd.DataFrame(summaries.threshold_summary(reach)).T,
-                       "population": pd.DataFrame(summaries.threshold_summary(pop_reach)).T}, axis=1))
-
-# %%
-pop_rate = summaries.population_rates(pop_results)
-sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
-agree = [k for k, v in comparison.items() if v["agrees"]]
-print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "
-      f"{[k for k, v in comparison.items() if not v['agrees']] or 'none'}.")
-print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
-      + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(pop_rate.items())) + ".")
-sb3_hours = sum(r[n]["seconds"] for r in results.values() for n in PARENTS + ARMS) / 3600
-# a population unit's agents share one process and record its seconds: count each unit once
-pop_hours = sum(r[PARENTS[0]]["seconds"] + r[ARMS[0]]["seconds"] for r in pop_results.values()) / 3600
-print(f"Training time: SB3 loop {sb3_hours:.1f} core-hours, population trainer {pop_hours:.1f} core-hours "
-      f"(both without evaluations).")
-# the smallest two-sided Mann-Whitney p for 5 runs against 5: every run of one side above every run of the other
-print(f"Smallest two-sided Mann-Whitney p, 5 against 5: {mannwhitneyu(range(5), range(5, 10)).pvalue:.4f}")
+agreement = reacher.trainer_agreement(nb.config, results, SCALE, TRAIN_MISSING)
 
 # %% [markdown]
 # **Reading the check at full scale** (5 seeds a side; the printed lines above are the evidence,
@@ -375,7 +267,7 @@ print(f"Smallest two-sided Mann-Whitney p, 5 against 5: {mannwhitneyu(range(5), 
 #   above), so Welch's test carries the check. The steps to 15 tell the same story as SB3's: the
 #   fused and naive arms get there first.
 # - *Decision*: the Walker2d, HalfCheetah and FetchReach sweeps use the population trainer
-#   (`tasks.LATER_SECTIONS_TRAINER`). Reacher's own section stays on the SB3 results above.
+#   (`configs.LATER_SECTIONS_TRAINER`). Reacher's own section stays on the SB3 results above.
 # - *Cost*: the core-hours printed above, training only: the population trainer needs a fraction
 #   of the SB3 loop's.
 
@@ -386,5 +278,4 @@ print(f"Smallest two-sided Mann-Whitney p, 5 against 5: {mannwhitneyu(range(5), 
 # step, SB3's PPO and the project's training path side by side on one core (README: its numbers).
 
 # %%
-rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()]) for name in PARENTS + ARMS}
-pd.Series({k: f"{v:.0f}" for k, v in rate.items()}, name="steps/s during the sweep").to_frame()
+reacher.job_rates(results)

@@ -34,18 +34,10 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import matplotlib.pyplot as plt
-import pandas as pd
-from IPython.display import Markdown, display
+from renaissance.paper.notebook import SectionNotebook
 
-from renaissance import behaviour, claims, paper, section, summaries, tasks
-from renaissance.protocol import ARMS, PARENTS
-from renaissance.report import architecture_table, coefficients_table, config_table, show_renders, throughput_tables
-from renaissance.scale import SCALES
-
-assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = tasks.task_config("walker2d", SCALE)
-config_table(config)
+nb = SectionNotebook("walker2d", SCALE, TRAIN_MISSING)
+nb.config_table()
 
 # %% [markdown]
 # ## Setup
@@ -66,14 +58,14 @@ config_table(config)
 # Table I's Walker2d column against our networks:
 
 # %%
-architecture_table(config, "Walker2d")
+nb.architecture_table()
 
 # %% [markdown]
 # The three variants: the power coefficient in force on each joint, read from the simulator after
 # a reset (the paper's "torso-connected foot" is `foot_joint`):
 
 # %%
-coefficients_table(config)
+nb.coefficients_table()
 
 # %% [markdown]
 # ## Run the protocol
@@ -83,7 +75,7 @@ coefficients_table(config)
 # the whole protocol with tiny budgets.
 
 # %%
-results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
+results = nb.run()
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -92,13 +84,13 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "Walker2d", scale=SCALE)
+nb.parents_table()
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-section.before_table(config, results)
+nb.before_table()
 
 # %% [markdown]
 # ## Fig. 10: retraining curves (the paper's "Retraining curves for Walker2d environment")
@@ -107,16 +99,13 @@ section.before_table(config, results)
 # 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
-ax = fig.axes[0]
-ax.set_title(f"Walker2d, retraining on equal feet ({len(results)} seeds)")
-plt.show()
+nb.curves(f"Walker2d, retraining on equal feet ({len(results)} seeds)")
 
 # %% [markdown]
 # ## Table V (Walker2d column): after retraining
 
 # %%
-section.after_table(config, results, "Walker2d", scale=SCALE)
+nb.after_table()
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest minimum, maximum and mean reward"
@@ -124,8 +113,7 @@ section.after_table(config, results, "Walker2d", scale=SCALE)
 # mean:
 
 # %%
-extremes = summaries.episode_extremes(results, ARMS, "eval_after")
-pd.DataFrame(extremes).T.round(1)
+nb.extremes()
 
 # %% [markdown]
 # ## Fig. 9: renders of the fused agent after retraining
@@ -142,8 +130,7 @@ pd.DataFrame(extremes).T.round(1)
 # 3 steps).
 
 # %%
-# one row of 6 frames and 4 s a render: the notebook stays under 1 MB
-show_renders(config, SCALE, results, clip=240, strip=6, ncols=6, moves=behaviour.of_jobs(config, SCALE, ["fused"]))
+nb.renders(by_gait=True, clip=240, strip=6, ncols=6)  # one row of 6 frames and 4 s a render: under 1 MB
 
 # %% [markdown]
 # ## Verdict
@@ -153,51 +140,31 @@ show_renders(config, SCALE, results, clip=240, strip=6, ncols=6, moves=behaviour
 # cross-task notebook shows the same rows).
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-before = summaries.eval_table(results, ARMS, "eval_before")
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
-print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
-      f"vs the paper's {paper.PARENTS['Walker2d']['first'][0]} / {paper.PARENTS['Walker2d']['second'][0]}; "
-      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-scored = claims.walker2d(results, config)
-display(claims.table(scored))
-Markdown(claims.summary(scored))
+nb.evidence()
+nb.verdicts()
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claims.reading(scored))
+nb.reading()
 
 # %% [markdown]
 # ## The confirmatory run
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 
 # %%
-from renaissance import answer
-from renaissance.report import FullTable
-
-FullTable(answer.beside_pilot("Walker2d", SCALE))
+nb.confirmatory()
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win; its numbers are computed here from the same results).
+#
+# - *After retraining*: the verdicts above say which of the paper's Table V margins the seeds rule out. What these
+#   returns mean for a walker (standing earns most of them) is the section "What the agents do" below, with the
+#   share of each arm's episodes that walk beside Table V's returns.
 
 # %%
-own = [parents_own[p]["mean"] for p in PARENTS]
-theirs = [paper.PARENTS["Walker2d"][k][0] for k in ("first", "second")]
-parents_new = summaries.eval_table(results, PARENTS, "eval_new")
-Markdown(
-    f"- *Parents (Table IV)*: ours {own[0]:.0f} and {own[1]:.0f} against the paper's {theirs[0]} and {theirs[1]}, with the "
-    "population trainer and SB3's default PPO.\n"
-    f"- *Before retraining*: the OT-fused start scores {before['fused']['mean']:.0f} on average on the new domain, naive "
-    f"averaging {before['naive averaging']['mean']:.0f} and a fresh network {before['new']['mean']:.0f}; the parents' own "
-    f"starts there are {parents_new['parent 1']['mean']:.0f} and {parents_new['parent 2']['mean']:.0f}. Whether a better "
-    "start made a better end is claims (2) and (3) above.\n"
-    "- *After retraining*: the verdicts above say which of the paper's Table V margins the seeds rule out. What these "
-    "returns mean for a walker (standing earns most of them) is the section \"What the agents do\" below, with the "
-    "share of each arm's episodes that walk beside Table V's returns."
-)
+nb.starts_reading()
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -211,14 +178,10 @@ Markdown(
 # Table V's when its arms are (`python -m renaissance sweep walker2d --protocol published`).
 
 # %%
-published_config, published, published_parents = section.run_published("walker2d", SCALE, TRAIN_MISSING)
-for caption, table in section.protocol_tables("Walker2d", results, published, published_parents).items():
-    print(caption)
-    display(table)
+nb.published_tables()
 
 # %%
-if published:
-    display(claims.compare_protocols(config, results, published_config, published))
+nb.compare_protocols()
 
 # %% [markdown]
 # **How far OT moves the neurons.** Fusion is only as different from naive averaging as the
@@ -228,18 +191,14 @@ if published:
 # before and after retraining, and whether the two arms trained alike, episode for episode.
 
 # %%
-alignment = {"ours": section.alignment_table(config, SCALE),
-             "as published": section.alignment_table(published_config, SCALE)}
-for name, table in alignment.items():
-    print(name)
-    display(table.round(2))
+nb.alignment()
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-display(Markdown(section.protocol_reading("Walker2d", results, published, published_parents)))
+nb.protocol_reading()
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -268,10 +227,7 @@ display(Markdown(section.protocol_reading("Walker2d", results, published, publis
 # Walker2d's returns of 600-1,000 can be earned without walking: the pybullet walker earns +1 a step for staying upright, and about 61 per metre of forward travel. `renaissance.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory).
 
 # %%
-from renaissance import answer
-
-for out in answer.what_the_agents_do("Walker2d", {"ours": config, "as published": published_config}, SCALE, "walk"):
-    display(out)
+nb.what_the_agents_do()
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
@@ -284,7 +240,4 @@ for out in answer.what_the_agents_do("Walker2d", {"ours": config, "as published"
 # both reasons.
 
 # %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
+nb.throughput()

@@ -20,7 +20,7 @@
 # (pybullet's `HalfCheetahBulletEnv`) runs forward. The paper trains parent 1 with "greater thigh
 # and shin power, but reduced foot power", parent 2 with "the opposite kinematics", and the new
 # domain with "neutral power for all joints", and gives no numbers. **Our choice** (in
-# `tasks.HalfCheetahConfig`) mirrors the Walker2d section's 40 and 20 around its stock 30:
+# `configs.HalfCheetahConfig`) mirrors the Walker2d section's 40 and 20 around its stock 30:
 # parent 1 scales the simulator's stock thigh and shin coefficients by 4/3 and its feet by 2/3,
 # parent 2 the reverse, and "neutral" is the stock coefficients (bthigh 120, bshin 90, bfoot 60,
 # fthigh 140, fshin 60, ffoot 30). Another defensible reading, all six joints equal, would change
@@ -39,19 +39,11 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import matplotlib.pyplot as plt
-import pandas as pd
-from IPython.display import Markdown, display
+from renaissance.paper import halfcheetah
+from renaissance.paper.notebook import SectionNotebook
 
-from renaissance import claims, kinematics, paper, section, summaries, tasks
-from renaissance.protocol import ARMS, PARENTS
-from renaissance.report import (architecture_table, coefficients_table, config_table, plot_joint_motion,
-                                show_renders, throughput_tables)
-from renaissance.scale import SCALES
-
-assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = tasks.task_config("halfcheetah", SCALE)
-config_table(config)
+nb = SectionNotebook("halfcheetah", SCALE, TRAIN_MISSING)
+nb.config_table()
 
 # %% [markdown]
 # ## Setup
@@ -72,14 +64,14 @@ config_table(config)
 # Table I's HalfCheetah column against our networks:
 
 # %%
-architecture_table(config, "HalfCheetah")
+nb.architecture_table()
 
 # %% [markdown]
 # The three variants: the power coefficient in force on each joint, read from the simulator after
 # a reset:
 
 # %%
-coefficients_table(config)
+nb.coefficients_table()
 
 # %% [markdown]
 # ## Run the protocol
@@ -89,7 +81,7 @@ coefficients_table(config)
 # the whole protocol with tiny budgets.
 
 # %%
-results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
+results = nb.run()
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -98,13 +90,13 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "HalfCheetah", scale=SCALE)
+nb.parents_table()
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-section.before_table(config, results)
+nb.before_table()
 
 # %% [markdown]
 # ## Fig. 12: retraining curves (the paper's "Retraining curves for HalfCheetah environment")
@@ -113,16 +105,13 @@ section.before_table(config, results)
 # 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
-ax = fig.axes[0]
-ax.set_title(f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)")
-plt.show()
+nb.curves(f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)")
 
 # %% [markdown]
 # ## Table V (HalfCheetah column): after retraining
 
 # %%
-section.after_table(config, results, "HalfCheetah", scale=SCALE)
+nb.after_table()
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest mean reward and lowest standard
@@ -130,8 +119,7 @@ section.after_table(config, results, "HalfCheetah", scale=SCALE)
 # maximum, mean and std:
 
 # %%
-extremes = summaries.episode_extremes(results, ARMS, "eval_after")
-pd.DataFrame(extremes).T.round(1)
+nb.extremes()
 
 # %% [markdown]
 # ## Fig. 11: renders of the fused agent after retraining
@@ -146,24 +134,21 @@ pd.DataFrame(extremes).T.round(1)
 # 3 steps).
 
 # %%
-show_renders(config, SCALE, results)
+nb.renders()
 
 # %% [markdown]
 # ## Kinematics: how much each joint moves
 # The paper says that "the retrained parent agents still exhibit very similar kinematics to what
 # they learned from their original training domain", while "both the fused agent and the new agent
 # display the desired kinematics of the new domain, which has less joint rigidity". It shows this
-# with renders only. We measure it (`renaissance.kinematics`): a policy's joint-motion profile is,
+# with renders only. We measure it (`renaissance.paper.kinematics`): a policy's joint-motion profile is,
 # per joint, the std of the joint's scaled position over two deterministic evaluation episodes
 # (a rigid joint moves little). Parents are measured on their own variant and the arms after
 # retraining on the new domain. Bars are means over seeds, and dots are seeds.
 
 # %%
-motion = {s: kinematics.seed_motion(config, SCALE, s) for s in results}
-fig, ax = plt.subplots(figsize=(10, 4))
-plot_joint_motion(ax, motion)
-ax.set_title("Joint motion: parents on their own variant, arms on the new domain after retraining")
-plt.show()
+motion = halfcheetah.motion(nb.config, SCALE, results)
+halfcheetah.motion_figure(motion)
 
 # %% [markdown]
 # The claims, per seed: the retrained parents keep their kinematics when each retrained original's
@@ -172,8 +157,7 @@ plt.show()
 # agent's than to either retrained original's. The distances, as means over seeds:
 
 # %%
-distances = pd.DataFrame({s: summaries.profile_distances(m) for s, m in motion.items()})
-pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": distances.std(axis=1)}).round(3)
+halfcheetah.profile_distances(motion)
 
 # %% [markdown]
 # ## Verdict
@@ -183,32 +167,21 @@ pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": dis
 # cross-task notebook shows the same rows).
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-before = summaries.eval_table(results, ARMS, "eval_before")
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
-print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.0f} / {parents_own['parent 2']['mean']:.0f} "
-      f"vs the paper's {paper.PARENTS['HalfCheetah']['first'][0]} / {paper.PARENTS['HalfCheetah']['second'][0]}; "
-      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.0f}" for a in ARMS) + ".")
-scored = claims.halfcheetah(results, config) + claims.halfcheetah_kinematics(motion)
-display(claims.table(scored))
-Markdown(claims.summary(scored))
+nb.evidence()
+nb.verdicts()
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claims.reading(scored))
+nb.reading()
 
 # %% [markdown]
 # ## The confirmatory run
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 
 # %%
-from renaissance import answer
-from renaissance.report import FullTable
-
-FullTable(answer.beside_pilot("HalfCheetah", SCALE))
+nb.confirmatory()
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -242,44 +215,28 @@ FullTable(answer.beside_pilot("HalfCheetah", SCALE))
 # renaissance sweep halfcheetah --protocol published`).
 
 # %%
-published_config, published, published_parents = section.run_published("halfcheetah", SCALE, TRAIN_MISSING)
-for caption, table in section.protocol_tables("HalfCheetah", results, published, published_parents).items():
-    print(caption)
-    display(table)
+nb.published_tables()
 
 # %%
-if published:
-    display(claims.compare_protocols(config, results, published_config, published))
-
-# %% [markdown]
-# **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
-# Walker2d): per seed and aligned actor layer, how many of parent 1's neurons OT matches with a
-# neuron of another index in parent 2, whether it moves none at all ("identity": OT fusion is then
-# naive averaging), and the fused minus the naive arm's mean return before and after retraining.
+nb.compare_protocols()
 
 # %%
-for name, c in {"ours": config, "as published": published_config}.items():
-    print(name)
-    display(section.alignment_table(c, SCALE).round(2))
+nb.alignment()
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-display(Markdown(section.protocol_reading("HalfCheetah", results, published, published_parents)))
+nb.protocol_reading()
 
 # %% [markdown]
 # Parent 2's robot is the weakened one; how much weaker it ends than parent 1, on their own
-# variants, is the number the milder reading (`tasks.MILDER_HALFCHEETAH`) was chosen from.
+# variants, is the number the milder reading (`configs.MILDER_HALFCHEETAH`) was chosen from.
 
 # %%
-paper_ratio = paper.PARENTS["HalfCheetah"]["second"][0] / paper.PARENTS["HalfCheetah"]["first"][0]
-own = {k: summaries.eval_table(r, PARENTS, "eval_own")
-       for k, r in (("ours", results), ("as published", published_parents)) if r}
-print("parent 2 / parent 1, means on their own variants: " + ", ".join(
-    [f"the paper {paper_ratio:.0%}"] + [f"{k} {t['parent 2']['mean'] / t['parent 1']['mean']:.0%}"
-                                        for k, t in own.items()]))
+theirs, theirs_parents = nb.published()
+halfcheetah.parent_ratio(results, theirs_parents)
 
 # %% [markdown]
 # The two protocols also evaluate differently: pybulletgym's episode end cuts an episode at a fall.
@@ -288,15 +245,7 @@ print("parent 2 / parent 1, means on their own variants: " + ", ".join(
 # over seeds, by the protocol it trained under and the episode end it is evaluated with.
 
 # %%
-episode_end = pd.concat({
-    "ours": section.evaluate_under(config, SCALE, {"episode_end": "pybulletgym"})
-    .set_axis(["never", "pybulletgym"], axis=1),
-    "as published": section.evaluate_under(published_config, SCALE, {"episode_end": "never"})
-    .set_axis(["pybulletgym", "never"], axis=1)[["never", "pybulletgym"]],
-}, names=["trained under"]) if published_parents else pd.DataFrame()
-if not episode_end.empty:
-    display(episode_end.groupby(["trained under", "job"]).mean().round(2)
-            .rename(columns=lambda c: f"evaluated with episode end {c}"))
+halfcheetah.episode_end(nb.config, nb.published_config, SCALE, theirs_parents)
 
 # %% [markdown]
 # Two training differences can make the as-published parent 2 stronger: the shared
@@ -307,17 +256,7 @@ if not episode_end.empty:
 # Table IV of the three, each parent on its own variant, "mean ± episode std (seeds)":
 
 # %%
-_, _, episode_end_alone = section.run_published("halfcheetah", SCALE, train_missing=False, only=["episode_end"])
-display(section.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode end alone": episode_end_alone,
-                                               "as published": published_parents}))
-if episode_end_alone and published_parents:
-    second = {k: summaries.eval_table(r, PARENTS, "eval_own")["parent 2"]["mean"]
-              for k, r in (("ours", results), ("alone", episode_end_alone), ("published", published_parents))}
-    print(f"parent 2: the episode end alone moves it from {second['ours']:.2f} to {second['alone']:.2f}, "
-          f"{(second['alone'] - second['ours']) / (second['published'] - second['ours']):.0%} of the way "
-          f"to the as-published {second['published']:.2f}")
-else:
-    print("the episode-end-alone parents are not finished yet")
+halfcheetah.episode_end_alone(results, theirs_parents, SCALE)
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -358,10 +297,7 @@ else:
 # A HalfCheetah's return is mostly its forward travel, so returns and running go together more closely than on Walker2d; the table says how far each arm's runs go. `renaissance.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory).
 
 # %%
-from renaissance import answer
-
-for out in answer.what_the_agents_do("HalfCheetah", {"ours": config, "as published": published_config}, SCALE, "run"):
-    display(out)
+nb.what_the_agents_do()
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
@@ -372,7 +308,4 @@ for out in answer.what_the_agents_do("HalfCheetah", {"ours": config, "as publish
 # trainer.
 
 # %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
+nb.throughput()

@@ -21,7 +21,7 @@
 # reward: 0 at the goal, -1 otherwise, 50 steps). Parent 1 trains with goals at the "bottom left of
 # the workspace", parent 2 at the "top right", and the new domain has goals "anywhere over the
 # workspace, excluding the corners". The paper gives no coordinates. **Our regions** are in
-# `tasks.FetchReachConfig`. "Left/right" and "top/bottom" are read off the default camera's view:
+# `configs.FetchReachConfig`. "Left/right" and "top/bottom" are read off the default camera's view:
 # `h` is the offset along the image's right direction and `v` the height, both scaled to [-1, 1]
 # over the stock goal cube, with depth left free. Parent 1 gets the lower-left quadrant, parent 2
 # the upper-right one, and the new domain the whole view minus its four corner squares.
@@ -37,19 +37,14 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import Markdown, display
 
-from renaissance import claims, kinematics, paper, protocol, render, section, summaries, sweep, tasks
-from renaissance.protocol import ARMS, PARENTS, kw
-from renaissance.report import (architecture_table, config_table, plot_bands, plot_frames, plot_goal_regions,
-                                plot_reach, throughput_tables)
-from renaissance.scale import SCALES
+from renaissance import summaries
+from renaissance.paper import fetchreach, kinematics
+from renaissance.paper.notebook import SectionNotebook
 
-assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = tasks.task_config("fetchreach", SCALE)
-config_table(config)
+nb = SectionNotebook("fetchreach", SCALE, TRAIN_MISSING)
+nb.config_table()
 
 # %% [markdown]
 # ## Setup
@@ -69,22 +64,14 @@ config_table(config)
 # Table I's FetchReach column against our networks:
 
 # %%
-architecture_table(config, "FetchReach")
+nb.architecture_table()
 
 # %% [markdown]
 # The three domains: 300 sampled goals each in the view coordinates (green: the region's boxes,
 # red: the boxes taken out of it), and the workspace as the camera sees it.
 
 # %%
-fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
-plot_goal_regions(axes[:3], config)
-env = protocol.make_env(config.env_id, kw(config.new_kwargs), render_mode="rgb_array")
-env.reset(seed=0)
-axes[3].imshow(env.render())
-axes[3].set_title("the default camera's view")
-axes[3].axis("off")
-env.close()
-plt.show()
+fetchreach.domains_figure(nb.config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -94,7 +81,7 @@ plt.show()
 # the whole protocol with tiny budgets.
 
 # %%
-results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
+results = nb.run()
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -103,13 +90,13 @@ results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-section.parents_table(config, results, "FetchReach", scale=SCALE)
+nb.parents_table()
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-section.before_table(config, results, digits=2)
+nb.before_table(digits=2)
 
 # %% [markdown]
 # ## Fig. 14: retraining curves (the paper's "Retraining curves for FetchReach environment")
@@ -125,30 +112,18 @@ section.before_table(config, results, digits=2)
 # the others; pooled, below them, the bands span the two modes.
 
 # %%
-reach = {s: kinematics.seed_reach(config, SCALE, s) for s in results}
-groups = summaries.by_parents_reaching(results, reach)
-fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
-for ax, (label, g) in zip(axes[0], groups.items()):
-    plot_bands(ax, *summaries.curves_by_arm(g), "mean training-episode reward", "timesteps on the new domain",
-               threshold=config.threshold)
-    ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{label}: seeds {list(g)}")
-plt.show()
+reach = fetchreach.reach(nb.config, SCALE, results)
+groups = summaries.by_parents_reaching(results, reach, nb.parents)
+fetchreach.split_curves(nb.config, groups)
 
 # %%
-fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
-ax = fig.axes[0]
-ax.axvline(25_000, color="grey", lw=0.8, ls="--", label="the paper's 25k steps")
-ax.legend(fontsize=8)
-ax.set_title(f"FetchReach, retraining on the new domain, every seed pooled ({len(results)} seeds)")
-plt.show()
+fetchreach.pooled_curves(nb.config, results)
 
 # %% [markdown]
 # ## Table V (FetchReach column): after retraining
 
 # %%
-section.after_table(config, results, "FetchReach", scale=SCALE)
+nb.after_table()
 
 # %% [markdown]
 # Success rates (the env's `is_success` at an episode's end), beside the returns: the share of the
@@ -167,11 +142,7 @@ pd.DataFrame(summaries.success_table(results)).T.round(2)
 # Means over seeds; `seeds reaching` counts the seeds with at least half the episodes successful.
 
 # %%
-display(pd.DataFrame(summaries.reach_summary(reach)).T.round(3).astype({"seeds reaching": int, "seeds": int}))
-fig, ax = plt.subplots(figsize=(9, 3.8))
-plot_reach(ax, reach)
-ax.set_title("final gripper-goal distance, one dot per seed; dotted: the env's 5 cm success distance")
-plt.show()
+fetchreach.reach_tables(reach)
 
 # %% [markdown]
 # Are the goals reachable? The same profile of a scripted controller (`envs.fetch.TowardGoal`:
@@ -179,7 +150,7 @@ plt.show()
 # episodes.
 
 # %%
-pd.DataFrame(kinematics.scripted_reach(config)).T.round(3)
+pd.DataFrame(kinematics.scripted_reach(nb.config)).T.round(3)
 
 # %% [markdown]
 # A parent that never reaches its own goals hands the fusion a policy that reaches for nothing.
@@ -187,15 +158,14 @@ pd.DataFrame(kinematics.scripted_reach(config)).T.round(3)
 # half of the evaluation episodes successful) and the others.
 
 # %%
-pd.DataFrame({f"{label} (seeds {list(g)})": {a: v["mean"] for a, v in summaries.eval_table(g, ARMS, "eval_after").items()}
-              for label, g in groups.items()}).round(2)
+fetchreach.means_by_group(groups)
 
 # %% [markdown]
 # First grid timestep at which each arm's training curve reaches -2.5, per seed (the grid is 5k
 # steps; `None`: not within the budget).
 
 # %%
-pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed {s}" for s in results], dtype=object).T
+nb.steps_table()
 
 # %% [markdown]
 # ## Fig. 13: renders of the fused agent after retraining
@@ -206,18 +176,7 @@ pd.DataFrame(summaries.threshold_table(results, config.threshold), index=[f"seed
 # animation (a frame every 3 steps).
 
 # %%
-for k, (label, g) in enumerate(groups.items()):
-    for pick in render.representative_episodes(g, "fused"):
-        model, stats = sweep.load_job_model(config, SCALE, pick.seed, "fused")
-        episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
-                                        stats=stats, every=3, before=pick.before)
-        print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "
-              f"(replayed here {episode.reward:.2f})")
-        plot_frames(episode.pick(6), ncols=6)
-        plt.suptitle(f"fused agent after retraining ({label}): return {pick.reward:.2f}", y=1.02)
-        plt.show()
-        if k == 0:
-            display(render.Animation(episode, shrink=3, fps=10))
+fetchreach.renders(nb.config, SCALE, groups)
 
 # %% [markdown]
 # ## Verdict
@@ -227,16 +186,8 @@ for k, (label, g) in enumerate(groups.items()):
 # cross-task notebook shows the same rows).
 
 # %%
-parents_own = summaries.eval_table(results, PARENTS, "eval_own")
-before = summaries.eval_table(results, ARMS, "eval_before")
-trainers = sorted({r["trainer"] for s in results.values() for r in s.values()})
-print(f"Scale: {SCALE}, {len(results)} seeds, trainer {trainers}.")
-print(f"Parents (Table IV): ours {parents_own['parent 1']['mean']:.2f} / {parents_own['parent 2']['mean']:.2f} "
-      f"vs the paper's {paper.PARENTS['FetchReach']['first'][0]} / {paper.PARENTS['FetchReach']['second'][0]}; "
-      f"before retraining: " + ", ".join(f"{a} {before[a]['mean']:.2f}" for a in ARMS) + ".")
-scored = claims.fetchreach(results, config)
-display(claims.table(scored))
-display(Markdown(claims.summary(scored)))
+nb.evidence(digits=2)
+nb.verdicts()
 
 # %% [markdown]
 # The same claims on the seeds in which both parents reach their goals (the split above). Three
@@ -244,26 +195,20 @@ display(Markdown(claims.summary(scored)))
 # 1/8), a paired comparison only when its gap is steady.
 
 # %%
-reaching = groups.get("both parents reach", {})
-scored_reaching = claims.fetchreach(reaching, config) if len(reaching) > 1 else []
-display(claims.table(scored_reaching))
-Markdown(claims.summary(scored_reaching))
+fetchreach.claims_where_parents_reach(nb.config, groups)
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claims.reading(scored))
+nb.reading()
 
 # %% [markdown]
 # ## The confirmatory run
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 
 # %%
-from renaissance import answer
-from renaissance.report import FullTable
-
-FullTable(answer.beside_pilot("FetchReach", SCALE))
+nb.confirmatory()
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -298,14 +243,10 @@ FullTable(answer.beside_pilot("FetchReach", SCALE))
 # renaissance sweep fetchreach --protocol published`).
 
 # %%
-published_config, published, published_parents = section.run_published("fetchreach", SCALE, TRAIN_MISSING)
-for caption, table in section.protocol_tables("FetchReach", results, published, published_parents).items():
-    print(caption)
-    display(table)
+nb.published_tables()
 
 # %%
-if published:
-    display(claims.compare_protocols(config, results, published_config, published))
+nb.compare_protocols()
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
@@ -314,16 +255,14 @@ if published:
 # naive averaging), and the fused minus the naive arm's mean return before and after retraining.
 
 # %%
-for name, c in {"ours": config, "as published": published_config}.items():
-    print(name)
-    display(section.alignment_table(c, SCALE).round(2))
+nb.alignment()
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-display(Markdown(section.protocol_reading("FetchReach", results, published, published_parents)))
+nb.protocol_reading()
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -349,11 +288,7 @@ display(Markdown(section.protocol_reading("FetchReach", results, published, publ
 # The paper: the fused agent "is able to quickly and consistently move its end-effector to target positions located anywhere over the central area". Per seed, the share of an arm's new-domain evaluation episodes that end at the goal (recorded by the sweep). Where seeds split into failure and success (a parent that never finds the goal fails the arms built on it), the failure rate and the return given success are decided apart (`claims.fetchreach_behaviour`: an exact McNemar test on the seeds where one arm fails and the other does not, then paired t-tests on the seeds where every arm succeeds). Exploratory, both protocols.
 
 # %%
-for label, r in {"ours": results, "as published": published}.items():
-    moves = claims.fetchreach_behaviour(r)
-    print(label)
-    display(claims.table(moves))
-    display(Markdown(claims.reading(moves)))
+fetchreach.behaviour_claims({"ours": results, "as published": nb.published()[0]})
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
@@ -364,7 +299,4 @@ for label, r in {"ours": results, "as published": published}.items():
 # trainer.
 
 # %%
-job_rates, bench = throughput_tables(results, config)
-display(job_rates)
-if bench is not None:
-    display(bench)
+nb.throughput()

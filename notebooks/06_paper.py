@@ -19,7 +19,7 @@
 # Each section notebook makes one column of the paper's tables. This one puts the columns side by
 # side, as the paper lays its tables out, with ours beside the paper's. It reads the committed
 # results and trains nothing, so a section whose results are not committed yet shows as pending.
-# The claims come from `renaissance.claims`, the same functions the section notebooks print.
+# The claims come from `renaissance.paper.claims`, the same functions the section notebooks print.
 
 # %% tags=["parameters"]
 import os
@@ -32,15 +32,16 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import (answer, claims, figures, kinematics, mnist, paper, preregistration, protocol, section, summaries,
-                         sweep, tasks, verdicts)
+from renaissance import paper, protocol, section, summaries, sweep, verdicts
+from renaissance.paper import answer, claims, figures, mnist, preregistration, sections
 from renaissance.policies import actor_layers
-from renaissance.protocol import ARMS, PARENTS, kw
+from renaissance.protocol import kw
+from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.report import FullTable, architecture_table, job_colors
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-configs = {title: tasks.task_config(name, SCALE) for title, name in tasks.SECTION_TITLES.items()}
+configs = {s.title: s.config(SCALE) for s in sections.SECTIONS.values()}
 results = {title: sweep.load_results(c, SCALE) for title, c in configs.items()}
 pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
           name="committed results").to_frame()
@@ -81,7 +82,7 @@ Markdown(answer.reading(screen))
 from renaissance import behaviour
 
 for label, name in (("ours", "ours"), ("as published", "published")):
-    c = tasks.task_config("walker2d", SCALE, protocol=name)
+    c = sections.section("walker2d").config(SCALE, name)
     moves = behaviour.of_jobs(c, SCALE, protocol.arms_of(c))
     if moves:
         display(Markdown(f"**{label}**\n\n" + behaviour.reading(moves) + "\n\n"
@@ -92,7 +93,7 @@ for label, name in (("ours", "ours"), ("as published", "published")):
 
 # %%
 widths = {"MNIST": [784] + [m.out_features for m in mnist.make_mlp() if hasattr(m, "out_features")],
-          **{t: architecture_table(c, t)["ours, actor"].tolist() for t, c in configs.items()}}
+          **{t: architecture_table(c)["ours, actor"].tolist() for t, c in configs.items()}}
 pd.DataFrame({t: {"paper": paper.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")} for t in paper.ARCHITECTURE
               if t in widths}).T
 
@@ -112,7 +113,7 @@ walker = configs["Walker2d"]
 if results["Walker2d"]:
     seed = figures.median_seed(results["Walker2d"])
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
-    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(), protocol.parents_of(walker),
+    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(PARENTS + ARMS), protocol.parents_of(walker),
                          protocol.arms_of(walker), seed=seed)
     fig.tight_layout()
     plt.show()
@@ -184,7 +185,7 @@ FullTable(preregistration.seeds_table(plan))
 
 # %% [markdown]
 # ## Both protocols: our verdicts beside the paper's own protocol's
-# The same claims, scored by the same functions, on the as-published sweeps (`tasks.as_published`:
+# The same claims, scored by the same functions, on the as-published sweeps (`configs.as_published`:
 # the author's notebook's initialisation, fusion and optimiser, and each section's simulator
 # details; README, "The paper's own protocol"). A section shows here once its as-published seeds
 # are committed. The fields column lists every way the two sweeps differ: a changed verdict rests on
@@ -193,8 +194,7 @@ FullTable(preregistration.seeds_table(plan))
 # end alone).
 
 # %%
-published = {t: sweep.load_results(tasks.task_config(name, SCALE, protocol="published"), SCALE)
-             for t, name in tasks.SECTION_TITLES.items()}
+published = {s.title: sweep.load_results(s.config(SCALE, "published"), SCALE) for s in sections.SECTIONS.values()}
 both = []
 for t in preregistration.SECTIONS:
     ours_, theirs = pilot[(t, "ours")], pilot[(t, "published")]
@@ -223,8 +223,8 @@ if both:
 
 # %%
 alignment = section.alignment_summary(
-    {f"{t}, {label}": tasks.task_config(name, SCALE, protocol=protocol_name)
-     for t, name in tasks.SECTION_TITLES.items() for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
+    {f"{s.title}, {label}": s.config(SCALE, protocol_name)
+     for s in sections.SECTIONS.values() for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
     SCALE)
 display(alignment)
 
@@ -240,7 +240,7 @@ display(alignment)
 
 # %%
 done = {t: r for t, r in results.items() if r}
-scores = summaries.normalized_finals(done)
+scores = summaries.normalized_finals(done, ARMS)
 aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
 aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, "fused", a) if a != "fused" else np.nan
                                for a in ARMS]
@@ -285,10 +285,9 @@ claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in c
 
 # %%
 scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
-for t, name in tasks.SECTION_TITLES.items():
-    if name == "halfcheetah" and results[t]:  # joint-motion profiles from rollouts of the committed models (cached)
-        motion = {s: kinematics.seed_motion(configs[t], SCALE, s) for s in results[t]}
-        scored += claims.halfcheetah_kinematics(motion)
+for s in sections.SECTIONS.values():  # the claims read from the models (HalfCheetah's kinematics; cached)
+    if s.model_claims is not None and results[s.title]:
+        scored += s.model_claims(configs[s.title], SCALE, results[s.title])
 display(Markdown(claims.summary(scored)))
 claims.table(scored, section=True)
 

@@ -46,7 +46,9 @@ import dataclasses
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from renaissance import mnist, oneshot, summaries, sweep, tasks, verdicts
+from renaissance import summaries, sweep, tasks, verdicts
+from renaissance.paper import configs
+from renaissance.paper import mnist, oneshot
 from renaissance.report import plot_bands
 from renaissance.scale import SCALES
 
@@ -89,7 +91,7 @@ oneshot.spread_table(nudged)
 # better parent of that seed. A section whose parents are not committed yet shows as pending.
 
 # %%
-rl_configs = {title: tasks.task_config(name, SCALE) for title, name in tasks.SECTION_TITLES.items()}
+rl_configs = {title: configs.task_config(name, SCALE) for title, name in configs.SECTION_TITLES.items()}
 reacher = rl_configs["Reacher"]
 sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
 rl_results, rl_bars = {}, {}

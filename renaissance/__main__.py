@@ -17,7 +17,8 @@ DESCRIPTION = ("Optimal-transport policy fusion (Renaissance Robot): fuse SB3 po
 
 def build_parser() -> argparse.ArgumentParser:
     from .protocol import ONE_SHOT_VARIANTS
-    from .tasks import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS, TASKS
+    from .paper.configs import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS
+    from .tasks import TASKS
 
     parser = argparse.ArgumentParser(prog="python -m renaissance", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -36,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "reacher's own protocol, population otherwise)")
     sw.add_argument("--protocol", choices=["ours", "published"], default="ours",
                     help="ours (default), or published: the paper's own protocol as reconstructed from the "
-                         "author's notebook and the printed numbers (renaissance.tasks.as_published)")
+                         "author's notebook and the printed numbers (renaissance.paper.configs.as_published)")
     sw.add_argument("--only", action="append", default=None, metavar="DIFFERENCE",
                     help="with --protocol published: take only this of the paper's differences, ours for the rest "
                          "(repeatable; under its own cache key), to isolate which one moves a result: "
@@ -154,6 +155,7 @@ def manifest_command(args: argparse.Namespace) -> int:
 
 def sweep_command(args: argparse.Namespace) -> int:
     from . import sweep, tasks
+    from .paper import configs
     from .protocol import ONE_SHOT
     from .scale import get_scale
 
@@ -161,7 +163,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.config is None):
         raise ValueError("give a task name or --config module:attr (one of them)")
     task = tasks.load_config(args.config) if args.config else args.task
-    config = tasks.task_config(task, scale, trainer=args.trainer, protocol=args.protocol, only=args.only)
+    config = configs.task_config(task, scale, trainer=args.trainer, protocol=args.protocol, only=args.only)
     args.task = config.name
     if args.extra_arm:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
@@ -191,9 +193,10 @@ def sweep_command(args: argparse.Namespace) -> int:
 def confirm_command(args: argparse.Namespace) -> int:
     """The plan's seeds of one section under one protocol, at full scale: trained where missing
     (resumable like any sweep), then a line saying how many of them are finished."""
-    from . import mnist, preregistration, sweep, tasks
+    from . import sweep
+    from .paper import configs, mnist, preregistration
 
-    title = "MNIST" if args.section == "mnist" else next(t for t, n in tasks.SECTION_TITLES.items() if n == args.section)
+    title = "MNIST" if args.section == "mnist" else next(t for t, n in configs.SECTION_TITLES.items() if n == args.section)
     seeds = preregistration.planned_seeds(preregistration.read(), title, args.protocol)
     config = dataclasses.replace(preregistration.config_of(title, args.protocol, "full"), seeds=tuple(seeds))
     print(f"{title}, {args.protocol}: the plan's seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})", flush=True)
@@ -229,7 +232,7 @@ def runs_command(args: argparse.Namespace) -> int:
 def costs_command(args: argparse.Namespace) -> int:
     import json
 
-    from . import costs, tasks
+    from .paper import configs, costs
 
     speedups, rates = {}, {}
     for path in args.bench:
@@ -242,18 +245,19 @@ def costs_command(args: argparse.Namespace) -> int:
             speedups[report["task"]] = rows["population_k25"] / rows["population_k25_separate"]
         if "population_k10" in rows:
             rates[report["task"]] = {"population": rows["population_k10"], "sb3": rows["project"]}
-    every_task = set(tasks.SECTION_TITLES.values()) <= set(rates)  # a bench rate for each section, or none used
+    every_task = set(configs.SECTION_TITLES.values()) <= set(rates)  # a bench rate for each section, or none used
     table = costs.estimate(speedups, rates if every_task else None, workers=args.workers)
     print(table.round(2).to_string(index=False))
     return 0
 
 
 def bench_command(args: argparse.Namespace) -> int:
-    from . import bench, tasks
+    from . import bench
+    from .paper import configs
 
     if args.json:
         _check_out_folder(Path(args.json), "--json")
-    report = bench.run_bench(tasks.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
+    report = bench.run_bench(configs.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
                              populations=tuple(args.population), stock_populations=tuple(args.stock_population),
                              separate_populations=tuple(args.separate_population))
     print(bench.format_bench(report))

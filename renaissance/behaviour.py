@@ -33,15 +33,23 @@ import numpy as np
 import pandas as pd
 
 from . import cache, sweep
+from .run import Run
 from .episodes import evaluate_episodes
 from .protocol import TaskConfig, evaluated_on
 
 WALKS_METRES = 5.0
 """an episode walks (or runs) when the torso travels at least this far forward (module docstring)"""
 GAITS = ("walks", "stands", "falls")
-LOCOMOTION = ("walker2d", "halfcheetah")
-VERBS = {"walker2d": "walk", "halfcheetah": "run"}
-"""what a locomotion task's episode that travels ``WALKS_METRES`` does, in the tables' words"""
+LOCOMOTION = {"renaissance/Walker2DPower-v0": "walk", "renaissance/HalfCheetahPower-v0": "run"}
+"""the locomotion envs (a fact of the env, not of a task's name), and what an episode of each that
+travels ``WALKS_METRES`` does, in the tables' words"""
+AT_A_TARGET = ("renaissance/ReacherQuadrants-v0",)
+"""the envs whose positive-reward steps are steps at a target (Reacher's 0.1 a step there)"""
+
+
+def verb(task: TaskConfig) -> str:
+    """What ``task``'s travelling episodes do: "walk", "run" (``LOCOMOTION``), "walk" for any other env."""
+    return LOCOMOTION.get(task.env_id, "walk")
 
 
 PYBULLET_DT = 0.0165
@@ -57,13 +65,13 @@ def label(task: TaskConfig, body: dict[str, Any], ret: float) -> dict[str, Any]:
     """One episode's recorded body (``episodes.evaluate_episodes``' ``behaviour``) as this module
     tables it: its return, and per task the quantities of the module docstring."""
     out: dict[str, Any] = {"return": ret, "steps": body["steps"]}
-    if task.name in LOCOMOTION:
+    if task.env_id in LOCOMOTION:
         fell = bool(body["terminated"])
         out |= {"metres": body["metres"], "velocity": body["metres"] / (body["steps"] * PYBULLET_DT), "fell": fell,
                 "gait": gait(body["metres"], fell)}
     elif "success steps" in body:
         out |= {"success within tolerance at the end": None, "share within tolerance": body["success steps"] / body["steps"]}
-    elif task.name == "reacher":
+    elif task.env_id in AT_A_TARGET:
         out |= {"steps at target": body["positive reward steps"]}
     return out
 
@@ -95,20 +103,10 @@ def of_jobs(task: TaskConfig, scale: str, names: Sequence[str], seeds: Sequence[
             ) -> dict[int, dict[str, list[dict[str, Any]]]]:
     """``{seed: {job: episodes}}`` for the finished seeds (``episodes_of``); replays are cached in
     ``behaviour.json`` beside each seed's jobs."""
-    out = {}
-    for seed in task.seeds if seeds is None else seeds:
-        jobs = [sweep.Job(task, scale, seed, n) for n in names]
-        if not all(j.done for j in jobs):
-            continue
-        path = jobs[0].dir.parent / "behaviour.json"
-        stored = cache.read_json(path) if path.exists() else {}
-        for job in jobs:
-            if job.name not in stored:
-                stored[job.name] = episodes_of(task, scale, seed, job.name)
-                if any(e.get("replayed") for e in stored[job.name]):
-                    cache.atomic_write_json(path, stored)
-        out[seed] = {n: stored[n] for n in names}
-    return out
+    run = Run(task, scale)
+    return {seed: run.derived_per_job(seed, "behaviour.json", names, lambda n: episodes_of(task, scale, seed, n),
+                                      keep=lambda episodes: any(e.get("replayed") for e in episodes))
+            for seed in (task.seeds if seeds is None else seeds) if run.done(seed, names)}
 
 
 def drift(behaviour: dict[int, dict[str, list[dict[str, Any]]]]) -> dict[str, Any]:
@@ -216,5 +214,5 @@ def against_a_single_run(behaviour: dict[int, dict[str, list[dict[str, Any]]]], 
     return f"Here {'; '.join(parts)}. The paper's single run, at {paper_return:.2f}, lies {where}."
 
 
-__all__ = ["against_a_single_run", "columns", "returns_by_gait", "reading", "GAITS", "LOCOMOTION", "VERBS", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
+__all__ = ["against_a_single_run", "columns", "returns_by_gait", "reading", "GAITS", "LOCOMOTION", "AT_A_TARGET", "verb", "PYBULLET_DT", "WALKS_METRES", "drift", "episodes_of", "gait", "label", "of_jobs",
            "per_seed", "table"]

@@ -14,12 +14,11 @@ from typing import Any
 import numpy as np
 
 from . import power, summaries, verdicts
-from .protocol import ARMS, TaskConfig, arms_of
+from .protocol import TaskConfig, arms_of, is_one_shot, original_index
 from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED,
                        Comparison, Decision, Levels)
 
 VERDICTS = verdicts.OUTCOMES
-RETRAINED_FROM_SCRATCH_OR_PARENTS = ("new", "original 1", "original 2")
 """the abstract's "either retraining the parent policies or training a new policy from scratch\""""
 STAYS = 0.9
 """"consistent": once past the threshold, the curve is at or above it at this share of the later
@@ -125,8 +124,10 @@ def decide_family(claims: Sequence[Claim]) -> list[Claim]:
 
 
 def per_arm(results: summaries.Results, key: str, stat: Callable[[np.ndarray], float] = np.mean,
-            names: Sequence[str] = ARMS) -> dict[str, np.ndarray]:
-    """Per arm, each seed's ``stat`` of its ``key`` evaluation episodes: ``{arm: (n_seeds,)}``."""
+            names: Sequence[str] | None = None) -> dict[str, np.ndarray]:
+    """Per arm (``names``, default every arm of ``results``), each seed's ``stat`` of its ``key``
+    evaluation episodes: ``{arm: (n_seeds,)}``."""
+    names = summaries.arms_in(results) if names is None else names
     return {a: np.array([stat(np.asarray(r[a][key], dtype=float)) for r in results.values()]) for a in names}
 
 
@@ -134,12 +135,12 @@ def with_per_seed(d: Decision, texts: Sequence[str]) -> Decision:
     return replace(d, per_seed=", ".join(texts))
 
 
-def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str, arms: Sequence[str] = ARMS,
+def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str, arms: Sequence[str],
                  margins: Mapping[str, float] | None = None, equivalence: float | None = None,
                  where: str = "Table V") -> Claim:
     """Primary claim (1): the fused arm's mean after retraining against every other arm of ``arms``
     but the one-shot ones, paired by seed (``margins[arm]``: the paper's margin over that arm)."""
-    rivals = [a for a in arms if a != "fused" and not a.startswith("one-shot: ")]
+    rivals = [a for a in arms if a != "fused" and not is_one_shot(a)]
     return make(section, text, paper_says,
                 verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals, margins=margins,
                                  equivalence=equivalence), where=where, primary=1)
@@ -182,10 +183,11 @@ def consistent(section: str, results: summaries.Results, threshold: float, paper
                 with_per_seed(verdicts.share(hits), texts), where=where)
 
 
-def less_compute(section: str, results: summaries.Results, rivals: Sequence[str] = RETRAINED_FROM_SCRATCH_OR_PARENTS,
-                 primary: int | None = None) -> Claim:
-    """The abstract's "requiring less time and computational resources than either retraining the
-    parent policies or training a new policy from scratch". Per seed and rival, the level is the
+def less_compute(section: str, results: summaries.Results, rivals: Sequence[str], primary: int | None = None,
+                 paper_says: str = "—", where: str = "") -> Claim:
+    """Less compute than retraining a parent or training anew (the paper's abstract: "requiring less
+    time and computational resources than either retraining the parent policies or training a new
+    policy from scratch"), against each of ``rivals``. Per seed and rival, the level is the
     rival's final return (its curve's end, ``summaries.curve_end``); the claim holds in a seed when
     the fused curve reaches that level in fewer steps than the rival's own curve first does. The
     per-seed text is the fused arm's steps as a share of the rival's."""
@@ -201,8 +203,7 @@ def less_compute(section: str, results: summaries.Results, rivals: Sequence[str]
         parts.append(with_per_seed(verdicts.share(hits), texts))
     return make(section, "the fused start reaches each rival's final return in fewer steps than the rival does "
                 "(less time and compute than retraining a parent or training anew)",
-                "less time and computational resources", *parts, labels=tuple(f"vs {a}" for a in rivals),
-                where="abstract", primary=primary)
+                paper_says, *parts, labels=tuple(f"vs {a}" for a in rivals), where=where, primary=primary)
 
 
 def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
@@ -212,13 +213,12 @@ def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
     training anew and each retrained parent. Exploratory, when the task states a ``threshold``: the
     fused curve ends above it, and stays there once past it."""
     name, arms = config.name, arms_of(config)
-    originals = [a for a in arms if a.startswith("original ")]
+    originals = [a for a in arms if original_index(a) is not None]
     e = config.equivalence_margin
     out = [highest_mean(name, results, "the fused agent has the highest mean reward after retraining", "—", arms,
                         equivalence=e, where=""),
            *ot_against_naive(name, results, equivalence=e),
            less_compute(name, results, ("new", *originals), primary=4)]
-    out[-1] = replace(out[-1], paper="—", where="")
     if config.threshold is not None:
         end = summaries.curve_end(results, "fused")
         out.append(make(name, f"the fused agent's training curve ends above {config.threshold:g}", "—",
@@ -369,6 +369,6 @@ def summary(claims: Sequence[Claim]) -> str:
 
 
 __all__ = ["CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
-           "PRIMARY", "REPRODUCED", "RETRAINED_FROM_SCRATCH_OR_PARENTS", "STAYS", "VERDICTS", "consistent", "counts",
+           "PRIMARY", "REPRODUCED", "STAYS", "VERDICTS", "consistent", "counts",
            "decide_family", "for_task", "highest_mean", "legend", "reading", "less_compute", "make", "ot_against_naive", "per_arm",
            "power_table", "rows", "side_by_side", "summary", "table", "with_per_seed"]

@@ -44,11 +44,10 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 
-from .population_policy import LOG_SQRT_2PI, StackedPolicy
-from .population_sb3 import (SHARED, Rollout, ahead_groups, batched, check_models, flat_obs, flat_space,  # noqa: F401
-                             reset_models, step_one_env, unbatched)
-
-Episodes = list[tuple[int, float, int]]
+from . import population_rollout, population_update
+from .population_policy import StackedPolicy
+from .population_rollout import Episodes
+from .population_sb3 import SHARED, Rollout, check_models, flat_space, reset_models  # noqa: F401  (re-exported)
 
 
 @contextlib.contextmanager
@@ -102,111 +101,14 @@ class Population:
     def values(self, obs: torch.Tensor) -> torch.Tensor:
         return self.policy.values(obs)
 
-    # ------------------------------------------------------------------
-    # rollouts
-    # ------------------------------------------------------------------
-
     def _reset(self) -> None:
         reset_models(self.models)
 
-    def collect(self, buffer: RolloutBuffer, episodes: list[Episodes]) -> None:
-        """One rollout of ``n_steps`` per agent into ``buffer`` (``n_envs=K``), with GAE."""
-        envs = [m.get_env() for m in self.models]
-        ref = self.models[0]
-        low, high = ref.action_space.low, ref.action_space.high
-        act_dim = ref.action_space.shape[0]
-        buffer.reset()
-        space = ref.observation_space
-        raw = [unbatched(m._last_obs) for m in self.models]
-        obs = np.stack([flat_obs(o, space) for o in raw])
-        starts = np.concatenate([m._last_episode_starts for m in self.models])
-        dones = np.zeros(self.K, dtype=bool)
-        ahead = ahead_groups(envs) if self.step_together else []
-        clock = time.perf_counter
-        for _ in range(ref.n_steps):
-            t0 = clock()
-            with torch.inference_mode():
-                mean, values = self.forward(torch.as_tensor(obs).unsqueeze(1))
-                mean, values = mean.squeeze(1), values.squeeze(1)
-                eps = torch.stack([torch.randn(act_dim, generator=g) for g in self.noise])
-                log_std = self.params["log_std"]
-                actions = mean + eps * log_std.exp()
-                # = log_prob(actions, mean), since (actions - mean) / std = eps (equal to rounding)
-                log_probs = (-0.5 * eps ** 2 - log_std - LOG_SQRT_2PI).sum(-1)
-            actions_np = actions.numpy()
-            t1 = clock()
-            self.seconds["forward"] += t1 - t0
-            clipped = list(np.clip(actions_np, low, high))  # each agent's row, the very object its env steps by
-            for step_ahead, members in ahead:
-                step_ahead([envs[k].envs[0].unwrapped for k in members], [clipped[k] for k in members])
-            rewards = np.zeros(self.K, dtype=np.float32)
-            new_obs = np.empty_like(obs)
-            terminal: list[tuple[int, np.ndarray]] = []
-            for k, (m, env) in enumerate(zip(self.models, envs)):
-                raw[k], rewards[k], dones[k], info = step_one_env(env, clipped[k])
-                new_obs[k] = flat_obs(raw[k], space)
-                m.num_timesteps += 1
-                if "episode" in info:
-                    episodes[k].append((int(m.num_timesteps), round(float(info["episode"]["r"]), 4),
-                                        int(info["episode"]["l"])))
-                    m.ep_info_buffer.extend([info["episode"]])
-                if dones[k] and info.get("terminal_observation") is not None and info.get("TimeLimit.truncated", False):
-                    terminal.append((k, info["terminal_observation"]))
-            self.seconds["env"] += clock() - t1
-            for k, t_obs in terminal:  # SB3's bootstrap of a truncated episode (its issue #633)
-                with torch.inference_mode():
-                    x = torch.as_tensor(flat_obs(t_obs, space)).view(1, 1, -1).expand(self.K, 1, -1)
-                    rewards[k] += ref.gamma * float(self.values(x)[k, 0])
-            buffer.add(obs, actions_np, rewards, starts, values, log_probs)
-            obs, starts = new_obs, dones.copy()
-        with torch.inference_mode():
-            last_values = self.values(torch.as_tensor(obs).unsqueeze(1)).squeeze(1)
-        buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
-        for k, m in enumerate(self.models):
-            m._last_obs, m._last_episode_starts = batched(raw[k]), starts[k: k + 1].copy()
-
-    # ------------------------------------------------------------------
-    # updates
-    # ------------------------------------------------------------------
-
-    def minibatch_loss(self, batch: Rollout, clip_range: float) -> torch.Tensor:
-        """Per-agent PPO loss ``(K,)`` of one minibatch (each tensor ``(K, B, ...)``): SB3's ``train`` maths."""
-        ref = self.models[0]
-        mean, values = self.forward(batch.observations)
-        log_prob = self.policy.log_prob(batch.actions, mean)
-        adv = batch.advantages
-        if ref.normalize_advantage and adv.shape[1] > 1:
-            adv = (adv - adv.mean(dim=1, keepdim=True)) / (adv.std(dim=1, keepdim=True) + 1e-8)
-        ratio = torch.exp(log_prob - batch.old_log_prob)
-        policy_loss = -torch.min(adv * ratio, adv * torch.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean(dim=1)
-        value_loss = ((batch.returns - values) ** 2).mean(dim=1)
-        entropy_loss = -self.policy.entropy(adv.shape[1]).mean(dim=1)
-        return policy_loss + ref.ent_coef * entropy_loss + ref.vf_coef * value_loss
-
-    def clip_gradients(self) -> torch.Tensor:
-        """Each agent's gradient scaled to norm at most ``max_grad_norm``; the norms before ``(K,)``."""
-        return self.policy.clip_gradients(self.models[0].max_grad_norm)
-
-    def train_on(self, rollout: Rollout, permutation: Callable[[int, int], np.ndarray] | None = None) -> None:
-        """``n_epochs`` passes over ``rollout`` in minibatches: each agent its own order
-        (``permutation(k, n)``, default its own generator), loss, clipping; one Adam step for all."""
-        ref = self.models[0]
-        n, bs = rollout.observations.shape[1], ref.batch_size
-        permutation = permutation or (lambda k, size: self.order[k].permutation(size))
-        clip_range = float(ref.clip_range(1.0))
-        rows = torch.arange(self.K).unsqueeze(1)
-        for _ in range(ref.n_epochs):
-            order = torch.as_tensor(np.stack([permutation(k, n) for k in range(self.K)]))
-            for start in range(0, n, bs):
-                idx = order[:, start: start + bs]
-                batch = Rollout(*(getattr(rollout, f)[rows, idx] for f in Rollout.__dataclass_fields__))
-                loss = self.minibatch_loss(batch, clip_range)
-                self.optimizer.zero_grad(set_to_none=False)
-                loss.sum().backward()  # agent k's parameters get exactly agent k's gradient
-                self.last_grad_norms = self.clip_gradients()
-                self.optimizer.step()
-        for m in self.models:
-            m._n_updates += ref.n_epochs
+    # a rollout (population_rollout) and an update (population_update): SB3's maths, K agents at once
+    collect = population_rollout.collect
+    minibatch_loss = population_update.minibatch_loss
+    clip_gradients = population_update.clip_gradients
+    train_on = population_update.train_on
 
     # ------------------------------------------------------------------
     # the loop, and the way back to SB3

@@ -29,7 +29,8 @@ from stable_baselines3 import PPO
 from .envs._pybullet import world_to_pixels
 from .episodes import make_env, normalize_obs, play_episode
 from .observations import ObsStats
-from .protocol import eval_seed_of
+from .seeds import eval_base, new_domain_episodes, own_variant_episodes
+from .taskconfig import parent_index
 from .training import one_thread
 
 
@@ -175,9 +176,12 @@ def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: 
     seeds = sorted(results, key=lambda s: (np.mean(results[s][arm][key]), s))
     seed = seeds[(len(seeds) - 1) // 2]
     returns = np.asarray(results[seed][arm][key], dtype=float)
-    first = eval_seed_of(seed) + (50 if key in ("eval_before", "eval_after", "eval_new") else 0)
-    if key == "eval_own":
-        first += {"parent 1": 0, "parent 2": 1}[arm]
+    if key in ("eval_before", "eval_after", "eval_new"):
+        first = new_domain_episodes(seed)
+    elif key == "eval_own":  # parent k's own variant
+        first = own_variant_episodes(seed, parent_index(arm))
+    else:
+        first = eval_base(seed)
     groups = modes(returns)
     if groups is None:
         k = _median_index(returns, np.arange(len(returns)))
@@ -206,7 +210,7 @@ def episodes_by_gait(results: dict[int, dict[str, dict[str, Any]]], moves: dict[
     for g, episodes in found.items():
         ret, seed, k, metres = episodes[(len(episodes) - 1) // 2]
         does = f"{verb}s" if g == "walks" else g
-        picks.append(Pick(seed, k, eval_seed_of(seed) + 50 + k, ret,
+        picks.append(Pick(seed, k, new_domain_episodes(seed) + k, ret,
                           f"an episode that {does} ({metres:.1f} m; the median return of the {len(episodes)} that do, "
                           f"seed {seed})"))
     return picks

@@ -1,6 +1,6 @@
 """The notebooks' tables: mean +- spread, a claims table that prints whole, rewards beside the paper's,
-architecture, coefficients, configs and throughput. (The figures live in ``plots``; their names are
-re-exported here, where the notebooks have always imported them.)"""
+architecture, coefficients, configs and throughput. (The figures live in ``plots``; the generic ones'
+names are re-exported here, where the notebooks have always imported them.)"""
 from __future__ import annotations
 
 import re
@@ -8,9 +8,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .plots import (ARM_COLORS, arm_colors, job_colors, plot_bands, plot_confusion,  # noqa: F401  (re-exported)
-                    plot_domains, plot_frames, plot_goal_regions, plot_joint_motion, plot_predictions,
-                    plot_reach, show_renders)
+from .plots import (ARM_COLORS, arm_colors, job_colors, plot_bands,  # noqa: F401  (re-exported)
+                    plot_domains, plot_frames, show_renders)
 
 
 def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> str:
@@ -59,7 +58,7 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
     """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
 
     ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds);
-    ``published``, the same for the paper's own protocol (``tasks.as_published``), adds its columns.
+    ``published``, the same for the paper's own protocol (``renaissance.paper.configs.as_published``), adds its columns.
     """
     import pandas as pd
 
@@ -78,12 +77,11 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
     return pd.DataFrame(rows).T
 
 
-def architecture_table(config, paper_name: str | None = None) -> "pd.DataFrame":
-    """Our actor's and critic's widths (input, hidden..., output), beside Table I's column for
-    ``paper_name`` when it is one of the paper's tasks (``paper.ARCHITECTURE``)."""
+def architecture_table(config, paper_widths: Sequence[int] | None = None) -> "pd.DataFrame":
+    """Our actor's and critic's widths (input, hidden..., output), beside a paper's (``paper_widths``,
+    e.g. Table I's column: ``renaissance.paper.ARCHITECTURE``) when it has as many layers."""
     import pandas as pd
 
-    from . import paper
     from .policies import actor_layers, critic_layers
     from .episodes import make_env
     from .protocol import kw
@@ -94,8 +92,8 @@ def architecture_table(config, paper_name: str | None = None) -> "pd.DataFrame":
     actor, critic = widths(actor_layers(model)), widths(critic_layers(model))
     index = ["input", *(f"hidden {k}" for k in range(1, len(actor) - 1)), "output"]
     table = {"ours, actor": actor}
-    if paper_name in paper.ARCHITECTURE and len(paper.ARCHITECTURE[paper_name]) == len(actor):
-        table = {"paper (Table I)": list(paper.ARCHITECTURE[paper_name]), **table}
+    if paper_widths is not None and len(paper_widths) == len(actor):
+        table = {"paper (Table I)": list(paper_widths), **table}
     critic = critic + [None] * (len(actor) - len(critic))  # the critic's output is one value
     return pd.DataFrame({**table, "ours, critic": critic[:len(actor)]}, index=index)
 
@@ -136,12 +134,12 @@ def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | 
     import pandas as pd
 
     from .cache import results_dir
-    from .protocol import ARMS, PARENTS
+    from .protocol import arms_of, parents_of
 
     jobs = pd.DataFrame({name: {"steps/s of this job": np.mean([r[name]["steps_per_second"] for r in results.values()]),
                                 "agent-steps/s of its population": np.mean(
                                     [r[name].get("population_steps_per_second", np.nan) for r in results.values()])}
-                         for name in PARENTS + ARMS}).T.round(0)
+                         for name in parents_of(config) + arms_of(config)}).T.round(0)
     path = results_dir() / config.name / "bench.json"
     if not path.exists():
         return jobs, None

@@ -19,7 +19,7 @@ def list_runs() -> list[dict[str, Any]]:
             config = cache.read_json(d / "config.json") if (d / "config.json").exists() else {}
             fields = config.get("config", {})
             # a seed's jobs: N parents, then arms_of's new, fused, N originals, naive averaging and extras
-            n_parents = len(fields.get("parent_kwargs", ())) or len(protocol.PARENTS)
+            n_parents = len(fields.get("parent_kwargs", ()))
             per_seed = 2 * n_parents + 3 + len(fields.get("extra_arms", ()))
             finished = {s: sum((j / "result.json").exists() for j in s.iterdir() if j.is_dir()) for s in seeds}
             # MNIST keeps a seed's whole run in one result.json: one job a seed

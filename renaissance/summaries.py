@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from .protocol import ARMS, PARENTS
 
 Results = dict[int, dict[str, dict[str, Any]]]
 
@@ -33,8 +32,18 @@ def eval_table(results: Results, names: tuple[str, ...], key: str) -> dict[str, 
     return out
 
 
-def curves_by_arm(results: Results, names: tuple[str, ...] = ARMS) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """The timestep grid and ``{name: (n_seeds, len(grid))}`` training-episode return curves."""
+def parents_in(results: Results) -> tuple[str, ...]:
+    """The parents among ``results``' jobs (those evaluated on their own variant), in their order."""
+    return tuple(n for n, r in next(iter(results.values()), {}).items() if "eval_own" in r)
+
+
+def arms_in(results: Results) -> tuple[str, ...]:
+    """The retraining arms among ``results``' jobs (those evaluated on the new domain before retraining), in their order."""
+    return tuple(n for n, r in next(iter(results.values()), {}).items() if "eval_before" in r)
+
+
+def curves_by_arm(results: Results, names: tuple[str, ...]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The timestep grid and ``{name: (n_seeds, len(grid))}`` training-episode return curves of jobs ``names``."""
     first = next(iter(results.values()))
     grid = np.array(first[names[0]]["grid"])
     return grid, {n: np.array([r[n]["curve"] for r in results.values()], dtype=float) for n in names}
@@ -48,7 +57,7 @@ def steps_to_threshold(grid: list[int], curve: list[float], threshold: float) ->
     return None
 
 
-def threshold_table(results: Results, threshold: float, names: tuple[str, ...] = ARMS) -> dict[str, list[int | None]]:
+def threshold_table(results: Results, threshold: float, names: tuple[str, ...]) -> dict[str, list[int | None]]:
     """Per arm, per seed: first grid timestep at which the training curve reaches ``threshold``."""
     return {arm: [steps_to_threshold(r[arm]["grid"], r[arm]["curve"], threshold) for r in results.values()]
             for arm in names}
@@ -103,7 +112,7 @@ def episode_extremes(results: Results, names: tuple[str, ...], key: str) -> dict
 def success_table(results: Results) -> dict[str, dict[str, float]]:
     """Per job, the mean over seeds of the share of evaluation episodes ending in success
     (``<key>_success``, where the env reports ``is_success``; NaN where it does not)."""
-    keys = {p: ("eval_own", "eval_new") for p in PARENTS} | {a: ("eval_before", "eval_after") for a in ARMS}
+    keys = {p: ("eval_own", "eval_new") for p in parents_in(results)} | {a: ("eval_before", "eval_after") for a in arms_in(results)}
     names = {"eval_own": "own variant", "eval_new": "new domain", "eval_before": "before retraining",
              "eval_after": "after retraining"}
     return {job: {names[k]: float(np.mean([np.mean(r[job].get(f"{k}_success", np.nan)) for r in results.values()]))
@@ -165,7 +174,7 @@ def bootstrap_ci(values: np.ndarray, confidence: float = 0.95, resamples: int = 
     return float(ci.low), float(ci.high)
 
 
-def normalized_finals(results_by_task: dict[str, Results], names: tuple[str, ...] = ARMS, key: str = "eval_after") -> dict[str, dict[str, np.ndarray]]:
+def normalized_finals(results_by_task: dict[str, Results], names: tuple[str, ...], key: str = "eval_after") -> dict[str, dict[str, np.ndarray]]:
     """Per task, per arm, each seed's mean ``key`` return scaled to [0, 1] by the task's range: 0 is
     the lowest per-seed mean of any arm on that task, 1 the highest (so tasks weigh alike)."""
     out = {}
@@ -232,22 +241,23 @@ def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: flo
     return out
 
 
-def seeds_with_parents_reaching(reach: dict[int, dict[str, dict[str, float]]], success_at: float = 0.5) -> list[int]:
-    """The seeds of ``reach`` (``kinematics.seed_reach`` per seed) in which both parents succeed in
-    at least ``success_at`` of their own-region episodes."""
-    return [s for s, r in reach.items() if all(r[p]["success"] >= success_at for p in PARENTS)]
+def seeds_with_parents_reaching(reach: dict[int, dict[str, dict[str, float]]], parents: tuple[str, ...],
+                                success_at: float = 0.5) -> list[int]:
+    """The seeds of ``reach`` (``kinematics.seed_reach`` per seed) in which every one of ``parents``
+    succeeds in at least ``success_at`` of its own-region episodes."""
+    return [s for s, r in reach.items() if all(r[p]["success"] >= success_at for p in parents)]
 
 
-def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, float]]],
+def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, float]]], parents: tuple[str, ...],
                         success_at: float = 0.5) -> dict[str, Results]:
     """``results`` split into ``"both parents reach"`` (``seeds_with_parents_reaching``) and ``"a
     parent does not"``, each group's seeds in order; empty groups are left out."""
-    both = set(seeds_with_parents_reaching(reach, success_at))
+    both = set(seeds_with_parents_reaching(reach, parents, success_at))
     groups = {"both parents reach": {s: r for s, r in results.items() if s in both},
               "a parent does not": {s: r for s, r in results.items() if s not in both}}
     return {label: g for label, g in groups.items() if g}
 
 
-__all__ = ["aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
+__all__ = ["arms_in", "parents_in", "aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
            "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means", "seeds_with_parents_reaching",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

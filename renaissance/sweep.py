@@ -16,61 +16,24 @@ have finished; every finished job stays on disk for the next run.
 """
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
 import multiprocessing as mp
-import re
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from . import cache, protocol
 from .executors import InlineExecutor, dask_executor, needs_this_process, registration_of, worker_init
-from .scale import SCALES
 from .preflight import check_before_compute, check_writable  # noqa: F401  (sweep.check_*: their old home)
 from .runs import list_runs  # noqa: F401  (sweep.list_runs: its old home)
 from .scheduler import UnitScheduler
 from .progress import progress_bar
-from .protocol import Artifact, TaskConfig, arms_of, original_index, parents_of
+from .jobs import (ARTIFACT_FILES, Job, Unit, job_dir, job_folder, job_names, load_job_model,  # noqa: F401  (re-exported:
+                   load_results, read_artifact, seeds_with_parents, sweep_dir, sweep_jobs, write_config)  # their old home)
+from .protocol import Artifact, TaskConfig, parents_of
+from .units import (MIN_POPULATION, checkpoint_path, forget_unit, record_unit, split_evenly,  # noqa: F401  (re-exported)
+                    sweep_units)
 from .training import GLOBAL_RNG_LOCK, one_thread
-
-ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
-
-
-@dataclass(frozen=True)
-class Job:
-    """One unit of work of one seed: a parent (``parents_of(task)``) or a retraining arm (``arms_of(task)``)."""
-
-    task: TaskConfig
-    scale: str
-    seed: int
-    name: str
-
-    @property
-    def dir(self) -> Path:
-        return job_dir(self.task, self.scale, self.seed, self.name)
-
-    @property
-    def done(self) -> bool:
-        return (self.dir / "result.json").exists()
-
-    @property
-    def needs(self) -> tuple["Job", ...]:
-        """The jobs whose artifacts this one starts from (an arm's parents)."""
-        if self.is_parent or self.name == "new":
-            return ()
-        return tuple(Job(self.task, self.scale, self.seed, p) for p in parents_of(self.task))
-
-    @property
-    def is_parent(self) -> bool:
-        return self.name in parents_of(self.task)
-
-    def __str__(self) -> str:
-        return f"{self.task.name} seed {self.seed} {self.name}"
 
 
 def _names(unit: tuple[Job, ...]) -> str:
@@ -79,59 +42,6 @@ def _names(unit: tuple[Job, ...]) -> str:
     for j in unit:
         seeds.setdefault(j.seed, []).append(j.name)
     return "; ".join(f"seed {s}: {', '.join(names)}" for s, names in seeds.items())
-
-
-def sweep_dir(task: TaskConfig, scale: str) -> Path:
-    """Where a task's results go: ``<root>/<task>/<scale>/<config key>/``, the root being
-    ``$RENAISSANCE_DATA/results`` for the paper's sections and ``$RENAISSANCE_RUNS`` (default
-    ``$RENAISSANCE_DATA/runs``) for any other task (``cache.task_root``). A sweep writes the
-    config it ran as ``config.json`` there."""
-    return cache.task_root(task.name) / task.name / scale / task.key()
-
-
-def write_config(task: TaskConfig, scale: str) -> Path:
-    """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
-    what made it (``list_runs`` reads it); its ``seeds`` and ``extra_arms`` are every one run into the folder."""
-    path = sweep_dir(task, scale) / "config.json"
-    fields = dataclasses.asdict(task)
-    fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder
-    record = json.loads(json.dumps({"class": f"{type(task).__module__}.{type(task).__qualname__}", "scale": scale,
-                                    "key": task.key(), "config": fields}, default=str))
-    old = cache.read_json(path) if path.exists() else None
-    if old is not None and old.get("key") == record["key"]:
-        if "previous keys" in old:
-            record["previous keys"] = old["previous keys"]  # where the folder was before a key moved (tools/)
-        # every seed and extra arm run into the folder (the pilot's and a confirmatory run's; a
-        # notebook's extra arm beside the paper's five), not the last run's alone
-        before = old.get("config", {})
-        record["config"]["seeds"] = sorted(set(before.get("seeds", ())) | set(record["config"]["seeds"]))
-        record["config"]["extra_arms"] = list(dict.fromkeys([*before.get("extra_arms", ()), *record["config"]["extra_arms"]]))
-    if old != record:
-        cache.atomic_write_json(path, record)
-    return path
-
-
-def job_dir(task: TaskConfig, scale: str, seed: int, name: str) -> Path:
-    return sweep_dir(task, scale) / f"seed{seed}" / job_folder(name)
-
-
-def job_folder(name: str) -> str:
-    """A job's folder name: spaces become ``_``, and characters a Windows checkout cannot hold
-    (``<>:"/\\|?*``) are dropped ("one-shot: naive averaging" -> "one-shot_naive_averaging")."""
-    return re.sub(r'[<>:"/\\|?*]', "", name).replace(" ", "_")
-
-
-def read_artifact(job: Job) -> Artifact:
-    """A finished job's files from the cache."""
-    files = {f: (job.dir / f).read_bytes() for f in ARTIFACT_FILES if (job.dir / f).exists()}
-    if "model.zip" not in files:
-        raise FileNotFoundError(f"{job}: no model.zip in {job.dir}")
-    return Artifact(files)
-
-
-def load_job_model(task: TaskConfig, scale: str, seed: int, name: str, env=None):
-    """A finished job's PPO (bound to ``env`` if given) and its observation statistics (None without)."""
-    return read_artifact(Job(task, scale, seed, name)).load(env=env)
 
 
 def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
@@ -161,79 +71,6 @@ def run_job(job: Job) -> dict[str, Any]:
     result, artifact = execute(job, inputs_of(job))
     store(job, result, artifact)
     return result
-
-
-def sweep_jobs(task: TaskConfig, scale: str, parents_only: bool = False) -> list[Job]:
-    """All jobs of a task, seed-major: each seed's parents, then its arms (none with ``parents_only``)."""
-    names = parents_of(task) + (() if parents_only else arms_of(task))
-    return [Job(task, scale, s, name) for s in task.seeds for name in names]
-
-
-Unit = tuple[Job, ...]
-
-#: A population of one agent runs other kernels than one of two or more (about 1e-7 apart after a
-#: few updates): a job alone in its unit trains beside a discarded twin, so it is bitwise the job
-#: it would have been in any population.
-MIN_POPULATION = 2
-
-
-def split_evenly(jobs: list[Job], parts: int, smallest: int = 1) -> list[Unit]:
-    """``jobs`` in order, cut into at most ``parts`` contiguous units whose sizes differ by at most
-    one, none smaller than ``smallest`` unless ``jobs`` are fewer."""
-    parts = max(1, min(parts, len(jobs) // max(1, smallest)))
-    size, extra = divmod(len(jobs), parts)
-    out, start = [], 0
-    for k in range(parts):
-        end = start + size + (k < extra)
-        out.append(tuple(jobs[start:end]))
-        start = end
-    return [u for u in out if u]
-
-
-def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False,
-                max_population: int | None = None) -> list[Unit]:
-    """What runs together, among the jobs not yet finished (seed-major).
-
-    SB3's loop: one job at a time. The population trainer: the pending parents of every seed
-    form one population, and the pending arms another (those whose parents are already finished
-    apart from those still waiting for theirs), each split into ``workers`` units of near-equal
-    size (of two agents at least), so that no core idles while another trains the last seeds. Grouping moves no number:
-    an agent's parameters, Adam state and episodes are bitwise the same whichever agents and
-    however many (two or more) train beside it (``tests/test_population.py``); a job that would
-    train alone gets a ballast twin (``execute_unit``). Each result records its unit.
-
-    ``max_population``: no unit holds more agents than this; a group is cut into as many units
-    as that takes (at least ``workers``). An interruption loses the units in flight, so a cap
-    bounds the loss: a locomotion unit of 8 agents is about 40 minutes of one core."""
-    if max_population is not None and max_population < MIN_POPULATION:
-        raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
-    pending = [j for j in sweep_jobs(task, scale, parents_only) if not j.done]
-    if task.trainer == "sb3":
-        return [(j,) for j in pending]
-    parents = [j for j in pending if j.is_parent]
-    arms = [j for j in pending if not j.is_parent]
-    # "new" needs no parent, but trains with its seed's other arms (their budget, not the parents')
-    ready = [j for j in arms if all(Job(task, scale, j.seed, p).done for p in parents_of(task))]
-    waiting = [j for j in arms if j not in ready]
-    groups = [parents]
-    for arms in (ready, waiting):
-        # one Adam steps a population: agents that keep their parent's Adam state (at the parents'
-        # step count) train apart from those with a fresh one
-        trained = [j for j in arms if task.original_optimizer == "trained" and original_index(j.name) is not None]
-        groups += [[j for j in arms if j not in trained], trained]
-    def parts(group: list[Job]) -> int:
-        return workers if max_population is None else max(workers, -(-len(group) // max_population))
-
-    return [u for group in groups for u in split_evenly(group, parts(group), MIN_POPULATION)]
-
-
-def checkpoint_path(unit: Unit) -> Path:
-    """Where a population unit keeps its checkpoint (``renaissance.checkpoints``): under
-    ``<data>/checkpoints/`` (ignored by git), named by the unit's jobs, so that a rerun of the same
-    pending jobs finds it and any other unit does not."""
-    task, scale = unit[0].task, unit[0].scale
-    name = hashlib.sha256("\n".join(map(str, unit)).encode()).hexdigest()[:16]
-    return cache.data_dir() / "checkpoints" / task.name / scale / task.key() / f"{name}.pt"
 
 
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
@@ -334,6 +171,8 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
 
     def submit(pool: Executor, u: Unit) -> Future:
         saved = checkpoint_path(u) if keeps_checkpoints else None
+        if saved is not None:
+            record_unit(u)  # a rerun that cuts the pending jobs otherwise still resumes this unit
         fut = pool.submit(execute_unit, u, [inputs_of(j) for j in u], None if saved is None else str(saved))
         if log:  # what is in flight: an interruption loses these jobs' work since their last checkpoint
             resumed = " from its checkpoint" if saved is not None and saved.exists() else ""
@@ -348,6 +187,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
                 bar.update(1)
         if keeps_checkpoints:
             checkpoint_path(u).unlink(missing_ok=True)  # its results are stored: nothing to resume
+            forget_unit(u)
         bar.set_postfix_str(f"{len(u)} jobs done")
         if log:
             log(f"{time.strftime('%H:%M:%S')} {task.name} {_names(u)} done ({sum(j.done for j in jobs)}/{len(jobs)} jobs)")
@@ -370,34 +210,6 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
         cached = f"the other {rest} are cached" if rest else "nothing is cached"
         raise SweepError(f"{len(failed)} of {len(jobs)} jobs failed ({cached}; rerun to retry):\n{lines}")
     return load_results(task, scale, parents_of(task) if parents_only else None)
-
-
-def job_names(task: TaskConfig, names: Sequence[str] | None = None) -> tuple[str, ...]:
-    """``names`` checked against ``task``'s jobs (its parents, then its arms; all of them by default)."""
-    every = parents_of(task) + arms_of(task)
-    if names is None:
-        return every
-    if set(names) - set(every):
-        raise ValueError(f"{task.name} has no job named {sorted(set(names) - set(every))}; its jobs are {list(every)}")
-    return tuple(names)
-
-
-def load_results(task: TaskConfig, scale: str,
-                 names: Sequence[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
-    """Finished results: ``{seed: {job name: result}}``, for the seeds with every job finished,
-    or with every one of ``names`` finished (only those jobs then: ``names=parents_of(task)`` gives
-    the parents of seeds whose arms are still running)."""
-    out = {}
-    for s in task.seeds:
-        jobs = [Job(task, scale, s, n) for n in job_names(task, names)]
-        if all(j.done for j in jobs):
-            out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
-    return out
-
-
-def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
-    """The seeds of ``task`` whose two parents are finished on disk (their arms may not be)."""
-    return [s for s in task.seeds if all(Job(task, scale, s, p).done for p in parents_of(task))]
 
 
 __all__ = [

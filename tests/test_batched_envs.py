@@ -13,7 +13,7 @@ import pytest
 
 import renaissance.envs  # noqa: F401  (registers the variants)
 from renaissance.protocol import kw
-from renaissance.tasks import TASKS
+from renaissance.paper.configs import CONFIGS as TASKS
 
 STEPS = 1500
 

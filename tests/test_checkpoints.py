@@ -13,13 +13,14 @@ import pytest
 import torch
 
 from renaissance import tasks
+from renaissance.paper import configs
 from renaissance.checkpoints import Checkpoint
 from renaissance.population import Population
 from renaissance.protocol import start_job
 from renaissance.training import GLOBAL_RNG_LOCK, PPOConfig
 
 STEPS = 64 * 30
-TINY = dataclasses.replace(tasks.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
+TINY = dataclasses.replace(configs.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
                            curve_every=64, seeds=(0,), trainer="population",
                            ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
 NORMALIZED = dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, normalize_obs=True))
@@ -83,3 +84,33 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
 def test_a_checkpoint_interval_is_at_least_one_rollout(tmp_path):
     with pytest.raises(ValueError, match="at least one rollout"):
         Checkpoint(tmp_path / "x.pt", every=0)
+
+
+def test_a_checkpointed_unit_is_resumed_as_it_was_cut_whatever_finished_since(monkeypatch, tmp_path):
+    """The partition of pending jobs changes as jobs finish (16 pending originals are cut 8 + 8, but
+    were one unit of 16 when 32 were pending): a rerun keeps a checkpointed unit whole, so its
+    checkpoint is found; without its listing, the rerun would cut it anew and start it over."""
+    from renaissance import jobs, units
+
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    task = dataclasses.replace(configs.as_published(TINY), seeds=tuple(range(8)))
+    for j in jobs.sweep_jobs(task, "smoke"):  # every parent and fresh arm finished: only the originals wait
+        if not j.name.startswith("original"):
+            j.dir.mkdir(parents=True)
+            (j.dir / "result.json").write_text("{}")
+    first = units.sweep_units(task, "smoke", workers=2, max_population=8)
+    assert [len(u) for u in first] == [8, 8]
+    in_flight = first[1]
+    units.record_unit(in_flight)
+    units.checkpoint_path(in_flight).write_bytes(b"a checkpoint")
+    for j in first[0][:6]:  # meanwhile six jobs of the other unit finished
+        (j.dir / "result.json").parent.mkdir(parents=True, exist_ok=True)
+        (j.dir / "result.json").write_text("{}")
+    again = units.sweep_units(task, "smoke", workers=2, max_population=8)
+    assert again[0] == in_flight and units.checkpoint_path(again[0]).exists()
+    rest = [j for u in again[1:] for j in u]
+    assert sorted(map(str, rest)) == sorted(map(str, first[0][6:]))
+    units.forget_unit(in_flight)
+    units.checkpoint_path(in_flight).unlink()
+    assert all(u != in_flight for u in units.sweep_units(task, "smoke", workers=2, max_population=8)), \
+        "without its checkpoint a unit is cut anew"

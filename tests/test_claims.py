@@ -3,8 +3,10 @@ kind of claim is reachable, and the tables show their text whole."""
 import numpy as np
 import pytest
 
-from renaissance import claims, summaries, verdicts
-from renaissance.protocol import ARMS, PARENTS
+from renaissance import summaries, verdicts
+from renaissance.paper import configs
+from renaissance.paper import claims
+from renaissance.paper.configs import ARMS, PARENTS
 
 SEEDS = 5
 GRID = [5_000 * k for k in range(1, 41)]  # FetchReach's 5k grid up to 200k
@@ -198,13 +200,14 @@ def test_design_power_uses_the_spread_not_the_observed_effect():
 def test_every_section_scores_its_committed_full_results(section):
     """Each section's claims function runs on the committed full-scale results (the notebooks' and
     06's path), and every row carries one of the rule's verdicts."""
-    from renaissance import mnist, sweep, tasks
+    from renaissance import sweep, tasks
+    from renaissance.paper import mnist
 
     if section == "mnist":
         results = mnist.run_sweep(mnist.MnistConfig.for_scale("full"), "full")
         rows = claims.mnist(results, mnist.MnistConfig.for_scale("full"))
     else:
-        config = tasks.task_config(section, "full")
+        config = configs.task_config(section, "full")
         results = sweep.load_results(config, "full")
         if not results:
             pytest.skip(f"no committed full results for {section}")

@@ -5,9 +5,11 @@ import dataclasses
 
 import pytest
 
-from renaissance import cache, costs, protocol, sweep, tasks
+from renaissance import cache, protocol, sweep, tasks
+from renaissance.paper import configs
+from renaissance.paper import costs
 
-CONFIG = dataclasses.replace(tasks.ReacherConfig(), parent_steps=1000, retrain_steps=2000, seeds=(0, 1))
+CONFIG = dataclasses.replace(configs.ReacherConfig(), parent_steps=1000, retrain_steps=2000, seeds=(0, 1))
 
 
 @pytest.fixture

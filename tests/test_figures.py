@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from renaissance import figures  # noqa: E402
+from renaissance.paper import figures  # noqa: E402
 from renaissance.fusion import align_layers  # noqa: E402
 
 

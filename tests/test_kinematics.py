@@ -2,7 +2,10 @@
 profile tells a policy that reaches from one that pushes at the action bounds."""
 import numpy as np
 
-from renaissance import kinematics, tasks
+from renaissance.run import Run
+from renaissance import tasks
+from renaissance.paper import configs
+from renaissance.paper import kinematics
 from renaissance.envs.fetch import TowardGoal
 from renaissance.protocol import kw
 
@@ -16,9 +19,9 @@ def test_seed_motion_is_cached_and_keeps_the_joints_action_order(tmp_path, monke
         calls.append(seed)
         return {j: float(i + seed % 7) for i, j in enumerate(order)}
 
-    monkeypatch.setattr(kinematics, "load_job_model", lambda task, scale, seed, name: (None, None))
+    monkeypatch.setattr(Run, "model", lambda run, seed, name: (None, None))
     monkeypatch.setattr(kinematics, "joint_motion", fake_motion)
-    config = tasks.task_config("halfcheetah", "smoke")
+    config = configs.task_config("halfcheetah", "smoke")
     first = kinematics.seed_motion(config, "smoke", 0)
     again = kinematics.seed_motion(config, "smoke", 0)
     assert len(calls) == 7  # two parents and five arms, once: the second call reads the cache
@@ -37,7 +40,7 @@ class _Scripted:
 
 
 def test_reach_profile_tells_a_reaching_policy_from_one_pushing_at_the_bounds():
-    config = tasks.task_config("fetchreach", "smoke")
+    config = configs.task_config("fetchreach", "smoke")
     new = kw(config.new_kwargs)
     reaching = kinematics.reach_profile(TowardGoal(), config.env_id, new, 3, 7)
     pushing = kinematics.reach_profile(_Scripted(lambda obs: np.array([1.0, -1.0, 1.0, 1.0], np.float32)),
@@ -58,9 +61,9 @@ def test_seed_reach_is_cached_per_seed(tmp_path, monkeypatch):
         calls.append((seed, episodes))
         return {m: float(i * seed) for i, m in enumerate(kinematics.REACH_MEASURES)}
 
-    monkeypatch.setattr(kinematics, "load_job_model", lambda task, scale, seed, name: (None, None))
+    monkeypatch.setattr(Run, "model", lambda run, seed, name: (None, None))
     monkeypatch.setattr(kinematics, "reach_profile", fake_reach)
-    config = tasks.task_config("fetchreach", "smoke")
+    config = configs.task_config("fetchreach", "smoke")
     first = kinematics.seed_reach(config, "smoke", 1)
     assert kinematics.seed_reach(config, "smoke", 1) == first and len(calls) == 7
     assert {e for _, e in calls} == {config.eval_episodes}  # every evaluation episode, not two
@@ -69,7 +72,7 @@ def test_seed_reach_is_cached_per_seed(tmp_path, monkeypatch):
 
 
 def test_the_scripted_controller_reaches_every_domain():
-    config = tasks.task_config("fetchreach", "smoke")
+    config = configs.task_config("fetchreach", "smoke")
     profiles = kinematics.scripted_reach(config, episodes=3)
     assert list(profiles) == ["parent 1", "parent 2", "new domain"]
     assert all(p["success"] == 1.0 for p in profiles.values())

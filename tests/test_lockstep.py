@@ -17,7 +17,7 @@ import torch
 import renaissance.envs  # noqa: F401  (registers the variants)
 from renaissance.envs._lockstep import step_ahead
 from renaissance.protocol import kw
-from renaissance.tasks import TASKS
+from renaissance.paper.configs import CONFIGS as TASKS
 
 STEPS = 1200
 LIMIT = 300  # shorter episodes than the tasks': more resets compared

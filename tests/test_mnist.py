@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from renaissance import mnist
+from renaissance.paper import mnist
 from renaissance.fusion import fuse
 
 

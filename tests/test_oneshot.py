@@ -1,7 +1,7 @@
 """One-shot fusion's MNIST numbers are cached and read back; the float-path probe finds what it says."""
 import pytest
 
-from renaissance import mnist, oneshot
+from renaissance.paper import mnist, oneshot
 
 
 @pytest.fixture(scope="module")

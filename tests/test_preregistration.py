@@ -3,8 +3,9 @@ overwritten, and the confirmatory analysis scores exactly the seeds the plan nam
 import numpy as np
 import pytest
 
-from renaissance import claims, power, preregistration as pr
-from renaissance.protocol import ARMS, PARENTS
+from renaissance import power
+from renaissance.paper import claims, preregistration as pr
+from renaissance.paper.configs import ARMS, PARENTS
 
 
 def fake(seeds):

@@ -12,8 +12,10 @@ import torch
 
 import renaissance.envs  # noqa: F401
 from renaissance import protocol, section, sweep, tasks
+from renaissance.paper import configs
 from renaissance.fusion import align_layers, fuse
-from renaissance.protocol import ARMS, PARENTS, Artifact
+from renaissance.protocol import Artifact
+from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.training import PPOConfig
 
 #: The cache keys of the committed results (data/results/<task>/full/<key>): the protocol fields'
@@ -22,7 +24,7 @@ COMMITTED_KEYS = {"reacher": "a95dba6177df", "walker2d": "596cc2660668", "halfch
                   "fetchreach": "3d6674c2ee71"}
 
 TINY = dataclasses.replace(
-    tasks.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
+    configs.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
     ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1),
 )
 
@@ -33,25 +35,25 @@ def params(model) -> dict[str, torch.Tensor]:
 
 def test_the_defaults_keep_the_committed_cache_keys():
     for name, key in COMMITTED_KEYS.items():
-        assert tasks.task_config(name, "full").key() == key
-    population = dataclasses.replace(tasks.task_config("reacher", "full"), trainer="population")
+        assert configs.task_config(name, "full").key() == key
+    population = dataclasses.replace(configs.task_config("reacher", "full"), trainer="population")
     assert population.key() == "694e339d2cb9"
-    for field, value in tasks.PUBLISHED_FIELDS.items():  # each field, alone, moves the key
-        assert dataclasses.replace(tasks.ReacherConfig(), **{field: value}).key() != COMMITTED_KEYS["reacher"]
+    for field, value in configs.PUBLISHED_FIELDS.items():  # each field, alone, moves the key
+        assert dataclasses.replace(configs.ReacherConfig(), **{field: value}).key() != COMMITTED_KEYS["reacher"]
 
 
 def test_as_published_sets_every_field_and_the_sections_env_keywords():
     for name in tasks.TASKS:
-        c = tasks.task_config(name, "full", protocol="published")
-        assert all(getattr(c, f) == v for f, v in tasks.PUBLISHED_FIELDS.items()) and c.trainer == "population"
-    cheetah = tasks.task_config("halfcheetah", "full", protocol="published")
+        c = configs.task_config(name, "full", protocol="published")
+        assert all(getattr(c, f) == v for f, v in configs.PUBLISHED_FIELDS.items()) and c.trainer == "population"
+    cheetah = configs.task_config("halfcheetah", "full", protocol="published")
     assert all(dict(k)["episode_end"] == "pybulletgym" for k in cheetah.parent_kwargs + (cheetah.new_kwargs,))
-    fetch = tasks.task_config("fetchreach", "full", protocol="published")
+    fetch = configs.task_config("fetchreach", "full", protocol="published")
     assert all(dict(k)["reward_type"] == "dense" for k in fetch.parent_kwargs + (fetch.new_kwargs,))
-    reacher = tasks.task_config("reacher", "full", protocol="published")
+    reacher = configs.task_config("reacher", "full", protocol="published")
     assert [dict(k)["quadrants"] for k in reacher.parent_kwargs] == [(2,), (1,)]  # the notebook's first is x < 0
     with pytest.raises(ValueError, match="unknown protocol 'paper'"):
-        tasks.task_config("reacher", protocol="paper")
+        configs.task_config("reacher", protocol="paper")
     with pytest.raises(ValueError, match="unknown init 'same'"):
         dataclasses.replace(TINY, init="same")
 
@@ -62,25 +64,25 @@ PUBLISHED_KEYS = {"reacher": "ae7e6d0f08fe", "walker2d": "0d2730d8b279", "halfch
 
 def test_each_difference_alone_runs_under_its_own_key_and_all_of_them_keep_the_committed_one():
     for name, key in PUBLISHED_KEYS.items():
-        every = tasks.published_differences(name)
-        assert tasks.task_config(name, "full", protocol="published").key() == key
-        assert tasks.task_config(name, "full", protocol="published", only=every).key() == key
-        alone = {d: tasks.task_config(name, "full", protocol="published", only=[d]) for d in every}
+        every = configs.published_differences(name)
+        assert configs.task_config(name, "full", protocol="published").key() == key
+        assert configs.task_config(name, "full", protocol="published", only=every).key() == key
+        alone = {d: configs.task_config(name, "full", protocol="published", only=[d]) for d in every}
         assert len({c.key() for c in alone.values()} | {key, COMMITTED_KEYS[name]}) == len(every) + 2
-    cheetah = tasks.task_config("halfcheetah", "full", protocol="published", only=["episode_end"])
-    ours = tasks.task_config("halfcheetah", "full")
-    assert all(getattr(cheetah, f) == getattr(ours, f) for f in tasks.PUBLISHED_FIELDS)  # ours, all five
+    cheetah = configs.task_config("halfcheetah", "full", protocol="published", only=["episode_end"])
+    ours = configs.task_config("halfcheetah", "full")
+    assert all(getattr(cheetah, f) == getattr(ours, f) for f in configs.PUBLISHED_FIELDS)  # ours, all five
     assert [dict(k)["episode_end"] for k in cheetah.parent_kwargs] == ["pybulletgym"] * 2
     assert [dict(k)["power_coefs"] for k in cheetah.parent_kwargs] == [dict(k)["power_coefs"] for k in ours.parent_kwargs]
-    init = tasks.task_config("halfcheetah", "full", protocol="published", only=["init"])
+    init = configs.task_config("halfcheetah", "full", protocol="published", only=["init"])
     assert init.init == "shared" and init.align_output is False and "episode_end" not in dict(init.new_kwargs)
     with pytest.raises(ValueError, match=r"differs from ours in \['init', .*'reward_type'\]; only \(--only\) takes one "
                                          r"or more of them, got \['episode_end'\]"):
-        tasks.task_config("fetchreach", protocol="published", only=["episode_end"])
+        configs.task_config("fetchreach", protocol="published", only=["episode_end"])
     with pytest.raises(ValueError, match="got \\[\\]"):
-        tasks.task_config("fetchreach", protocol="published", only=[])
+        configs.task_config("fetchreach", protocol="published", only=[])
     with pytest.raises(ValueError, match="it needs protocol='published', got 'ours'"):
-        tasks.task_config("fetchreach", only=["init"])
+        configs.task_config("fetchreach", only=["init"])
     from renaissance.__main__ import main
 
     assert main(["sweep", "fetchreach", "--only", "init", "--scale", "smoke"]) == 2  # the command line says so too
@@ -202,7 +204,7 @@ def results_root(tmp_path, monkeypatch):
 
 
 def test_the_published_protocol_runs_end_to_end_on_the_population_trainer(results_root):
-    task = tasks.as_published(dataclasses.replace(TINY, seeds=(0, 1)))
+    task = configs.as_published(dataclasses.replace(TINY, seeds=(0, 1)))
     with ThreadPoolExecutor(2) as ex:
         results = sweep.run_sweep(task, "test", executor=ex, max_workers=2, progress=False)
     assert sorted(results) == [0, 1] and set(results[0]) == set(PARENTS + ARMS)
@@ -250,7 +252,7 @@ def test_fetchreach_dense_reward_is_minus_the_distance_to_the_goal():
 def test_mnist_published_fields_train_as_the_authors_notebook_and_keep_our_key():
     from torch import nn
 
-    from renaissance import mnist
+    from renaissance.paper import mnist
 
     ours = mnist.MnistConfig.for_scale("full")
     assert ours.job_key() == "0bc059b94989"  # the committed MNIST results

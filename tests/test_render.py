@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from renaissance import render, sweep, tasks
+from renaissance.paper import configs
 from renaissance.protocol import kw
 
 
@@ -19,7 +20,7 @@ def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
 
 
 def test_the_picked_episode_replays_to_its_recorded_return():
-    config = tasks.task_config("walker2d", "full")
+    config = configs.task_config("walker2d", "full")
     results = sweep.load_results(config, "full")
     if not results:
         pytest.skip("no committed Walker2d results")

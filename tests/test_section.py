@@ -6,6 +6,7 @@ import dataclasses
 import pytest
 
 from renaissance import section, sweep, tasks
+from renaissance.paper import configs, published
 
 ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
 
@@ -18,50 +19,50 @@ def finished(parents: float, arms: float | None = None) -> dict:
 
 def test_protocol_tables_show_pending_when_the_published_sweep_has_no_seed():
     ours = {0: finished(1.0, 3.0)}
-    tables = section.protocol_tables("Walker2d", ours, {})
+    tables = published.protocol_tables("Walker2d", ours, {})
     v = tables["Table V (after retraining)"]
     assert v.loc["fused", "ours (mean ± episode std)"] == "3.50 ± 0.50"
     assert v.loc["fused", "as published (mean ± episode std)"] == "—"
     assert v.loc["fused", "paper"] == "1520.59 ± 232.58"
     assert tables["Table IV (parents, own variant)"].loc["parent 2", "as published: seeds"] == 0
-    assert section.protocol_reading("Walker2d", ours, {}) == "The as-published sweep has no finished seed yet."
+    assert published.protocol_reading("Walker2d", ours, {}) == "The as-published sweep has no finished seed yet."
 
 
 def test_finished_parents_fill_table_iv_and_the_reading_before_the_arms_do():
     ours, parents = {0: finished(1.0, 3.0)}, {0: finished(10.0), 1: finished(20.0)}
-    tables = section.protocol_tables("HalfCheetah", ours, {}, parents)
+    tables = published.protocol_tables("HalfCheetah", ours, {}, parents)
     iv = tables["Table IV (parents, own variant)"]
     assert iv.loc["parent 1", "as published (mean ± episode std)"] == "15.50 ± 0.50"  # seeds 10.5 and 20.5
     assert iv.loc["parent 2", "as published: seeds"] == 2
     assert tables["Table V (after retraining)"].loc["fused", "as published (mean ± episode std)"] == "—"
-    reading = section.protocol_reading("HalfCheetah", ours, {}, parents)
+    reading = published.protocol_reading("HalfCheetah", ours, {}, parents)
     assert reading.startswith("The as-published sweep has no finished seed yet. Its parents are finished:")
     assert "the parents score 15.50 and 16.50 under the paper's protocol (2 seeds), against 1.50 and 2.50" in reading
 
 
 def test_parents_by_run_puts_each_sweep_in_a_column_and_a_dash_where_none_finished():
     runs = {"ours": {0: finished(1.0)}, "one difference alone": {}, "as published": {0: finished(10.0), 1: finished(20.0)}}
-    table = section.parents_by_run("HalfCheetah", runs)
+    table = published.parents_by_run("HalfCheetah", runs)
     assert list(table.columns) == ["paper", "ours", "one difference alone", "as published"]
     assert table.loc["parent 2", "paper"] == "2013.14 ± 8.02"
     assert table.loc["parent 2", "ours"] == "2.50 ± 0.50 (1)"
     assert table.loc["parent 1", "as published"] == "15.50 ± 0.50 (2)"
     assert table.loc["parent 1", "one difference alone"] == "—"
-    assert list(section.parents_by_run(None, runs).columns) == list(runs)  # one's own task: no paper column
+    assert list(published.parents_by_run(None, runs).columns) == list(runs)  # one's own task: no paper column
 
 
 def test_run_published_with_only_reads_that_differences_own_sweep(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config, results, parents = section.run_published("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
-    assert config.key() == tasks.task_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
-    assert config.key() != tasks.task_config("halfcheetah", "smoke", protocol="published").key()
+    config, results, parents = published.run_published("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
+    assert config.key() == configs.task_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
+    assert config.key() != configs.task_config("halfcheetah", "smoke", protocol="published").key()
     assert results == parents == {}
     assert capsys.readouterr().out.startswith("as published (episode_end alone): 0 of ")
 
 
 def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(tasks.task_config("reacher", "smoke"), seeds=(0, 1))
+    config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1))
     for name in ("parent 1", "parent 2", "new"):
         d = sweep.job_dir(config, "smoke", 0, name)
         d.mkdir(parents=True)
@@ -77,7 +78,7 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
     from renaissance.training import PPOConfig
 
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(tasks.ReacherConfig(), parent_steps=64, retrain_steps=64, eval_episodes=2,
+    config = dataclasses.replace(configs.ReacherConfig(), parent_steps=64, retrain_steps=64, eval_episodes=2,
                                  curve_every=64, seeds=(0,),
                                  ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
     for name in ("parent 1", "parent 2"):

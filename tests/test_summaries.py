@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from renaissance import summaries
-from renaissance.protocol import ARMS, PARENTS
+from renaissance.paper.configs import ARMS, PARENTS
 
 
 def fake(seed_curves, after):
@@ -68,14 +68,14 @@ def test_seeds_with_parents_reaching_needs_both_parents():
     reach = {0: {"parent 1": job(0.0), "parent 2": job(1.0), "fused": job(1.0)},
              1: {"parent 1": job(0.5), "parent 2": job(0.9), "fused": job(0.0)},
              2: {"parent 1": job(1.0), "parent 2": job(0.4), "fused": job(1.0)}}
-    assert summaries.seeds_with_parents_reaching(reach) == [1]
-    assert summaries.seeds_with_parents_reaching(reach, success_at=0.4) == [1, 2]
+    assert summaries.seeds_with_parents_reaching(reach, PARENTS) == [1]
+    assert summaries.seeds_with_parents_reaching(reach, PARENTS, success_at=0.4) == [1, 2]
 
 
 def test_by_parents_reaching_splits_the_results_and_drops_empty_groups():
     reach = {0: {"parent 1": {"success": 0.0}, "parent 2": {"success": 1.0}},
              1: {"parent 1": {"success": 1.0}, "parent 2": {"success": 1.0}}}
     results = {0: {"fused": "r0"}, 1: {"fused": "r1"}}
-    assert summaries.by_parents_reaching(results, reach) == {"both parents reach": {1: {"fused": "r1"}},
+    assert summaries.by_parents_reaching(results, reach, PARENTS) == {"both parents reach": {1: {"fused": "r1"}},
                                                             "a parent does not": {0: {"fused": "r0"}}}
-    assert list(summaries.by_parents_reaching({1: results[1]}, reach)) == ["both parents reach"]
+    assert list(summaries.by_parents_reaching({1: results[1]}, reach, PARENTS)) == ["both parents reach"]

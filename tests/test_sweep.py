@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from renaissance import protocol, summaries, sweep, tasks
-from renaissance.protocol import ARMS, PARENTS
+from renaissance.paper import configs
+from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.sweep import Job
 from renaissance.training import PPOConfig
 
 TINY = dataclasses.replace(
-    tasks.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
+    configs.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
     ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1),
 )
 
@@ -109,7 +110,7 @@ def test_config_key_ignores_seeds_and_tracks_everything_else():
 
 def test_unknown_scale_is_an_error():
     with pytest.raises(ValueError, match="unknown scale"):
-        tasks.for_scale(tasks.ReacherConfig(), "medium")
+        tasks.for_scale(configs.ReacherConfig(), "medium")
 
 
 def test_sweep_with_observation_normalisation(results_root):
@@ -314,7 +315,7 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
                  "--extra-arm", "activations-OT"]) == 0
     assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
-    assert seen[0].key() == tasks.task_config("reacher", "smoke").key()  # the five arms' jobs are reused
+    assert seen[0].key() == configs.task_config("reacher", "smoke").key()  # the five arms' jobs are reused
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", "reacher", "--extra-arm", "magic"])
     assert exit_.value.code == 2 and "invalid choice: 'magic'" in capsys.readouterr().err
@@ -354,7 +355,7 @@ def test_job_folders_are_distinct_and_portable():
 
 def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(tasks.task_config("reacher", "smoke"), seeds=(0, 1, 2))
+    config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1, 2))
     for seed, parents in ((0, ("parent 1", "parent 2")), (1, ("parent 1",))):
         for name in parents:
             d = sweep.job_dir(config, "smoke", seed, name)
@@ -388,7 +389,7 @@ def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results
 def test_a_config_or_env_from_main_runs_in_this_process_instead_of_killing_workers(results_root, monkeypatch):
     import gymnasium as gym
 
-    local_class = dataclasses.dataclass(frozen=True)(type("MassConfig", (tasks.ReacherConfig,), {"__module__": "__main__"}))
+    local_class = dataclasses.dataclass(frozen=True)(type("MassConfig", (configs.ReacherConfig,), {"__module__": "__main__"}))
     base = dataclasses.replace(TINY, name="local")
     local = local_class(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
     assert "MassConfig is defined in __main__" in sweep.needs_this_process(local)
@@ -415,11 +416,11 @@ def test_a_config_or_env_from_main_runs_in_this_process_instead_of_killing_worke
 
 
 def test_kwargs_given_as_dicts_become_the_sorted_tuples_of_the_committed_keys():
-    c = dataclasses.replace(tasks.Walker2dConfig(),
+    c = dataclasses.replace(configs.Walker2dConfig(),
                             parent_kwargs=({"power_coefs": {"foot_left_joint": 10.0, "foot_joint": 40.0}},
                                            {"power_coefs": {"foot_joint": 20.0, "foot_left_joint": 25.0}}),
                             new_kwargs={"power_coefs": {"foot_joint": 30.0, "foot_left_joint": 30.0}})
-    assert c == tasks.Walker2dConfig() and c.key() == tasks.Walker2dConfig().key()
+    assert c == configs.Walker2dConfig() and c.key() == configs.Walker2dConfig().key()
     hash(c)  # usable as a Job's field
     with pytest.raises(ValueError, match="2 to 49 parents"):
         dataclasses.replace(TINY, parent_kwargs=({"quadrants": (1,)},))
@@ -455,7 +456,7 @@ def test_own_tasks_write_apart_from_the_papers_results_with_their_config_beside_
         sweep.run_sweep(mine, "test", executor=ex, max_workers=1, progress=False)
     config = json.loads((sweep.sweep_dir(mine, "test") / "config.json").read_text())
     assert config["key"] == mine.key() and config["config"]["name"] == "my-reacher"
-    assert config["class"] == "renaissance.tasks.ReacherConfig"
+    assert config["class"] == "renaissance.paper.configs.ReacherConfig"
     [run] = sweep.list_runs()
     assert run["task"] == "my-reacher" and run["seeds complete"] == 1 and run["jobs finished"] == 7
 

@@ -9,9 +9,10 @@ import dataclasses
 import pytest
 
 from renaissance import summaries, sweep, tasks
-from renaissance.protocol import ARMS, PARENTS
+from renaissance.paper import configs
+from renaissance.paper.configs import ARMS, PARENTS
 
-SB3 = tasks.ReacherConfig()
+SB3 = configs.ReacherConfig()
 POPULATION = dataclasses.replace(SB3, trainer="population")
 ROWS = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + [(a, k) for a in ARMS for k in ("eval_before", "eval_after")]
 

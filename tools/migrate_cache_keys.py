@@ -28,6 +28,8 @@ from renaissance.training import PPOConfig
 
 def rebuild(record: dict):
     module, _, name = record["class"].rpartition(".")
+    # the paper's section configs moved into its wing (tools/migrate_config_class.py rewrote the records)
+    module = {"renaissance.tasks": "renaissance.paper.configs"}.get(module, module)
     cls = getattr(importlib.import_module(module), name)
     fields = dict(record["config"])
     fields["ppo"] = PPOConfig(**fields["ppo"])

@@ -17,7 +17,9 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from . import cache, preregistration, protocol, sweep, tasks
+from renaissance import cache, protocol, sweep
+
+from . import preregistration, configs
 
 
 def job_cpu_seconds(result: Mapping[str, Any]) -> float:
@@ -26,7 +28,7 @@ def job_cpu_seconds(result: Mapping[str, Any]) -> float:
     return result["steps"] / rate if rate else float(result["seconds"])
 
 
-def seed_cpu_seconds(config: tasks.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
+def seed_cpu_seconds(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
     """CPU seconds of each of ``seeds`` whose jobs all finished (a seed with a job missing is left out)."""
     out = {}
     for seed in seeds:
@@ -36,7 +38,7 @@ def seed_cpu_seconds(config: tasks.TaskConfig, seeds: Sequence[int], scale: str 
     return out
 
 
-def steps_per_seed(config: tasks.TaskConfig) -> int:
+def steps_per_seed(config: configs.TaskConfig) -> int:
     """PPO steps of one seed: its parents' and its arms'."""
     return len(config.parent_kwargs) * config.parent_steps + len(protocol.arms_of(config)) * config.retrain_steps
 
@@ -55,7 +57,7 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
     plan = preregistration.read() if plan is None else plan
     speedups = speedups or {}
     rows = []
-    for section, task in tasks.SECTION_TITLES.items():
+    for section, task in configs.SECTION_TITLES.items():
         for label, name in preregistration.PROTOCOLS.items():
             config = preregistration.config_of(section, name, scale)
             pilot = seed_cpu_seconds(config, range(preregistration.FIRST_FRESH_SEED), scale)

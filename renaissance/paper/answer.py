@@ -14,10 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from . import mnist, tasks, verdicts
-from .claim import PRIMARY, Claim
-from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED, Comparison,
+from renaissance import verdicts
+from renaissance.claim import PRIMARY, Claim
+from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED, Comparison,
                        ShareTest)
+
+from . import mnist, configs
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
 """sections whose variants we had to reconstruct, and how"""
@@ -27,7 +29,7 @@ def differing_fields(section: str) -> list[str]:
     """The ways the paper's protocol differs from ours in ``section`` (README, "The paper's own protocol")."""
     if section == "MNIST":
         return sorted(mnist.MNIST_PUBLISHED)
-    return list(tasks.published_differences(tasks.SECTION_TITLES[section]))
+    return list(configs.published_differences(configs.SECTION_TITLES[section]))
 
 
 def binding(c: Claim) -> str:
@@ -64,8 +66,9 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
     """A locomotion section's behaviour, per protocol (``configs``: label to config): the replay
     drift, the gait table, the counted reading, what the paper's single run means here, and the
     behaviour claims. A list of things to ``display``."""
-    from . import behaviour, claims, paper
-    from .protocol import arms_of
+    from renaissance import behaviour
+    from . import claims, numbers
+    from renaissance.protocol import arms_of
     from IPython.display import Markdown
 
     out: list[Any] = [f"gait rule: {verb}s at {behaviour.WALKS_METRES:g} m or more"]
@@ -76,7 +79,7 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
             continue
         out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
                 Markdown(behaviour.reading(moves, verb)),
-                Markdown(behaviour.against_a_single_run(moves, paper.RETRAINED[title]["fused"][0], verb)),
+                Markdown(behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb)),
                 claims.table(claims.locomotion_behaviour(title, moves))]
     return out
 

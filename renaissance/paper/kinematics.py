@@ -24,11 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from . import cache
-from .envs.locomotion import joint_positions
-from .episodes import make_env, play_episode, rollout_observations
-from .protocol import ARMS, PARENTS, TaskConfig, evaluated_on
-from .sweep import job_dir, load_job_model
+from renaissance.envs.locomotion import joint_positions
+from renaissance.episodes import make_env, play_episode, rollout_observations
+from renaissance.protocol import TaskConfig, evaluated_on
+from renaissance.run import Run
+
+from .configs import ARMS, PARENTS
 
 VERSION = 1  # of the procedure; part of the cache file name
 EPISODES = 2  # per policy: the first two of its evaluation episodes
@@ -70,7 +71,7 @@ def reach_profile(model, env_id: str, env_kwargs: dict, episodes: int, seed: int
 def scripted_reach(task: TaskConfig, episodes: int | None = None, seed: int = 0) -> dict[str, dict[str, float]]:
     """Reach profiles of the scripted ``envs.fetch.TowardGoal`` controller on each domain of ``task``
     (``parent 1``, ``parent 2``, ``new domain``), over ``episodes`` (default ``task.eval_episodes``)."""
-    from .envs.fetch import TowardGoal  # here: importing this module should not load MuJoCo
+    from renaissance.envs.fetch import TowardGoal  # here: importing this module should not load MuJoCo
 
     episodes = task.eval_episodes if episodes is None else episodes
     return {name: reach_profile(TowardGoal(), task.env_id, kwargs, episodes, seed) for name, kwargs in task.domains().items()}
@@ -81,19 +82,25 @@ def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..
     """``measure`` of seed ``seed``'s parents (own variant) and arms after retraining (new domain),
     on the first ``episodes`` of their evaluation episodes: ``{job name: {key: value}}``, cached as
     ``path_name`` next to the seed's jobs (``labels`` name the stored key and value lists)."""
-    path = job_dir(task, scale, seed, "parent 1").parent / path_name
     keys_label, values_label = labels
-    if path.exists():  # stored as lists: JSON files here sort their keys; jobs and keys keep their order
-        stored = cache.read_json(path)
+    run = Run(task, scale)
+
+    def profiles() -> dict[str, dict[str, float]]:
+        out: dict[str, dict[str, float]] = {}
+        for name in PARENTS + ARMS:
+            model, stats = run.model(seed, name)
+            env_kwargs, first, _ = evaluated_on(task, seed, name)
+            out[name] = measure(model, task.env_id, env_kwargs, episodes, first, stats)
+        return out
+
+    def encode(out: dict[str, dict[str, float]]) -> dict[str, Any]:
+        keys = list(out["parent 1"])  # as lists: JSON files here sort their keys; jobs and keys keep their order
+        return {keys_label: keys, values_label: [[job, [p[k] for k in keys]] for job, p in out.items()]}
+
+    def decode(stored: dict[str, Any]) -> dict[str, dict[str, float]]:
         return {job: dict(zip(stored[keys_label], values)) for job, values in stored[values_label]}
-    out: dict[str, Any] = {}
-    for name in PARENTS + ARMS:
-        model, stats = load_job_model(task, scale, seed, name)
-        env_kwargs, first, _ = evaluated_on(task, seed, name)
-        out[name] = measure(model, task.env_id, env_kwargs, episodes, first, stats)
-    keys = list(out["parent 1"])
-    cache.atomic_write_json(path, {keys_label: keys, values_label: [[job, [p[k] for k in keys]] for job, p in out.items()]})
-    return out
+
+    return run.derived(seed, path_name, profiles, encode, decode)
 
 
 def seed_motion(task: TaskConfig, scale: str, seed: int) -> dict[str, dict[str, float]]:

@@ -3,7 +3,7 @@
 Each returns ``Claim`` rows (what the paper says, its number, our statistic with its interval, the
 per-seed values and a verdict) computed from ``summaries`` of a sweep's results. The section
 notebooks print them, the cross-task notebook tabulates the same rows, and both protocols (ours,
-``tasks.as_published``) are scored by the same functions, so a verdict is computed in one place.
+``configs.as_published``) are scored by the same functions, so a verdict is computed in one place.
 
 Every verdict follows the one rule of ``renaissance.verdicts`` (README, "Verdicts"). Each section
 declares its primary family (``claim.PRIMARY``): (1) the fused agent ends highest (Table V / III),
@@ -22,14 +22,21 @@ from typing import Any
 
 import numpy as np
 
-from . import paper, summaries, verdicts
-from .claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task, highest_mean, legend,
+from renaissance import summaries, verdicts
+from renaissance.claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task, highest_mean, legend,
                     less_compute, make, ot_against_naive, per_arm, power_table, reading, rows, side_by_side, summary, table,
                     with_per_seed)
-from .protocol import ARMS, TaskConfig
-from .verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
+from renaissance.protocol import TaskConfig
+from renaissance.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
+
+from . import numbers
+from .configs import ARMS
 
 RIVALS = tuple(a for a in ARMS if a != "fused")
+RETRAINED_FROM_SCRATCH_OR_PARENTS = ("new", "original 1", "original 2")
+"""the abstract's compute claim's rivals: "retraining the parent policies or training a new policy from scratch" """
+COMPUTE = "less time and computational resources"
+"""the abstract's words (the compute claim)"""
 ABOUT = 2.0
 """"about N timesteps" holds within this factor of N either way"""
 PAPER_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
@@ -50,37 +57,37 @@ def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, f
     is on the paper's scale (``on_papers_scale``); empty elsewhere."""
     if config is not None and not on_papers_scale(config):
         return {}
-    table = paper.RETRAINED[section]
+    table = numbers.RETRAINED[section]
     return {a: round(table["fused"][0] - table[PAPER_ROWS[a]][0], 2) for a in RIVALS}
 
 
 def _config(name: str, config: TaskConfig | None) -> TaskConfig:
-    from . import tasks
+    from . import configs
 
-    return config if config is not None else tasks.task_config(name)
+    return config if config is not None else configs.task_config(name)
 
 
 def _primaries(section: str, results: summaries.Results, config: TaskConfig) -> list[Claim]:
     """Primary claims (1)-(3) of an RL section: Table V's top row, OT against naive averaging."""
     margins, e = paper_margins(section, config), config.equivalence_margin
-    fused = paper.RETRAINED[section]["fused"][0]
-    naive = paper.RETRAINED[section]["naive averaging"][0]
+    fused = numbers.RETRAINED[section]["fused"][0]
+    naive = numbers.RETRAINED[section]["naive averaging"][0]
     before, after = ot_against_naive(section, results, PREMISE, margins.get("naive averaging"), e, "Sec. III")
     return [highest_mean(section, results, "Table V: the fused agent has the highest mean reward after retraining",
-                         f"fused {fused:.2f}, the highest", margins=margins, equivalence=e),
+                         f"fused {fused:.2f}, the highest", ARMS, margins=margins, equivalence=e),
             before, replace(after, paper=f"naive averaging {naive:.2f}, the lowest of Table V", where="Table V, Sec. III")]
 
 
 def _steps(results: summaries.Results, threshold: float) -> dict[str, list[int | None]]:
-    return summaries.threshold_table(results, threshold)
+    return summaries.threshold_table(results, threshold, ARMS)
 
 
 def _speed(section: str, results: summaries.Results, threshold: float, where: str) -> list[Claim]:
-    """The speed claim of ``paper.SPEED_CLAIMS[section]``. Primary (4), "much faster than the rest":
+    """The speed claim of ``numbers.SPEED_CLAIMS[section]``. Primary (4), "much faster than the rest":
     the fused curve passes ``threshold`` by the paper's step, and before every other arm does (per
     seed; an arm that never passes is later). Exploratory: the next best agent (per seed, the first
     other arm to pass it) needs "about" the paper's step, between ``1 / ABOUT`` and ``ABOUT`` times it."""
-    c = paper.SPEED_CLAIMS[section]
+    c = numbers.SPEED_CLAIMS[section]
     reach = _steps(results, threshold)
     n, by, about = len(results), c["fused_steps"], c["next_best_steps"]
     lo, hi = about / ABOUT, about * ABOUT
@@ -107,7 +114,7 @@ def _speed(section: str, results: summaries.Results, threshold: float, where: st
 
 def _lowest_std(section: str, results: summaries.Results) -> Claim:
     return make(section, "Table V: the fused agent has the smallest episode std after retraining",
-                f"fused {paper.RETRAINED[section]['fused'][1]:.2f}, the smallest",
+                f"fused {numbers.RETRAINED[section]['fused'][1]:.2f}, the smallest",
                 verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False), where="Table V")
 
 
@@ -121,7 +128,7 @@ def reacher(results: summaries.Results, config: TaskConfig | None = None) -> lis
         *_speed("Reacher", results, config.threshold, "Sec. IV-B"),
         _lowest_std("Reacher", results),
         consistent("Reacher", results, config.threshold, where="Sec. IV-B"),
-        less_compute("Reacher", results),
+        less_compute("Reacher", results, RETRAINED_FROM_SCRATCH_OR_PARENTS, paper_says=COMPUTE, where="abstract"),
     ])
 
 
@@ -143,7 +150,8 @@ def walker2d(results: summaries.Results, config: TaskConfig | None = None) -> li
         texts.append("+".join(above) if above else "none")
     return decide_family([
         *_primaries("Walker2d", results, config),
-        less_compute("Walker2d", results, primary=4),
+        less_compute("Walker2d", results, RETRAINED_FROM_SCRATCH_OR_PARENTS, primary=4, paper_says=COMPUTE,
+                     where="abstract"),
         make("Walker2d", f"the fused agent is the only one surpassing {threshold:g} per episode by the end of retraining",
              "fused only", with_per_seed(verdicts.share(only), texts), where="Sec. IV-C"),
         make("Walker2d", "the fused agent has the highest minimum and maximum evaluation reward (the mean: claim 1)",
@@ -170,7 +178,7 @@ def halfcheetah(results: summaries.Results, config: TaskConfig | None = None) ->
         make("HalfCheetah", "the fused agent overtakes the parent agents by the end of retraining (curve end)",
              "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0), where="Sec. IV-C"),
         _lowest_std("HalfCheetah", results),
-        less_compute("HalfCheetah", results),
+        less_compute("HalfCheetah", results, RETRAINED_FROM_SCRATCH_OR_PARENTS, paper_says=COMPUTE, where="abstract"),
     ])
 
 
@@ -206,7 +214,7 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     share of the fused agent's evaluation episodes that walk (``behaviour.gait``): (a) it walks in
     most of its episodes, in most seeds (a share of seeds); (b) its share against each rival's,
     paired by seed. "Natural-looking" is not measured."""
-    from . import behaviour as bh
+    from renaissance import behaviour as bh
 
     verb = "walks" if section == "Walker2d" else "runs"
     shares = bh.per_seed(dict(behaviour), "walks")
@@ -271,7 +279,7 @@ def fetchreach(results: summaries.Results, config: TaskConfig | None = None) -> 
         *_speed("FetchReach", results, config.threshold, "Sec. IV-D"),
         _lowest_std("FetchReach", results),
         consistent("FetchReach", results, config.threshold, where="Sec. IV-D"),
-        less_compute("FetchReach", results),
+        less_compute("FetchReach", results, RETRAINED_FROM_SCRATCH_OR_PARENTS, paper_says=COMPUTE, where="abstract"),
     ])
 
 
@@ -285,18 +293,18 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     from . import mnist as mn
 
     e = (config or mn.MnistConfig()).equivalence_margin
-    arms = [a for a in mn.ARMS if a in paper.MNIST_RETRAINED]
+    arms = [a for a in mn.ARMS if a in numbers.MNIST_RETRAINED]
     test = {k: {a: np.array([100 * r["arms"][a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
     rivals = [a for a in arms if a != "fused"]
-    table = paper.MNIST_RETRAINED
+    table = numbers.MNIST_RETRAINED
     acc_margins = {a: round(table["fused"]["acc"] - table[a]["acc"], 2) for a in rivals}
     loss_margins = {a: round(table[a]["loss"] - table["fused"]["loss"], 2) for a in rivals}
-    c = paper.MNIST_CLAIM
+    c = numbers.MNIST_CLAIM
     reach = mn.epochs_to_claim(results, c["train_acc"], c["val_acc"])
     others = [a for a in mn.ARMS if a != "fused"]
     next_best = [min((e_ for a in others if (e_ := reach[a][i]) is not None), default=None) for i in range(len(results))]
     conf = [np.asarray(r["arms"]["fused"]["test"]["confusion"]) for r in results]
-    (tp, fn), (fp, tn) = paper.MNIST_CONFUSION_FUSED
+    (tp, fn), (fp, tn) = numbers.MNIST_CONFUSION_FUSED
     before = {"fused": np.array([100 * r["fused_before_retraining"]["ot"]["acc"] for r in results]),
               "naive averaging": np.array([100 * r["fused_before_retraining"]["average"]["acc"] for r in results])}
     shown = ["never" if x is None else f"epoch {x}" for x in reach["fused"]]
@@ -350,7 +358,7 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
     (empty while the as-published sweep has no finished seed)."""
     import pandas as pd
 
-    from .report import FullTable
+    from renaissance.report import FullTable
 
     if not published:
         return FullTable(pd.DataFrame())

@@ -29,8 +29,11 @@ from typing import Any
 
 import numpy as np
 
-from . import cache, claims, mnist, power, sweep, tasks, verdicts
-from .claim import Claim
+from renaissance import cache, power, sweep, verdicts
+from renaissance.claim import Claim
+
+from . import claims, configs, mnist
+from .configs import PRACTICAL_SHARE
 
 PLAN = cache.REPO_ROOT / "data" / "preregistration" / "plan.json"
 """the committed plan"""
@@ -41,7 +44,7 @@ MIN_SEEDS = 5
 POOLING = ("fresh only: the confirmatory analysis scores the fresh seeds alone. Seeds 0-4 are the pilot: "
            "their spread set the seed counts and their effects were read before this plan was written, so "
            "they do not enter a confirmatory test")
-SECTIONS = ("MNIST", *tasks.SECTION_TITLES)
+SECTIONS = ("MNIST", *configs.SECTION_TITLES)
 PROTOCOLS = {"ours": "ours", "as published": "published"}
 
 
@@ -52,9 +55,9 @@ def config_of(section: str, protocol: str, scale: str = "full") -> Any:
     if section == "MNIST":
         config = mnist.MnistConfig.for_scale(scale)
         return mnist.as_published(config) if protocol == "published" else config
-    if section not in tasks.SECTION_TITLES:
+    if section not in configs.SECTION_TITLES:
         raise ValueError(f"unknown section {section!r}: expected one of {list(SECTIONS)}")
-    return tasks.task_config(tasks.SECTION_TITLES[section], scale, protocol=protocol)
+    return configs.task_config(configs.SECTION_TITLES[section], scale, protocol=protocol)
 
 
 def score(section: str, config: Any, results: Any) -> list[Claim]:
@@ -102,7 +105,7 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
     plan: dict[str, Any] = {
         "registered": registered or datetime.date.today().isoformat(),
         "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": power.MAX_SEEDS, "min_seeds": MIN_SEEDS,
-        "share_alternative": power.SHARE_ALTERNATIVE, "practical_share": tasks.PRACTICAL_SHARE,
+        "share_alternative": power.SHARE_ALTERNATIVE, "practical_share": PRACTICAL_SHARE,
         "rule": "renaissance.verdicts: one-sided paired t-tests at alpha; intersection-union for every-rival claims; "
                 "Holm on the reverse side, over equivalence (TOST) and margin tests, and over each section's primary "
                 "family (kind by kind); exact binomial tests on shares",

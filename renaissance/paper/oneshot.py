@@ -21,12 +21,15 @@ from typing import Any
 import numpy as np
 import torch
 
-from . import cache, mnist
-from .fusion import fuse
-from .policies import fuse_policies, merge_stats
-from .episodes import evaluate
-from .protocol import ONE_SHOT_VARIANTS, PARENTS, TaskConfig, eval_seed_of, kw, one_shot_inputs
-from .sweep import job_dir, load_job_model
+from renaissance import cache, seeds
+from renaissance.episodes import evaluate
+from renaissance.fusion import fuse
+from renaissance.policies import fuse_policies, merge_stats
+from renaissance.protocol import ONE_SHOT_VARIANTS, TaskConfig, kw, one_shot_inputs
+from renaissance.run import Run
+
+from . import mnist
+from .configs import PARENTS
 
 VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
 VERSION = 1  # of the procedure; part of the cache file name
@@ -35,22 +38,23 @@ VERSION = 1  # of the procedure; part of the cache file name
 def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float]]:
     """New-domain evaluation returns of each parent and each ``VARIANTS`` fusion of seed ``seed``'s
     parents (cached next to the seed's jobs)."""
-    path = job_dir(task, scale, seed, "parent 1").parent / f"one_shot_v{VERSION}.json"
-    if path.exists():
-        return cache.read_json(path)
-    parents = [load_job_model(task, scale, seed, p) for p in PARENTS]
-    new_kwargs = kw(task.new_kwargs)
-    inputs = one_shot_inputs(task, parents)
-    first = eval_seed_of(seed) + 50  # the arms' "before retraining" episodes
-    out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
-           for p, (m, s) in zip(PARENTS, parents)}
-    normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
-    stats = merge_stats(normalizers) if normalizers is not None else None  # what every fusion reads with
-    for name, options in VARIANTS.items():
-        fused = fuse_policies([m for m, _ in parents], normalizers=normalizers, inputs=inputs, **options)
-        out[name] = evaluate(fused, task.env_id, new_kwargs, task.eval_episodes, first, stats)
-    cache.atomic_write_json(path, out)
-    return out
+    run = Run(task, scale)
+
+    def returns() -> dict[str, list[float]]:
+        parents = [run.model(seed, p) for p in PARENTS]
+        new_kwargs = kw(task.new_kwargs)
+        inputs = one_shot_inputs(task, parents)
+        first = seeds.new_domain_episodes(seed)  # the arms' "before retraining" episodes
+        out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
+               for p, (m, s) in zip(PARENTS, parents)}
+        normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
+        stats = merge_stats(normalizers) if normalizers is not None else None  # what every fusion reads with
+        for name, options in VARIANTS.items():
+            fused = fuse_policies([m for m, _ in parents], normalizers=normalizers, inputs=inputs, **options)
+            out[name] = evaluate(fused, task.env_id, new_kwargs, task.eval_episodes, first, stats)
+        return out
+
+    return run.derived(seed, f"one_shot_v{VERSION}.json", returns)
 
 
 def _mnist_inputs(config: mnist.MnistConfig, seed: int, batch: int, data: dict[str, np.ndarray] | None):

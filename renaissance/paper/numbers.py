@@ -49,8 +49,9 @@ RETRAINED = {
                    "parent 2": (-5.95, 3.69), "naive averaging": (-8.03, 3.47)},
 }
 
-#: Text claims on retraining speed: (threshold, fused's steps, next best's steps).
+#: Text claims on retraining speed: the fused agent's steps to the section's threshold, and the next
+#: best's. The threshold itself (15 and -2.5) is the section config's ``threshold`` (``configs``).
 SPEED_CLAIMS = {
-    "Reacher": {"threshold": 15.0, "fused_steps": 200_000, "next_best_steps": 350_000},
-    "FetchReach": {"threshold": -2.5, "fused_steps": 25_000, "next_best_steps": 100_000},
+    "Reacher": {"fused_steps": 200_000, "next_best_steps": 350_000},
+    "FetchReach": {"fused_steps": 25_000, "next_best_steps": 100_000},
 }

@@ -21,13 +21,14 @@ import numpy as np
 import torch
 from torch import nn
 
-from . import cache
-from .docfields import document_fields
-from .fusion import fuse
+from renaissance import cache, seeds
+from renaissance.docfields import document_fields
+from renaissance.fusion import fuse
+
 from .mnist_data import (  # noqa: F401  (re-exported: renaissance.mnist is the section's one import)
     ARRAYS_SHA256, NO, PICKLE_MEMBER, PICKLE_SHA256, PIXELS, WHEEL, WHEEL_SHA256, YES,
     TaskData, binary_labels, load_mnist, make_task, mnist_path, prepare_mnist, undersample)
-from .progress import progress_bar
+from renaissance.progress import progress_bar
 
 # ---------------------------------------------------------------------------
 # Model, training, evaluation
@@ -226,7 +227,7 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
     parents, parent_results = [], {}
     for i, (digits, task) in enumerate(zip(config.parent_digits, tasks)):
         name = "".join(map(str, digits)) + "s"
-        net = make_mlp(config.hidden, seed=1000 * seed + i, activation=config.activation)
+        net = make_mlp(config.hidden, seed=seeds.mnist_net_seed(seed, i), activation=config.activation)
         curves = train(net, task, seed=seed, desc=f"parent {name}", **kw)
         parents.append(net)
         parent_results[name] = {
@@ -242,7 +243,7 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
               "average": evaluate(fused_avg, new_task.x_test, new_task.y_test)}
 
     inits = {
-        "new": make_mlp(config.hidden, seed=1000 * seed + 99, activation=config.activation),
+        "new": make_mlp(config.hidden, seed=seeds.mnist_net_seed(seed, None), activation=config.activation),
         "fused": fused_ot, "original 0s": parents[0], "original 1s": parents[1], "naive averaging": fused_avg,
     }
     arms = {}
@@ -288,17 +289,6 @@ def first_epoch_reaching(curves: dict[str, list[float]], train_acc: float, val_a
     return None
 
 
-if __name__ == "__main__":
-    if sys.argv[1:] == ["prepare"]:
-        if mnist_path().exists():
-            load_mnist()
-            print(f"{mnist_path()} present and verified")
-        else:
-            print(f"wrote {prepare_mnist()}")
-    else:
-        sys.exit("usage: python -m renaissance.mnist prepare")
-
-
 # ---------------------------------------------------------------------------
 # Summaries over seeds (what the notebook shows)
 # ---------------------------------------------------------------------------
@@ -323,3 +313,14 @@ def epochs_to_claim(results: list[dict[str, Any]], train_acc: float, val_acc: fl
 def mean_confusion(results: list[dict[str, Any]], arm: str) -> np.ndarray:
     """Mean over seeds of an arm's normalised test confusion matrix, ``(2, 2)`` rows/cols (yes, no)."""
     return np.mean([r["arms"][arm]["test"]["confusion"] for r in results], axis=0)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["prepare"]:
+        if mnist_path().exists():
+            load_mnist()
+            print(f"{mnist_path()} present and verified")
+        else:
+            print(f"wrote {prepare_mnist()}")
+    else:
+        sys.exit("usage: python -m renaissance.paper.mnist prepare")
