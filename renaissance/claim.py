@@ -12,9 +12,11 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from . import power, summaries, verdicts
 from .protocol import TaskConfig, arms_of, is_one_shot, original_index
+from .report import FullTable
 from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED,
                        Comparison, Decision, Levels)
 
@@ -265,13 +267,9 @@ def reading(claims: Sequence[Claim]) -> str:
     return "\n".join(out)
 
 
-def table(claims: Sequence[Claim], section: bool = False) -> "report.FullTable":
+def table(claims: Sequence[Claim], section: bool = False) -> FullTable:
     """The claims as a table whose text is never cut (HTML and plain text alike), primary claims first,
     with the verdicts' legend above it."""
-    from .report import FullTable
-
-    import pandas as pd
-
     ordered = sorted(claims, key=lambda c: (c.primary is None, c.primary or 0))
     frame = pd.DataFrame(rows(ordered))
     if frame.empty:
@@ -279,11 +277,9 @@ def table(claims: Sequence[Claim], section: bool = False) -> "report.FullTable":
     return FullTable(frame if section else frame.drop(columns="section"), caption=legend())
 
 
-def counts(claims: Sequence[Claim]) -> "pd.DataFrame":
+def counts(claims: Sequence[Claim]) -> pd.DataFrame:
     """Per section (and, for several, all sections), how many claims have each verdict, primary and
     exploratory apart."""
-    import pandas as pd
-
     frame = pd.DataFrame([{"section": c.section, "status": "primary" if c.primary else "exploratory",
                            "verdict": c.verdict} for c in claims])
     out = frame.groupby(["section", "status", "verdict"], sort=False).size().unstack(fill_value=0)
@@ -295,15 +291,13 @@ def counts(claims: Sequence[Claim]) -> "pd.DataFrame":
     return out.astype(int)
 
 
-def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS) -> "pd.DataFrame":
+def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS) -> pd.DataFrame:
     """Design-stage power of every primary claim: per test, the between-seed standard deviation of
     its paired differences, and the seeds for ``power.POWER`` to detect (a) the paper's margin and
     (b) the declared practical margin, at the level a family of the section's primary claims
     gives its first step (Bonferroni: ``ALPHA / k``) and with each of a claim's r tests at power
     ``1 - (1 - POWER) / r``, so the claim as a whole has ``POWER``. A share's alternative is
     ``power.SHARE_ALTERNATIVE`` ("seeds at the share alternative"). "more than N": beyond the cap."""
-    import pandas as pd
-
     out = []
     for section in dict.fromkeys(c.section for c in claims):
         family = [c for c in claims if c.section == section and c.primary]

@@ -9,8 +9,11 @@ from collections.abc import Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
+from IPython.display import display
 from scipy import stats
 
+from . import render, sweep
+from .protocol import kw
 from .taskconfig import parent_index
 from .verdicts import bimodal
 
@@ -72,7 +75,7 @@ def plot_bands(ax: plt.Axes, x: np.ndarray, runs: Mapping[str, np.ndarray], ylab
     ax.legend(fontsize=8)
 
 
-def plot_frames(frames: "Frames", ncols: int = 4, crop: tuple[int, int] = (8, 8)) -> plt.Figure:
+def plot_frames(frames: render.Frames, ncols: int = 4, crop: tuple[int, int] = (8, 8)) -> plt.Figure:
     """Grid of an episode's frames (``render.Frames``), each cropped by 1/``crop`` (rows, cols) per side;
     the env's marks (the Reacher target) circled in white."""
     images = frames.images
@@ -91,7 +94,7 @@ def plot_frames(frames: "Frames", ncols: int = 4, crop: tuple[int, int] = (8, 8)
     return fig
 
 
-def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, "Frames"], crop: tuple[int, int] = (8, 8),
+def plot_domains(ax_row: Sequence[plt.Axes], pictures: Mapping[str, render.Frames], crop: tuple[int, int] = (8, 8),
                  outline: np.ndarray | None = None, outline_label: str = "") -> None:
     """One panel per domain (``render.domain_picture``): a render, every sampled target as a dot,
     the rendered reset's target circled, and ``outline`` (pixel points ``(n, 2)`` of a closed curve,
@@ -129,11 +132,6 @@ def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3
     ``moves`` (``behaviour.of_jobs``), an arm whose episodes both walk and stand shows one of each
     (``render.episodes_by_gait``); otherwise the median episode, or one per return mode
     (``render.representative_episodes``)."""
-    from IPython.display import display
-
-    from . import render, sweep
-    from .protocol import kw
-
     picks = render.episodes_by_gait(results, moves, arm, verb=verb) if moves else None
     for pick in picks or render.representative_episodes(results, arm):
         model, stats = sweep.load_job_model(config, scale, pick.seed, arm)

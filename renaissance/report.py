@@ -3,13 +3,22 @@ architecture, coefficients, configs and throughput. (The figures live in ``plots
 names are re-exported here, where the notebooks have always imported them.)"""
 from __future__ import annotations
 
+import dataclasses
+import html
+import json
 import re
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import pandas as pd
 
+from .cache import results_dir
+from .episodes import make_env
 from .plots import (ARM_COLORS, arm_colors, job_colors, plot_bands,  # noqa: F401  (re-exported)
                     plot_domains, plot_frames, show_renders)
+from .policies import actor_layers, critic_layers
+from .protocol import arms_of, kw, parents_of
+from .training import new_ppo
 
 
 def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> str:
@@ -24,7 +33,7 @@ class FullTable:
     """A ``pandas.DataFrame`` shown whole: no cell cut at pandas' 50 characters, in HTML (JupyterLab,
     nbconvert) and in plain text (a terminal, a text output) alike. ``.frame`` is the frame."""
 
-    def __init__(self, frame: "pd.DataFrame", caption: str = ""):
+    def __init__(self, frame: pd.DataFrame, caption: str = ""):
         self.frame = frame
         self.caption = caption
         """Markdown shown above the table (a claims table's legend)"""
@@ -32,7 +41,6 @@ class FullTable:
     def _repr_html_(self) -> str:
         head = ""
         if self.caption:
-            import html
 
             items = "".join(f"<li>{html.escape(line.lstrip('- ')).replace('**', '')}</li>"
                             for line in self.caption.splitlines() if line.strip())
@@ -54,14 +62,12 @@ class FullTable:
 
 def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[str, tuple[float, float]],
                  names: Sequence[tuple[str, str]],
-                 published: Mapping[str, Mapping[str, float]] | None = None) -> "pd.DataFrame":
+                 published: Mapping[str, Mapping[str, float]] | None = None) -> pd.DataFrame:
     """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
 
     ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds);
     ``published``, the same for the paper's own protocol (``renaissance.paper.configs.as_published``), adds its columns.
     """
-    import pandas as pd
-
     def cells(t: Mapping[str, float] | None, label: str) -> dict[str, object]:
         if t is None:
             return {f"{label} (mean ± episode std)": "—", f"{label}: std across seeds": "—", f"{label}: seeds": 0}
@@ -77,15 +83,9 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
     return pd.DataFrame(rows).T
 
 
-def architecture_table(config, paper_widths: Sequence[int] | None = None) -> "pd.DataFrame":
+def architecture_table(config, paper_widths: Sequence[int] | None = None) -> pd.DataFrame:
     """Our actor's and critic's widths (input, hidden..., output), beside a paper's (``paper_widths``,
     e.g. Table I's column: ``renaissance.paper.ARCHITECTURE``) when it has as many layers."""
-    import pandas as pd
-
-    from .policies import actor_layers, critic_layers
-    from .episodes import make_env
-    from .protocol import kw
-    from .training import new_ppo
 
     model = new_ppo(config.ppo, make_env(config.env_id, kw(config.new_kwargs)), seed=0)
     widths = lambda layers: [layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers]  # noqa: E731
@@ -98,13 +98,10 @@ def architecture_table(config, paper_widths: Sequence[int] | None = None) -> "pd
     return pd.DataFrame({**table, "ours, critic": critic[:len(actor)]}, index=index)
 
 
-def coefficients_table(config) -> "pd.DataFrame":
+def coefficients_table(config) -> pd.DataFrame:
     """The power coefficient in force on each joint of each domain, read from the simulator after a
     reset (the locomotion envs of ``renaissance.envs``); for an env without power coefficients,
     each domain's keyword arguments as they reach the env."""
-    import pandas as pd
-
-    from .episodes import make_env
 
     table = {}
     for title, kwargs in config.domains().items():
@@ -118,23 +115,16 @@ def coefficients_table(config) -> "pd.DataFrame":
     return pd.DataFrame(table).round(2)  # 140 x 4/3 = 186.67
 
 
-def before_table(before: Mapping[str, Mapping[str, float]], digits: int = 1) -> "pd.DataFrame":
+def before_table(before: Mapping[str, Mapping[str, float]], digits: int = 1) -> pd.DataFrame:
     """``summaries.eval_table`` of the arms' starts as "mean ± episode std" and the std across seeds."""
-    import pandas as pd
-
     return pd.DataFrame({arm: {"new-domain reward before retraining": f"{v['mean']:.{digits}f} ± {v['episode_std']:.{digits}f}",
                                "std across seeds": f"{v['seed_std']:.{digits}f}"} for arm, v in before.items()}).T
 
 
-def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | None"]:
+def throughput_tables(results, config) -> tuple[pd.DataFrame, pd.DataFrame | None]:
     """Steps/s of each job as it ran (and of its population), and the committed ``bench.json`` of
     the task against the simulator (None when there is none)."""
-    import json
 
-    import pandas as pd
-
-    from .cache import results_dir
-    from .protocol import arms_of, parents_of
 
     jobs = pd.DataFrame({name: {"steps/s of this job": np.mean([r[name]["steps_per_second"] for r in results.values()]),
                                 "agent-steps/s of its population": np.mean(
@@ -160,13 +150,10 @@ def throughput_tables(results, config) -> tuple["pd.DataFrame", "pd.DataFrame | 
     return jobs, bench
 
 
-def config_table(config) -> "pd.DataFrame":
+def config_table(config) -> pd.DataFrame:
     """A task config as a short table (one row per field; the variants' keyword arguments as
     ``name=value`` lists, floats to 4 significant digits, PPO's fields flattened), for a notebook's
     opening instead of the dataclass's one-line repr."""
-    import dataclasses
-
-    import pandas as pd
 
     def is_pairs(value) -> bool:
         return isinstance(value, tuple) and bool(value) and all(

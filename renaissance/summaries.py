@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
 
 Results = dict[int, dict[str, dict[str, Any]]]
@@ -139,8 +140,6 @@ def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: flo
     both means over seeds, their difference, Welch's t-test and the Mann-Whitney U test on the
     per-seed means, and ``agrees``: neither test rejects equality at ``alpha`` divided by the
     number of rows (Bonferroni: the rows are tested together)."""
-    from scipy import stats
-
     level = alpha / len(rows)
     out = {}
     for name, key in rows:
@@ -164,8 +163,6 @@ def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: flo
 
 def bootstrap_ci(values: np.ndarray, confidence: float = 0.95, resamples: int = 10_000, seed: int = 0) -> tuple[float, float]:
     """Percentile bootstrap interval of the mean of ``values`` (one per seed); NaN for fewer than 2."""
-    from scipy import stats
-
     values = np.asarray(values, dtype=float)
     if len(values) < 2 or np.all(values == values[0]):
         return (float("nan"), float("nan")) if len(values) < 2 else (float(values[0]), float(values[0]))
@@ -187,8 +184,6 @@ def normalized_finals(results_by_task: dict[str, Results], names: tuple[str, ...
 
 def iqm(x: np.ndarray) -> float:
     """Interquartile mean: the mean of the middle 50 % (robust, and efficient with few runs)."""
-    from scipy import stats
-
     return float(stats.trim_mean(np.asarray(x, dtype=float), 0.25))
 
 

@@ -13,13 +13,16 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+import pandas as pd
+from IPython.display import Markdown
 
-from renaissance import verdicts
+from renaissance import behaviour, verdicts
 from renaissance.claim import PRIMARY, Claim
-from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED, Comparison,
-                       ShareTest)
+from renaissance.protocol import arms_of
+from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED,
+                                  Comparison, ShareTest)
 
-from . import mnist, configs
+from . import claims, configs, mnist, numbers, preregistration
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
 """sections whose variants we had to reconstruct, and how"""
@@ -66,11 +69,6 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
     """A locomotion section's behaviour, per protocol (``configs``: label to config): the replay
     drift, the gait table, the counted reading, what the paper's single run means here, and the
     behaviour claims. A list of things to ``display``."""
-    from renaissance import behaviour
-    from . import claims, numbers
-    from renaissance.protocol import arms_of
-    from IPython.display import Markdown
-
     out: list[Any] = [f"gait rule: {verb}s at {behaviour.WALKS_METRES:g} m or more"]
     for label, c in configs.items():
         moves = behaviour.of_jobs(c, scale, arms_of(c))
@@ -117,12 +115,10 @@ def why(section: str, ours: Claim | None, published: Claim | None, plan: Mapping
 
 
 def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[str, Any] | None = None,
-               confirmatory: Mapping[tuple[str, str], Sequence[Claim]] | None = None) -> "pd.DataFrame":
+               confirmatory: Mapping[tuple[str, str], Sequence[Claim]] | None = None) -> pd.DataFrame:
     """One row per primary claim per section. ``scored[(section, protocol)]``: that sweep's claims
     (protocol "ours" or "published"); ``plan``: the pre-registration (its seeds per section);
     ``confirmatory``: the planned seeds' claims, where some are scored."""
-    import pandas as pd
-
     rows = []
     for section in dict.fromkeys(s for s, _ in scored):
         by = {p: {c.primary: c for c in scored.get((section, p), ()) if c.primary} for p in ("ours", "published")}
@@ -150,14 +146,10 @@ def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[
     return pd.DataFrame(rows)
 
 
-def beside_pilot(section: str, scale: str = "full") -> "pd.DataFrame":
+def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
     """A section's primary claims: the pilot's verdict (seeds 0-4) beside the confirmatory run's
     (the plan's fresh seeds, scored alone), under both protocols; "pending (k of n)" while the
     planned seeds are not all finished, with the verdict the finished ones give so far."""
-    import pandas as pd
-
-    from . import preregistration
-
     plan = preregistration.read()
     rows: dict[int, dict[str, str]] = {}
     for protocol, label in (("ours", "ours"), ("published", "as published")):
@@ -180,7 +172,7 @@ def beside_pilot(section: str, scale: str = "full") -> "pd.DataFrame":
     return pd.DataFrame([rows[k] for k in sorted(rows)])
 
 
-def reading(frame: "pd.DataFrame") -> str:
+def reading(frame: pd.DataFrame) -> str:
     """The one-screen table in sentences: per primary claim, how many sections reproduce it, and
     which, under each protocol (Markdown). Every count is counted here."""
     lines = []

@@ -21,15 +21,19 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
+from renaissance import behaviour as bh
 from renaissance import summaries, verdicts
-from renaissance.claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task, highest_mean, legend,
-                    less_compute, make, ot_against_naive, per_arm, power_table, reading, rows, side_by_side, summary, table,
-                    with_per_seed)
+from renaissance.claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task,  # noqa: F401
+                               highest_mean, legend, less_compute, make, ot_against_naive, per_arm, power_table, reading,
+                               rows, side_by_side, summary, table, with_per_seed)  # (re-exported: the claims' one import)
 from renaissance.protocol import TaskConfig
+from renaissance.report import FullTable
 from renaissance.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
 
-from . import numbers
+from . import configs, numbers
+from . import mnist as mn
 from .configs import ARMS
 
 RIVALS = tuple(a for a in ARMS if a != "fused")
@@ -62,8 +66,6 @@ def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, f
 
 
 def _config(name: str, config: TaskConfig | None) -> TaskConfig:
-    from . import configs
-
     return config if config is not None else configs.task_config(name)
 
 
@@ -214,8 +216,6 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     share of the fused agent's evaluation episodes that walk (``behaviour.gait``): (a) it walks in
     most of its episodes, in most seeds (a share of seeds); (b) its share against each rival's,
     paired by seed. "Natural-looking" is not measured."""
-    from renaissance import behaviour as bh
-
     verb = "walks" if section == "Walker2d" else "runs"
     shares = bh.per_seed(dict(behaviour), "walks")
     if "fused" not in shares:
@@ -250,7 +250,7 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
         return []
     returns = per_arm(results, "eval_after")
     fails = {a: rate[a] <= SUCCEEDS for a in ARMS}
-    parts, labels, given = [], [], []
+    parts, labels = [], []
     for a in RIVALS:
         parts.append(verdicts.paired_failures(fails["fused"], fails[a], "fused", a))
         labels.append(f"fails less than {a}")
@@ -290,8 +290,6 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     4 epochs for the next best", the confusion matrix ("mainly predicts true positives and true
     negatives"). From ``renaissance.mnist.run_sweep``'s results; ``config``: its ``MnistConfig``
     (the equivalence margin)."""
-    from . import mnist as mn
-
     e = (config or mn.MnistConfig()).equivalence_margin
     arms = [a for a in mn.ARMS if a in numbers.MNIST_RETRAINED]
     test = {k: {a: np.array([100 * r["arms"][a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
@@ -353,13 +351,9 @@ def score(config: TaskConfig, results: summaries.Results) -> list[Claim]:
 
 
 def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, published_config: TaskConfig,
-                      published: summaries.Results) -> "report.FullTable":
+                      published: summaries.Results) -> FullTable:
     """``side_by_side`` of an RL section's claims on our sweep and the as-published one, as a table
     (empty while the as-published sweep has no finished seed)."""
-    import pandas as pd
-
-    from renaissance.report import FullTable
-
     if not published:
         return FullTable(pd.DataFrame())
     return FullTable(pd.DataFrame(side_by_side(score(ours_config, ours), score(published_config, published))),

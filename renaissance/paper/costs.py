@@ -17,9 +17,11 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import pandas as pd
+
 from renaissance import cache, protocol, sweep
 
-from . import preregistration, configs
+from . import configs, preregistration
 
 
 def job_cpu_seconds(result: Mapping[str, Any]) -> float:
@@ -45,15 +47,13 @@ def steps_per_seed(config: configs.TaskConfig) -> int:
 
 def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Mapping[str, float]] | None = None,
              workers: int = 2,
-             plan: Mapping[str, Any] | None = None, scale: str = "full") -> "pd.DataFrame":
+             plan: Mapping[str, Any] | None = None, scale: str = "full") -> pd.DataFrame:
     """Per RL section and protocol: the pilot's recorded CPU hours per seed (seeds 0-4) and the
     finished fresh seeds' (the confirmatory run's, recorded on its own days); the wall hours of
     5 seeds on ``workers`` cores as recorded, and scaled by ``speedups[task]`` (default 1); with
     ``rates[task][trainer]`` (one core's agent-steps per second in a bench run, for the trainer the
     section runs with: ``"sb3"`` or ``"population"``), the same from that rate;
     and the pre-registered fresh seeds left, in wall hours both ways."""
-    import pandas as pd
-
     plan = preregistration.read() if plan is None else plan
     speedups = speedups or {}
     rows = []

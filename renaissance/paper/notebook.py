@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import Any
 
 import matplotlib.pyplot as plt
+import pandas as pd
 from IPython.display import Markdown, display
 
 from renaissance import behaviour, report, section, summaries
@@ -82,15 +83,11 @@ class SectionNotebook:
     def steps_table(self) -> Any:
         """First grid timestep at which each arm's training curve reaches the section's threshold,
         per seed (None: not within the budget)."""
-        import pandas as pd
-
         reach = summaries.threshold_table(self.results, self.section.threshold, arms_of(self.config))
         return pd.DataFrame(reach, index=[f"seed {s}" for s in self.results], dtype=object).T
 
     def extremes(self) -> Any:
         """Each arm's minimum, maximum and mean evaluation return after retraining, means over seeds."""
-        import pandas as pd
-
         return pd.DataFrame(summaries.episode_extremes(self.results, arms_of(self.config), "eval_after")).T.round(1)
 
     def after_table(self) -> Any:

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import torch
 
 from renaissance import cache, seeds
@@ -119,11 +120,9 @@ def float_path_spread(config: mnist.MnistConfig, scale: str, seed: int, variants
     return out
 
 
-def spread_table(spread: dict[int, dict[str, dict[str, float]]]) -> "pd.DataFrame":
+def spread_table(spread: dict[int, dict[str, dict[str, float]]]) -> pd.DataFrame:
     """``float_path_spread`` over seeds, per variant: the draws whose coupling moved ("k of n") and
     the largest accuracy shift (percentage points) any draw of any seed made."""
-    import pandas as pd
-
     names = list(next(iter(spread.values()))) if spread else []
     rows = {}
     for n in names:

@@ -6,8 +6,11 @@ from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 import seaborn as sns
+from matplotlib.patches import Rectangle
 
+from renaissance.episodes import make_env
 from renaissance.plots import job_colors
 
 
@@ -42,8 +45,6 @@ def plot_joint_motion(ax: plt.Axes, motion: Mapping[int, Mapping[str, Mapping[st
                       jobs: Sequence[str] = ("parent 1", "parent 2", "new", "fused", "original 1", "original 2")) -> None:
     """Grouped bars: per joint, each job's joint-motion std (``kinematics.seed_motion``), mean over
     seeds with each seed's value as a dot. Parents are on their own variant, arms on the new domain."""
-    import pandas as pd
-
     rows = [{"joint": joint, "job": job, "std": v, "seed": s}
             for s, m in motion.items() for job in jobs for joint, v in m[job].items()]
     df = pd.DataFrame(rows)
@@ -76,10 +77,7 @@ def plot_reach(ax: plt.Axes, reach: Mapping[int, Mapping[str, Mapping[str, float
 def plot_goal_regions(ax_row: Sequence[plt.Axes], config, resets: int = 300) -> None:
     """FetchReach: per domain, the goals of ``resets`` resets in the camera's view coordinates
     (h to the right, v up; ``renaissance.envs.fetch``), with the domain's region drawn."""
-    from matplotlib.patches import Rectangle
-
     from renaissance.envs.fetch import view_coordinates
-    from renaissance.episodes import make_env
 
     for ax, (title, kwargs) in zip(ax_row, config.domains().items()):
         env = make_env(config.env_id, kwargs)

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from renaissance import cache, power, sweep, verdicts
 from renaissance.claim import Claim
@@ -239,10 +240,8 @@ def confirmatory_all(plan: Mapping[str, Any] | None = None, scale: str = "full")
             if p in plan["sections"].get(s, {})}
 
 
-def seeds_table(plan: Mapping[str, Any]) -> "pd.DataFrame":
+def seeds_table(plan: Mapping[str, Any]) -> pd.DataFrame:
     """The plan's confirmatory seeds per section and protocol, and why that many."""
-    import pandas as pd
-
     return pd.DataFrame([{"section": s, "protocol": p, "seeds": f"{e['seeds'][0]}-{e['seeds'][-1]} ({len(e['seeds'])})",
                           "why this count": e["why this count"]}
                          for s, entries in plan["sections"].items() for p, e in entries.items()])
