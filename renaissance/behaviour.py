@@ -32,10 +32,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import cache, sweep
-from .run import Run
 from .episodes import evaluate_episodes
 from .protocol import TaskConfig, evaluated_on
+from .run import Run
 
 WALKS_METRES = 5.0
 """an episode walks (or runs) when the torso travels at least this far forward (module docstring)"""
@@ -81,14 +80,14 @@ def episodes_of(task: TaskConfig, scale: str, seed: int, name: str) -> list[dict
     sweep recorded it (its jobs since behaviour was recorded), else replayed here on the recorded
     episode seeds, each row then carrying ``"replayed": True`` and its ``"recorded return"`` (a
     machine whose float path differs replays to other returns, and then to other behaviour)."""
-    job = sweep.Job(task, scale, seed, name)
-    result = cache.read_json(job.dir / "result.json")
+    run = Run(task, scale)
+    result = run.result(seed, name)
     variant, first, key = evaluated_on(task, seed, name)
     success = result.get(f"{key}_success")
     if f"{key}_behaviour" in result:
         rows = [label(task, b, r) for b, r in zip(result[f"{key}_behaviour"], result[key])]
     else:
-        model, stats = sweep.load_job_model(task, scale, seed, name)
+        model, stats = run.model(seed, name)
         body: list[dict[str, Any]] = []
         returns, success = evaluate_episodes(model, task.env_id, variant, len(result[key]), first, stats, body)
         rows = [label(task, b, r) | {"replayed": True, "recorded return": want}

@@ -12,8 +12,9 @@ import seaborn as sns
 from IPython.display import display
 from scipy import stats
 
-from . import render, sweep
+from . import render
 from .protocol import kw
+from .run import Run
 from .taskconfig import parent_index
 from .verdicts import bimodal
 
@@ -134,7 +135,7 @@ def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3
     (``render.representative_episodes``)."""
     picks = render.episodes_by_gait(results, moves, arm, verb=verb) if moves else None
     for pick in picks or render.representative_episodes(results, arm):
-        model, stats = sweep.load_job_model(config, scale, pick.seed, arm)
+        model, stats = Run(config, scale).model(pick.seed, arm)
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                         stats=stats, every=every, before=pick.before)
         print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f}; replayed here "

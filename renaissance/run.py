@@ -8,7 +8,8 @@ gets a new file rather than a stale one.
 
     run = Run(config, "full")
     run.results()                         # {seed: {job: result}} of the finished seeds
-    model, stats = run.model(0, "fused")  # a finished job's PPO and observation statistics
+    run.result(0, "fused")                # a finished job's result.json
+    model, stats = run.model(0, "fused")  # its PPO and observation statistics
     run.derived(0, "one_shot_v1.json", compute)           # computed once, then read back
     run.derived_per_job(0, "behaviour.json", names, one)   # one entry per job, written as each ends
 """
@@ -20,7 +21,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from . import cache, sweep
-from .protocol import TaskConfig, arms_of, parents_of
+from .protocol import Artifact, TaskConfig, arms_of, parents_of
 
 T = TypeVar("T")
 
@@ -57,9 +58,17 @@ class Run:
         """The seeds whose parents are finished (Table IV fills in before the arms do)."""
         return self.results(parents_of(self.config))
 
+    def result(self, seed: int, name: str) -> dict[str, Any]:
+        """A finished job's ``result.json``."""
+        return cache.read_json(self.job(seed, name).dir / "result.json")
+
     def model(self, seed: int, name: str) -> tuple[Any, Any]:
         """A finished job's PPO and its observation statistics (None without normalisation)."""
         return sweep.load_job_model(self.config, self.scale, seed, name)
+
+    def artifact(self, seed: int, name: str) -> Artifact:
+        """A finished job's files (``model.zip``, ``vecnormalize.json``), as a sweep hands them on."""
+        return sweep.read_artifact(self.job(seed, name))
 
     def derived(self, seed: int, filename: str, compute: Callable[[], T], encode: Callable[[T], Any] | None = None,
                 decode: Callable[[Any], T] | None = None) -> T:

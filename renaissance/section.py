@@ -98,8 +98,7 @@ def plot_curves(config: TaskConfig, results: summaries.Results, title: str | Non
     return fig
 
 
-def _arm_record(job: sweep.Job) -> dict[str, Any]:
-    result = cache.read_json(job.dir / "result.json")
+def _arm_record(result: dict[str, Any]) -> dict[str, Any]:
     return {"training": (result["episodes"], result["eval_after"]), "before": float(np.mean(result["eval_before"])),
             "after": float(np.mean(result["eval_after"]))}
 
@@ -112,14 +111,13 @@ def alignment_table(config: TaskConfig, scale: str) -> pd.DataFrame:
     pairs naive averaging does. Once both arms are finished: the fused minus the naive arm's mean
     evaluation return before and after retraining, and "trains as naive averaging", whether their
     training episodes and evaluations after retraining are equal, one by one."""
-    rows = []
+    rows, run = [], Run(config, scale)
     for seed in config.seeds:
-        parents = [sweep.Job(config, scale, seed, p) for p in parents_of(config)]
-        if not all(j.done for j in parents):
+        if not run.done(seed, parents_of(config)):
             continue
-        maps = fused_arm_maps(config, [sweep.read_artifact(j) for j in parents])
-        arms = [sweep.Job(config, scale, seed, a) for a in ("fused", "naive averaging")]
-        fused, naive = (_arm_record(j) for j in arms) if all(j.done for j in arms) else ({}, {})
+        maps = fused_arm_maps(config, [run.artifact(seed, p) for p in parents_of(config)])
+        pair = ("fused", "naive averaging")
+        fused, naive = (_arm_record(run.result(seed, a)) for a in pair) if run.done(seed, pair) else ({}, {})
         compared = {"fused - naive, before": fused["before"] - naive["before"],
                     "fused - naive, after": fused["after"] - naive["after"],
                     "trains as naive averaging": fused["training"] == naive["training"]} if fused else {}

@@ -6,10 +6,11 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import render, section, summaries, sweep
+from renaissance import render, section, summaries
 from renaissance.episodes import make_env
 from renaissance.plots import plot_bands, plot_frames
 from renaissance.protocol import TaskConfig, arms_of, kw
+from renaissance.run import Run
 
 from . import claims, kinematics
 from .configs import ARMS
@@ -78,7 +79,7 @@ def renders(config: TaskConfig, scale: str, groups: dict[str, summaries.Results]
     """The fused agent's representative episodes in each group; the first group's animated."""
     for k, (label, g) in enumerate(groups.items()):
         for pick in render.representative_episodes(g, "fused"):
-            model, stats = sweep.load_job_model(config, scale, pick.seed, "fused")
+            model, stats = Run(config, scale).model(pick.seed, "fused")
             episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                             stats=stats, every=3, before=pick.before)
             print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "

@@ -15,6 +15,7 @@ from renaissance import render, summaries, sweep
 from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.plots import plot_bands, plot_domains, plot_frames
 from renaissance.protocol import TaskConfig, kw
+from renaissance.run import Run
 
 from . import numbers
 from .configs import ARMS, PARENTS
@@ -40,7 +41,7 @@ def renders(config: TaskConfig, scale: str, results: summaries.Results) -> None:
     animation, and where the target lies against the arm's reach."""
     radius = reach_radius()
     for pick in render.representative_episodes(results, "fused"):
-        model, stats = sweep.load_job_model(config, scale, pick.seed, "fused")
+        model, stats = Run(config, scale).model(pick.seed, "fused")
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
                                         every=2, before=pick.before)
         target = target_distances(kw(config.new_kwargs)["quadrants"], 1, seed=pick.reset_seed)[0]
