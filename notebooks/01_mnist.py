@@ -47,7 +47,7 @@ from renaissance.paper.plots import plot_confusion, plot_predictions
 from renaissance.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = mnist.MnistConfig.for_scale(SCALE)
+config = mnist.MnistConfig.at_scale(SCALE)
 config
 
 # %% [markdown]
@@ -67,7 +67,7 @@ pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["MNIST"], "ours": ours},
 # OT and naive fusion, then five retraining arms on the new task.
 
 # %%
-results = mnist.run_sweep(config, SCALE)
+results = mnist.run_seeds(config, SCALE)
 print(f"{len(results)} seeds; training set sizes after undersampling: {results[0]['n_train']}")
 
 # %% [markdown]
@@ -143,9 +143,9 @@ plt.show()
 # %%
 epochs = np.arange(1, config.epochs + 1)
 fig, axes = plt.subplots(1, 2, figsize=(12, 4))
-plot_bands(axes[0], epochs, mnist.curves_by_arm(results, "train_acc"), "training accuracy", "epoch",
+plot_bands(axes[0], epochs, mnist.curves(results, "train_acc"), "training accuracy", "epoch",
            ours=("naive averaging",), threshold=paper.MNIST_CLAIM["train_acc"])
-plot_bands(axes[1], np.arange(config.epochs + 1), mnist.curves_by_arm(results, "val_acc", with_epoch0=True),
+plot_bands(axes[1], np.arange(config.epochs + 1), mnist.curves(results, "val_acc", with_epoch0=True),
            "validation accuracy", "epoch", ours=("naive averaging",), threshold=paper.MNIST_CLAIM["val_acc"])
 fig.suptitle("Retraining on 0-or-1 vs rest")
 fig.tight_layout()
@@ -253,7 +253,7 @@ FullTable(answer.beside_pilot("MNIST", SCALE))
 
 # %%
 published_config = mnist.as_published(config)
-published = mnist.run_sweep(published_config, SCALE)
+published = mnist.run_seeds(published_config, SCALE)
 
 
 def acc_loss(runs, get) -> list[str]:

@@ -60,8 +60,8 @@ assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 # "recall of yes" is the share of 0s and 1s the model calls "yes".
 
 # %%
-mnist_config = mnist.MnistConfig.for_scale(SCALE)
-mnist.run_sweep(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
+mnist_config = mnist.MnistConfig.at_scale(SCALE)
+mnist.run_seeds(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
 data = mnist.load_mnist()
 mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
 mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)

@@ -201,7 +201,7 @@ def confirm_command(args: argparse.Namespace) -> int:
     config = dataclasses.replace(preregistration.config_of(title, args.protocol, "full"), seeds=tuple(seeds))
     print(f"{title}, {args.protocol}: the plan's seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})", flush=True)
     if title == "MNIST":
-        results = mnist.run_sweep(config, "full")
+        results = mnist.run_seeds(config, "full")
     else:
         try:
             results = sweep.run_sweep(config, "full", max_workers=args.workers, log=lambda line: print(line, flush=True),

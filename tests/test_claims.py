@@ -204,8 +204,8 @@ def test_every_section_scores_its_committed_full_results(section):
     from renaissance.paper import mnist
 
     if section == "mnist":
-        results = mnist.run_sweep(mnist.MnistConfig.for_scale("full"), "full")
-        rows = claims.mnist(results, mnist.MnistConfig.for_scale("full"))
+        results = mnist.run_seeds(mnist.MnistConfig.at_scale("full"), "full")
+        rows = claims.mnist(results, mnist.MnistConfig.at_scale("full"))
     else:
         config = configs.task_config(section, "full")
         results = sweep.load_results(config, "full")

@@ -29,8 +29,8 @@ def score_sweep(name: str, protocol: str) -> dict:
 
 
 def score_mnist() -> dict:
-    config = mnist.MnistConfig.for_scale("full")
-    results = mnist.run_sweep(config, "full")
+    config = mnist.MnistConfig.at_scale("full")
+    results = mnist.run_seeds(config, "full")
     return {"claims": [{**c.row(), "margins": c.margin_text()} for c in claims.mnist(results, config)]}
 
 

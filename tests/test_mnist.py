@@ -56,10 +56,10 @@ def test_binary_labels_rejects_bad_digits():
 
 
 def test_scale_configs():
-    assert mnist.MnistConfig.for_scale("full") == mnist.MnistConfig()
+    assert mnist.MnistConfig.at_scale("full") == mnist.MnistConfig()
     with pytest.raises(ValueError, match="unknown scale"):
-        mnist.MnistConfig.for_scale("huge")
-    assert mnist.MnistConfig().job_key() == dataclasses.replace(mnist.MnistConfig(), seeds=(9,)).job_key()
+        mnist.MnistConfig.at_scale("huge")
+    assert mnist.MnistConfig().key() == dataclasses.replace(mnist.MnistConfig(), seeds=(9,)).key()
 
 
 def test_same_seed_gives_same_fused_weights_and_curves(data, tmp_path, monkeypatch):

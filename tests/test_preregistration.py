@@ -59,7 +59,7 @@ def test_the_committed_plan_names_fresh_seeds_for_every_section_and_protocol():
             assert pr.MIN_SEEDS <= len(seeds) <= power.MAX_SEEDS
             entry = plan["sections"][section][protocol]
             config = pr.config_of(section, protocol)
-            assert entry["config key"] == (config.job_key() if section == "MNIST" else config.key())
+            assert entry["config key"] == config.key()
             assert entry["equivalence margin"] == config.equivalence_margin
 
 

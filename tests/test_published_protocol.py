@@ -254,10 +254,10 @@ def test_mnist_published_fields_train_as_the_authors_notebook_and_keep_our_key()
 
     from renaissance.paper import mnist
 
-    ours = mnist.MnistConfig.for_scale("full")
-    assert ours.job_key() == "0bc059b94989"  # the committed MNIST results
+    ours = mnist.MnistConfig.at_scale("full")
+    assert ours.key() == "0bc059b94989"  # the committed MNIST results
     published = mnist.as_published(ours)
-    assert published.job_key() != ours.job_key()
+    assert published.key() != ours.key()
     assert isinstance(mnist.make_mlp(activation="sigmoid")[1], nn.Sigmoid)
     data = {"x_train": np.full((40, 28, 28), 200, np.uint8), "y_train": np.repeat(np.arange(10), 4).astype(np.uint8),
             "x_test": np.zeros((10, 28, 28), np.uint8), "y_test": np.arange(10).astype(np.uint8)}

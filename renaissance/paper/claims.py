@@ -288,7 +288,7 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     against naive averaging before and after, and the speed claim ("much faster ... surpassing 95 % /
     90 % after only 2 epochs", and before every other model). Exploratory: the lowest loss, "at least
     4 epochs for the next best", the confusion matrix ("mainly predicts true positives and true
-    negatives"). From ``renaissance.mnist.run_sweep``'s results; ``config``: its ``MnistConfig``
+    negatives"). From ``renaissance.mnist.run_seeds``'s results; ``config``: its ``MnistConfig``
     (the equivalence margin)."""
     e = (config or mn.MnistConfig()).equivalence_margin
     arms = [a for a in mn.ARMS if a in numbers.MNIST_RETRAINED]

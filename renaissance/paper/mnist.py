@@ -4,7 +4,7 @@ Protocol (paper, "Proof of Concept: Image Classification Task"): parent A learns
 rest, parent B 1s vs rest, each on a training set randomly undersampled so that "no"
 has twice as many samples as "yes"; both are fused (OT and naive averaging) and every
 arm is then retrained on 0-or-1 vs rest. ``run_seed`` is one seed of the whole protocol
-and caches its result; ``run_sweep`` runs all seeds of a config. The data and the binary
+and caches its result; ``run_seeds`` runs all seeds of a config. The data and the binary
 tasks are ``renaissance.mnist_data``'s, re-exported here.
 """
 from __future__ import annotations
@@ -153,14 +153,14 @@ class MnistConfig:
     layers' zeros (the notebook sets only the weight matrices)"""
 
     @classmethod
-    def for_scale(cls, scale: str) -> "MnistConfig":
+    def at_scale(cls, scale: str) -> "MnistConfig":
         if scale == "full":
             return cls()
         if scale == "smoke":
             return cls(epochs=3, train_fraction=0.1, seeds=(0, 1))
         raise ValueError(f"unknown scale {scale!r}: expected 'smoke' or 'full'")
 
-    def job_key(self) -> str:
+    def key(self) -> str:
         """Cache key of one seed's job: every field but ``seeds``; the author's-protocol fields only
         when they are not ours (so results made before they existed keep their key)."""
         d = dataclasses.asdict(self)
@@ -205,7 +205,7 @@ def fuse_parents(config: MnistConfig, parents: list[nn.Sequential], method: str)
 
 
 def seed_dir(config: MnistConfig, seed: int, scale: str) -> Path:
-    return cache.results_dir() / "mnist" / scale / config.job_key() / f"seed{seed}"
+    return cache.results_dir() / "mnist" / scale / config.key() / f"seed{seed}"
 
 
 def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.ndarray] | None = None,
@@ -259,7 +259,7 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
     return result
 
 
-def run_sweep(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
+def run_seeds(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
     """All seeds of ``config``; finished seeds are read from the cache."""
     mnist = None
     results = []
@@ -293,7 +293,7 @@ def first_epoch_reaching(curves: dict[str, list[float]], train_acc: float, val_a
 # Summaries over seeds (what the notebook shows)
 # ---------------------------------------------------------------------------
 
-def curves_by_arm(results: list[dict[str, Any]], key: str, with_epoch0: bool = False) -> dict[str, np.ndarray]:
+def curves(results: list[dict[str, Any]], key: str, with_epoch0: bool = False) -> dict[str, np.ndarray]:
     """``{arm: (n_seeds, epochs)}`` array of one curve (``train_acc``, ``val_acc``, ...).
 
     ``with_epoch0`` prepends the value before any retraining (``val_acc`` only), giving

@@ -54,7 +54,7 @@ def config_of(section: str, protocol: str, scale: str = "full") -> Any:
     if protocol not in PROTOCOLS.values():
         raise ValueError(f"unknown protocol {protocol!r}: expected one of {list(PROTOCOLS.values())}")
     if section == "MNIST":
-        config = mnist.MnistConfig.for_scale(scale)
+        config = mnist.MnistConfig.at_scale(scale)
         return mnist.as_published(config) if protocol == "published" else config
     if section not in configs.SECTION_TITLES:
         raise ValueError(f"unknown section {section!r}: expected one of {list(SECTIONS)}")
@@ -70,12 +70,12 @@ def load(section: str, config: Any, scale: str = "full") -> Any:
     """The finished results of ``config``'s seeds, read from the cache; nothing is trained."""
     if section == "MNIST":
         done = tuple(s for s in config.seeds if (mnist.seed_dir(config, s, scale) / "result.json").exists())
-        return mnist.run_sweep(dataclasses.replace(config, seeds=done), scale) if done else []
+        return mnist.run_seeds(dataclasses.replace(config, seeds=done), scale) if done else []
     return sweep.load_results(config, scale)
 
 
 def _key(section: str, config: Any) -> str:
-    return config.job_key() if section == "MNIST" else config.key()
+    return config.key()
 
 
 def _need(row: Mapping[str, Any]) -> tuple[str, int | None] | None:
