@@ -80,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "the units before envs._lockstep; none: skip them)")
 
     sub.add_parser("runs", help="list every sweep folder on disk: the paper's results and your own runs")
-    cs = sub.add_parser("costs", help="the paper's compute from the sweeps' recorded unit times (renaissance.costs)")
+    cs = sub.add_parser("costs", help="the paper's compute from the sweeps' recorded unit times (renaissance.paper.costs)")
     cs.add_argument("--bench", nargs="*", default=[], metavar="JSON",
                     help="bench reports (bench --json) of one run: a task whose envs step ahead together has the "
                          "speedup of its population_k25 row over population_k25_separate (others 1); its rates are "

@@ -2,7 +2,7 @@
 to (the fused agent ends highest, OT against naive averaging, the compute claim: ``for_task``),
 a section's primary family (``decide_family``), design-stage power (``power_table``), and tables.
 
-``renaissance.claims`` builds the paper's own claims from these (and re-exports the tables);
+``renaissance.paper.claims`` builds the paper's own claims from these (and re-exports the tables);
 every claim is scored by the one rule of ``renaissance.verdicts``.
 """
 from __future__ import annotations
@@ -331,7 +331,7 @@ def _seeds_text(n: int | None, capped: int, identical: bool = False) -> str:
 
 
 def side_by_side(ours: Sequence[Claim], published: Sequence[Claim]) -> list[dict[str, Any]]:
-    """The same claims scored on two sweeps (our protocol, the paper's own: ``tasks.as_published``):
+    """The same claims scored on two sweeps (our protocol, the paper's own: ``renaissance.paper.configs.as_published``):
     per claim, both statistics and verdicts, and whether the verdict changes."""
     by_claim = {c.claim: c for c in published}
     out = []

@@ -210,7 +210,7 @@ def probability_of_improvement(scores: dict[str, dict[str, np.ndarray]], x: str,
 
 def profile_distances(motion: dict[str, dict[str, float]]) -> dict[str, float]:
     """The distances (Euclidean, between joint-motion profiles ``{job: {joint: std}}``, see
-    ``renaissance.kinematics``) the kinematics claims compare, in one seed: each retrained original to its parent and the new agent to that parent; the fused
+    ``renaissance.paper.kinematics``) the kinematics claims compare, in one seed: each retrained original to its parent and the new agent to that parent; the fused
     agent to the new agent and to each retrained original."""
     v = {k: np.array(list(p.values())) for k, p in motion.items()}
 

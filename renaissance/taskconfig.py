@@ -104,11 +104,11 @@ class TaskConfig:
     a seed's parents and a seed's arms each trained in lockstep (the same PPO, not bitwise)"""
     extra_arms: tuple[str, ...] = ()
     """arms beyond the paper's five, run beside them from the same parents: ``"one-shot: <variant>"``
-    starts from a ``ONE_SHOT_VARIANTS`` fusion (beyond the paper; see renaissance.oneshot)"""
+    starts from a ``ONE_SHOT_VARIANTS`` fusion (beyond the paper; see renaissance.paper.oneshot)"""
 
     # How the paper's author ran it (julia-lina-tan/rl-policy-fusion, rl_policy_fusion_new.ipynb,
     # whose printed numbers are the paper's Reacher column of Table V). The defaults are ours and
-    # stay out of the cache key; ``tasks.as_published`` sets every field to the notebook's value.
+    # stay out of the cache key; ``renaissance.paper.configs.as_published`` sets every field to the notebook's value.
     init: str = "independent"
     """"independent": each parent and the arms start from their own seeds (ours); "shared": every
     network of a seed starts from one initialisation and one PPO seed (the notebook creates both
