@@ -2,7 +2,7 @@
 
 A ``Section`` holds the section's one name (its task, results folder and command-line argument),
 its title in the paper's tables, its notebook, its config under either protocol, the paper's
-numbers for it, its threshold (the config's) and its claims. Notebooks, the cross-task notebook
+numbers for it, its threshold (the config's), its claims and the module of its own cells. Notebooks, the cross-task notebook
 and the pre-registration read a section from here and nowhere else, so there is one spelling and
 one threshold, and no code asks for a section by name to treat it specially.
 
@@ -15,12 +15,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
+from types import ModuleType
 
 from renaissance.claim import Claim
 from renaissance.protocol import TaskConfig
 from renaissance.summaries import Results
 
-from . import claims, configs, kinematics, numbers, published
+from . import claims, configs, fetchreach, halfcheetah, kinematics, numbers, published, reacher
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,8 @@ class Section:
     """the paper's claims of the section, scored by the verdict rule (``renaissance.paper.claims``)"""
     model_claims: Callable[[TaskConfig, str, Results], list[Claim]] | None = None
     """claims read from the trained models rather than the results (HalfCheetah's kinematics), or None"""
+    cells: ModuleType | None = None
+    """the module of the section's own notebook cells (``renaissance.paper.reacher``, ...), or None"""
 
     def config(self, scale: str = "full", protocol: str = "ours", only: Collection[str] | None = None) -> TaskConfig:
         """The section's config at ``scale`` under ``protocol`` ("ours" or "published", ``configs.task_config``)."""
@@ -81,10 +84,10 @@ def _halfcheetah_kinematics(config: TaskConfig, scale: str, results: Results) ->
 
 
 SECTIONS: dict[str, Section] = {s.key: s for s in (
-    Section("reacher", "Reacher", "02_reacher", claims.reacher),
+    Section("reacher", "Reacher", "02_reacher", claims.reacher, cells=reacher),
     Section("walker2d", "Walker2d", "03_walker2d", claims.walker2d),
-    Section("halfcheetah", "HalfCheetah", "04_halfcheetah", claims.halfcheetah, _halfcheetah_kinematics),
-    Section("fetchreach", "FetchReach", "05_fetchreach", claims.fetchreach),
+    Section("halfcheetah", "HalfCheetah", "04_halfcheetah", claims.halfcheetah, _halfcheetah_kinematics, halfcheetah),
+    Section("fetchreach", "FetchReach", "05_fetchreach", claims.fetchreach, cells=fetchreach),
 )}
 assert {s.title: s.key for s in SECTIONS.values()} == configs.SECTION_TITLES
 
