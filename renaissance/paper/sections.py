@@ -21,7 +21,7 @@ from renaissance.claim import Claim
 from renaissance.protocol import TaskConfig
 from renaissance.summaries import Results
 
-from . import claims, configs, fetchreach, halfcheetah, kinematics, numbers, published, reacher
+from . import claims, configs, fetchreach, halfcheetah, numbers, published, reacher
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ class Section:
 
 
 def _halfcheetah_kinematics(config: TaskConfig, scale: str, results: Results) -> list[Claim]:
-    return claims.halfcheetah_kinematics({s: kinematics.seed_motion(config, scale, s) for s in results})
+    return claims.halfcheetah_kinematics(halfcheetah.motion(config, scale, results))
 
 
 SECTIONS: dict[str, Section] = {s.key: s for s in (
