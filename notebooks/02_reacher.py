@@ -152,8 +152,7 @@ reacher.evidence(nb.config, results, SCALE)
 
 # %% [markdown]
 # The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
-# "Verdicts"): per claim our statistic with its 95 % interval, the per-seed values, the seeds, and for an undecided
-# claim the seeds that would decide it at the observed effect.
+# "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
 # The cross-task notebook shows the same rows.
 
 # %%
@@ -168,6 +167,9 @@ nb.reading()
 # %% [markdown]
 # ## The confirmatory run
 # The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+# Once a protocol's planned seeds are all scored, a second table sets each primary test's fresh effect
+# beside what the plan expected of it: the effect it was powered for, the pilot's spread it assumed, the
+# fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
 
 # %%
 nb.confirmatory()

@@ -61,7 +61,8 @@ pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" f
 # %%
 pilot = preregistration.pilot(SCALE)
 plan = preregistration.read()
-screen = answer.one_screen(pilot, plan, preregistration.confirmatory_all(plan, SCALE))
+confirmed = preregistration.confirmatory_all(plan, SCALE)
+screen = answer.one_screen(pilot, plan, confirmed)
 display(Markdown(claims.legend()))
 FullTable(screen)
 
@@ -70,6 +71,14 @@ FullTable(screen)
 
 # %%
 Markdown(answer.reading(screen))
+
+# %% [markdown]
+# What the confirmatory run has decided so far, counted from its scored sweeps (`answer.confirmatory_reading`;
+# each section notebook's "The confirmatory run" sets every primary test beside what the plan expected of it).
+# An undecided claim's confirmatory cell above gives the power the plan recorded for its weakest test.
+
+# %%
+Markdown(answer.confirmatory_reading(confirmed, plan))
 
 # %% [markdown]
 # ## What the Walker2d agents do

@@ -70,3 +70,53 @@ def test_a_registered_plan_is_not_overwritten(tmp_path):
     (tmp_path / "amendment-2026-12-20.json").write_text('{"why": "a test"}')
     assert pr.read(path)["amendments"] == [{"why": "a test"}] and pr.read(path)["registered"] == "2026-12-18"
     assert np.isclose(pr.read()["alpha"], 0.05)
+
+
+def test_the_plan_is_set_beside_the_fresh_seeds_test_by_test():
+    """Each primary test of the confirmatory seeds sits beside the plan's record of it: the spread
+    the plan assumed (the pilot's), the fresh spread, and the power at that spread for the planned effect."""
+    plan = pr.derive({("Walker2d", "ours"): claims.walker2d(fake(range(5)))}, registered="2026-12-18")
+    entry = plan["sections"]["Walker2d"]["ours"]
+    fresh = fake(entry["seeds"])
+    frame = pr.beside_the_plan(entry, claims.walker2d(fresh))
+    assert list(frame["planned power"].fillna(-1)) == [t.get("power at the plan's seeds", -1) for t in entry["power"]]
+    assert list(frame["sd, pilot"].fillna(-1)) == [-1 if t["sd"] is None else t["sd"] for t in entry["power"]]
+    row = frame[frame["planned test"] == "fused - new"].iloc[0]
+    differences = [fresh[s]["fused"]["eval_after"][0] - fresh[s]["new"]["eval_after"][0] for s in entry["seeds"]]
+    assert row["sd, fresh"] == pytest.approx(np.std(differences, ddof=1), abs=1e-4)
+    assert row["fresh"].startswith(f"fused - new: {np.mean(differences):+.2f} [")
+    text = pr.against_plan_reading(frame)
+    assert f"All {len(entry['seeds'])} planned seeds are scored" in text and "(1) **" in text
+    with pytest.raises(ValueError, match="claim 1 has 4 tests, the plan 1"):
+        pr.beside_the_plan({**entry, "power": [t for t in entry["power"] if t["claim"] != 1][:0]
+                            + [next(t for t in entry["power"] if t["claim"] == 1)]}, claims.walker2d(fresh))
+    assert pr.against_plan_reading(pr.beside_the_plan(entry, [])) == ""
+
+
+def test_a_sweep_is_set_beside_the_plan_only_once_every_planned_seed_is_scored():
+    """Reacher as published has all 16 of its planned seeds committed; one planned seed more that
+    no run has made keeps the whole table back."""
+    plan = pr.read()
+    frame = pr.against_plan("Reacher", "published", plan)
+    assert set(frame["seeds"]) == {16} and len(frame) == len(plan["sections"]["Reacher"]["published"]["power"])
+    entry = plan["sections"]["Reacher"]["published"]
+    longer = {**plan, "sections": {"Reacher": {"published": {**entry, "seeds": [*entry["seeds"], 1000]}}}}
+    assert pr.against_plan("Reacher", "published", longer).empty
+
+
+def test_the_confirmatory_reading_counts_only_sweeps_whose_planned_seeds_are_all_scored():
+    from renaissance.paper import answer
+
+    plan = pr.derive({("Walker2d", "ours"): claims.walker2d(fake(range(5))),
+                      ("Walker2d", "published"): claims.walker2d(fake(range(5)))}, registered="2026-12-18")
+    seeds = plan["sections"]["Walker2d"]["ours"]["seeds"]
+    done = claims.walker2d(fake(seeds))
+    partial = claims.walker2d(fake(seeds[:3]))
+    text = answer.confirmatory_reading({("Walker2d", "ours"): done, ("Walker2d", "published"): partial}, plan)
+    primary = [c for c in done if c.primary]
+    assert "1 of 2 sweeps" in text and "Walker2d ours." in text and "as published" not in text
+    assert f"Of their {len(primary)} primary claims" in text
+    for c in primary:
+        assert c.verdict in text
+    none = answer.confirmatory_reading({("Walker2d", "published"): partial}, plan)
+    assert none.startswith("- No section has all of its planned confirmatory seeds")

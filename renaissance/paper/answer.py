@@ -17,6 +17,7 @@ import pandas as pd
 from IPython.display import Markdown
 
 from renaissance import behaviour, verdicts
+from renaissance.report import FullTable
 from renaissance.claim import PRIMARY, Claim
 from renaissance.protocol import arms_of
 from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED,
@@ -140,10 +141,69 @@ def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[
                 "paper's margin, as published": margins(p) if p else "—",
                 "why": why(section, o, p, plan),
                 "confirmatory (seeds)": " / ".join(
-                    f"{conf[q][number].verdict} ({conf[q][number].seeds})" if number in conf[q] else
+                    _confirmed(conf[q][number], planned[q], plan, section, q) if number in conf[q] else
                     f"pending ({planned[q]} planned)" if planned[q] else "—" for q in ("ours", "published")),
             })
     return pd.DataFrame(rows)
+
+
+def planned_power(plan: Mapping[str, Any] | None, section: str, protocol: str, number: int) -> float | None:
+    """The plan's recorded power of claim ``number``'s weakest powered test (None: no powered test)."""
+    entry = (plan or {}).get("sections", {}).get(section, {}).get(protocol, {})
+    powers = [t["power at the plan's seeds"] for t in entry.get("power", ())
+              if t["claim"] == number and "power at the plan's seeds" in t]
+    return min(powers) if powers else None
+
+
+def _confirmed(c: Claim, planned: int, plan: Mapping[str, Any] | None, section: str, protocol: str) -> str:
+    """A confirmatory cell: the verdict and its seeds; an undecided one with the power the plan had."""
+    low = planned_power(plan, section, protocol, c.primary)
+    if c.verdict in (INCONCLUSIVE, "partly") and low is not None and c.seeds == planned:
+        return f"{c.verdict} ({c.seeds}; weakest planned power {low:.2f})"
+    return f"{c.verdict} ({c.seeds})" if c.seeds == planned else f"{c.verdict} so far ({c.seeds} of {planned})"
+
+
+def confirmatory_reading(confirmatory: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[str, Any]) -> str:
+    """What the confirmatory run has decided so far, in sentences (Markdown): over the sweeps whose
+    planned seeds are all scored, the primary claims per verdict, and each undecided one with the
+    power the plan gave its weakest test. Every count is counted here."""
+    names = {"ours": "ours", "published": "as published"}
+    done, pending = [], []
+    for (section, protocol), scored in confirmatory.items():
+        planned = len(plan["sections"][section][protocol]["seeds"])
+        primary = [c for c in scored if c.primary]
+        (done if primary and all(c.seeds == planned for c in primary) else pending).append((section, protocol, primary))
+    claims_done = [(s, p, c) for s, p, cs in done for c in cs]
+    if not claims_done:
+        return "- No section has all of its planned confirmatory seeds yet."
+    tally = {}
+    for _, _, c in claims_done:
+        tally[c.verdict] = tally.get(c.verdict, 0) + 1
+    lines = [f"- {len(done)} of {len(done) + len(pending)} sweeps (a section under one protocol) have all their planned "
+             f"seeds: " + ", ".join(f"{s} {names[p]}" for s, p, _ in done) + ".",
+             f"- Of their {len(claims_done)} primary claims: " + "; ".join(f"{v} {n}" for v, n in tally.items()) + "."]
+    undecided = [(s, p, c) for s, p, c in claims_done if c.verdict in (INCONCLUSIVE, "partly")]
+    if undecided:
+        parts = []
+        for s, p, c in undecided:
+            low = planned_power(plan, s, p, c.primary)
+            parts.append(f"{s} {names[p]} ({c.primary}) at {c.seeds} seeds"
+                         + ("" if low is None else f", weakest planned power {low:.2f}"))
+        lines.append(f"- Undecided at the planned seeds ({len(undecided)}): " + "; ".join(parts) + ".")
+    return "\n".join(lines)
+
+
+def confirmatory_cells(section: str, scale: str = "full") -> list[Any]:
+    """A section's "The confirmatory run" cells, things to ``display``: the verdicts beside the
+    pilot's (``beside_pilot``), then for each protocol whose planned seeds are all scored the plan
+    against the fresh seeds (``preregistration.against_plan``) and its reading."""
+    out: list[Any] = [FullTable(beside_pilot(section, scale))]
+    for protocol, label in (("ours", "ours"), ("published", "as published")):
+        frame = preregistration.against_plan(section, protocol, scale=scale)
+        if not frame.empty:
+            out += [Markdown(f"**The plan against the fresh seeds, {label}**"), FullTable(frame),
+                    Markdown(preregistration.against_plan_reading(frame))]
+    return out
 
 
 def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
@@ -192,4 +252,4 @@ def reading(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]
+__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "confirmatory_cells", "confirmatory_reading", "planned_power", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]

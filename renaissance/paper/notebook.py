@@ -120,9 +120,11 @@ class SectionNotebook:
     def reading(self) -> Markdown:
         return Markdown(claims.reading(self.scored()))
 
-    def confirmatory(self) -> Any:
-        """The pre-registered confirmatory verdicts beside the pilot's."""
-        return report.FullTable(answer.beside_pilot(self.section.title, self.scale))
+    def confirmatory(self) -> None:
+        """The pre-registered confirmatory verdicts beside the pilot's, and where a protocol's planned
+        seeds are all scored, the plan against them (``answer.confirmatory_cells``)."""
+        for cell in answer.confirmatory_cells(self.section.title, self.scale):
+            display(cell)
 
     # --- the paper's own protocol -----------------------------------------------------------------
     def published(self) -> tuple[Any, Any]:

@@ -240,6 +240,97 @@ def confirmatory_all(plan: Mapping[str, Any] | None = None, scale: str = "full")
             if p in plan["sections"].get(s, {})}
 
 
+def _tests(c: Claim) -> list[Any]:
+    return [t for p in c.parts for t in p.tests]
+
+
+def against_plan(section: str, protocol: str, plan: Mapping[str, Any] | None = None,
+                 scale: str = "full") -> pd.DataFrame:
+    """What the plan expected of each primary test beside what its fresh seeds gave, once every
+    planned seed is finished (empty before): per test the claim's verdict, the fresh effect with its
+    interval (a share: its count), the effect the plan powered it for, the pilot's spread the plan
+    assumed and the fresh seeds' spread, the power the plan recorded, and that power recomputed at
+    the fresh spread (same seeds, same planned effect: never the observed effect, so it says
+    whether the plan's spread was right, not whether more seeds would flip the verdict)."""
+    plan = plan if plan is not None else read()
+    confirmed, missing = confirmatory(section, protocol, plan, scale)
+    if missing or not confirmed:
+        return pd.DataFrame()
+    return beside_the_plan(plan["sections"][section][protocol], confirmed)
+
+
+def beside_the_plan(entry: Mapping[str, Any], confirmed: Sequence[Claim]) -> pd.DataFrame:
+    """``against_plan``'s table from a plan ``entry`` (one section and protocol) and the claims
+    scored on its seeds. A claim whose tests do not match the plan's one for one raises."""
+    by_number = {c.primary: c for c in confirmed if c.primary}
+    rows = []
+    for number in sorted(by_number):
+        c = by_number[number]
+        planned = [t for t in entry["power"] if t["claim"] == number]
+        tests = _tests(c)
+        if len(planned) != len(tests):
+            raise ValueError(f"{c.section}: claim {number} has {len(tests)} tests, the plan {len(planned)}")
+        labels = c.labels or ("",) * len(c.parts)
+        for plan_test, t in zip(planned, tests):
+            digits, label = next((p.digits, lb) for p, lb in zip(c.parts, labels) if t in p.tests)
+            name = f"share: {label}" if isinstance(t, verdicts.ShareTest) and label else plan_test["test"]
+            row = {"claim": number, "verdict": c.verdict, "seeds": c.seeds, "planned test": name,
+                   "planned at": plan_test["at"] + ("" if plan_test["at"] not in ("the paper's margin", "the practical margin")
+                                                    else f" {_planned_effect(plan_test):+g}"),
+                   "planned power": plan_test.get("power at the plan's seeds", np.nan)}
+            if isinstance(t, verdicts.ShareTest):
+                row |= {"fresh": f"{label + ': ' if label else ''}{t.k} of {t.n} seeds", "sd, pilot": np.nan,
+                        "sd, fresh": np.nan, "power at the fresh spread": np.nan}
+            elif t.identical:
+                row |= {"fresh": f"{t.a} - {t.b}: 0 in every seed (identical)", "sd, pilot": plan_test["sd"],
+                        "sd, fresh": 0.0, "power at the fresh spread": np.nan}
+            else:
+                lo, hi = t.interval
+                sd = float(np.std(t.differences, ddof=1))
+                row |= {"fresh": f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]",
+                        "sd, pilot": plan_test["sd"], "sd, fresh": round(sd, 4),
+                        "power at the fresh spread": np.nan if plan_test["at"] == "not testable" else round(
+                            power.paired_t_power(len(t.differences), sd, _planned_effect(plan_test),
+                                                 entry["first-step level"]), 3)}
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _planned_effect(test: Mapping[str, Any]) -> float:
+    return test["paper's margin"] if test["at"] == "the paper's margin" else test["practical margin"]
+
+
+def against_plan_reading(frame: pd.DataFrame) -> str:
+    """An ``against_plan`` table in sentences (Markdown), per primary claim: its verdict, and per
+    test the fresh effect, the power the plan recorded for it, the spread it assumed and the one the
+    fresh seeds show. Every number is read from the table; empty for an empty table."""
+    if frame.empty:
+        return ""
+    lines = []
+    decided = frame.drop_duplicates("claim")
+    undecided = decided[decided["verdict"].isin([verdicts.INCONCLUSIVE, "partly"])]
+    tally = ", ".join(f"{v} {n}" for v, n in decided["verdict"].value_counts(sort=False).items())
+    lines.append(f"- All {int(decided['seeds'].iloc[0])} planned seeds are scored. Of the {len(decided)} primary "
+                 f"claims ({tally}), {len(undecided)} stay undecided (inconclusive or partly).")
+    for number, rows in frame.groupby("claim", sort=True):
+        verdict = rows["verdict"].iloc[0]
+        bits = []
+        for r in rows.to_dict("records"):
+            if r["planned at"] == "not testable":
+                bits.append(f"{r['fresh']} (planned as not testable)")
+                continue
+            text = f"{r['fresh']}, planned at power {r['planned power']:.2f} for {r['planned at']}"
+            if r["power at the fresh spread"] == r["power at the fresh spread"]:  # a comparison: the spread it assumed
+                text += (f" with the pilot's spread {r['sd, pilot']:.3g}; the fresh seeds spread {r['sd, fresh']:.3g}"
+                         f" (power {r['power at the fresh spread']:.2f} at that spread)")
+            bits.append(text)
+        lines.append(f"- ({number}) **{verdict}**: " + "; ".join(bits) + ".")
+    if len(undecided):
+        lines.append("- An undecided claim stays undecided: seeds added after its effect has been read would "
+                     "make its level meaningless, so the plan gets no amendment for it.")
+    return "\n".join(lines)
+
+
 def seeds_table(plan: Mapping[str, Any]) -> pd.DataFrame:
     """The plan's confirmatory seeds per section and protocol, and why that many."""
     return pd.DataFrame([{"section": s, "protocol": p, "seeds": f"{e['seeds'][0]}-{e['seeds'][-1]} ({len(e['seeds'])})",
@@ -247,5 +338,5 @@ def seeds_table(plan: Mapping[str, Any]) -> pd.DataFrame:
                          for s, entries in plan["sections"].items() for p, e in entries.items()])
 
 
-__all__ = ["confirmatory_all", "pilot", "seeds_table", "FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
+__all__ = ["against_plan", "against_plan_reading", "beside_the_plan", "confirmatory_all", "pilot", "seeds_table", "FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
            "confirmatory", "derive", "load", "planned_results", "planned_seeds", "read", "score", "write"]
