@@ -232,6 +232,7 @@ def runs_command(args: argparse.Namespace) -> int:
 def costs_command(args: argparse.Namespace) -> int:
     import json
 
+    from . import cache
     from .paper import configs, costs
 
     speedups, rates = {}, {}
@@ -248,6 +249,9 @@ def costs_command(args: argparse.Namespace) -> int:
     every_task = set(configs.SECTION_TITLES.values()) <= set(rates)  # a bench rate for each section, or none used
     table = costs.estimate(speedups, rates if every_task else None, workers=args.workers)
     print(table.round(2).to_string(index=False))
+    if (costs.RUN_LOGS / "log").exists():
+        print(f"\nthe confirmatory run's sweeps, from its logs ({cache.shown_path(costs.RUN_LOGS)}):")
+        print(costs.wall_times().to_string(index=False))
     return 0
 
 

@@ -32,3 +32,28 @@ def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(res
             cache.atomic_write_json(path, {"steps": 1000, "population_steps_per_second": 500.0})
     assert costs.seed_cpu_seconds(CONFIG, (0, 1)) == {0: 2.0 * len(names)}
     assert costs.steps_per_seed(CONFIG) == 2 * 1000 + 5 * 2000
+
+
+def test_the_confirmatory_wall_times_come_from_the_run_logs(tmp_path):
+    """A sweep's segments: one that ended, one cut by a session's end (it ends at the last load
+    sample before the next start), and a sweep that found everything cached (left out)."""
+    from renaissance.paper import costs
+
+    (tmp_path / "log").write_text(
+        "=== 2026-12-18T10:00:00Z start reacher published\n"
+        "=== 2026-12-18T10:00:05Z end reacher published rc=0\n"
+        "=== 2026-12-18T10:00:05Z start walker2d published\n"
+        "=== 2026-12-18T13:00:00Z start reacher published\n"
+        "=== 2026-12-18T13:00:01Z end reacher published rc=0\n"
+        "=== 2026-12-18T13:00:01Z start walker2d published\n"
+        "=== 2026-12-18T14:30:01Z end walker2d published rc=0\n")
+    (tmp_path / "load").write_text(
+        "2026-12-18T10:05:05Z 2.00 2.50 2.00 3/100 1\n"
+        "2026-12-18T12:00:05Z 3.00 3.50 3.00 3/100 1\n"  # the last sample of the cut segment
+        "2026-12-18T13:30:01Z 1.00 1.50 1.00 3/100 1\n")
+    frame = costs.wall_times(tmp_path)
+    assert list(frame["section"]) == ["walker2d"]
+    row = frame.iloc[0]
+    assert row["segments"] == 2 and bool(row["finished"]) and row["untimed segments"] == 0
+    assert row["wall h"] == round((12.0 - (10 + 5 / 3600)) + 1.5, 2)
+    assert row["load, mean"] == 2.5 and row["load, max"] == 3.5

@@ -14,7 +14,9 @@ current path over the path the records ran on), for an estimate on today's code.
 """
 from __future__ import annotations
 
+import datetime
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -83,4 +85,54 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
     return pd.DataFrame(rows)
 
 
-__all__ = ["estimate", "job_cpu_seconds", "seed_cpu_seconds", "steps_per_seed"]
+RUN_LOGS = cache.REPO_ROOT / "data" / "preregistration" / "run"
+"""tools/confirm_all.sh's committed logs: ``log`` (each sweep's start and end) and ``load``"""
+
+
+def _stamp(text: str) -> datetime.datetime:
+    return datetime.datetime.strptime(text, "%Y-%m-%dT%H:%M:%SZ")
+
+
+def wall_times(logs: Path = RUN_LOGS) -> pd.DataFrame:
+    """Per confirmatory sweep (section and protocol, in the order they ran): its segments (a session
+    that ended mid-sweep leaves a start with no end; that segment ends at the last load sample before
+    the next start, the sampler dying with the session), the wall hours of its segments, and the
+    machine's 5-minute load average over them (mean and max of the samples inside). Sweeps that found
+    everything cached (under a minute) are left out."""
+    events = []
+    for line in (Path(logs) / "log").read_text().splitlines():
+        parts = line.split()
+        if len(parts) >= 5 and parts[0] == "===":
+            events.append((_stamp(parts[1]), parts[2], parts[3], parts[4]))
+    load_path = Path(logs) / "load"
+    loads = [(_stamp(p[0]), float(p[2])) for p in (line.split() for line in
+             (load_path.read_text().splitlines() if load_path.exists() else ())) if len(p) >= 3]
+    spans: dict[tuple[str, str], list[tuple[datetime.datetime, datetime.datetime | None]]] = {}
+    for i, (when, kind, section, proto) in enumerate(events):
+        if kind != "start":
+            continue
+        later = events[i + 1] if i + 1 < len(events) else None
+        ended = bool(later and later[1] == "end" and later[2:] == (section, proto))
+        if ended:
+            end = later[0]
+        else:  # interrupted: the last load sample before the next start, if any
+            limit = later[0] if later else datetime.datetime.max
+            inside = [t for t, _ in loads if when <= t < limit]
+            end = max(inside) if inside else None
+        spans.setdefault((section, proto), []).append((when, end, ended))
+    rows = []
+    for (section, proto), segs in spans.items():
+        timed = [(a, b) for a, b, _ in segs if b is not None]
+        hours = sum((b - a).total_seconds() for a, b in timed) / 3600
+        if hours < 1 / 60 and len(timed) == len(segs):
+            continue
+        samples = [x for t, x in loads if any(a <= t <= b for a, b in timed)]
+        rows.append({"section": section, "protocol": proto, "segments": len(segs), "finished": segs[-1][2],
+                     "first start": segs[0][0].strftime("%Y-%m-%d %H:%M"), "wall h": round(hours, 2),
+                     "untimed segments": len(segs) - len(timed),
+                     "load, mean": round(sum(samples) / len(samples), 2) if samples else float("nan"),
+                     "load, max": max(samples) if samples else float("nan")})
+    return pd.DataFrame(rows)
+
+
+__all__ = ["RUN_LOGS", "estimate", "job_cpu_seconds", "seed_cpu_seconds", "steps_per_seed", "wall_times"]
