@@ -5,7 +5,7 @@ import dataclasses
 
 import pytest
 
-from renaissance import cache, protocol, sweep, tasks
+from renaissance import cache, protocol, sweep
 from renaissance.paper import configs
 from renaissance.paper import costs
 
@@ -32,6 +32,8 @@ def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(res
             cache.atomic_write_json(path, {"steps": 1000, "population_steps_per_second": 500.0})
     assert costs.seed_cpu_seconds(CONFIG, (0, 1)) == {0: 2.0 * len(names)}
     assert costs.steps_per_seed(CONFIG) == 2 * 1000 + 5 * 2000
+    # seed 0 is done, seed 1 misses one arm's 2000 of its 12000 steps, seed 2 has not started
+    assert costs.seeds_left(CONFIG, (0, 1, 2)) == pytest.approx(2000 / 12000 + 1)
 
 
 def test_the_confirmatory_wall_times_come_from_the_run_logs(tmp_path):

@@ -42,6 +42,19 @@ def seed_cpu_seconds(config: configs.TaskConfig, seeds: Sequence[int], scale: st
     return out
 
 
+def seeds_left(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "full") -> float:
+    """How many of ``seeds`` are left to train, counting a seed part-done by the share of its PPO
+    steps whose jobs are finished (a seed with its parents done and its arms not has 2 of 7 jobs'
+    steps behind it)."""
+    steps = {**{n: config.parent_steps for n in protocol.parents_of(config)},
+             **{n: config.retrain_steps for n in protocol.arms_of(config)}}
+    left = 0.0
+    for seed in seeds:
+        finished = sum(k for n, k in steps.items() if (sweep.job_dir(config, scale, seed, n) / "result.json").exists())
+        left += 1 - finished / sum(steps.values())
+    return left
+
+
 def steps_per_seed(config: configs.TaskConfig) -> int:
     """PPO steps of one seed: its parents' and its arms'."""
     return len(config.parent_kwargs) * config.parent_steps + len(protocol.arms_of(config)) * config.retrain_steps
@@ -55,7 +68,8 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
     5 seeds on ``workers`` cores as recorded, and scaled by ``speedups[task]`` (default 1); with
     ``rates[task][trainer]`` (one core's agent-steps per second in a bench run, for the trainer the
     section runs with: ``"sb3"`` or ``"population"``), the same from that rate;
-    and the pre-registered fresh seeds left, in wall hours both ways."""
+    and the pre-registered fresh seeds left (``seeds_left``: a part-done seed by its steps left), in wall
+    hours both ways."""
     plan = preregistration.read() if plan is None else plan
     speedups = speedups or {}
     rows = []
@@ -69,7 +83,7 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
             s = speedups.get(task, 1.0)
             fresh = preregistration.planned_seeds(plan, section, name)
             done = seed_cpu_seconds(config, fresh, scale)
-            left = len(fresh) - len(done)
+            left = seeds_left(config, fresh, scale)
             row = {"section": section, "protocol": label, "CPU h per seed (pilot)": per_seed,
                    "CPU h per seed (fresh)": sum(done.values()) / len(done) / 3600 if done else float("nan"),
                    "5 seeds, wall h (recorded)": 5 * per_seed / workers, "speedup": s,
@@ -77,7 +91,7 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
             if rates is not None:
                 rate = rates[task][config.trainer]  # the trainer the section's config runs with
                 row["5 seeds, wall h (bench rate)"] = 5 * steps_per_seed(config) / rate / workers / 3600
-            row |= {"planned fresh seeds": len(fresh), "finished": len(done),
+            row |= {"planned fresh seeds": len(fresh), "finished": len(done), "seeds left": round(left, 2),
                     "left, wall h (scaled)": left * per_seed / workers / s}
             if rates is not None:
                 row["left, wall h (bench rate)"] = left / 5 * row["5 seeds, wall h (bench rate)"]
@@ -135,4 +149,4 @@ def wall_times(logs: Path = RUN_LOGS) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-__all__ = ["RUN_LOGS", "estimate", "job_cpu_seconds", "seed_cpu_seconds", "steps_per_seed", "wall_times"]
+__all__ = ["RUN_LOGS", "estimate", "job_cpu_seconds", "seed_cpu_seconds", "seeds_left", "steps_per_seed", "wall_times"]
