@@ -85,6 +85,14 @@ def test_the_plan_is_set_beside_the_fresh_seeds_test_by_test():
     differences = [fresh[s]["fused"]["eval_after"][0] - fresh[s]["new"]["eval_after"][0] for s in entry["seeds"]]
     assert row["sd, fresh"] == pytest.approx(np.std(differences, ddof=1), abs=1e-4)
     assert row["fresh"].startswith(f"fused - new: {np.mean(differences):+.2f} [")
+    # the recomputed power is the plan's own formula at the fresh spread (same seeds, effect and level)
+    compared = frame["power at the fresh spread"].notna()
+    assert compared.any()
+    expected = [pr._power_at(len(entry["seeds"]), {**t, "sd": sd}, entry["first-step level"])
+                for t, sd, c in zip(entry["power"], frame["sd, fresh"], compared) if c]
+    assert np.allclose(frame.loc[compared, "power at the fresh spread"], expected, atol=1e-3)
+    shares = frame[frame["planned test"].str.startswith("share")]
+    assert len(set(shares["planned test"])) == len(shares)  # each share named by its own part
     text = pr.against_plan_reading(frame)
     assert f"All {len(entry['seeds'])} planned seeds are scored" in text and "(1) **" in text
     with pytest.raises(ValueError, match="claim 1 has 4 tests, the plan 1"):

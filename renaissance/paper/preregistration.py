@@ -271,8 +271,8 @@ def beside_the_plan(entry: Mapping[str, Any], confirmed: Sequence[Claim]) -> pd.
         if len(planned) != len(tests):
             raise ValueError(f"{c.section}: claim {number} has {len(tests)} tests, the plan {len(planned)}")
         labels = c.labels or ("",) * len(c.parts)
-        for plan_test, t in zip(planned, tests):
-            digits, label = next((p.digits, lb) for p, lb in zip(c.parts, labels) if t in p.tests)
+        placed = [(p.digits, lb) for p, lb in zip(c.parts, labels) for _ in p.tests]  # each test's part, in order
+        for plan_test, t, (digits, label) in zip(planned, tests, placed):
             name = f"share: {label}" if isinstance(t, verdicts.ShareTest) and label else plan_test["test"]
             row = {"claim": number, "verdict": c.verdict, "seeds": c.seeds, "planned test": name,
                    "planned at": plan_test["at"] + ("" if plan_test["at"] not in ("the paper's margin", "the practical margin")
@@ -290,8 +290,7 @@ def beside_the_plan(entry: Mapping[str, Any], confirmed: Sequence[Claim]) -> pd.
                 row |= {"fresh": f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]",
                         "sd, pilot": plan_test["sd"], "sd, fresh": round(sd, 4),
                         "power at the fresh spread": np.nan if plan_test["at"] == "not testable" else round(
-                            power.paired_t_power(len(t.differences), sd, _planned_effect(plan_test),
-                                                 entry["first-step level"]), 3)}
+                            _power_at(len(t.differences), {**plan_test, "sd": sd}, entry["first-step level"]), 3)}
             rows.append(row)
     return pd.DataFrame(rows)
 
