@@ -168,6 +168,15 @@ def per_seed(behaviour: dict[int, dict[str, list[dict[str, Any]]]], key: str = "
     return {n: np.array([np.mean([e[key] for e in s[n]]) for s in behaviour.values()]) for n in names}
 
 
+def same_agents(behaviour: dict[int, dict[str, list[dict[str, Any]]]], a: str, b: str) -> bool:
+    """Whether jobs ``a`` and ``b`` are the same agents in every seed: their recorded evaluation returns
+    are equal episode for episode (the arms share their evaluation episodes, so only identical agents
+    agree to the last bit). A share of episodes can be equal without that."""
+    def returns(episodes: list[dict[str, Any]]) -> list[float]:
+        return [e.get("recorded return", e["return"]) for e in episodes]
+    return bool(behaviour) and all(returns(s[a]) == returns(s[b]) for s in behaviour.values())
+
+
 def reading(behaviour: dict[int, dict[str, list[dict[str, Any]]]], verb: str = "walk") -> str:
     """Per job, in words and counted here: how many of its episodes walk (run), stand and fall, in
     how many seeds at least one walks, and the mean and largest torso travel (Markdown)."""

@@ -20,7 +20,9 @@ them, and the row says that the mean is of a mixture.
   with no correction.
 - *contradicted*: some test shows the reverse order. "Some rival is above" is a union: the reverse
   p-values of all the claim's tests are Holm-corrected together.
-- *not testable*: some comparison is of arms that are identical in every seed (d = 0).
+- *not testable*: some comparison is of arms that are identical in every seed (d = 0 of a continuous
+  outcome, such as a return; for a discrete one, such as a share of episodes, only where the caller
+  says the arms are the same agents, since two different agents can share a count).
 - *equivalent*: some comparison lies within the task's declared practical margin ``e`` (TOST:
   both one-sided tests of ``|d| >= e`` reject; Holm over the claim's comparisons), so the claimed
   order does not hold by any margin that matters.
@@ -100,15 +102,24 @@ class Comparison:
     """the task's declared practical margin ``e``"""
     p_equivalent: float | None = None
     """TOST of ``|d| >= e`` (small: equivalent within ``e``)"""
+    same_agents: bool | None = None
+    """whether the two arms are the same agents in every seed; None: read from ``d = 0`` in every seed,
+    which is right for a continuous outcome and wrong for a discrete one (two agents can both walk in
+    none of their episodes)"""
 
     @property
     def mean(self) -> float:
         return float(np.mean(self.differences))
 
     @property
+    def zero(self) -> bool:
+        """``d = 0`` in every seed"""
+        return len(self.differences) > 0 and all(x == 0 for x in self.differences)
+
+    @property
     def identical(self) -> bool:
         """the arms are identical in every seed"""
-        return len(self.differences) > 0 and all(x == 0 for x in self.differences)
+        return self.zero if self.same_agents is None else self.same_agents
 
     def text(self, digits: int = 2) -> str:
         lo, hi = self.interval
@@ -118,6 +129,8 @@ class Comparison:
                f"t p = {self.p_claimed:.3f} (reverse {self.p_reverse:.3f}), sign-flip p = {self.p_sign_flip[0]:.3f}")
         if self.identical:
             return f"{self.a} - {self.b}: 0 in every seed (identical arms)"
+        if self.zero:
+            return f"{self.a} - {self.b}: 0 in every seed (different agents, the same value: no test can order them here)"
         if self.margin is not None:
             out += f"; paper's margin {self.margin:+.{digits}f}: p = {self.p_margin:.3f}"
         if self.equivalence is not None:
@@ -252,12 +265,15 @@ def family_levels(ps: Sequence[Mapping[str, float]], alpha: float = ALPHA) -> li
 
 
 def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequence[str], larger: bool = True,
-            digits: int = 2, margins: Mapping[str, float] | None = None, equivalence: float | None = None) -> Decision:
+            digits: int = 2, margins: Mapping[str, float] | None = None, equivalence: float | None = None,
+            same_agents: Mapping[str, bool] | None = None) -> Decision:
     """Is arm ``claimed`` above every arm of ``rivals`` (below, with ``larger=False``)?
 
     ``values[arm]``: one value per seed, the same seeds in the same order for every arm (paired).
     ``margins[rival]``: the paper's margin of ``claimed`` over that rival, in the claimed direction
     (tested only where positive). ``equivalence``: the task's practical margin (> 0) for TOST.
+    ``same_agents[rival]``: whether ``claimed`` and that rival are the same agents in every seed, for
+    a discrete outcome (``Comparison.same_agents``); left out, ``d = 0`` in every seed says so.
     """
     if not rivals:
         raise ValueError("compare needs at least one rival")
@@ -277,7 +293,8 @@ def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequenc
         if equivalence is not None:
             tost = max(one_sided_p(d, -equivalence)[0], one_sided_p(d, equivalence)[1])
         tests.append(Comparison(claimed, r, tuple(map(float, d)), p_claimed, p_reverse, sign_flip_p(d), t_interval(d),
-                                m, None if m is None else one_sided_p(d, m)[1], equivalence, tost))
+                                m, None if m is None else one_sided_p(d, m)[1], equivalence, tost,
+                                None if same_agents is None else bool(same_agents[r])))
     per_seed = "; ".join(f"{arm}: " + ", ".join(f"{v:.{digits}f}" for v in values[arm]) for arm in (claimed, *rivals))
     return Decision(tuple(tests), len(a), per_seed, digits, larger)
 

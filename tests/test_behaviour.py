@@ -54,3 +54,20 @@ def test_the_behaviour_columns_beside_a_returns_table_count_episodes():
     assert behaviour.columns(fetch).loc["fused", "success"] == "50% of 2"
     reacher = {0: {"new": [{"return": 1.0, "steps": 150, "steps at target": 12}, {"return": 2.0, "steps": 150, "steps at target": 3}]}}
     assert behaviour.columns(reacher).loc["new", "steps at target (mean)"] == "7.5"
+
+
+def test_the_gait_claim_calls_arms_identical_only_when_their_episodes_are():
+    from renaissance import verdicts
+    from renaissance.paper import claims
+    stand = {"return": 900.0, "steps": 1000, "metres": 0.4, "velocity": 0.02, "fell": False, "gait": "stands"}
+    walk = dict(stand, **{"return": 1600.0, "metres": 17.0, "gait": "walks"})
+    b = {s: {"fused": [dict(stand, **{"return": 900.0 + s})], "new": [dict(stand, **{"return": 950.0 + s})],
+             "naive averaging": [dict(stand, **{"return": 900.0 + s})], "original 1": [walk if s == 2 else stand]}
+         for s in range(5)}
+    assert behaviour.same_agents(b, "fused", "naive averaging") and not behaviour.same_agents(b, "fused", "new")
+    versus = claims.locomotion_behaviour("Walker2d", b)[1]
+    tests = {t.b: t for part in versus.parts for t in part.comparisons}
+    assert tests["naive averaging"].identical and not tests["new"].identical and tests["new"].zero
+    assert versus.verdict == verdicts.NOT_TESTABLE  # naive averaging is the fused agent in every seed
+    del b[3]["naive averaging"], b[0]["naive averaging"], b[1]["naive averaging"], b[2]["naive averaging"], b[4]["naive averaging"]
+    assert claims.locomotion_behaviour("Walker2d", b)[1].verdict == verdicts.INCONCLUSIVE

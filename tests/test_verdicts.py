@@ -55,6 +55,16 @@ def test_identical_arms_are_not_testable():
     assert v.compare({**same, "new": [0.0] * 5}, "fused", ["new", "naive"]).verdict == v.NOT_TESTABLE
 
 
+def test_a_count_equal_in_every_seed_is_not_identical_arms_when_the_caller_says_they_differ():
+    # two different agents that both walk in none of their episodes: d = 0 in every seed, but more
+    # seeds could order them, so the claim is undecided, not "not testable"
+    never = {"fused": [0.0] * 5, "new": [0.0] * 5, "original": [0.0, 0.0, 1.0, 0.0, 0.0]}
+    d = v.compare(never, "fused", ["new", "original"], same_agents={"new": False, "original": False})
+    assert d.verdict == v.INCONCLUSIVE and "identical" not in d.statistic and "different agents" in d.statistic
+    assert v.compare(never, "fused", ["new"], same_agents={"new": True}).verdict == v.NOT_TESTABLE
+    assert v.compare(never, "fused", ["new"]).verdict == v.NOT_TESTABLE  # left out: d = 0 says so
+
+
 def test_tost_within_the_practical_margin_is_equivalent():
     close = {"fused": [5.0, 6.0, 7.0, 8.0, 9.0], "naive": [5.1, 5.9, 7.05, 7.9, 9.1]}
     assert v.compare(close, "fused", ["naive"], equivalence=0.5).verdict == v.EQUIVALENT

@@ -227,7 +227,9 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
              f"{bh.WALKS_METRES:g} m, not falling), in most seeds", f"{verb} forward",
              with_per_seed(verdicts.share(shares["fused"] > 0.5), [f"{x:.0%}" for x in shares["fused"]]), where=where),
         make(section, f"the fused agent {verb} forward in more of its episodes than each rival (share of episodes, "
-             f"paired by seed)", f"{verb} forward", verdicts.compare(shares, "fused", rivals), where=where),
+             f"paired by seed)", f"{verb} forward",
+             verdicts.compare(shares, "fused", rivals,
+                              same_agents={r: bh.same_agents(dict(behaviour), "fused", r) for r in rivals}), where=where),
     ]
 
 
