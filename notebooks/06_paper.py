@@ -85,17 +85,13 @@ Markdown(answer.confirmatory_reading(confirmed, plan))
 # Walker2d's returns rank agents that mostly do not walk: the walker earns +1 a step upright and
 # about 61 per metre travelled (notebook 03, "What the agents do", has the rule, both protocols,
 # and the replays' drift from the recorded returns on this machine). Per arm, counted from the
-# evaluation episodes:
+# evaluation episodes, the pilot's seeds and, once a protocol's planned seeds are all finished,
+# its confirmatory seeds:
 
 # %%
-from renaissance import behaviour
-
-for label, name in (("ours", "ours"), ("as published", "published")):
-    c = sections.section("walker2d").config(SCALE, name)
-    moves = behaviour.of_jobs(c, SCALE, protocol.arms_of(c))
-    if moves:
-        display(Markdown(f"**{label}**\n\n" + behaviour.reading(moves) + "\n\n"
-                         + behaviour.against_a_single_run(moves, paper.RETRAINED["Walker2d"]["fused"][0])))
+walker = sections.section("walker2d")
+answer.behaviour_reading("Walker2d", answer.behaviour_configs("Walker2d", walker.config(SCALE, "ours"),
+                                                              walker.config(SCALE, "published"), SCALE), SCALE)
 
 # %% [markdown]
 # ## Table I: network widths (input, hidden 1, hidden 2, output)

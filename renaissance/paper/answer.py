@@ -9,6 +9,7 @@ count in 06's reading is typed by hand.
 """
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -20,6 +21,7 @@ from renaissance import behaviour, verdicts
 from renaissance.report import FullTable
 from renaissance.claim import PRIMARY, Claim
 from renaissance.protocol import arms_of
+from renaissance.run import Run
 from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED,
                                   Comparison, ShareTest)
 
@@ -64,6 +66,32 @@ def margins(c: Claim) -> str:
     if not found:
         return "— (the paper prints none here)"
     return "; ".join(([f"ruled out: {', '.join(out)}"] if out else []) + ([f"not ruled out: {', '.join(kept)}"] if kept else []))
+
+
+def behaviour_configs(title: str, ours: Any, published: Any, scale: str) -> dict[str, Any]:
+    """The configs whose behaviour a section shows, by label: the pilot's seeds under each protocol,
+    then a protocol's confirmatory seeds once every planned one is finished (their behaviour claims
+    stay exploratory: the plan registers none)."""
+    out = {"ours": ours, "as published": published}
+    plan = preregistration.read()
+    for protocol, label, config in (("ours", "ours", ours), ("published", "as published", published)):
+        seeds = preregistration.planned_seeds(plan, title, protocol)
+        fresh = dataclasses.replace(config, seeds=tuple(seeds))
+        if seeds and all(Run(fresh, scale).done(s) for s in seeds):
+            out[f"{label}, the confirmatory seeds {seeds[0]}-{seeds[-1]}"] = fresh
+    return out
+
+
+def behaviour_reading(title: str, configs: Mapping[str, Any], scale: str, verb: str = "walk") -> Markdown:
+    """Per config (``behaviour_configs``), the counted reading of what the arms do and what the
+    paper's single run means beside it (Markdown): the short form of ``what_the_agents_do``."""
+    parts = []
+    for label, c in configs.items():
+        moves = behaviour.of_jobs(c, scale, arms_of(c))
+        if moves:
+            parts.append(f"**{label}**\n\n" + behaviour.reading(moves, verb) + "\n\n"
+                         + behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb))
+    return Markdown("\n\n".join(parts))
 
 
 def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb: str = "walk") -> list[Any]:

@@ -15,7 +15,6 @@ Each method displays what its cell shows, or returns it as the cell's last value
 """
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -29,7 +28,7 @@ from renaissance.run import Run
 from renaissance.scale import SCALES
 from renaissance.summaries import Results
 
-from . import answer, claims, preregistration, published, sections
+from . import answer, claims, published, sections
 
 
 class SectionNotebook:
@@ -161,13 +160,7 @@ class SectionNotebook:
         """A locomotion section's behaviour under both protocols (``answer.what_the_agents_do``): the
         pilot's seeds, then a protocol's confirmatory seeds once every planned one is finished (the
         behaviour claims stay exploratory there: the plan registers none)."""
-        configs = {"ours": self.config, "as published": self.published_config}
-        plan = preregistration.read()
-        for protocol, label, config in (("ours", "ours", self.config), ("published", "as published", self.published_config)):
-            seeds = preregistration.planned_seeds(plan, self.section.title, protocol)
-            fresh = dataclasses.replace(config, seeds=tuple(seeds))
-            if all(Run(fresh, self.scale).done(s) for s in seeds):
-                configs[f"{label}, the confirmatory seeds {seeds[0]}-{seeds[-1]}"] = fresh
+        configs = answer.behaviour_configs(self.section.title, self.config, self.published_config, self.scale)
         for out in answer.what_the_agents_do(self.section.title, configs, self.scale, behaviour.verb(self.config)):
             display(out)
 
