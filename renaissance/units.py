@@ -47,7 +47,7 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     train alone gets a ballast twin (``execute_unit``). Each result records its unit.
 
     ``max_population``: no unit holds more agents than this; a group is cut into as many units
-    as that takes (at least ``workers``). An interruption loses the units in flight, so a cap
+    as that takes, rounded up to a multiple of ``workers`` so that no unit of a group trains alone. An interruption loses the units in flight, so a cap
     bounds the loss: a locomotion unit of 8 agents is about 40 minutes of one core."""
     if max_population is not None and max_population < MIN_POPULATION:
         raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
@@ -69,7 +69,12 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
         trained = [j for j in arms if task.original_optimizer == "trained" and original_index(j.name) is not None]
         groups += [[j for j in arms if j not in trained], trained]
     def parts(group: list[Job]) -> int:
-        return workers if max_population is None else max(workers, -(-len(group) // max_population))
+        if max_population is None:
+            return workers
+        # a whole number of rounds: 5 capped units on 2 workers would leave one core idle while the
+        # fifth trains alone, where 6 smaller ones finish in 3 rounds of 2 (the same jobs, a sixth less wall time)
+        units = max(workers, -(-len(group) // max_population))
+        return -(-units // workers) * workers
 
     return kept + [u for group in groups for u in split_evenly(group, parts(group), MIN_POPULATION)]
 

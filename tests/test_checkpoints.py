@@ -17,7 +17,7 @@ from renaissance.paper import configs
 from renaissance.checkpoints import Checkpoint
 from renaissance.population import Population
 from renaissance.protocol import start_job
-from renaissance.training import GLOBAL_RNG_LOCK, PPOConfig
+from renaissance.training import GLOBAL_RNG_LOCK, PPOConfig, one_thread
 
 STEPS = 64 * 30
 TINY = dataclasses.replace(configs.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
@@ -48,8 +48,11 @@ def same(a, b):
 
 @pytest.mark.parametrize("task", [TINY, NORMALIZED], ids=["plain", "normalized"])
 def test_a_killed_unit_resumes_bitwise(task, tmp_path):
+    # every side on one thread, as sweep jobs train: torch's thread count picks its kernels, and a
+    # test run before this one may have left the process at another count than a fresh child's
     pop = population(task)
-    episodes, _ = pop.learn(STEPS)
+    with one_thread():
+        episodes, _ = pop.learn(STEPS)
     uninterrupted = final_state(pop, episodes)
 
     path = tmp_path / "unit.pt"
@@ -58,7 +61,9 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
         sys.path.insert(0, {str(os.path.dirname(__file__))!r})
         from test_checkpoints import TINY, NORMALIZED, STEPS, population
         from renaissance.checkpoints import Checkpoint
-        population({'NORMALIZED' if task is NORMALIZED else 'TINY'}).learn(STEPS, checkpoint=Checkpoint({str(path)!r}, every=1))
+        from renaissance.training import one_thread
+        with one_thread():
+            population({'NORMALIZED' if task is NORMALIZED else 'TINY'}).learn(STEPS, checkpoint=Checkpoint({str(path)!r}, every=1))
     """)
     child = subprocess.Popen([sys.executable, "-c", script], env={**os.environ, "RENAISSANCE_PROGRESS": "0"})
     try:
@@ -77,7 +82,8 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
     assert 0 < done < STEPS, done  # killed mid-training, with a checkpoint behind it
 
     resumed = population(task)
-    episodes, _ = resumed.learn(STEPS, checkpoint=Checkpoint(path, every=1))
+    with one_thread():
+        episodes, _ = resumed.learn(STEPS, checkpoint=Checkpoint(path, every=1))
     same(final_state(resumed, episodes), uninterrupted)
 
 

@@ -466,7 +466,9 @@ def test_a_population_cap_bounds_every_unit_and_covers_every_pending_job(results
     free = sweep.sweep_units(task, "test", workers=2)
     assert [len(u) for u in free] == [6, 6, 15, 15]  # the 12 parents, then the 30 arms, over two workers
     capped = sweep.sweep_units(task, "test", workers=2, max_population=4)
-    assert max(len(u) for u in capped) <= 4 and len(capped) == 3 + 8
+    # 12 parents under a cap of 4 need 3 units; 4 of 3 keep both workers busy to the end
+    assert [len(u) for u in capped] == [3, 3, 3, 3] + [4, 4, 4, 4, 4, 4, 3, 3]
+    assert [len(u) for u in sweep.sweep_units(task, "test", workers=3, max_population=4)] == [4] * 3 + [4] * 3 + [3] * 6
     assert sorted(map(str, (j for u in capped for j in u))) == sorted(map(str, (j for u in free for j in u)))
     with pytest.raises(ValueError, match="max_population must be at least 2"):
         sweep.sweep_units(task, "test", max_population=1)
