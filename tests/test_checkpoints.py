@@ -50,8 +50,9 @@ def same(a, b):
 def test_a_killed_unit_resumes_bitwise(task, tmp_path):
     # every side on one thread, as sweep jobs train: torch's thread count picks its kernels, and a
     # test run before this one may have left the process at another count than a fresh child's
-    pop = population(task)
+    # (the networks' orthogonal initialisation, too, runs kernels that depend on the count)
     with one_thread():
+        pop = population(task)
         episodes, _ = pop.learn(STEPS)
     uninterrupted = final_state(pop, episodes)
 
@@ -81,8 +82,8 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
     done = saved["agents"][0]["num_timesteps"]
     assert 0 < done < STEPS, done  # killed mid-training, with a checkpoint behind it
 
-    resumed = population(task)
     with one_thread():
+        resumed = population(task)
         episodes, _ = resumed.learn(STEPS, checkpoint=Checkpoint(path, every=1))
     same(final_state(resumed, episodes), uninterrupted)
 
