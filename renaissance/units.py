@@ -47,8 +47,9 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     train alone gets a ballast twin (``execute_unit``). Each result records its unit.
 
     ``max_population``: no unit holds more agents than this; a group is cut into as many units
-    as that takes, rounded up to a multiple of ``workers`` so that no unit of a group trains alone. An interruption loses the units in flight, so a cap
-    bounds the loss: a locomotion unit of 8 agents is about 40 minutes of one core."""
+    as that takes, rounded up to a multiple of ``workers`` so that no unit of a group trains
+    alone. A cap also bounds what a unit's checkpoint holds and what a kill loses (the updates
+    since its last checkpoint: about a minute of a 13-agent locomotion unit, README)."""
     if max_population is not None and max_population < MIN_POPULATION:
         raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
     pending = [j for j in sweep_jobs(task, scale, parents_only) if not j.done]

@@ -69,5 +69,6 @@ def test_the_gait_claim_calls_arms_identical_only_when_their_episodes_are():
     tests = {t.b: t for part in versus.parts for t in part.comparisons}
     assert tests["naive averaging"].identical and not tests["new"].identical and tests["new"].zero
     assert versus.verdict == verdicts.NOT_TESTABLE  # naive averaging is the fused agent in every seed
-    del b[3]["naive averaging"], b[0]["naive averaging"], b[1]["naive averaging"], b[2]["naive averaging"], b[4]["naive averaging"]
-    assert claims.locomotion_behaviour("Walker2d", b)[1].verdict == verdicts.INCONCLUSIVE
+    without_naive = {s: {arm: e for arm, e in arms.items() if arm != "naive averaging"} for s, arms in b.items()}
+    # fused and new differ in their episodes yet both walk in none: undecided, not untestable
+    assert claims.locomotion_behaviour("Walker2d", without_naive)[1].verdict == verdicts.INCONCLUSIVE

@@ -89,9 +89,14 @@ def behaviour_reading(title: str, configs: Mapping[str, Any], scale: str, verb: 
     for label, c in configs.items():
         moves = behaviour.of_jobs(c, scale, arms_of(c))
         if moves:
-            parts.append(f"**{label}**\n\n" + behaviour.reading(moves, verb) + "\n\n"
-                         + behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb))
+            parts.append(f"**{label}**\n\n" + "\n\n".join(_counted(title, moves, verb)))
     return Markdown("\n\n".join(parts))
+
+
+def _counted(title: str, moves: Any, verb: str) -> tuple[str, str]:
+    """What the arms do, counted, and what the paper's single fused run means beside it."""
+    return (behaviour.reading(moves, verb),
+            behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb))
 
 
 def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb: str = "walk") -> list[Any]:
@@ -105,8 +110,7 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
             out.append(f"{label}: no finished seed")
             continue
         out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
-                Markdown(behaviour.reading(moves, verb)),
-                Markdown(behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb)),
+                *(Markdown(text) for text in _counted(title, moves, verb)),
                 claims.table(claims.locomotion_behaviour(title, moves))]
     return out
 
