@@ -254,9 +254,15 @@ aggregate.round(3)
 
 # %% [markdown]
 # ## Verdicts, counted
+# Every claim of the pilot, as the appendix lists them. Under ours these include the claims read
+# from the models themselves (HalfCheetah's kinematics), which are scored under ours alone.
 
 # %%
-display(claims.counts([c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]).rename_axis(["ours", None]))
+scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
+for s in sections.SECTIONS.values():  # the claims read from the models (HalfCheetah's kinematics; cached)
+    if s.model_claims is not None and results[s.title]:
+        scored += s.model_claims(configs[s.title], SCALE, results[s.title])
+display(claims.counts(scored).rename_axis(["ours", None]))
 claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in cs]).rename_axis(["as published", None])
 
 # %% [markdown]
@@ -289,10 +295,6 @@ claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in c
 # notebooks print the same rows), then every claim under both protocols side by side.
 
 # %%
-scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
-for s in sections.SECTIONS.values():  # the claims read from the models (HalfCheetah's kinematics; cached)
-    if s.model_claims is not None and results[s.title]:
-        scored += s.model_claims(configs[s.title], SCALE, results[s.title])
 display(Markdown(claims.summary(scored)))
 claims.table(scored, section=True)
 
