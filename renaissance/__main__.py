@@ -61,9 +61,10 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("section", choices=["mnist", *sorted(TASKS)], help="a section of the plan")
     co.add_argument("--protocol", choices=["ours", "published"], default="ours")
     co.add_argument("--workers", type=int, default=2, help="worker processes for an RL section (default 2)")
-    co.add_argument("--max-population", type=int, default=8, metavar="K",
-                    help="the largest population unit (default 8: an interruption loses at most a unit in flight "
-                         "per worker, about 40 minutes of a locomotion unit)")
+    co.add_argument("--max-population", type=int, default=16, metavar="K",
+                    help="the largest population unit (default 16, what tools/confirm_all.sh runs: a kill loses "
+                         "only the rollouts since a unit's last checkpoint, so the cap bounds a unit's memory and "
+                         "checkpoint, not the loss; larger units run faster)")
 
     be = sub.add_parser("bench", help="steps/s of the simulator, SB3's PPO and the project's PPO, interleaved")
     be.add_argument("task", choices=sorted(TASKS))
