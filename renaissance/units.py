@@ -12,6 +12,7 @@ import hashlib
 from pathlib import Path
 
 from . import cache
+from .checkpoints import Checkpoint
 from .jobs import Job, Unit, sweep_jobs
 from .protocol import TaskConfig, original_index, parents_of
 
@@ -123,5 +124,22 @@ def checkpointed_units(pending: list[Job]) -> list[Unit]:
     return sorted(units, key=lambda u: pending.index(u[0]))
 
 
-__all__ = ["MIN_POPULATION", "checkpoint_dir", "checkpoint_path", "checkpointed_units", "forget_unit", "record_unit", "split_evenly",
+def checkpointed_steps_left(task: TaskConfig, scale: str) -> dict[str, int]:
+    """Per job of a checkpointed unit (by its name, ``str(job)``), the PPO steps it has left to
+    its target at the unit's last checkpoint: how far a unit in flight had got when it stopped."""
+    left = {}
+    for listing in sorted(checkpoint_dir(task, scale).glob("*.jobs")):
+        checkpoint = Checkpoint(listing.with_suffix(".pt"))
+        if not checkpoint.exists():
+            continue
+        state = checkpoint.load()
+        names = listing.read_text().split("\n")
+        if len(names) != len(state["agents"]):
+            raise ValueError(f"{listing} names {len(names)} jobs, its checkpoint holds {len(state['agents'])} agents")
+        for name, agent in zip(names, state["agents"]):
+            left[name] = max(0, state["target"] - agent["num_timesteps"])
+    return left
+
+
+__all__ = ["MIN_POPULATION", "checkpoint_dir", "checkpoint_path", "checkpointed_steps_left", "checkpointed_units", "forget_unit", "record_unit", "split_evenly",
            "sweep_units"]

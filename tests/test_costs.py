@@ -36,6 +36,23 @@ def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(res
     assert costs.seeds_left(CONFIG, (0, 1, 2)) == pytest.approx(2000 / 12000 + 1)
 
 
+def test_a_unit_in_flight_counts_the_steps_of_its_last_checkpoint(results_root):
+    import torch
+
+    from renaissance import units
+    from renaissance.jobs import Job
+
+    unit = tuple(Job(CONFIG, "full", 2, name) for name in protocol.parents_of(CONFIG))
+    units.record_unit(unit)
+    # the parents of seed 2 had made 600 and 250 of their 1000 steps when the unit stopped
+    torch.save({"target": 1000, "agents": [{"num_timesteps": 600}, {"num_timesteps": 250}]}, units.checkpoint_path(unit))
+    assert units.checkpointed_steps_left(CONFIG, "full") == {str(unit[0]): 400, str(unit[1]): 750}
+    assert costs.seeds_left(CONFIG, (2,)) == pytest.approx(1 - 850 / 12000)
+    units.checkpoint_path(unit).with_suffix(".jobs").write_text(str(unit[0]))
+    with pytest.raises(ValueError, match="names 1 jobs, its checkpoint holds 2 agents"):
+        units.checkpointed_steps_left(CONFIG, "full")
+
+
 def test_the_confirmatory_wall_times_come_from_the_run_logs(tmp_path):
     """A sweep's segments: one that ended, one cut by a session's end (it ends at the last load
     sample before the next start), and a sweep that found everything cached (left out)."""

@@ -21,7 +21,8 @@ from typing import Any
 
 import pandas as pd
 
-from renaissance import cache, protocol, sweep
+from renaissance import cache, protocol, sweep, units
+from renaissance.jobs import Job
 
 from . import configs, preregistration
 
@@ -44,14 +45,21 @@ def seed_cpu_seconds(config: configs.TaskConfig, seeds: Sequence[int], scale: st
 
 def seeds_left(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "full") -> float:
     """How many of ``seeds`` are left to train, counting a seed part-done by the share of its PPO
-    steps whose jobs are finished (a seed with its parents done and its arms not has 2 of 7 jobs'
+    steps behind it: its finished jobs' and, for a job of a unit in flight, the steps it had made
+    at the unit's last checkpoint (a seed with its parents done and its arms not has 2 of 7 jobs'
     steps behind it)."""
     steps = {**{n: config.parent_steps for n in protocol.parents_of(config)},
              **{n: config.retrain_steps for n in protocol.arms_of(config)}}
+    in_flight = units.checkpointed_steps_left(config, scale)
     left = 0.0
     for seed in seeds:
-        finished = sum(k for n, k in steps.items() if (sweep.job_dir(config, scale, seed, n) / "result.json").exists())
-        left += 1 - finished / sum(steps.values())
+        done = 0
+        for name, k in steps.items():
+            if (sweep.job_dir(config, scale, seed, name) / "result.json").exists():
+                done += k
+            else:
+                done += max(0, k - in_flight.get(str(Job(config, scale, seed, name)), k))
+        left += 1 - done / sum(steps.values())
     return left
 
 
