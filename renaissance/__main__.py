@@ -63,8 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--workers", type=int, default=2, help="worker processes for an RL section (default 2)")
     co.add_argument("--max-population", type=int, default=16, metavar="K",
                     help="the largest population unit (default 16, what tools/confirm_all.sh runs: a kill loses "
-                         "only the rollouts since a unit's last checkpoint, so the cap bounds a unit's memory and "
-                         "checkpoint, not the loss; larger units run faster)")
+                         "only the rollouts since a unit's last checkpoint, about a minute of a 13-agent locomotion "
+                         "unit; the cap bounds a unit's memory, checkpoint and those minutes; larger units run faster)")
 
     be = sub.add_parser("bench", help="steps/s of the simulator, SB3's PPO and the project's PPO, interleaved")
     be.add_argument("task", choices=sorted(TASKS))

@@ -55,10 +55,8 @@ def seeds_left(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "f
     for seed in seeds:
         done = 0
         for name, k in steps.items():
-            if (sweep.job_dir(config, scale, seed, name) / "result.json").exists():
-                done += k
-            else:
-                done += max(0, k - in_flight.get(str(Job(config, scale, seed, name)), k))
+            job = Job(config, scale, seed, name)
+            done += k if job.done else max(0, k - in_flight.get(str(job), k))
         left += 1 - done / sum(steps.values())
     return left
 
