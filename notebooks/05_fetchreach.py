@@ -270,9 +270,10 @@ nb.protocol_reading()
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
 # disagree with this paragraph, they win).
 #
-# - *The protocol's parents learn.* Under it both parents reach their goals (-0.49 and -1.53 on
-#   their own regions), so the failure mode of our sparse-reward sweep, a parent 1 that fails to
-#   find the goal and drags the arms built on it to -50, is gone. Whether the dense reward alone
+# - *The protocol's parents learn.* Under it the parents end at -0.49 and -1.53 on their own
+#   regions, and the failure mode of our sparse-reward sweep, a parent 1 that fails to find the
+#   goal and drags the arms built on it to -50, is gone: the table in "What the agents do" below
+#   lists the seeds where a job misses its goals, parent 2 in seed 1 and no arm after retraining. Whether the dense reward alone
 #   does it rests on no isolating run (`--only reward_type`): all the differences changed together. The paper's parents
 #   (-2.69 and -1.48) look like these, not like ours: further evidence that its FetchReach ran
 #   the dense reward.
@@ -287,10 +288,10 @@ nb.protocol_reading()
 
 # %% [markdown]
 # ## What the agents do
-# The paper: the fused agent "is able to quickly and consistently move its end-effector to target positions located anywhere over the central area". Per seed, the share of an arm's new-domain evaluation episodes that end at the goal (recorded by the sweep). Where seeds split into failure and success (a parent that never finds the goal fails the arms built on it), the failure rate and the return given success are decided apart (`claims.fetchreach_behaviour`: an exact McNemar test on the seeds where one arm fails and the other does not, then paired t-tests on the seeds where every arm succeeds). Exploratory, both protocols.
+# The paper: the fused agent "is able to quickly and consistently move its end-effector to target positions located anywhere over the central area". Per seed, the share of an arm's new-domain evaluation episodes that end at the goal (recorded by the sweep). Where seeds split into failure and success (a parent that never finds the goal fails the arms built on it), the failure rate and the return given success are decided apart (`claims.fetchreach_behaviour`: an exact McNemar test on the seeds where one arm fails and the other does not, then paired t-tests on the seeds where every arm succeeds). First, per job, the seeds that reach their goals (at least half the evaluation episodes successful: parents on their own region, arms after retraining) and those that do not. Both protocols; then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
-fetchreach.behaviour_claims({"ours": results, "as published": nb.published()[0]})
+nb.what_the_agents_do()
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

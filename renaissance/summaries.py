@@ -120,6 +120,24 @@ def success_table(results: Results) -> dict[str, dict[str, float]]:
                   for k in ks} for job, ks in keys.items()}
 
 
+def reaching_table(results: Results, success_at: float = 0.5) -> dict[str, dict[str, Any]]:
+    """Per job, from the success each evaluation recorded (``<key>_success``): the mean share of
+    episodes ending in success over seeds, the seeds *reaching* (a share of at least ``success_at``)
+    and the seeds that do not. Parents are read on their own variant, arms after retraining."""
+    keys = {p: "eval_own" for p in parents_in(results)} | {a: "eval_after" for a in arms_in(results)}
+    out = {}
+    for job, key in keys.items():
+        share = {s: float(np.mean(r[job].get(f"{key}_success", np.nan))) for s, r in results.items()}
+        if not all(np.isfinite(v) for v in share.values()):
+            raise ValueError(f"{job}: no success recorded for {key} in every seed (only envs that report is_success have it)")
+        failing = [s for s, v in share.items() if v < success_at]
+        out[job] = {"measured on": "own variant" if key == "eval_own" else "after retraining",
+                    "success": float(np.mean(list(share.values()))),
+                    "seeds reaching": f"{len(share) - len(failing)} of {len(share)}",
+                    "seeds not reaching": ", ".join(map(str, failing)) or "none"}
+    return out
+
+
 def population_rates(results: Results) -> dict[int, float]:
     """Mean agent-steps/s of the population trainer's units, by population size (K)."""
     rates: dict[int, list[float]] = {}
@@ -254,5 +272,5 @@ def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, f
 
 
 __all__ = ["arms_in", "parents_in", "aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
-           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "seed_means", "seeds_with_parents_reaching",
+           "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "reaching_table", "seed_means", "seeds_with_parents_reaching",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]

@@ -79,3 +79,20 @@ def test_by_parents_reaching_splits_the_results_and_drops_empty_groups():
     assert summaries.by_parents_reaching(results, reach, PARENTS) == {"both parents reach": {1: {"fused": "r1"}},
                                                             "a parent does not": {0: {"fused": "r0"}}}
     assert list(summaries.by_parents_reaching({1: results[1]}, reach, PARENTS)) == ["both parents reach"]
+
+
+def test_reaching_table_names_the_seeds_that_miss_and_refuses_results_without_success():
+    def seed(own, after):
+        return {**{p: {"eval_own": [0.0], "eval_own_success": own[i]} for i, p in enumerate(PARENTS)},
+                **{a: {"eval_before": [0.0], "eval_after": [0.0], "eval_after_success": after} for a in ARMS}}
+
+    res = {5: seed(([1.0, 1.0], [0.0, 1.0]), [1.0]), 9: seed(([1.0, 0.0], [0.0, 0.0]), [0.0]), 12: seed(([1.0, 1.0], [1.0, 1.0]), [1.0])}
+    table = summaries.reaching_table(res)
+    assert list(table) == [*PARENTS, *ARMS]
+    assert table["parent 1"] == {"measured on": "own variant", "success": pytest.approx(5 / 6),
+                                 "seeds reaching": "3 of 3", "seeds not reaching": "none"}
+    assert table["parent 2"]["seeds reaching"] == "2 of 3" and table["parent 2"]["seeds not reaching"] == "9"
+    assert table["fused"]["measured on"] == "after retraining" and table["fused"]["seeds not reaching"] == "9"
+    del res[9]["fused"]["eval_after_success"]
+    with pytest.raises(ValueError, match="fused: no success recorded for eval_after"):
+        summaries.reaching_table(res)

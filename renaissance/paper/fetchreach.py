@@ -99,14 +99,22 @@ def claims_where_parents_reach(config: TaskConfig, groups: dict[str, summaries.R
     return Markdown(claims.summary(scored))
 
 
-def behaviour_claims(runs: dict[str, summaries.Results]) -> None:
-    """The behaviour claims (success over the new domain's regions) per protocol (``{label: results}``)."""
-    for label, r in runs.items():
-        moves = claims.fetchreach_behaviour(r)
+def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
+    """Per config (``answer.behaviour_configs``: the pilot's seeds under each protocol, then a
+    protocol's confirmatory seeds once all are finished): which jobs reach their goals in which
+    seeds, from the success the sweep recorded (``summaries.reaching_table``), then the behaviour
+    claims (``claims.fetchreach_behaviour``, exploratory)."""
+    for label, config in configs.items():
+        results = Run(config, scale).results()
         print(label)
+        if not results:
+            print("no finished seed")
+            continue
+        display(pd.DataFrame(summaries.reaching_table(results)).T.round({"success": 2}))
+        moves = claims.fetchreach_behaviour(results)
         display(claims.table(moves))
         display(Markdown(claims.reading(moves)))
 
 
-__all__ = ["PAPER_STEPS", "behaviour_claims", "claims_where_parents_reach", "domains_figure", "means_by_group",
+__all__ = ["PAPER_STEPS", "what_the_agents_do", "claims_where_parents_reach", "domains_figure", "means_by_group",
            "pooled_curves", "reach", "reach_tables", "renders", "split_curves"]

@@ -28,7 +28,7 @@ from renaissance.run import Run
 from renaissance.scale import SCALES
 from renaissance.summaries import Results
 
-from . import answer, claims, published, sections
+from . import answer, claims, fetchreach, published, sections
 
 
 class SectionNotebook:
@@ -157,10 +157,13 @@ class SectionNotebook:
 
     # --- behaviour and appendix ---------------------------------------------------------------------
     def what_the_agents_do(self) -> None:
-        """A locomotion section's behaviour under both protocols (``answer.what_the_agents_do``): the
-        pilot's seeds, then a protocol's confirmatory seeds once every planned one is finished (the
-        behaviour claims stay exploratory there: the plan registers none)."""
+        """The section's behaviour under both protocols: the pilot's seeds, then a protocol's
+        confirmatory seeds once every planned one is finished (the behaviour claims stay exploratory
+        there: the plan registers none). Locomotion: gaits (``answer.what_the_agents_do``);
+        FetchReach: the goals reached (``fetchreach.what_the_agents_do``)."""
         configs = answer.behaviour_configs(self.section.title, self.config, self.published_config, self.scale)
+        if self.section.key == "fetchreach":
+            return fetchreach.what_the_agents_do(configs, self.scale)
         for out in answer.what_the_agents_do(self.section.title, configs, self.scale, behaviour.verb(self.config)):
             display(out)
 
