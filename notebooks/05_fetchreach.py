@@ -273,8 +273,9 @@ nb.protocol_reading()
 # - *The protocol's parents learn.* Under it the parents end at -0.49 and -1.53 on their own
 #   regions, and the failure mode of our sparse-reward sweep, a parent 1 that fails to find the
 #   goal and drags the arms built on it to -50, is gone: the table in "What the agents do" below
-#   lists the seeds where a job misses its goals, parent 2 in seed 1 and no arm after retraining. Whether the dense reward alone
-#   does it rests on no isolating run (`--only reward_type`): all the differences changed together. The paper's parents
+#   lists the seeds where a job misses its goals, parent 2 in seed 1 and no arm after retraining.
+#   Whether the dense reward alone does it rests on no isolating run (`--only reward_type`): all
+#   the differences changed together. The paper's parents
 #   (-2.69 and -1.48) look like these, not like ours: further evidence that its FetchReach ran
 #   the dense reward.
 # - *Verdicts*: the table above scores both protocols by the same rule, claim by claim.

@@ -128,8 +128,10 @@ def reaching_table(results: Results, success_at: float = 0.5) -> dict[str, dict[
     out = {}
     for job, key in keys.items():
         share = {s: float(np.mean(r[job].get(f"{key}_success", np.nan))) for s, r in results.items()}
-        if not all(np.isfinite(v) for v in share.values()):
-            raise ValueError(f"{job}: no success recorded for {key} in every seed (only envs that report is_success have it)")
+        missing = [s for s, v in share.items() if not np.isfinite(v)]
+        if missing:
+            raise ValueError(f"{job}: seeds {missing} recorded no success for {key} (only envs that report "
+                             "is_success record it)")
         failing = [s for s, v in share.items() if v < success_at]
         out[job] = {"measured on": "own variant" if key == "eval_own" else "after retraining",
                     "success": float(np.mean(list(share.values()))),

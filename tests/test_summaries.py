@@ -94,5 +94,5 @@ def test_reaching_table_names_the_seeds_that_miss_and_refuses_results_without_su
     assert table["parent 2"]["seeds reaching"] == "2 of 3" and table["parent 2"]["seeds not reaching"] == "9"
     assert table["fused"]["measured on"] == "after retraining" and table["fused"]["seeds not reaching"] == "9"
     del res[9]["fused"]["eval_after_success"]
-    with pytest.raises(ValueError, match="fused: no success recorded for eval_after"):
+    with pytest.raises(ValueError, match=r"fused: seeds \[9\] recorded no success for eval_after"):
         summaries.reaching_table(res)
