@@ -12,6 +12,9 @@ from scipy import stats
 
 Results = dict[int, dict[str, dict[str, Any]]]
 
+REACHES_AT = 0.5
+"""The success share (of a seed's evaluation episodes) at or above which a job *reaches* its goals."""
+
 
 def eval_table(results: Results, names: tuple[str, ...], key: str) -> dict[str, dict[str, float]]:
     """Per job name: mean and spread of the ``key`` evaluation returns over seeds.
@@ -120,7 +123,7 @@ def success_table(results: Results) -> dict[str, dict[str, float]]:
                   for k in ks} for job, ks in keys.items()}
 
 
-def reaching_table(results: Results, success_at: float = 0.5) -> dict[str, dict[str, Any]]:
+def reaching_table(results: Results, success_at: float = REACHES_AT) -> dict[str, dict[str, Any]]:
     """Per job, from the success each evaluation recorded (``<key>_success``): the mean share of
     episodes ending in success over seeds, the seeds *reaching* (a share of at least ``success_at``)
     and the seeds that do not. Parents are read on their own variant, arms after retraining."""
@@ -243,7 +246,7 @@ def profile_distances(motion: dict[str, dict[str, float]]) -> dict[str, float]:
             "fused - original 2": d("fused", "original 2")}
 
 
-def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: float = 0.5) -> dict[str, dict[str, float]]:
+def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: float = REACHES_AT) -> dict[str, dict[str, float]]:
     """Per job, the mean over seeds of each reach measure (``{seed: {job: {measure: mean}}}`` from
     ``kinematics.seed_reach``), and ``seeds reaching``: the seeds whose success share is at least
     ``success_at``."""
@@ -257,14 +260,14 @@ def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: flo
 
 
 def seeds_with_parents_reaching(reach: dict[int, dict[str, dict[str, float]]], parents: tuple[str, ...],
-                                success_at: float = 0.5) -> list[int]:
+                                success_at: float = REACHES_AT) -> list[int]:
     """The seeds of ``reach`` (``kinematics.seed_reach`` per seed) in which every one of ``parents``
     succeeds in at least ``success_at`` of its own-region episodes."""
     return [s for s, r in reach.items() if all(r[p]["success"] >= success_at for p in parents)]
 
 
 def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, float]]], parents: tuple[str, ...],
-                        success_at: float = 0.5) -> dict[str, Results]:
+                        success_at: float = REACHES_AT) -> dict[str, Results]:
     """``results`` split into ``"both parents reach"`` (``seeds_with_parents_reaching``) and ``"a
     parent does not"``, each group's seeds in order; empty groups are left out."""
     both = set(seeds_with_parents_reaching(reach, parents, success_at))
@@ -273,6 +276,6 @@ def by_parents_reaching(results: Results, reach: dict[int, dict[str, dict[str, f
     return {label: g for label, g in groups.items() if g}
 
 
-__all__ = ["arms_in", "parents_in", "aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
+__all__ = ["REACHES_AT", "arms_in", "parents_in", "aggregate_iqm", "bootstrap_ci", "by_parents_reaching", "compare_runs", "curve_end", "curve_mean", "curves_by_arm",
            "episode_extremes", "eval_table", "iqm", "normalized_finals", "population_rates", "probability_of_improvement", "profile_distances", "reach_summary", "reaching_table", "seed_means", "seeds_with_parents_reaching",
            "steps_to_threshold", "success_table", "threshold_summary", "threshold_table"]
