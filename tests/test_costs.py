@@ -76,3 +76,21 @@ def test_the_confirmatory_wall_times_come_from_the_run_logs(tmp_path):
     assert row["segments"] == 2 and bool(row["finished"]) and row["untimed segments"] == 0
     assert row["wall h"] == round((12.0 - (10 + 5 / 3600)) + 1.5, 2)
     assert row["load, mean"] == 2.5 and row["load, max"] == 3.5
+
+
+def test_the_runs_rate_slows_the_bench_by_the_median_ratio_of_the_finished_sweeps():
+    """Three sweeps with fresh seeds ran 1.2x, 1.5x and 3x slower than the bench's rate: the hours
+    left of the sweep without fresh seeds are its bench-rate hours times the median, 1.5."""
+    import math
+
+    import pandas as pd
+
+    table = pd.DataFrame({"CPU h per seed (fresh)": [0.6, 0.75, 3.0, float("nan")],
+                          "CPU h per seed (bench rate)": [0.5, 0.5, 1.0, 0.4],
+                          "left, wall h (bench rate)": [0.0, 0.0, 1.0, 4.0]})
+    out = costs.at_the_runs_rate(table)
+    assert list(out["fresh / bench"].round(6))[:3] == [1.2, 1.5, 3.0] and math.isnan(out["fresh / bench"].iloc[3])
+    assert list(out["left, wall h (run's rate)"]) == pytest.approx([0.0, 0.0, 1.5, 6.0])
+    assert table.shape[1] == 3  # the caller's table is left as it was
+    none_yet = costs.at_the_runs_rate(table.assign(**{"CPU h per seed (fresh)": float("nan")}))
+    assert none_yet["left, wall h (run's rate)"].isna().all()

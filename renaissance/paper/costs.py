@@ -75,7 +75,7 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
     ``rates[task][trainer]`` (one core's agent-steps per second in a bench run, for the trainer the
     section runs with: ``"sb3"`` or ``"population"``), the same from that rate;
     and the pre-registered fresh seeds left (``seeds_left``: a part-done seed by its steps left), in wall
-    hours both ways."""
+    hours both ways, and with rates, at the run's own rate too (``at_the_runs_rate``)."""
     plan = preregistration.read() if plan is None else plan
     speedups = speedups or {}
     rows = []
@@ -96,13 +96,29 @@ def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Ma
                    "5 seeds, wall h (scaled)": 5 * per_seed / workers / s}
             if rates is not None:
                 rate = rates[task][config.trainer]  # the trainer the section's config runs with
-                row["5 seeds, wall h (bench rate)"] = 5 * steps_per_seed(config) / rate / workers / 3600
+                row["CPU h per seed (bench rate)"] = steps_per_seed(config) / rate / 3600
+                row["5 seeds, wall h (bench rate)"] = 5 * row["CPU h per seed (bench rate)"] / workers
             row |= {"planned fresh seeds": len(fresh), "finished": len(done), "seeds left": round(left, 2),
                     "left, wall h (scaled)": left * per_seed / workers / s}
             if rates is not None:
                 row["left, wall h (bench rate)"] = left / 5 * row["5 seeds, wall h (bench rate)"]
             rows.append(row)
-    return pd.DataFrame(rows)
+    table = pd.DataFrame(rows)
+    return at_the_runs_rate(table) if rates is not None else table
+
+
+def at_the_runs_rate(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` (``estimate``'s, with bench rates) with two columns more. ``fresh / bench``: each
+    sweep's recorded CPU hours per fresh seed over what the bench's rate gives a seed (NaN before a
+    fresh seed finishes). ``left, wall h (run's rate)``: the bench-rate hours left, times the median
+    of those ratios over the sweeps that have one. The bench times training alone, one unit on one
+    core with the other idle; the run keeps both cores busy and evaluates its agents, and the ratio
+    is what that costs, measured on the run itself. With no ratio yet, the column is NaN."""
+    out = table.copy()
+    out["fresh / bench"] = out["CPU h per seed (fresh)"] / out["CPU h per seed (bench rate)"]
+    ratio = out["fresh / bench"].median()  # NaNs skipped; NaN when no sweep has a fresh seed
+    out["left, wall h (run's rate)"] = out["left, wall h (bench rate)"] * ratio
+    return out
 
 
 RUN_LOGS = cache.REPO_ROOT / "data" / "preregistration" / "run"
@@ -155,4 +171,4 @@ def wall_times(logs: Path = RUN_LOGS) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-__all__ = ["RUN_LOGS", "estimate", "job_cpu_seconds", "seed_cpu_seconds", "seeds_left", "steps_per_seed", "wall_times"]
+__all__ = ["RUN_LOGS", "at_the_runs_rate", "estimate", "job_cpu_seconds", "seed_cpu_seconds", "seeds_left", "steps_per_seed", "wall_times"]
