@@ -213,3 +213,27 @@ def test_every_section_scores_its_committed_full_results(section):
             pytest.skip(f"no committed full results for {section}")
         rows = claims.score(config, results)
     assert rows and all(r.verdict in claims.VERDICTS for r in rows)
+
+
+def test_fetchreach_failure_and_the_reaching_tables_share_one_boundary():
+    # A seed whose fused agent succeeds in exactly half its episodes reaches its goal in the reaching
+    # table, so the behaviour claims must not count it as a failure.
+    def seed(s, fused_success):
+        return {**{p: {"eval_own": [0.0], "eval_own_success": [1.0, 1.0]} for p in PARENTS},
+                **{a: {"eval_before": [0.0], "eval_after": [-3.0 + 0.1 * s + 0.01 * i],
+                       "eval_after_success": fused_success if a == "fused" else [1.0, 1.0]}
+                   for i, a in enumerate(ARMS)}}
+
+    def failures(results):
+        scored = claims.fetchreach_behaviour(results)
+        fails = next(c for c in scored if c.claim.startswith("the fused agent fails in fewer seeds"))
+        return {p.per_seed.split(",")[0] for p in fails.parts}, [c.claim for c in scored]
+
+    results = {0: seed(0, [1.0, 0.0]), 1: seed(1, [1.0, 1.0]), 2: seed(2, [1.0, 1.0])}
+    assert summaries.reaching_table(results)["fused"]["seeds not reaching"] == "none"
+    fails, names = failures(results)
+    assert fails == {"fused fails in 0 of 3 seeds"}
+    assert any(name.startswith("given success (the 3 seeds where every arm succeeds)") for name in names)
+    results[0]["fused"]["eval_after_success"] = [1.0, 0.0, 0.0]  # a third: below the boundary, a failure
+    assert summaries.reaching_table(results)["fused"]["seeds not reaching"] == "0"
+    assert failures(results)[0] == {"fused fails in 1 of 3 seeds"}

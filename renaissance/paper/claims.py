@@ -233,8 +233,9 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     ]
 
 
-SUCCEEDS = 0.5
-"""FetchReach: an arm *fails* in a seed when it reaches the goal in no more than this share of its evaluation episodes"""
+SUCCEEDS = summaries.REACHES_AT
+"""FetchReach: an arm *fails* in a seed when it reaches the goal in less than this share of its evaluation
+episodes; the reaching tables' boundary (``summaries.reaching_table``), so a seed that reaches never fails"""
 REACHES = 0.9
 """"reaches targets anywhere over the central area": at least this share of a seed's evaluation episodes succeed"""
 
@@ -251,7 +252,7 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
     if not np.isfinite(rate["fused"]).all():
         return []
     returns = per_arm(results, "eval_after")
-    fails = {a: rate[a] <= SUCCEEDS for a in ARMS}
+    fails = {a: rate[a] < SUCCEEDS for a in ARMS}
     parts, labels = [], []
     for a in RIVALS:
         parts.append(verdicts.paired_failures(fails["fused"], fails[a], "fused", a))
@@ -261,7 +262,7 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
         make("FetchReach", f"the fused agent reaches targets anywhere over the central area: at least {REACHES:.0%} of "
              "its evaluation episodes end at the goal, in most seeds", "quickly and consistently, anywhere",
              with_per_seed(verdicts.share(rate["fused"] >= REACHES), [f"{x:.0%}" for x in rate["fused"]]), where="Sec. IV-D"),
-        make("FetchReach", "the fused agent fails in fewer seeds than each rival (failure: the goal reached in at most "
+        make("FetchReach", "the fused agent fails in fewer seeds than each rival (failure: the goal reached in less than "
              f"{SUCCEEDS:.0%} of a seed's episodes; exact McNemar, paired)", "—", *parts, labels=labels, where="Sec. IV-D"),
     ]
     if len(both) >= 2:
