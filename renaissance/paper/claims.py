@@ -233,9 +233,6 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     ]
 
 
-SUCCEEDS = summaries.REACHES_AT
-"""FetchReach: an arm *fails* in a seed when it reaches the goal in less than this share of its evaluation
-episodes; the reaching tables' boundary (``summaries.reaching_table``), so a seed that reaches never fails"""
 REACHES = 0.9
 """"reaches targets anywhere over the central area": at least this share of a seed's evaluation episodes succeed"""
 
@@ -246,13 +243,14 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
     per seed, the share of its new-domain evaluation episodes that end at the goal (``REACHES``).
     Where seeds split into failure and success (a parent that never finds the goal fails the arms
     built on it), the failure rate and the return given success are decided apart: the fused agent
-    fails (``SUCCEEDS``) in no more seeds than each rival (exact McNemar, paired), and on the seeds
-    where both succeed it ends above each rival (paired t-tests)."""
+    fails (reaches the goal in less than ``summaries.REACHES_AT`` of a seed's episodes, the reaching
+    tables' boundary, so a seed that reaches never fails) in no more seeds than each rival (exact
+    McNemar, paired), and on the seeds where both succeed it ends above each rival (paired t-tests)."""
     rate = {a: np.array([np.mean(r[a].get("eval_after_success", [np.nan])) for r in results.values()]) for a in ARMS}
     if not np.isfinite(rate["fused"]).all():
         return []
     returns = per_arm(results, "eval_after")
-    fails = {a: rate[a] < SUCCEEDS for a in ARMS}
+    fails = {a: rate[a] < summaries.REACHES_AT for a in ARMS}
     parts, labels = [], []
     for a in RIVALS:
         parts.append(verdicts.paired_failures(fails["fused"], fails[a], "fused", a))
@@ -263,7 +261,7 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
              "its evaluation episodes end at the goal, in most seeds", "quickly and consistently, anywhere",
              with_per_seed(verdicts.share(rate["fused"] >= REACHES), [f"{x:.0%}" for x in rate["fused"]]), where="Sec. IV-D"),
         make("FetchReach", "the fused agent fails in fewer seeds than each rival (failure: the goal reached in less than "
-             f"{SUCCEEDS:.0%} of a seed's episodes; exact McNemar, paired)", "—", *parts, labels=labels, where="Sec. IV-D"),
+             f"{summaries.REACHES_AT:.0%} of a seed's episodes; exact McNemar, paired)", "—", *parts, labels=labels, where="Sec. IV-D"),
     ]
     if len(both) >= 2:
         out.append(make("FetchReach", f"given success (the {len(both)} seeds where every arm succeeds), the fused agent "
