@@ -93,12 +93,28 @@ def test_the_plan_is_set_beside_the_fresh_seeds_test_by_test():
     assert np.allclose(frame.loc[compared, "power at the fresh spread"], expected, atol=1e-3)
     shares = frame[frame["planned test"].str.startswith("share")]
     assert len(set(shares["planned test"])) == len(shares)  # each share named by its own part
+    # each test's p beside the level its claim is decided at (Holm over the primary family)
+    scored = {c.primary: c for c in claims.walker2d(fresh) if c.primary}
+    assert list(frame["level, claimed order"]) == [scored[n].levels.claimed for n in frame["claim"]]
+    assert row["p, claimed order"] == next(t.p_claimed for p in scored[1].parts for t in p.tests if t.b == "new")
     text = pr.against_plan_reading(frame)
     assert f"All {len(entry['seeds'])} planned seeds are scored" in text and "(1) **" in text
     with pytest.raises(ValueError, match="claim 1 has 4 tests, the plan 1"):
         pr.beside_the_plan({**entry, "power": [t for t in entry["power"] if t["claim"] != 1][:0]
                             + [next(t for t in entry["power"] if t["claim"] == 1)]}, claims.walker2d(fresh))
     assert pr.against_plan_reading(pr.beside_the_plan(entry, [])) == ""
+
+
+def test_the_reading_says_where_holm_and_not_the_interval_decides():
+    """A test whose p is below ALPHA (its 90 % interval clears 0) but not below the family's Holm
+    level reads as both; one that passes the level, or fails ALPHA too, reads as before."""
+    frame = pr.against_plan("Reacher", "ours")
+    one = frame[frame["claim"] == 2].copy()
+    for p, said in ((0.018, True), (0.01, False), (0.2, False)):
+        one["p, claimed order"], one["level, claimed order"] = p, 0.0125
+        text = pr.against_plan_reading(one)
+        assert (f"its one-sided p, {p:.3f}, is below 0.05 but not below the family's Holm level for it, 0.0125"
+                in text) == said
 
 
 def test_a_sweep_is_set_beside_the_plan_only_once_every_planned_seed_is_scored():

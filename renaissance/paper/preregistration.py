@@ -251,7 +251,9 @@ def against_plan(section: str, protocol: str, plan: Mapping[str, Any] | None = N
     interval (a share: its count), the effect the plan powered it for, the pilot's spread the plan
     assumed and the fresh seeds' spread, the power the plan recorded, and that power recomputed at
     the fresh spread (same seeds, same planned effect: never the observed effect, so it says
-    whether the plan's spread was right, not whether more seeds would flip the verdict)."""
+    whether the plan's spread was right, not whether more seeds would flip the verdict), and the
+    test's one-sided p for the claimed order beside the level the claim is decided at (Holm over
+    the section's primary family)."""
     plan = plan if plan is not None else read()
     confirmed, missing = confirmatory(section, protocol, plan, scale)
     if missing or not confirmed:
@@ -277,7 +279,10 @@ def beside_the_plan(entry: Mapping[str, Any], confirmed: Sequence[Claim]) -> pd.
             row = {"claim": number, "verdict": c.verdict, "seeds": c.seeds, "planned test": name,
                    "planned at": plan_test["at"] + ("" if plan_test["at"] not in ("the paper's margin", "the practical margin")
                                                     else f" {_planned_effect(plan_test):+g}"),
-                   "planned power": plan_test.get("power at the plan's seeds", np.nan)}
+                   "planned power": plan_test.get("power at the plan's seeds", np.nan),
+                   # the interval is at ALPHA; Holm over the primary family may decide the test at a lower level
+                   "p, claimed order": np.nan if getattr(t, "identical", False) else float(t.p_claimed),
+                   "level, claimed order": float(c.levels.claimed)}
             if isinstance(t, verdicts.ShareTest):
                 row |= {"fresh": f"{label + ': ' if label else ''}{t.k} of {t.n} seeds", "sd, pilot": np.nan,
                         "sd, fresh": np.nan, "power at the fresh spread": np.nan}
@@ -302,7 +307,9 @@ def _planned_effect(test: Mapping[str, Any]) -> float:
 def against_plan_reading(frame: pd.DataFrame) -> str:
     """An ``against_plan`` table in sentences (Markdown), per primary claim: its verdict, and per
     test the fresh effect, the power the plan recorded for it, the spread it assumed and the one the
-    fresh seeds show. Every number is read from the table; empty for an empty table."""
+    fresh seeds show; and where a test's p passes ``ALPHA`` (its interval clears 0) but not the
+    family's Holm level it is decided at, both. Every number is read from the table; empty for an
+    empty table."""
     if frame.empty:
         return ""
     lines = []
@@ -322,6 +329,10 @@ def against_plan_reading(frame: pd.DataFrame) -> str:
             if r["power at the fresh spread"] == r["power at the fresh spread"]:  # a comparison: the spread it assumed
                 text += (f" with the pilot's spread {r['sd, pilot']:.3g}; the fresh seeds spread {r['sd, fresh']:.3g}"
                          f" (power {r['power at the fresh spread']:.2f} at that spread)")
+            p, level = r["p, claimed order"], r["level, claimed order"]
+            if level <= p < verdicts.ALPHA:
+                text += (f"; its one-sided p, {p:.3f}, is below {verdicts.ALPHA:g} but not below the family's"
+                         f" Holm level for it, {level:.3g}")
             bits.append(text)
         lines.append(f"- ({number}) **{verdict}**: " + "; ".join(bits) + ".")
     if len(undecided):
