@@ -75,7 +75,9 @@ Markdown(answer.reading(screen))
 # %% [markdown]
 # What the confirmatory run has decided so far, counted from its scored sweeps (`answer.confirmatory_reading`;
 # each section notebook's "The confirmatory run" sets every primary test beside what the plan expected of it).
-# An undecided claim's confirmatory cell above gives the power the plan recorded for its weakest test.
+# An undecided claim's confirmatory cell above gives the power the plan recorded for its weakest test;
+# the list below adds that test's power at the fresh seeds' spread (same seeds, same planned effect), which
+# says whether the pilot's spread, on which the plan rested, held.
 
 # %%
 Markdown(answer.confirmatory_reading(confirmed, plan))

@@ -144,3 +144,21 @@ def test_the_confirmatory_reading_counts_only_sweeps_whose_planned_seeds_are_all
         assert c.verdict in text
     none = answer.confirmatory_reading({("Walker2d", "published"): partial}, plan)
     assert none.startswith("- No section has all of its planned confirmatory seeds")
+
+
+def test_the_confirmatory_reading_gives_an_undecided_claims_power_at_the_fresh_spread():
+    """Reacher under ours has all its planned seeds: its claim (3), planned at power 1.00 from the
+    pilot's spread, reads with the power its test has at the fresh seeds' spread, as the section's
+    table against the plan computes it."""
+    from renaissance.paper import answer
+
+    plan = pr.read()
+    scored = pr.confirmatory("Reacher", "ours", plan)[0]
+    frame = pr.against_plan("Reacher", "ours", plan)
+    fresh = frame.loc[frame["claim"] == 3, "power at the fresh spread"].iloc[0]
+    planned = answer.planned_power(plan, "Reacher", "ours", 3)
+    text = answer.confirmatory_reading({("Reacher", "ours"): scored}, plan)
+    assert f"Reacher ours (3) at 16 seeds, weakest planned power {planned:.2f} ({fresh:.2f} at the fresh seeds' spread)" in text
+    # a share has no spread: claim (4) reads with the planned power alone
+    share = answer.planned_power(plan, "Reacher", "ours", 4)
+    assert text.endswith(f"Reacher ours (4) at 16 seeds, weakest planned power {share:.2f}.")

@@ -198,7 +198,8 @@ def _confirmed(c: Claim, planned: int, plan: Mapping[str, Any] | None, section: 
 def confirmatory_reading(confirmatory: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[str, Any]) -> str:
     """What the confirmatory run has decided so far, in sentences (Markdown): over the sweeps whose
     planned seeds are all scored, the primary claims per verdict, and each undecided one with the
-    power the plan gave its weakest test. Every count is counted here."""
+    power the plan gave its weakest test, and that test's power at the fresh seeds' spread (same
+    seeds and planned effect: whether the plan's spread held). Every count is counted here."""
     names = {"ours": "ours", "published": "as published"}
     done, pending = [], []
     for (section, protocol), scored in confirmatory.items():
@@ -216,13 +217,25 @@ def confirmatory_reading(confirmatory: Mapping[tuple[str, str], Sequence[Claim]]
              f"- Of their {len(claims_done)} primary claims: " + "; ".join(f"{v} {n}" for v, n in tally.items()) + "."]
     undecided = [(s, p, c) for s, p, c in claims_done if c.verdict in (INCONCLUSIVE, "partly")]
     if undecided:
+        beside = {(s, p): preregistration.beside_the_plan(plan["sections"][s][p], cs) for s, p, cs in done}
         parts = []
         for s, p, c in undecided:
             low = planned_power(plan, s, p, c.primary)
             parts.append(f"{s} {names[p]} ({c.primary}) at {c.seeds} seeds"
-                         + ("" if low is None else f", weakest planned power {low:.2f}"))
+                         + ("" if low is None else f", weakest planned power {low:.2f}"
+                            + _at_fresh_spread(beside[(s, p)], c.primary)))
         lines.append(f"- Undecided at the planned seeds ({len(undecided)}): " + "; ".join(parts) + ".")
     return "\n".join(lines)
+
+
+def _at_fresh_spread(frame: pd.DataFrame, number: int) -> str:
+    """The power of claim ``number``'s weakest planned test recomputed at the fresh seeds' spread
+    (``preregistration.beside_the_plan``), as a parenthesis; empty for a share, which has no spread."""
+    rows = frame[(frame["claim"] == number) & frame["planned power"].notna()]
+    if rows.empty:
+        return ""
+    fresh = rows.loc[rows["planned power"].idxmin(), "power at the fresh spread"]
+    return "" if pd.isna(fresh) else f" ({fresh:.2f} at the fresh seeds' spread)"
 
 
 def confirmatory_cells(section: str, scale: str = "full") -> list[Any]:
