@@ -281,7 +281,7 @@ def beside_the_plan(entry: Mapping[str, Any], confirmed: Sequence[Claim]) -> pd.
                                                     else f" {_planned_effect(plan_test):+g}"),
                    "planned power": plan_test.get("power at the plan's seeds", np.nan),
                    # the interval is at ALPHA; Holm over the primary family may decide the test at a lower level
-                   "p, claimed order": np.nan if getattr(t, "identical", False) else float(t.p_claimed),
+                   "p, claimed order": np.nan if t.identical else float(t.p_claimed),
                    "level, claimed order": float(c.levels.claimed)}
             if isinstance(t, verdicts.ShareTest):
                 row |= {"fresh": f"{label + ': ' if label else ''}{t.k} of {t.n} seeds", "sd, pilot": np.nan,
