@@ -250,6 +250,8 @@ def costs_command(args: argparse.Namespace) -> int:
     every_task = set(configs.SECTION_TITLES.values()) <= set(rates)  # a bench rate for each section, or none used
     table = costs.estimate(speedups, rates if every_task else None, workers=args.workers)
     print(table.round(2).to_string(index=False))
+    if "fresh / bench" in table:
+        print(costs.hours_left(table))
     if (costs.RUN_LOGS / "log").exists():
         print(f"\nthe confirmatory run's sweeps, from its logs ({cache.shown_path(costs.RUN_LOGS)}):")
         print(costs.wall_times().to_string(index=False))

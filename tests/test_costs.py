@@ -94,3 +94,20 @@ def test_the_runs_rate_slows_the_bench_by_the_median_ratio_of_the_finished_sweep
     assert table.shape[1] == 3  # the caller's table is left as it was
     none_yet = costs.at_the_runs_rate(table.assign(**{"CPU h per seed (fresh)": float("nan")}))
     assert none_yet["left, wall h (run's rate)"].isna().all()
+
+
+def test_the_hours_left_are_summed_and_the_ratio_they_rest_on_is_named():
+    """The line under ``costs``' table: sums over the sweeps at each rate, and the median, range
+    and count of the ratios; with no fresh seed yet, it says the run's rate is not measured."""
+    import pandas as pd
+
+    table = costs.at_the_runs_rate(pd.DataFrame({
+        "CPU h per seed (fresh)": [0.6, 0.75, 3.0, float("nan")],
+        "CPU h per seed (bench rate)": [0.5, 0.5, 1.0, 0.4],
+        "left, wall h (bench rate)": [0.0, 0.0, 1.0, 4.0],
+        "left, wall h (scaled)": [0.0, 0.0, 2.0, 4.5]}))
+    assert costs.hours_left(table) == (
+        "left: 5.0 h at the bench's rates, 6.5 h scaled from the pilot's records, 7.5 h at the run's rate "
+        "(the run's rate is the bench's times 1.50, the median of fresh / bench over 3 sweeps, 1.20-3.00)")
+    none_yet = costs.at_the_runs_rate(table.assign(**{"CPU h per seed (fresh)": float("nan")}))
+    assert costs.hours_left(none_yet) == "no sweep has a fresh seed yet: the run's rate is not measured"

@@ -121,6 +121,22 @@ def at_the_runs_rate(table: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def hours_left(table: pd.DataFrame) -> str:
+    """One line under ``costs``' table: the wall hours left, summed over the sweeps, at the three
+    rates, and the ratio the run's rate rests on (its median, range and count), so that nobody
+    sums columns or takes a median by hand. ``table`` is ``at_the_runs_rate``'s."""
+    ratios = table["fresh / bench"].dropna()
+    if ratios.empty:
+        return "no sweep has a fresh seed yet: the run's rate is not measured"
+    parts = [f"{table[c].sum():.1f} h {name}" for c, name in (
+        ("left, wall h (bench rate)", "at the bench's rates"),
+        ("left, wall h (scaled)", "scaled from the pilot's records"),
+        ("left, wall h (run's rate)", "at the run's rate"))]
+    return (f"left: {', '.join(parts)} (the run's rate is the bench's times {ratios.median():.2f}, the median "
+            f"of fresh / bench over {len(ratios)} sweep{'' if len(ratios) == 1 else 's'}, "
+            f"{ratios.min():.2f}-{ratios.max():.2f})")
+
+
 RUN_LOGS = cache.REPO_ROOT / "data" / "preregistration" / "run"
 """tools/confirm_all.sh's committed logs: ``log`` (each sweep's start and end) and ``load``"""
 
