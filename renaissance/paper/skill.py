@@ -1,0 +1,178 @@
+"""Parents that have the skill (issue 50): Walker2d's question asked where the parents walk.
+
+At the paper's 500k steps our Walker2d parents stand (0 of 50 own-variant pilot episodes walk, for
+each parent), and so, by their returns, did the paper's. This section first finds a parents'
+budget at which they walk, by a rule fixed before its pilot ran (``RULE``, committed as
+``data/preregistration/skill-pilot-rule.json``), then fuses parents trained to it.
+
+The pilot trains only parents: the paper's two foot-power variants, SB3's PPO defaults, its 2x64
+networks, in the population trainer, each parent once to the largest budget with a snapshot at
+each smaller one (``renaissance.budgets``), evaluated on its own variant as every parent is (10
+episodes; walks = 5 m or more forward without falling, ``behaviour.gait``). No arm trains in the
+pilot, so the budget cannot lean on the claims.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from renaissance import behaviour, budgets, cache
+from renaissance.protocol import TaskConfig, parents_of
+
+from . import configs
+
+RULE_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-pilot-rule.json"
+"""the pilot's rule as committed before the pilot's first result"""
+RULE: dict[str, Any] = {
+    "section": "Walker2d, parents that have the skill (issue 50)",
+    "budgets": [1_000_000, 2_000_000, 3_000_000, 4_000_000],
+    "seeds": [0, 1, 2, 3, 4],
+    "episodes": 10,
+    "walks": f"an own-variant evaluation episode walks when the torso travels at least {behaviour.WALKS_METRES:g} m "
+             "forward and the episode does not end early (a fall): renaissance.behaviour.gait",
+    "seed passes": 0.7,
+    "seeds needed": 4,
+    "rule": "B is the smallest budget at which, in at least 4 of the 5 seeds, each of the seed's two parents walks "
+            "in at least 70 % of its 10 own-variant evaluation episodes. Budgets are read smallest first; training "
+            "stops at B.",
+    "if none": "the same pilot with observation normalisation (VecNormalize, as rl-baselines3-zoo trains Walker2d), "
+               "declared as a deviation in the config; if that fails too, the section reports that SB3-default PPO "
+               "with 2x64 networks does not learn to walk within 4M steps, with the curve, and goes no further",
+    "only parents": "no arm is trained before the section's plan is committed",
+}
+SMOKE_BUDGETS = (512, 1024)
+"""smoke scale: two rollouts of 512 steps (the smoke PPO's n_steps)"""
+
+
+def pilot_config(scale: str = "full", normalize: bool = False) -> TaskConfig:
+    """Walker2d (ours) with the parents trained to the largest budget, on the pilot's seeds.
+
+    Deviations from the paper's section: ``parent_steps`` (the paper: 500k; the question of this
+    section is what longer-trained parents give), and, only if the rule's fallback is taken,
+    ``normalize_obs``."""
+    config = configs.task_config("walker2d", scale)
+    steps = RULE["budgets"][-1] if scale == "full" else SMOKE_BUDGETS[-1]
+    seeds = tuple(RULE["seeds"]) if scale == "full" else config.seeds
+    ppo = dataclasses.replace(config.ppo, normalize_obs=True) if normalize else config.ppo
+    return dataclasses.replace(config, parent_steps=steps, seeds=seeds, ppo=ppo)
+
+
+def pilot_budgets(scale: str = "full") -> tuple[int, ...]:
+    return tuple(RULE["budgets"]) if scale == "full" else SMOKE_BUDGETS
+
+
+def table(config: TaskConfig, scale: str = "full") -> pd.DataFrame:
+    """One row per seed, parent and budget reached: the own-variant walk share, mean return and
+    mean distance (``behaviour.label`` of each recorded episode)."""
+    rows = []
+    for seed, parents in budgets.snapshots(config, scale, pilot_budgets(scale)).items():
+        for parent, found in parents.items():
+            for b, result in found.items():
+                episodes = [behaviour.label(config, body, r) for body, r in
+                            zip(result["eval_own_behaviour"], result["eval_own"])]
+                rows.append({"seed": seed, "parent": parent, "budget": b, "steps": result["steps"],
+                             "walks": float(np.mean([e["gait"] == "walks" for e in episodes])),
+                             "falls": float(np.mean([e["gait"] == "falls" for e in episodes])),
+                             "return": float(np.mean(result["eval_own"])),
+                             "metres": float(np.mean([e["metres"] for e in episodes]))})
+    return pd.DataFrame(rows, columns=["seed", "parent", "budget", "steps", "walks", "falls", "return", "metres"])
+
+
+def seeds_passing(frame: pd.DataFrame, budget: int, parents: tuple[str, ...]) -> tuple[int, int] | None:
+    """At ``budget``: (seeds where every parent walks in at least the rule's share, seeds), or None
+    while some seed's parent has no snapshot there."""
+    at = frame[frame["budget"] == budget]
+    seeds = RULE["seeds"] if len(frame) and set(frame["seed"]) <= set(RULE["seeds"]) else sorted(set(frame["seed"]))
+    if len(at) < len(seeds) * len(parents):
+        return None
+    passed = sum(all(at[(at["seed"] == s) & (at["parent"] == p)]["walks"].iloc[0] >= RULE["seed passes"]
+                     for p in parents) for s in seeds)
+    return passed, len(seeds)
+
+
+def chosen_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") -> tuple[int | None, str]:
+    """The rule on the snapshots: (B, why), or (None, why) while undecided or when no budget passes."""
+    parents = parents_of(config)
+    needed = RULE["seeds needed"] if scale == "full" else 1
+    for b in pilot_budgets(scale):
+        counted = seeds_passing(frame, b, parents)
+        if counted is None:
+            return None, f"undecided: not every parent has reached {b:,} steps yet"
+        if counted[0] >= needed:
+            return b, f"{b:,} steps: the parents walk in at least {RULE['seed passes']:.0%} of their episodes in " \
+                      f"{counted[0]} of {counted[1]} seeds (the rule needs {needed})"
+    return None, "no budget passes the rule"
+
+
+def rule_met() -> bool:
+    """The pilot's stop: has the rule chosen a budget at full scale? (asked after each snapshot)"""
+    config = pilot_config("full")
+    return chosen_budget(table(config, "full"), config, "full")[0] is not None
+
+
+def check_rule_file() -> None:
+    """The committed rule is this module's ``RULE`` (the pilot runs only by the rule it registered)."""
+    if not RULE_FILE.exists():
+        raise FileNotFoundError(f"{cache.shown_path(RULE_FILE)} is missing: commit the rule before the pilot runs")
+    committed = json.loads(RULE_FILE.read_text())
+    if committed["rule"] != RULE:
+        raise ValueError(f"{cache.shown_path(RULE_FILE)} differs from renaissance.paper.skill.RULE: a registered "
+                         "rule changes only by a dated amendment")
+
+
+def write_rule_file() -> None:
+    if RULE_FILE.exists():
+        raise FileExistsError(f"{cache.shown_path(RULE_FILE)} exists: a registered rule changes only by a dated amendment")
+    cache.atomic_write_json(RULE_FILE, {"registered": time.strftime("%Y-%m-%d"), "rule": RULE})
+
+
+def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
+    """Two panels: per seed and parent, the own-variant walk share and mean return against the budget."""
+    for (seed, parent), rows in frame.sort_values("budget").groupby(["seed", "parent"]):
+        style = "-" if parent.endswith("1") else "--"
+        for ax, key in zip(axes, ("walks", "return")):
+            ax.plot(rows["budget"] / 1e6, rows[key], style, marker="o", color=f"C{seed % 10}",
+                    label=f"seed {seed}, {parent}")
+    axes[0].axhline(RULE["seed passes"], color="grey", lw=0.8, ls=":")
+    axes[0].set(xlabel="parent budget (M steps)", ylabel="share of own-variant episodes that walk", ylim=(-0.05, 1.05),
+                title="Walk share (dotted: the rule's 70 %)")
+    axes[1].set(xlabel="parent budget (M steps)", ylabel="mean own-variant return", title="Return")
+    axes[1].legend(fontsize=7, ncol=2)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m renaissance.paper.skill",
+                                description="The parents-only budget pilot of 'Parents that have the skill'.")
+    p.add_argument("command", choices=("pilot", "status"))
+    p.add_argument("--scale", default="full", choices=("smoke", "full"))
+    p.add_argument("--workers", type=int, default=2)
+    args = p.parse_args(argv)
+    config = pilot_config(args.scale)
+    if args.command == "status":
+        frame = table(config, args.scale)
+        print(frame.to_string(index=False) if len(frame) else "no snapshot yet")
+        print(chosen_budget(frame, config, args.scale)[1])
+        return 0
+    if args.scale == "full":
+        check_rule_file()
+    log = lambda line: print(line, flush=True)  # noqa: E731
+    budgets.train(config, args.scale, pilot_budgets(args.scale), stop=rule_met if args.scale == "full" else None,
+                  workers=args.workers, log=log)
+    frame = table(config, args.scale)
+    log(f"{time.strftime('%H:%M:%S')} {chosen_budget(frame, config, args.scale)[1]}")
+    return 0
+
+
+__all__ = ["RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
+           "plot_pilot", "rule_met", "seeds_passing", "table"]
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""The budget pilot's trainer (``renaissance.budgets``): a snapshot at a budget is, bitwise, the
+parent a sweep with that many parent steps trains; a rerun resumes without rewriting; bad budgets
+are refused with the reason."""
+import dataclasses
+import io
+
+import pytest
+import torch
+from stable_baselines3 import PPO
+
+from renaissance import budgets, cache
+from renaissance.jobs import Job
+from renaissance.paper import skill
+from renaissance.sweep import run_sweep
+
+
+def _weights(path) -> dict[str, torch.Tensor]:
+    return PPO.load(io.BytesIO(path.read_bytes()), device="cpu").policy.state_dict()
+
+
+@pytest.fixture
+def pilot(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = skill.pilot_config("smoke")
+    budgets.train(config, "smoke", skill.SMOKE_BUDGETS, workers=1)
+    return config
+
+
+def test_a_snapshot_is_the_parent_of_that_budget(pilot):
+    small = skill.SMOKE_BUDGETS[0]
+    straight = dataclasses.replace(pilot, parent_steps=small)
+    run_sweep(straight, "smoke", parents_only=True, progress=False)
+    for name in ("parent 1", "parent 2"):
+        snap = budgets.snapshot_dir(Job(pilot, "smoke", 0, name), small)
+        done = Job(straight, "smoke", 0, name).dir
+        a, b = _weights(snap / "model.zip"), _weights(done / "model.zip")
+        assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+        mine, theirs = cache.read_json(snap / "result.json"), cache.read_json(done / "result.json")
+        assert mine["eval_own"] == theirs["eval_own"] and mine["eval_new"] == theirs["eval_new"]
+        assert mine["steps"] == small
+
+
+def test_the_table_has_every_budget_and_a_rerun_writes_nothing(pilot):
+    frame = skill.table(pilot, "smoke")
+    assert sorted(set(frame["budget"])) == list(skill.SMOKE_BUDGETS)
+    assert len(frame) == 2 * len(skill.SMOKE_BUDGETS)
+    snap = budgets.snapshot_dir(Job(pilot, "smoke", 0, "parent 1"), skill.SMOKE_BUDGETS[0]) / "result.json"
+    before = snap.stat().st_mtime_ns
+    budgets.train(pilot, "smoke", skill.SMOKE_BUDGETS, workers=1)
+    assert snap.stat().st_mtime_ns == before
+
+
+def test_a_stop_ends_the_units_unfinished(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = skill.pilot_config("smoke")
+    budgets.train(config, "smoke", skill.SMOKE_BUDGETS, stop=_always, workers=1)  # asked before anything trains
+    assert not any(Job(config, "smoke", 0, p).done for p in ("parent 1", "parent 2"))
+    budgets.train(config, "smoke", skill.SMOKE_BUDGETS, stop=_after_first_snapshot, workers=1)
+    assert budgets.snapshot_done(Job(config, "smoke", 0, "parent 1"), skill.SMOKE_BUDGETS[0])
+    assert not Job(config, "smoke", 0, "parent 1").done
+
+
+_calls = {"n": 0}
+
+
+def _always() -> bool:
+    return True
+
+
+def _after_first_snapshot() -> bool:
+    _calls["n"] += 1
+    return _calls["n"] > 1  # the first call is train's own, before any unit starts
+
+
+@pytest.mark.parametrize("bad, message", [((0, 1024), "positive"), ((512,), "must be the task's parent_steps"),
+                                          ((), "positive")])
+def test_bad_budgets_are_refused(bad, message):
+    with pytest.raises(ValueError, match=message):
+        budgets.check_budgets(skill.pilot_config("smoke"), bad)
+
+
+def test_the_rule_chooses_the_smallest_budget_that_passes():
+    import pandas as pd
+
+    config = skill.pilot_config("full")
+    rows = [{"seed": s, "parent": p, "budget": b, "walks": (0.8 if b >= 2_000_000 and s != 4 else 0.1)}
+            for s in range(5) for p in ("parent 1", "parent 2") for b in skill.RULE["budgets"]]
+    frame = pd.DataFrame(rows)
+    assert skill.chosen_budget(frame, config)[0] == 2_000_000
+    frame.loc[(frame["seed"] == 3) & (frame["parent"] == "parent 2"), "walks"] = 0.69  # now 3 of 5 pass
+    assert skill.chosen_budget(frame, config)[0] is None
+    assert skill.chosen_budget(frame[frame["budget"] == 1_000_000], config)[1].startswith("undecided")
+
+
+def test_the_committed_rule_is_the_code_s():
+    skill.check_rule_file()
