@@ -14,13 +14,18 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from . import labels as amended
 from . import power, summaries, verdicts
 from .protocol import TaskConfig, arms_of, is_one_shot, original_index
 from .report import FullTable
 from .verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED,
                        Comparison, Decision, Levels)
 
-VERDICTS = verdicts.OUTCOMES
+VERDICTS = amended.LABELS
+"""the amended labels, in the order tables count them (``renaissance.labels``)"""
+REGISTERED = verdicts.OUTCOMES
+"""the registered rule's verdicts (``verdicts.decide``), shown beside the amended labels"""
+REFUTED = amended.REFUTED
 """the abstract's "either retraining the parent policies or training a new policy from scratch\""""
 STAYS = 0.9
 """"consistent": once past the threshold, the curve is at or above it at this share of the later
@@ -45,15 +50,38 @@ class Claim:
     primary: int | None = None
     """its number in the section's primary family (``PRIMARY``), or None: exploratory"""
     levels: Levels = Levels()
-    """the levels it is decided at (``decide_family`` lowers a primary claim's)"""
+    """the levels its registered verdict is decided at (``decide_family`` lowers a primary claim's)"""
+    amended_parts: tuple[Decision, ...] | None = None
+    """its parts as the amended family counts them, one for one with ``parts``: a test that another
+    primary claim of the family makes is that claim's alone (``decide_family``); None: ``parts``"""
+    amended_levels: Levels | None = None
+    """the levels its amended label is decided at (Holm over the family's distinct hypotheses); None: ``levels``"""
+    repeats: tuple[str, ...] = ()
+    """the tests the amended family counts under another claim, as text ("naive averaging: claim (3)")"""
 
     @property
     def part_verdicts(self) -> list[str]:
+        """each part's registered verdict"""
         return verdicts.decide(self.parts, self.levels)[1]
 
     @property
-    def verdict(self) -> str:
+    def registered(self) -> str:
+        """the verdict by the registered rule (``verdicts.decide``: a part takes the first outcome any test shows)"""
         return verdicts.decide(self.parts, self.levels)[0]
+
+    @property
+    def label(self) -> amended.Label:
+        """the amended label from all of its comparisons (``renaissance.labels``)"""
+        parts, names = self.parts, self.labels
+        if self.amended_parts is not None:  # the parts that kept a test, with their names
+            kept = [(p, n) for p, n in zip(self.amended_parts, self.labels or ("",) * len(self.parts)) if p.tests]
+            parts, names = tuple(p for p, _ in kept), tuple(n for _, n in kept)
+        return amended.label(parts, self.amended_levels or self.levels, names if len(parts) > 1 else ())
+
+    @property
+    def verdict(self) -> str:
+        """the amended label's outcome (``renaissance.labels``); ``registered`` keeps the registered rule's"""
+        return self.label.outcome
 
     @property
     def seeds(self) -> int:
@@ -98,7 +126,8 @@ class Claim:
 
     def row(self) -> dict[str, Any]:
         return {"section": self.section, "claim": self.claim, "status": self.status, "paper": self.paper,
-                "verdict": self.verdict, "ours": self.ours, "per seed": self.per_seed, "seeds": self.seeds}
+                "verdict": self.label.text, "registered": self.registered, "ours": self.ours, "per seed": self.per_seed,
+                "seeds": self.seeds}
 
 
 def make(section: str, text: str, paper_says: str, *parts: Decision, labels: Sequence[str] = (), where: str = "",
@@ -112,7 +141,14 @@ def make(section: str, text: str, paper_says: str, *parts: Decision, labels: Seq
 
 def decide_family(claims: Sequence[Claim]) -> list[Claim]:
     """``claims`` with each section's primary claims decided as one family (Holm's step-down over
-    them, kind by kind: ``verdicts.family_levels``); exploratory claims keep ``ALPHA``."""
+    them, kind by kind: ``verdicts.family_levels``); exploratory claims keep ``ALPHA``.
+
+    Twice: the registered family (``Claim.levels``: every claim with all its tests, as the plan
+    registered it), and the amended one (``Claim.amended_parts``, ``amended_levels``: one hypothesis,
+    one test). A comparison that two primary claims make (the same arms, the same per-seed
+    differences) belongs to the claim with fewer tests, the one made for it, and leaves the other:
+    claim (1)'s comparison with naive averaging is claim (3) itself, so the amended (1) is "above
+    every rival but naive averaging" and (3) carries the paper's margin over naive averaging."""
     out = list(claims)
     for section in dict.fromkeys(c.section for c in claims):
         family = [i for i, c in enumerate(claims) if c.section == section and c.primary]
@@ -120,9 +156,42 @@ def decide_family(claims: Sequence[Claim]) -> list[Claim]:
         if len(set(numbers)) != len(numbers):
             raise ValueError(f"{section}: primary claims {numbers} repeat a number")
         levels = verdicts.family_levels([verdicts.claim_p(claims[i].parts) for i in family])
-        for i, lv in zip(family, levels):
-            out[i] = replace(claims[i], levels=lv)
+        parts, repeats = _distinct_hypotheses([claims[i] for i in family])
+        amended_levels = verdicts.family_levels([verdicts.claim_p(p) for p in parts])
+        for i, lv, p, r, alv in zip(family, levels, parts, repeats, amended_levels):
+            out[i] = replace(claims[i], levels=lv, amended_parts=p, repeats=r, amended_levels=alv)
     return out
+
+
+def _same_test(x: Comparison, y: Comparison, x_measure: str, y_measure: str) -> bool:
+    """the same hypothesis: the same arms, the same measure, the same per-seed differences"""
+    return bool(x_measure) and (x.a, x.b, x.differences, x_measure) == (y.a, y.b, y.differences, y_measure)
+
+
+def _distinct_hypotheses(family: Sequence[Claim]) -> tuple[list[tuple[Decision, ...]], list[tuple[str, ...]]]:
+    """Each claim's parts with the tests another claim of ``family`` makes for itself removed (and
+    that claim's copy given the removed one's paper's margin where it had none), and what was removed, as text."""
+    size = [sum(len(p.tests) for p in c.parts) for c in family]
+    parts = [[list(p.tests) for p in c.parts] for c in family]
+    repeats: list[list[str]] = [[] for _ in family]
+    for i, c in enumerate(family):
+        for k, part in enumerate(c.parts):
+            for t in part.tests:
+                if not isinstance(t, Comparison):
+                    continue
+                homes = [(j, kk, n) for j, d in enumerate(family) if j != i and size[j] < size[i]
+                         for kk, p in enumerate(d.parts) for n, u in enumerate(p.tests)
+                         if isinstance(u, Comparison) and _same_test(t, u, part.measure, p.measure)]
+                if not homes:
+                    continue
+                j, kk, n = homes[0]
+                parts[i][k] = [u for u in parts[i][k] if u is not t]
+                home = parts[j][kk][n]
+                if home.margin is None and t.margin is not None:
+                    parts[j][kk][n] = replace(home, margin=t.margin, p_margin=t.p_margin)
+                repeats[i].append(f"{t.b}: claim ({family[j].primary})")
+    return ([tuple(replace(p, tests=tuple(ts)) for p, ts in zip(c.parts, ps)) for c, ps in zip(family, parts)],
+            [tuple(r) for r in repeats])
 
 
 def per_arm(results: summaries.Results, key: str, stat: Callable[[np.ndarray], float] = np.mean,
@@ -145,7 +214,7 @@ def highest_mean(section: str, results: summaries.Results, text: str, paper_says
     rivals = [a for a in arms if a != "fused" and not is_one_shot(a)]
     return make(section, text, paper_says,
                 verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals, margins=margins,
-                                 equivalence=equivalence), where=where, primary=1)
+                                 equivalence=equivalence, measure="eval_after"), where=where, primary=1)
 
 
 def ot_against_naive(section: str, results: summaries.Results, paper_says: str = "—",
@@ -156,11 +225,13 @@ def ot_against_naive(section: str, results: summaries.Results, paper_says: str =
     pair = ("fused", "naive averaging")
     return [
         make(section, "OT fusion starts above naive averaging on the new domain (before retraining)", paper_says,
-             verdicts.compare(per_arm(results, "eval_before", names=pair), *pair[:1], pair[1:], equivalence=equivalence),
+             verdicts.compare(per_arm(results, "eval_before", names=pair), *pair[:1], pair[1:], equivalence=equivalence,
+                              measure="eval_before"),
              where=where, primary=2),
         make(section, "the OT-fused agent ends above the naive-averaging agent after retraining", paper_says,
              verdicts.compare(per_arm(results, "eval_after", names=pair), *pair[:1], pair[1:],
-                              margins=None if margin is None else {"naive averaging": margin}, equivalence=equivalence),
+                              margins=None if margin is None else {"naive averaging": margin}, equivalence=equivalence,
+                              measure="eval_after"),
              where=where, primary=3),
     ]
 
@@ -235,7 +306,7 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
 
 def legend() -> str:
     """The verdicts' one-line legend, as Markdown (shown above every claims table)."""
-    return "\n".join(f"- **{v}**: {verdicts.LEGEND[v]}" for v in VERDICTS)
+    return "\n".join(f"- **{v}**: {amended.LEGEND[v]}" for v in VERDICTS)
 
 
 def reading(claims: Sequence[Claim]) -> str:
@@ -291,19 +362,27 @@ def counts(claims: Sequence[Claim]) -> pd.DataFrame:
     return out.astype(int)
 
 
-def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS) -> pd.DataFrame:
+def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS, rule: str = "registered") -> pd.DataFrame:
     """Design-stage power of every primary claim: per test, the between-seed standard deviation of
     its paired differences, and the seeds for ``power.POWER`` to detect (a) the paper's margin and
     (b) the declared practical margin, at the level a family of the section's primary claims
     gives its first step (Bonferroni: ``ALPHA / k``) and with each of a claim's r tests at power
     ``1 - (1 - POWER) / r``, so the claim as a whole has ``POWER``. A share's alternative is
-    ``power.SHARE_ALTERNATIVE`` ("seeds at the share alternative"). "more than N": beyond the cap."""
+    ``power.SHARE_ALTERNATIVE`` ("seeds at the share alternative"). "more than N": beyond the cap.
+
+    ``rule``: "registered", the 2026-12-18 plan's (the pilot's point SD, every claim with all its
+    tests); "amended", every later plan's (Verdicts v3): the one-sided upper ``power.SD_CONFIDENCE``
+    bound of the pilot's SD (``power.sd_upper``; column "sd, planned" beside "sd"), and the family's
+    distinct hypotheses (``Claim.amended_parts``)."""
+    if rule not in ("registered", "amended"):
+        raise ValueError(f"unknown planning rule {rule!r}: expected 'registered' or 'amended'")
     out = []
     for section in dict.fromkeys(c.section for c in claims):
         family = [c for c in claims if c.section == section and c.primary]
         alpha = verdicts.ALPHA / max(1, len(family))
         for c in family:
-            tests = [t for p in c.parts for t in p.tests]
+            parts = c.amended_parts if rule == "amended" and c.amended_parts is not None else c.parts
+            tests = [t for p in parts for t in p.tests]
             each = 1 - (1 - power.POWER) / max(1, len(tests))
             for t in tests:
                 row = {"section": section, "claim": c.primary, "verdict": c.verdict, "seeds": c.seeds}
@@ -315,6 +394,9 @@ def power_table(claims: Sequence[Claim], capped: int = power.MAX_SEEDS) -> pd.Da
                             "seeds at the share alternative": _seeds_text(n, capped)}
                 else:
                     sd = float(np.std(t.differences, ddof=1)) if len(t.differences) > 1 else np.nan
+                    if rule == "amended":
+                        row["sd, point"] = sd
+                        sd = power.sd_upper(sd, len(t.differences)) if len(t.differences) > 1 else np.nan
                     row |= {"test": f"{t.a} - {t.b}", "sd": sd, "paper's margin": t.margin,
                             "seeds at the paper's margin": np.nan if t.margin is None else
                             _seeds_text(power.paired_t_seeds(sd, t.margin, alpha, each, capped), capped, t.identical),
@@ -363,6 +445,6 @@ def summary(claims: Sequence[Claim]) -> str:
 
 
 __all__ = ["CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
-           "PRIMARY", "REPRODUCED", "STAYS", "VERDICTS", "consistent", "counts",
+           "PRIMARY", "REFUTED", "REGISTERED", "REPRODUCED", "STAYS", "VERDICTS", "consistent", "counts",
            "decide_family", "for_task", "highest_mean", "legend", "reading", "less_compute", "make", "ot_against_naive", "per_arm",
            "power_table", "rows", "side_by_side", "summary", "table", "with_per_seed"]

@@ -18,6 +18,29 @@ MAX_SEEDS = 20
 """a design looks no further (the pre-registration's cap)"""
 SHARE_ALTERNATIVE = 0.9
 """a statement that "holds" in a design holds in this share of seeds (one failure in ten)"""
+SD_CONFIDENCE = 0.8
+"""a design plans from the one-sided upper bound of the pilot's SD at this confidence (``sd_upper``)"""
+EXPLORATORY_BELOW = 0.5
+"""a test whose planned power is below this is declared exploratory before any data, not primary"""
+
+
+def sd_upper(sd: float, n: int, confidence: float = SD_CONFIDENCE) -> float:
+    """The one-sided upper ``confidence`` bound of a standard deviation estimated as ``sd`` from ``n``
+    values (chi-square with ``n - 1`` degrees of freedom): ``sd * sqrt((n - 1) / chi2.ppf(1 - confidence, n - 1))``.
+
+    Why: a 5-value SD falls below half the true SD with probability 0.09 (``sd_below_share``), and a
+    plan that takes it at its word is underpowered by as much; planning from this bound, the true SD
+    exceeds the planned one with probability ``1 - confidence`` only."""
+    if n < 2:
+        raise ValueError(f"an SD's bound needs two values or more, got {n}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
+    return float(sd * np.sqrt((n - 1) / stats.chi2.ppf(1 - confidence, n - 1)))
+
+
+def sd_below_share(n: int, fraction: float) -> float:
+    """The probability that an SD estimated from ``n`` normal values is below ``fraction`` of the true SD."""
+    return float(stats.chi2.cdf((n - 1) * fraction ** 2, n - 1))
 
 
 def paired_t_power(n: int, sd: float, effect: float, alpha: float) -> float:
@@ -59,4 +82,4 @@ def share_seeds(share: float, alpha: float, power: float = POWER, max_seeds: int
     return None
 
 
-__all__ = ["MAX_SEEDS", "POWER", "SHARE_ALTERNATIVE", "paired_t_power", "paired_t_seeds", "share_power", "share_seeds"]
+__all__ = ["EXPLORATORY_BELOW", "MAX_SEEDS", "POWER", "SD_CONFIDENCE", "SHARE_ALTERNATIVE", "sd_below_share", "sd_upper", "paired_t_power", "paired_t_seeds", "share_power", "share_seeds"]

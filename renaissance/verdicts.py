@@ -196,6 +196,9 @@ class Decision:
     digits: int = 2
     larger: bool = True
     """False: a claim about the smaller value (differences are rival - claimed)"""
+    measure: str = ""
+    """what its comparisons compare ("eval_after", "eval_before" ...): two claims' comparisons are the
+    same test only when they compare the same measure (``claim.decide_family``)"""
 
     @property
     def comparisons(self) -> tuple[Comparison, ...]:
@@ -266,8 +269,9 @@ def family_levels(ps: Sequence[Mapping[str, float]], alpha: float = ALPHA) -> li
 
 def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequence[str], larger: bool = True,
             digits: int = 2, margins: Mapping[str, float] | None = None, equivalence: float | None = None,
-            same_agents: Mapping[str, bool] | None = None) -> Decision:
-    """Is arm ``claimed`` above every arm of ``rivals`` (below, with ``larger=False``)?
+            same_agents: Mapping[str, bool] | None = None, measure: str = "") -> Decision:
+    """Is arm ``claimed`` above every arm of ``rivals`` (below, with ``larger=False``)? ``measure``:
+    what ``values`` are (``Decision.measure``).
 
     ``values[arm]``: one value per seed, the same seeds in the same order for every arm (paired).
     ``margins[rival]``: the paper's margin of ``claimed`` over that rival, in the claimed direction
@@ -296,7 +300,7 @@ def compare(values: Mapping[str, Sequence[float]], claimed: str, rivals: Sequenc
                                 m, None if m is None else one_sided_p(d, m)[1], equivalence, tost,
                                 None if same_agents is None else bool(same_agents[r])))
     per_seed = "; ".join(f"{arm}: " + ", ".join(f"{v:.{digits}f}" for v in values[arm]) for arm in (claimed, *rivals))
-    return Decision(tuple(tests), len(a), per_seed, digits, larger)
+    return Decision(tuple(tests), len(a), per_seed, digits, larger, measure)
 
 
 def share(hits: Sequence[bool]) -> Decision:

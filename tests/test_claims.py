@@ -49,7 +49,9 @@ def test_table_v_is_a_paired_test_against_every_rival():
     # fused above new in some seeds and below in others: five seeds cannot order them, but they do
     # rule out the paper's Table V margin over the new agent (+548.57)
     tied = dict(ahead, new=lambda s: [300.0 + (40.0 if s % 2 else -40.0) + 3 * s] * 2)
-    assert by_claim(claims.walker2d(fake(curves, tied)))[best.claim].verdict == claims.MARGIN_RULED_OUT
+    tied_claim = by_claim(claims.walker2d(fake(curves, tied)))[best.claim]
+    assert tied_claim.registered == claims.MARGIN_RULED_OUT
+    assert tied_claim.verdict == claims.REFUTED and "undecided: new (above)" in tied_claim.label.why
     wide = dict(tied, new=lambda s: [300.0 + (900.0 if s % 2 else -900.0) + 3 * s] * 2)
     assert "new +548.57: not ruled out" in by_claim(claims.walker2d(fake(curves, wide)))[best.claim].margin_text()
 
@@ -64,7 +66,9 @@ def test_a_claim_of_parts_that_split_is_partly():
     assert c.verdict == claims.CONTRADICTED and "min (contradicted): " in c.ours  # a contradicted part contradicts
     lows = dict(after, fused=noisy([100.0, 900.0], 0.5))  # min level with the rest, max above: partly
     c = by_claim(claims.walker2d(fake(curves, lows)))[c.claim]
-    assert c.part_verdicts[1] == claims.REPRODUCED and c.verdict == claims.PARTLY
+    assert c.part_verdicts[1] == claims.REPRODUCED and c.registered == claims.PARTLY
+    # amended: a part that does not hold fails the conjunction, and the label says which holds
+    assert c.verdict == claims.INCONCLUSIVE and "holds: max: " in c.label.why
 
 
 def test_only_one_above_the_threshold_is_decided_per_seed():
@@ -136,7 +140,9 @@ def test_ot_against_naive_averaging_before_and_after_retraining():
     c = by_claim(claims.walker2d(fake(curves, after, before)))
     assert c["OT fusion starts above naive averaging on the new domain (before retraining)"].verdict == claims.REPRODUCED
     # every arm ends at the same values in every seed: the arms are identical, no seeds can order them
-    assert c["the OT-fused agent ends above the naive-averaging agent after retraining"].verdict == claims.NOT_TESTABLE
+    ends = c["the OT-fused agent ends above the naive-averaging agent after retraining"]
+    assert ends.registered == claims.NOT_TESTABLE
+    assert ends.verdict == claims.REFUTED and ends.label.why.startswith("OT fusion is naive averaging here")
 
 
 def test_kinematics_claims_compare_joint_motion_profiles():
@@ -161,8 +167,8 @@ def test_tables_show_every_claims_text_whole():
     for c in rows:
         assert c.claim in text and c.claim in html
         assert c.ours in text and c.per_seed in text
-    assert "..." not in text and list(table.frame.columns) == ["claim", "status", "paper", "verdict", "ours", "per seed",
-                                                                "seeds"]
+    assert "..." not in text and list(table.frame.columns) == ["claim", "status", "paper", "verdict", "registered", "ours",
+                                                                "per seed", "seeds"]
     assert all(line.lstrip("- ").split(":")[0] in text for line in claims.legend().replace("**", "").splitlines())
     assert list(table.frame["status"][:4]) == [f"primary ({k})" for k in (1, 2, 3, 4)]  # primary claims first
     counts = claims.counts(rows)
@@ -212,7 +218,7 @@ def test_every_section_scores_its_committed_full_results(section):
         if not results:
             pytest.skip(f"no committed full results for {section}")
         rows = claims.score(config, results)
-    assert rows and all(r.verdict in claims.VERDICTS for r in rows)
+    assert rows and all(r.verdict in claims.VERDICTS and r.registered in claims.REGISTERED for r in rows)
 
 
 def test_fetchreach_failure_and_the_reaching_tables_share_one_boundary():

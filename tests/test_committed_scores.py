@@ -24,14 +24,21 @@ def score_sweep(name: str, protocol: str) -> dict:
     for key, names in (("eval_own", parents_of(config)), ("eval_before", arms_of(config)),
                        ("eval_after", arms_of(config))):
         out[key] = summaries.eval_table(results, tuple(names), key)
-    out["claims"] = [{**c.row(), "margins": c.margin_text()} for c in claims.score(config, results)]
+    out["claims"] = [_registered(c) for c in claims.score(config, results)]
     return out
+
+
+def _registered(c) -> dict:
+    """A claim's row as the snapshot holds it: the registered verdict (the amended label is not in it)."""
+    row = {**c.row(), "margins": c.margin_text()}
+    row["verdict"] = row.pop("registered")
+    return row
 
 
 def score_mnist() -> dict:
     config = mnist.MnistConfig.at_scale("full")
     results = mnist.run_seeds(config, "full")
-    return {"claims": [{**c.row(), "margins": c.margin_text()} for c in claims.mnist(results, config)]}
+    return {"claims": [_registered(c) for c in claims.mnist(results, config)]}
 
 
 def snapshot() -> dict:

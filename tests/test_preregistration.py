@@ -75,7 +75,7 @@ def test_a_registered_plan_is_not_overwritten(tmp_path):
 def test_the_plan_is_set_beside_the_fresh_seeds_test_by_test():
     """Each primary test of the confirmatory seeds sits beside the plan's record of it: the spread
     the plan assumed (the pilot's), the fresh spread, and the power at that spread for the planned effect."""
-    plan = pr.derive({("Walker2d", "ours"): claims.walker2d(fake(range(5)))}, registered="2026-12-18")
+    plan = pr.derive({("Walker2d", "ours"): claims.walker2d(fake(range(5)))}, registered="2026-12-18", rule="registered")
     entry = plan["sections"]["Walker2d"]["ours"]
     fresh = fake(entry["seeds"])
     frame = pr.beside_the_plan(entry, claims.walker2d(fresh))
@@ -132,7 +132,7 @@ def test_the_confirmatory_reading_counts_only_sweeps_whose_planned_seeds_are_all
     from renaissance.paper import answer
 
     plan = pr.derive({("Walker2d", "ours"): claims.walker2d(fake(range(5))),
-                      ("Walker2d", "published"): claims.walker2d(fake(range(5)))}, registered="2026-12-18")
+                      ("Walker2d", "published"): claims.walker2d(fake(range(5)))}, registered="2026-12-18", rule="registered")
     seeds = plan["sections"]["Walker2d"]["ours"]["seeds"]
     done = claims.walker2d(fake(seeds))
     partial = claims.walker2d(fake(seeds[:3]))

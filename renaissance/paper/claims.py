@@ -25,7 +25,7 @@ import pandas as pd
 
 from renaissance import behaviour as bh
 from renaissance import summaries, verdicts
-from renaissance.claim import (PRIMARY, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task,  # noqa: F401
+from renaissance.claim import (PRIMARY, REFUTED, REGISTERED, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task,  # noqa: F401
                                highest_mean, legend, less_compute, make, ot_against_naive, per_arm, power_table, reading,
                                rows, side_by_side, summary, table, with_per_seed)  # (re-exported: the claims' one import)
 from renaissance.protocol import TaskConfig
@@ -311,14 +311,15 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     return decide_family([
         make("MNIST", "Table III: the fused model has the highest final test accuracy (%)",
              f"fused {table['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3,
-                                                                  margins=acc_margins, equivalence=e),
+                                                                  margins=acc_margins, equivalence=e, measure="test acc"),
              where="Table III", primary=1),
         make("MNIST", "OT fusion starts above naive averaging on the new task (test accuracy %, before retraining)",
              PREMISE, verdicts.compare(before, "fused", ["naive averaging"], equivalence=e), where="Sec. III",
              primary=2),
         make("MNIST", "the OT-fused model ends above the naive-averaging model (test accuracy %, after retraining)",
              PREMISE, verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused",
-                                       ["naive averaging"], digits=3, equivalence=e), where="Sec. III", primary=3),
+                                       ["naive averaging"], digits=3, equivalence=e, measure="test acc"),
+             where="Sec. III", primary=3),
         make("MNIST", "the fused model is faster than the rest: it passes 95 % training and 90 % validation accuracy "
              "after 2 epochs, and before every other model", "2 epochs; the next best at least 4",
              with_per_seed(verdicts.share([x is not None and x <= c["fused_epochs"] for x in reach["fused"]]), shown),
@@ -362,7 +363,7 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
 
 
 __all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
-           "PAPER_ROWS", "PRIMARY", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
+           "PAPER_ROWS", "PRIMARY", "REFUTED", "REGISTERED", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
            "decide_family", "fetchreach", "fetchreach_behaviour", "locomotion_behaviour", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
            "on_papers_scale", "paper_margins", "power_table", "reacher", "reading", "rows", "score", "side_by_side", "summary",
            "table", "walker2d"]

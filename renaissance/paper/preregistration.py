@@ -100,9 +100,15 @@ def _power_at(n: int, test: Mapping[str, Any], alpha: float) -> float:
 
 
 def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | None = None,
-           configs: Mapping[tuple[str, str], Any] | None = None) -> dict[str, Any]:
+           configs: Mapping[tuple[str, str], Any] | None = None, rule: str = "amended") -> dict[str, Any]:
     """The plan from the pilot's claims, ``{(section, protocol): claims}`` (module docstring);
-    ``configs[(section, protocol)]``: the config each ran, whose cache key and margin the plan records."""
+    ``configs[(section, protocol)]``: the config each ran, whose cache key and margin the plan records.
+
+    ``rule``: "amended" (every plan after 2026-12-22, Verdicts v3): the seeds come from the upper
+    80 % bound of the pilot's SD over the family's distinct hypotheses (``claim.power_table``), and
+    a primary claim any of whose tests has planned power below ``power.EXPLORATORY_BELOW`` is
+    declared exploratory in the plan (``"role"``), before any data. "registered": the rule of the
+    2026-12-18 plan (the pilot's point SD), kept to reproduce it."""
     plan: dict[str, Any] = {
         "registered": registered or datetime.date.today().isoformat(),
         "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": power.MAX_SEEDS, "min_seeds": MIN_SEEDS,
@@ -110,11 +116,14 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
         "rule": "renaissance.verdicts: one-sided paired t-tests at alpha; intersection-union for every-rival claims; "
                 "Holm on the reverse side, over equivalence (TOST) and margin tests, and over each section's primary "
                 "family (kind by kind); exact binomial tests on shares",
-        "pooling": POOLING, "first_fresh_seed": FIRST_FRESH_SEED, "sections": {},
+        "pooling": POOLING, "first_fresh_seed": FIRST_FRESH_SEED, "planning rule": rule, "sections": {},
     }
+    if rule == "amended":
+        plan["sd bound"] = f"one-sided upper {power.SD_CONFIDENCE:.0%} chi-square bound of the pilot's SD"
+        plan["exploratory below"] = power.EXPLORATORY_BELOW
     for (section, protocol), scored in pilots.items():
         primary = sorted((c for c in scored if c.primary), key=lambda c: c.primary)
-        table = claims.power_table(primary)
+        table = claims.power_table(primary, rule=rule)
         family = len(primary)
         alpha = verdicts.ALPHA / max(1, family)
         needs, tests = [], []
@@ -142,13 +151,20 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
             "seeds": list(range(FIRST_FRESH_SEED, FIRST_FRESH_SEED + n)), "pilot seeds": scored[0].seeds if scored else 0,
             "family": family, "first-step level": alpha,
             "primary": [{"number": c.primary, "claim": c.claim, "paper": c.paper, "where": c.where,
-                                      "tests": [t["test"] for t in tests if t["claim"] == c.primary]} for c in primary],
+                         "tests": [t["test"] for t in tests if t["claim"] == c.primary],
+                         **({"role": _role(tests, c.primary)} if rule == "amended" else {})} for c in primary],
             "power": tests,
             "why this count": (f"the largest need of a primary test that {power.MAX_SEEDS} seeds can power "
                                f"({max(reachable) if reachable else 0}), at least {MIN_SEEDS}; {beyond} test(s) need more "
                                f"than {power.MAX_SEEDS} and run underpowered (their power at this count is recorded)"),
         }
     return plan
+
+
+def _role(tests: Sequence[Mapping[str, Any]], number: int) -> str:
+    """"primary", or "exploratory" when a test of claim ``number`` has planned power below ``power.EXPLORATORY_BELOW``."""
+    powers = [t["power at the plan's seeds"] for t in tests if t["claim"] == number and "power at the plan's seeds" in t]
+    return "exploratory" if any(p < power.EXPLORATORY_BELOW for p in powers) else "primary"
 
 
 def write(plan: Mapping[str, Any], path: Path = PLAN, force: bool = False) -> Path:
