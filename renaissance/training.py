@@ -91,8 +91,9 @@ class PPOConfig:
         for name in ("ent_coef", "vf_coef"):
             if not number(getattr(self, name)) or getattr(self, name) < 0:
                 raise bad(name, "a non-negative number")
-        if not isinstance(self.net_arch, (tuple, list)) or not all(isinstance(w, int) and w > 0 for w in self.net_arch):
-            raise bad("net_arch", "a sequence of positive layer widths, e.g. (64, 64)")
+        if (not isinstance(self.net_arch, (tuple, list)) or not self.net_arch
+                or not all(isinstance(w, int) and not isinstance(w, bool) and w > 0 for w in self.net_arch)):
+            raise bad("net_arch", "a sequence of positive layer widths, e.g. (64, 64) (fusion aligns hidden layers: one at least)")
         object.__setattr__(self, "net_arch", tuple(self.net_arch))
         if not isinstance(self.normalize_obs, bool):
             raise bad("normalize_obs", "True or False")

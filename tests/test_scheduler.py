@@ -53,3 +53,30 @@ def test_units_run_after_their_needs_at_most_max_workers_at_once_and_a_failure_b
 def test_a_scheduler_needs_a_worker():
     with pytest.raises(ValueError, match="max_workers must be at least 1"):
         UnitScheduler([], lambda u: set(), None, 0, None, None)
+
+
+def test_the_in_flight_limit_holds_while_units_are_still_running():
+    """Units that take time: a scheduler without the limit would start all four at once (each waits
+    until three are in flight, or 0.3 s), so at most two in flight means the limit held."""
+    units = [(FakeJob(f"u{k}"),) for k in range(4)]
+    lock, in_flight, most = threading.Lock(), [0], [0]
+    crowded = threading.Event()
+
+    def work(unit):
+        with lock:
+            in_flight[0] += 1
+            most[0] = max(most[0], in_flight[0])
+            if in_flight[0] >= 3:
+                crowded.set()
+        crowded.wait(timeout=0.3)
+        with lock:
+            in_flight[0] -= 1
+        return [unit[0].name]
+
+    def finish(unit, outputs):
+        unit[0].done = True
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        failed = UnitScheduler(units, lambda u: set(), pool, 2, lambda ex, u: ex.submit(work, u), finish).run()
+    assert failed == {} and all(u[0].done for u in units)
+    assert most[0] == 2 and not crowded.is_set()

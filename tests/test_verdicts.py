@@ -183,3 +183,37 @@ def test_failures_are_decided_apart_by_an_exact_paired_test():
     assert v.paired_failures([True] * 5 + [False] * 5, [False] * 10).verdict == v.CONTRADICTED  # 0 of 5: p = 1/32
     same = v.paired_failures([True, False, True], [True, False, True])
     assert same.verdict == v.INCONCLUSIVE and "no seed tells them apart" in same.statistic
+
+
+def _comparison(b: str, p_claimed: float, p_reverse: float, **kw) -> v.Comparison:
+    """A comparison with stated p-values (what ``claim_p`` and the family read), nothing computed."""
+    return v.Comparison("fused", b, (1.0, 2.0), p_claimed, p_reverse, (0.5, 0.5), (0.0, 1.0), **kw)
+
+
+def test_a_claims_family_p_is_the_largest_claimed_p_and_the_smallest_adjusted_other():
+    claim = [v.Decision((_comparison("new", 0.0005, 0.9, margin=1.0, p_margin=0.01),
+                         _comparison("naive", 0.02, 0.3, margin=2.0, p_margin=0.2)), 2)]
+    p = v.claim_p(claim)
+    assert p["claimed"] == 0.02  # intersection-union: the claim is as weak as its weakest test
+    assert p["reverse"] == pytest.approx(min(2 * 0.3, 0.9))  # Holm over the claim's two reverse p's, the smallest
+    assert p["margin"] == pytest.approx(0.02) and p["equivalent"] == 1.0
+
+
+def test_holm_over_a_family_of_multi_test_claims_by_hand():
+    # claim A: two tests at claimed p 0.0005 and 0.02, so A's p is 0.02; B: one test at 0.001; C: 0.3.
+    # Holm, by hand: B (0.001 < 0.05/3) first, A (0.02 < 0.05/2) second, C (0.3 >= 0.05) fails.
+    a = [v.Decision((_comparison("new", 0.0005, 0.9), _comparison("naive", 0.02, 0.9)), 2)]
+    b = [v.Decision((_comparison("new", 0.001, 0.9),), 2)]
+    c = [v.Decision((_comparison("new", 0.3, 0.6),), 2)]
+    levels = v.family_levels([v.claim_p(x) for x in (a, b, c)])
+    assert [lv.claimed for lv in levels] == pytest.approx([0.05 / 2, 0.05 / 3, 0.05])
+    assert v.decide(a, levels[0])[0] == v.REPRODUCED and v.decide(c, levels[2])[0] == v.INCONCLUSIVE
+
+
+def test_a_claim_of_parts_takes_not_testable_before_equivalent_before_a_margin():
+    assert v.combine([v.NOT_TESTABLE, v.EQUIVALENT]) == v.NOT_TESTABLE
+    assert v.combine([v.EQUIVALENT, v.NOT_TESTABLE]) == v.NOT_TESTABLE
+    assert v.combine([v.MARGIN_RULED_OUT, v.EQUIVALENT]) == v.EQUIVALENT
+    assert v.combine([v.INCONCLUSIVE, v.MARGIN_RULED_OUT]) == v.MARGIN_RULED_OUT
+    assert v.combine([v.REPRODUCED, v.INCONCLUSIVE]) == v.PARTLY and v.combine([v.REPRODUCED, v.CONTRADICTED]) == v.CONTRADICTED
+    assert v.combine([]) == v.INCONCLUSIVE
