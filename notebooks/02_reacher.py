@@ -245,9 +245,11 @@ nb.protocol_reading()
 # run, because its noise comes from per-agent generators instead of SB3's global streams. So
 # the check is in distribution: the whole section again with `trainer="population"` (its own
 # cache key), set beside the SB3 results above, job by job. Each row tests the per-seed means
-# of one evaluation with Welch's t-test and the Mann-Whitney U test. It counts as agreeing
-# when neither rejects at 5 % divided by the number of rows (Bonferroni). With 5 seeds a side,
-# only large differences can be detected, so the curves and the speed claim are shown as well.
+# of one evaluation with Welch's t-test at 5 % divided by the number of rows (Bonferroni), the
+# Mann-Whitney p beside it: a row that does not reject shows no difference detected, not agreement.
+# Agreement needs an equivalence test: Welch's TOST within the practical margin (±0.85) says
+# whether a row is shown equivalent. With 5 seeds a side, only large differences can be detected,
+# so the curves and the speed claim are shown as well.
 
 # %%
 agreement = reacher.trainer_agreement(nb.config, results, SCALE, TRAIN_MISSING)
@@ -256,8 +258,11 @@ agreement = reacher.trainer_agreement(nb.config, results, SCALE, TRAIN_MISSING)
 # **Reading the check at full scale** (5 seeds a side; the printed lines above are the evidence,
 # and where they disagree with this paragraph, they win).
 #
-# - *Agreement*: all 14 rows agree, for the parents on their own and on the new domain, and for
-#   every arm before and after retraining. One thing to watch: the fused arm's training curve runs
+# - *What it shows*: no row differs detectably, for the parents on their own and on the new
+#   domain, and for every arm before and after retraining; and no row is shown equivalent within
+#   the practical margin (the two counts printed above). So the check shows only the absence of
+#   large differences, not agreement: the trainers' equivalence rests on the population trainer's
+#   own tests (SB3's `train()` maths to float rounding), not on this comparison. One thing to watch: the fused arm's training curve runs
 #   below SB3's for most of the budget, inside the bands, and it still ends at about 14 after
 #   retraining against SB3's 15.6. The row closest to the level is the fused start before
 #   retraining (Welch p ≈ 0.05, against a level of 0.0036). Those starts depend on which parents

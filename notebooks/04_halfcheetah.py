@@ -285,7 +285,9 @@ halfcheetah.episode_end_alone(results, theirs_parents, SCALE)
 # - *Fusion*: the as-published parents align by the identity (the alignment table), so the fused
 #   arm starts as naive averaging does and trains exactly as it does, episode for episode: both
 #   end at 2333.07. Every "OT against naive averaging" comparison under the paper's protocol is
-#   of an arm with itself, and the rule says so: "not testable".
+#   of an arm with itself: OT adds nothing, so the amended labels call claims (2) and (3) refuted
+#   there (the registered rule had said "not testable"), while claim (1) is still tested against
+#   the three other rivals.
 # - *Table V*: the retrained originals gain the most from the paper's protocol. Original 2 ends at
 #   2515.27 against our 1362.54: it starts from the stronger parent 2, with its trained Adam
 #   state. Original 1 ends at 2825.88 against 2634.16. The fused agent ends at 2333.07 (ours

@@ -52,7 +52,9 @@ nb.config_table()
 # - **Environment**: `renaissance/FetchReachRegions-v0`, gymnasium-robotics' `FetchReach-v4` with
 #   only the goal's sampling changed. Goals come from the stock offset cube with the env's own
 #   random generator until one falls in the region, so seeds reproduce. **Reward**: the env's own
-#   sparse reward; the paper's returns (about -2 to -8 per 50 steps) are on this scale.
+#   sparse reward, as the paper's text states. The paper's means (about -2 to -8 per 50 steps) fit
+#   either reward, but its stds (0.07, 0.19) fit only the dense one: "The paper's own protocol"
+#   below takes the dense reward, and the paper's Table V margins are tested only there.
 # - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
 #   normalisation. 500k steps per parent and 200k per arm (the paper), `MultiInputPolicy` (the same
 #   2x64 MLPs, reading the Dict's keys concatenated: Table I's 16 inputs). The trainer is shown in
@@ -283,9 +285,9 @@ nb.protocol_reading()
 #   to 16 of the 64 second-layer neurons (under ours, 61-64 of 64 a layer); in seed 0 it
 #   moves nothing, and the fused arm trains exactly as naive averaging. The two starts differ by
 #   little (the alignment table).
-# - *Table V*: every arm ends within a few hundredths of a reward of the others, so "the fused
-#   agent ends highest" is not reproduced; our arms end far closer to the goal than the paper's
-#   (-5 to -8), whose evaluation we cannot reconstruct.
+# - *Table V*: the arms end close together (the spread is in Table V above), so "the fused agent
+#   ends highest" is not reproduced; our arms end far closer to the goal than the paper's (-5 to
+#   -8), whose evaluation we cannot reconstruct.
 
 # %% [markdown]
 # ## What the agents do

@@ -33,7 +33,7 @@ import pandas as pd
 from IPython.display import Markdown, display
 
 from renaissance import paper, protocol, section, summaries, sweep, verdicts
-from renaissance.paper import answer, claims, figures, mnist, preregistration, sections
+from renaissance.paper import amendment, answer, claims, figures, mnist, preregistration, sections
 from renaissance.policies import actor_layers
 from renaissance.protocol import kw
 from renaissance.paper.configs import ARMS, PARENTS
@@ -47,23 +47,51 @@ pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" f
           name="committed results").to_frame()
 
 # %% [markdown]
-# ## The answer, on one screen
+# ## The answer: the confirmatory run
 # One row per primary claim per section (`claim.PRIMARY`: (1) the fused agent ends highest, Table
 # III / V; (2) OT fusion starts above naive averaging; (3) it ends above naive averaging; (4) the
-# section's speed claim), decided as one family per section and protocol by the rule of
-# `renaissance.verdicts` (README, "Verdicts"). The columns: the paper's words and where they stand,
-# the verdict under our protocol and the paper's own, the effect that binds the verdict (the
-# comparison with the largest claimed-order p, or each part's count) with its 90 % t-interval,
-# whether the paper's own margin is ruled out, why, and the confirmatory run the pre-registration
-# plans (`data/preregistration/plan.json`). These are the 5 pilot seeds; every per-seed table is in
-# the appendix at the end.
+# section's speed claim), scored on the pre-registered fresh seeds (`data/preregistration/plan.json`)
+# under our protocol and the paper's own. Each cell is the registered label, then, where it differs,
+# the amended one (Verdicts v3, `renaissance.labels`: a claim is labelled from all of its
+# comparisons; `data/preregistration/amendment-2026-12-22-labels.json`, post hoc, changes no test,
+# seed or margin). The count above the table is computed from the same claims.
+
+# %%
+plan = preregistration.read()
+confirmed = preregistration.confirmatory_all(plan, SCALE)
+display(Markdown(amendment.count_sentence(confirmed)))
+FullTable(amendment.answer_table(confirmed))
+
+# %% [markdown]
+# The amended labels in full: each names the comparisons it rests on ("holds", "undecided (below)",
+# "tied within the practical margin", "the paper's margin ruled out over 2 of 4"), beside the
+# registered label, and which test the family now counts under another claim. Then every
+# comparison's own outcome: its 90 % t-interval and its interval at the level that decides it (lower
+# end at the claim's level, upper end at the test's own Holm level on the reverse side), the
+# practical and the paper's margins, and the checks (the sign-flip test on either side, the
+# interquartile-mean bootstrap, bimodal or zero-inflated differences).
+
+# %%
+display(Markdown(claims.legend()))
+display(FullTable(amendment.label_table(confirmed)))
+FullTable(amendment.per_rival(confirmed))
+
+# %% [markdown]
+# Both rules' counts, per protocol:
+
+# %%
+amendment.counts(confirmed)
+
+# %% [markdown]
+# ## The pilot (seeds 0-4), on one screen
+# The same primary claims on the pilot's seeds, from which the plan was derived; the columns give
+# the paper's words and where they stand, the label under each protocol, the effect that binds it
+# (the comparison with the largest claimed-order p, or each part's count) with its 90 % t-interval,
+# the paper's margins, why, and the confirmatory cell.
 
 # %%
 pilot = preregistration.pilot(SCALE)
-plan = preregistration.read()
-confirmed = preregistration.confirmatory_all(plan, SCALE)
 screen = answer.one_screen(pilot, plan, confirmed)
-display(Markdown(claims.legend()))
 FullTable(screen)
 
 # %% [markdown]
@@ -274,13 +302,13 @@ claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in c
 #
 # - *What five seeds decide.* Under the intersection-union rule, with Holm over each section's
 #   primary family, the pilot decides the rows the sentences at the top count, and says of what
-#   kind each decision is. Besides the paper's claims reproduced or contradicted, two kinds its
-#   text does not consider: its own margins ruled out (where our returns are on the paper's scale,
-#   the data reject the gaps its Table V prints between the fused agent and its rivals, even
-#   where they cannot order the arms), and arms equivalent within a practical margin.
-# - *Not testable is not undecided.* Where the fused arm is naive averaging throughout (the
-#   paper's protocol on HalfCheetah), OT against naive averaging is not testable: no number of
-#   seeds orders an arm against itself.
+#   kind each decision is. Besides the paper's claims reproduced or contradicted, a claim can be
+#   refuted by evidence other than a reversal (the label names it: its own margins ruled out where
+#   our returns are on the paper's scale, a rival tied within a practical margin, identical arms),
+#   and every rival can be equivalent within the practical margin.
+# - *Identical arms refute an OT claim.* Where the fused arm is naive averaging throughout (the
+#   paper's protocol on HalfCheetah), "OT fusion starts (ends) above naive averaging" is false: OT
+#   adds nothing there. The registered rule had called it not testable.
 # - *What the rest needs.* The power table gives each undecided primary test's seeds at the
 #   paper's margin and at the practical margin, from the spread of the pilot's differences; the
 #   pre-registration fixes those counts, and the confirmatory run scores only its fresh seeds.

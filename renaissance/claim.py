@@ -310,31 +310,32 @@ def legend() -> str:
 
 
 def reading(claims: Sequence[Claim]) -> str:
-    """The claims in sentences, generated from their decisions (Markdown): per claim its status,
-    verdict, and per test the effect with its interval and the seeds where the claimed order
-    holds, so that no count in a reading is typed by hand."""
+    """The claims in sentences, generated from their decisions (Markdown): per claim its status, its
+    amended label (``Claim.label``, with the registered verdict where it differs), and per test its
+    own outcome, the effect with its 90 % interval and its interval at the level that decides, and
+    the seeds where the claimed order holds, so that no count in a reading is typed by hand."""
     out = []
     for c in sorted(claims, key=lambda c: (c.primary is None, c.primary or 0)):
         bits = []
-        labels = c.labels or ("",) * len(c.parts)
-        for label, part, verdict in zip(labels, c.parts, c.part_verdicts):
-            head = f"{label} ({verdict}): " if len(c.parts) > 1 else ""
-            texts = []
-            for t in part.tests:
-                if isinstance(t, verdicts.ShareTest):
-                    texts.append(f"it holds in {t.k} of {t.n} seeds")
-                elif t.identical:
-                    texts.append(f"{t.a} and {t.b} are identical in all {len(t.differences)} seeds")
-                else:
-                    lo, hi = t.interval
-                    k = sum(x > 0 for x in t.differences)
-                    flag = ", bimodal" if verdicts.bimodal(t.differences) else ""
-                    texts.append(f"{t.a} - {t.b} {t.mean:+.{part.digits}f} [{lo:+.{part.digits}f}, {hi:+.{part.digits}f}], "
-                                 f"the claimed order in {k} of {len(t.differences)} seeds{flag}")
-            bits.append(head + "; ".join(texts))
-        ruled = [f"{m.b} {m.margin:+.{c.parts[0].digits}f}" for m, _, out in c.paper_margins() if out]
-        tail = f" The paper's margin is ruled out over {', '.join(ruled)}." if ruled else ""
-        out.append(f"- *{c.status}*: {c.claim}: **{c.verdict}**. " + " | ".join(bits) + "." + tail)
+        digits = c.parts[0].digits if c.parts else 2
+        for o in c.label.outcomes:
+            head = f"{o.part}: " if o.part else ""
+            t = o.test
+            if isinstance(t, verdicts.ShareTest):
+                bits.append(f"{head}it holds in {t.k} of {t.n} seeds ({o.word})")
+            elif o.identical:
+                bits.append(f"{head}{t.a} and {t.b} are identical in all {len(t.differences)} seeds")
+            else:
+                lo, hi = t.interval
+                dlo, dhi = o.decision_interval
+                k = sum(x > 0 for x in t.differences)
+                flags = "".join(f", {f}" for f in o.flags)
+                bits.append(f"{head}{t.a} - {t.b} {t.mean:+.{digits}f} (90 %: [{lo:+.{digits}f}, {hi:+.{digits}f}]; "
+                            f"at its level: [{dlo:+.{digits}f}, {dhi:+.{digits}f}]), {o.word}, the claimed order in "
+                            f"{k} of {len(t.differences)} seeds{flags}")
+        registered = f" (registered: {c.registered})" if c.registered != c.verdict else ""
+        repeats = f" Counted under another claim: {', '.join(c.repeats)}." if c.repeats else ""
+        out.append(f"- *{c.status}*: {c.claim}: **{c.label.text}**{registered}. " + " | ".join(bits) + "." + repeats)
     return "\n".join(out)
 
 

@@ -271,7 +271,7 @@ def table_rows(found: Sequence[Outcome], digits: int = 2) -> list[dict]:
     rows = []
     for o in found:
         t = o.test
-        row = {"part": o.part, "rival": o.rival, "outcome": o.word}
+        row = {"part": o.part, "rival": "" if isinstance(t, ShareTest) and o.part else o.rival, "outcome": o.word}
         if isinstance(t, ShareTest):
             row |= {"effect": f"{t.k} of {t.n} seeds", "90 % interval": "", "interval at its level": "",
                     "p (claimed; reverse)": f"{t.p_claimed:.3g}; {t.p_reverse:.3g}",

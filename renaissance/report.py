@@ -29,6 +29,14 @@ def mean_std(values: Sequence[float], scale: float = 1.0, digits: int = 2) -> st
     return f"{v.mean():.{digits}f} ± {v.std(ddof=1):.{digits}f}"
 
 
+def _cell_text(v) -> str:
+    if v is None or (isinstance(v, float) and v != v):
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v).replace("\n", " ")
+
+
 class FullTable:
     """A ``pandas.DataFrame`` shown whole: no cell cut at pandas' 50 characters, in HTML (JupyterLab,
     nbconvert) and in plain text (a terminal, a text output) alike. ``.frame`` is the frame."""
@@ -48,12 +56,15 @@ class FullTable:
         return head + self.frame.to_html(index=False, na_rep="—")
 
     def __repr__(self) -> str:
-        """One block per row, a line per column: long cells read whole without a padded grid."""
+        """A compact pipe table, every cell whole (never cut), the caption above it: the header once,
+        then a line per row, so that long cells read whole without a padded grid."""
         if not len(self.frame):
             return "(no rows)"
         blocks = [self.caption.replace("**", "")] if self.caption else []
-        for _, row in self.frame.iterrows():
-            blocks.append("\n".join(f"{col}: {'—' if v is None or v != v else v}" for col, v in row.items()))
+        cells = lambda values: "| " + " | ".join(_cell_text(v) for v in values) + " |"  # noqa: E731
+        lines = [cells(self.frame.columns), "| " + " | ".join("---" for _ in self.frame.columns) + " |"]
+        lines += [cells(row) for row in self.frame.itertuples(index=False)]
+        blocks.append("\n".join(lines))
         return "\n\n".join(blocks)
 
     def __len__(self) -> int:

@@ -158,24 +158,41 @@ def seed_means(results: Results, name: str, key: str) -> np.ndarray:
     return np.array([np.mean(r[name][key]) for r in results.values()], dtype=float)
 
 
-def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: float = 0.05) -> dict[str, dict[str, Any]]:
-    """Do two sweeps of one protocol (say, two trainers) agree? Per ``(job name, result key)`` row:
+def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: float = 0.05,
+                 equivalence: float | None = None) -> dict[str, dict[str, Any]]:
+    """Do two sweeps of one protocol (say, two trainers) differ? Per ``(job name, result key)`` row:
     both means over seeds, their difference, Welch's t-test and the Mann-Whitney U test on the
-    per-seed means, and ``agrees``: neither test rejects equality at ``alpha`` divided by the
-    number of rows (Bonferroni: the rows are tested together)."""
+    per-seed means, and ``agrees``: Welch's test does not reject equality at ``alpha`` divided by
+    the number of rows (Bonferroni). That is the absence of a detected difference, not evidence of
+    agreement: with few seeds only large differences are detectable. The Mann-Whitney p is reported
+    beside it only (5 runs against 5 cannot reach a two-sided p below 0.0079).
+
+    ``equivalence``: a stated margin ``e``; then each row also gets Welch's TOST p of
+    ``|mean b - mean a| >= e`` and ``equivalent`` (TOST rejects at ``alpha``; all rows equivalent
+    together is an intersection-union test, so no correction): agreement shown, not assumed."""
     level = alpha / len(rows)
     out = {}
     for name, key in rows:
         x, y = seed_means(a, name, key), seed_means(b, name, key)
-        welch = stats.ttest_ind(x, y, equal_var=False).pvalue if len(x) > 1 and len(y) > 1 else float("nan")
+        enough = len(x) > 1 and len(y) > 1
+        welch = stats.ttest_ind(x, y, equal_var=False).pvalue if enough else float("nan")
         mwu = stats.mannwhitneyu(x, y, alternative="two-sided").pvalue
-        out[f"{name}: {key}"] = {
+        row = {
             "mean a": float(x.mean()), "mean b": float(y.mean()), "difference (b - a)": float(y.mean() - x.mean()),
             "std a": float(x.std(ddof=1)) if len(x) > 1 else float("nan"),
             "std b": float(y.std(ddof=1)) if len(y) > 1 else float("nan"),
             "welch p": float(welch), "mann-whitney p": float(mwu), "level": level,
-            "agrees": bool(not (welch < level) and not (mwu < level)),
+            "agrees": bool(not (welch < level)),
         }
+        if equivalence is not None:
+            if not equivalence > 0:
+                raise ValueError(f"an equivalence margin must be positive, got {equivalence!r}")
+            tost = float("nan")
+            if enough:
+                tost = max(float(stats.ttest_ind(y + equivalence, x, equal_var=False, alternative="greater").pvalue),
+                           float(stats.ttest_ind(y - equivalence, x, equal_var=False, alternative="less").pvalue))
+            row |= {"tost p": tost, "equivalent": bool(tost < alpha)}
+        out[f"{name}: {key}"] = row
     return out
 
 

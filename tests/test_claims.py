@@ -215,10 +215,11 @@ def test_every_section_scores_its_committed_full_results(section):
     else:
         config = configs.task_config(section, "full")
         results = sweep.load_results(config, "full")
-        if not results:
-            pytest.skip(f"no committed full results for {section}")
+        assert results, f"the committed full results of {section} are missing from {sweep.sweep_dir(config, 'full')}"
         rows = claims.score(config, results)
-    assert rows and all(r.verdict in claims.VERDICTS and r.registered in claims.REGISTERED for r in rows)
+    primary = sorted(r.primary for r in rows if r.primary)
+    assert primary == [1, 2, 3, 4] and {r.seeds for r in rows} == {5}  # the pilot's five seeds, every primary claim
+    assert all(r.amended_parts is not None and r.amended_levels is not None for r in rows if r.primary)
 
 
 def test_fetchreach_failure_and_the_reaching_tables_share_one_boundary():

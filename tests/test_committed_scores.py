@@ -1,19 +1,24 @@
 """The committed results, scored through today's code, give the numbers they gave when the
-snapshot ``tests/data/committed_scores.json`` was written (before the paper's wing moved out of
-the generic modules): every section's and protocol's Tables IV and V and every claim's verdict,
-statistic, per-seed values and margins, on the pilot's seeds 0-4. A refactor that moves a number
-fails here. ``python tests/test_committed_scores.py`` rewrites the snapshot (only on purpose)."""
+snapshots were written: ``tests/data/committed_scores.json`` (before the paper's wing moved out of
+the generic modules: every section's and protocol's Tables IV and V and every claim's registered
+verdict, statistic, per-seed values and margins, on the pilot's seeds 0-4) and
+``tests/data/confirmatory_scores.json`` (every confirmatory primary claim on the plan's fresh seeds:
+both labels, the levels of both families, every test's p-values). A refactor that moves a number
+fails here, and a missing snapshot fails too. ``python tests/test_committed_scores.py`` rewrites
+both, on purpose only, and prints what changed."""
+import difflib
 import json
 import math
 from pathlib import Path
 
 import pytest
 
-from renaissance import summaries, sweep
-from renaissance.paper import claims, configs, mnist
+from renaissance import summaries, sweep, verdicts
+from renaissance.paper import claims, configs, mnist, preregistration
 from renaissance.protocol import arms_of, parents_of
 
 SNAPSHOT = Path(__file__).parent / "data" / "committed_scores.json"
+CONFIRMATORY = Path(__file__).parent / "data" / "confirmatory_scores.json"
 RL = ("reacher", "walker2d", "halfcheetah", "fetchreach")
 
 
@@ -60,14 +65,63 @@ def _same(a, b, path="") -> None:
         assert a == b, f"{path}: {a!r} now, {b!r} in the snapshot"
 
 
-@pytest.mark.skipif(not SNAPSHOT.exists(), reason="no snapshot written")
-@pytest.mark.parametrize("sweep_name", [f"{n}/{p}" for n in RL for p in ("ours", "published")] + ["mnist"])
+def _p(x):
+    return None if x is None else float(f"{x:.12g}")
+
+
+def confirmatory_snapshot() -> dict:
+    """Every confirmatory primary claim: its registered verdict and amended label, the levels each
+    family decides it at, and per test (registered structure) its p-values."""
+    out = {}
+    for (section, protocol), scored in preregistration.confirmatory_all().items():
+        rows = []
+        for c in sorted((c for c in scored if c.primary), key=lambda c: c.primary):
+            tests = []
+            for part in c.parts:
+                for t in part.tests:
+                    if isinstance(t, verdicts.Comparison):
+                        tests.append({"test": f"{t.a} - {t.b}", "claimed": _p(t.p_claimed), "reverse": _p(t.p_reverse),
+                                      "margin": _p(t.p_margin), "equivalent": _p(t.p_equivalent)})
+                    else:
+                        tests.append({"test": f"{t.k} of {t.n}", "claimed": _p(t.p_claimed), "reverse": _p(t.p_reverse)})
+            rows.append({"claim": c.primary, "seeds": c.seeds, "registered": c.registered, "amended": c.label.text,
+                         "levels": {k: _p(v) for k, v in vars(c.levels).items()},
+                         "amended levels": {k: _p(v) for k, v in vars(c.amended_levels).items()}, "tests": tests})
+        out[f"{section}/{protocol}"] = rows
+    return out
+
+
+PILOT = [f"{n}/{p}" for n in RL for p in ("ours", "published")] + ["mnist"]
+
+
+@pytest.mark.parametrize("sweep_name", PILOT)
 def test_committed_results_score_as_they_did(sweep_name):
+    assert SNAPSHOT.exists(), f"{SNAPSHOT} is missing: python tests/test_committed_scores.py writes it"
     expected = json.loads(SNAPSHOT.read_text())[sweep_name]
     now = json.loads(json.dumps(score_mnist() if sweep_name == "mnist" else score_sweep(*sweep_name.split("/"))))
     _same(now, expected, sweep_name)
 
 
+@pytest.fixture(scope="module")
+def confirmatory_now():
+    return json.loads(json.dumps(confirmatory_snapshot()))
+
+
+def test_the_confirmatory_verdicts_and_their_levels_score_as_they_did(confirmatory_now):
+    assert CONFIRMATORY.exists(), f"{CONFIRMATORY} is missing: python tests/test_committed_scores.py writes it"
+    expected = json.loads(CONFIRMATORY.read_text())
+    assert len(expected) == 10 and sum(len(rows) for rows in expected.values()) == 40
+    _same(confirmatory_now, expected, "confirmatory")
+
+
+def _write(path: Path, data: dict) -> None:
+    new = json.dumps(data, indent=1, sort_keys=True) + "\n"
+    old = path.read_text() if path.exists() else ""
+    diff = list(difflib.unified_diff(old.splitlines(), new.splitlines(), str(path), "now", lineterm="", n=1))
+    print("\n".join(diff) if diff else f"{path}: unchanged")
+    path.write_text(new)
+
+
 if __name__ == "__main__":
-    SNAPSHOT.write_text(json.dumps(snapshot(), indent=1, sort_keys=True) + "\n")
-    print(f"wrote {SNAPSHOT}")
+    _write(SNAPSHOT, snapshot())
+    _write(CONFIRMATORY, confirmatory_snapshot())

@@ -100,7 +100,7 @@ def shown(token: str, outputs: set[float]) -> bool:
     v = value(token)
     digits = len(token.split(".")[1].rstrip("k")) if "." in token else 0
     step = 1000 if token.endswith("k") and "." not in token else 10 ** -digits
-    return any(abs(v - o) <= step / 2 + 1e-9 or abs(v + o) <= step / 2 + 1e-9 and v != 0 for o in outputs) if v else True
+    return any(abs(v - o) <= step / 2 + 1e-9 or abs(v + o) <= step / 2 + 1e-9 and v != 0 for o in outputs)
 
 
 def readings(nb: dict) -> list[str]:

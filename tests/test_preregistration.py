@@ -1,6 +1,7 @@
 """The pre-registration: the committed plan names fresh seeds only, a registered plan is never
 overwritten, and the confirmatory analysis scores exactly the seeds the plan names."""
 import numpy as np
+from scipy import stats
 import pytest
 
 from renaissance import power
@@ -14,7 +15,7 @@ def fake(seeds):
     for s in seeds:
         jobs = {p: {"eval_own": [1.0], "eval_new": [1.0]} for p in PARENTS}
         for a in ARMS:
-            after = [100.0 + s] if a == "fused" else [10.0 + (hash(a) % 7)]
+            after = [100.0 + s] if a == "fused" else [10.0 + ARMS.index(a)]  # fixed: not hash(), which PYTHONHASHSEED moves
             jobs[a] = {"curve": [0.0] * 5, "grid": list(range(1, 6)), "eval_before": [float(s)], "eval_after": after}
         out[s] = jobs
     return out
@@ -45,8 +46,15 @@ def test_the_count_comes_from_power_within_the_cap():
     entry = plan["sections"]["Walker2d"]["ours"]
     assert pr.MIN_SEEDS <= len(entry["seeds"]) <= power.MAX_SEEDS and entry["seeds"][0] == pr.FIRST_FRESH_SEED
     assert {t["claim"] for t in entry["power"]} == {1, 2, 3, 4} and entry["family"] == 4
+    n, alpha = len(entry["seeds"]), entry["first-step level"]
     for t in entry["power"]:
-        assert t["at"] == "not testable" or 0 <= t["power at the plan's seeds"] <= 1
+        if t["at"] in ("the paper's margin", "the practical margin"):  # the noncentral t, computed here by hand
+            effect = t["paper's margin"] if t["at"] == "the paper's margin" else t["practical margin"]
+            expected = stats.nct.sf(stats.t.ppf(1 - alpha, n - 1), n - 1, effect * np.sqrt(n) / t["sd"])
+            assert t["power at the plan's seeds"] == pytest.approx(expected, abs=5e-4)
+        elif t["at"].startswith("a share"):  # the exact binomial: P(X >= the first k that rejects at one half)
+            k = next(k for k in range(n + 1) if stats.binom.sf(k - 1, n, 0.5) < alpha)
+            assert t["power at the plan's seeds"] == pytest.approx(stats.binom.sf(k - 1, n, power.SHARE_ALTERNATIVE), abs=5e-4)
 
 
 def test_the_committed_plan_names_fresh_seeds_for_every_section_and_protocol():

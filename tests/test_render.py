@@ -22,8 +22,7 @@ def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
 def test_the_picked_episode_replays_to_its_recorded_return():
     config = configs.task_config("walker2d", "full")
     results = sweep.load_results(config, "full")
-    if not results:
-        pytest.skip("no committed Walker2d results")
+    assert results, "the committed Walker2d results are missing"
     picks = render.representative_episodes(results, "fused")
     means = sorted(np.mean(r["fused"]["eval_after"]) for r in results.values())
     assert np.mean(results[picks[0].seed]["fused"]["eval_after"]) == means[(len(means) - 1) // 2]

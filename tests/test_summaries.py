@@ -32,10 +32,21 @@ def test_statistics_across_tasks():
               "b": {"x": np.array([0.5, 0.5]), "y": np.array([0.5, 0.5])}}
     assert summaries.probability_of_improvement(scores, "x", "y") == (1.0 + 0.5) / 2
     assert summaries.iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0, -100.0, 1.5, 2.5])) == np.mean([1.0, 1.5, 2.0, 2.5])
-    mid, lo, hi = summaries.aggregate_iqm(scores, "x", resamples=200)
-    assert lo <= mid <= hi
-    lo, hi = summaries.bootstrap_ci(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
-    assert 1.0 <= lo < 3.0 < hi <= 5.0
+    # every task constant within itself: a stratified resample is the data again, so the interval is a point,
+    # the IQM of the pooled (1, 1, 1, 0.5, 0.5): one value trimmed from each end, the mean of (0.5, 1, 1)
+    assert summaries.aggregate_iqm(scores, "x", resamples=200) == pytest.approx((2.5 / 3,) * 3)
+    # within a task the seeds are resampled, the other task's stays: task a's (0, 1) resampled gives
+    # (0, 0), (0, 1) or (1, 1) beside b's 0.5, three values, none trimmed: means 1/6, 1/2, 5/6
+    mixed = {"a": {"x": np.array([0.0, 1.0])}, "b": {"x": np.array([0.5])}}
+    mid, lo, hi = summaries.aggregate_iqm(mixed, "x", resamples=2_000)
+    assert (mid, lo, hi) == pytest.approx((0.5, 1 / 6, 5 / 6))
+    # the percentile bootstrap of a mean, against the same computation by hand (the same seeded resamples)
+    values = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    lo, hi = summaries.bootstrap_ci(values, resamples=2_000)
+    rng = np.random.default_rng(0)
+    means = values[rng.integers(0, 5, size=(2_000, 5))].mean(axis=1)
+    assert (lo, hi) == pytest.approx(tuple(np.quantile(means, [0.025, 0.975])), abs=0.25)
+    assert summaries.bootstrap_ci(np.array([2.0, 2.0])) == (2.0, 2.0)
 
 
 def test_success_table_and_population_rates():

@@ -1,9 +1,11 @@
 """The population trainer's Reacher section agrees with SB3's, job by job (committed full-scale results).
 
-Each row compares the per-seed means of one evaluation (5 seeds a side) with Welch's t-test and
-the Mann-Whitney U test at 5 % over the number of rows (Bonferroni). This is the check that
-decided which trainer the later sections use (notebooks/02_reacher.py shows it in full).
+Each row compares the per-seed means of one evaluation (5 seeds a side) with Welch's t-test at 5 %
+over the number of rows (Bonferroni): no difference detected. That is not agreement shown: TOST
+within the practical margin (``compare_runs(equivalence=...)``) shows none at 5 seeds a side, and
+notebook 02 says so. This is the check that decided which trainer the later sections use.
 """
+import numpy as np
 import dataclasses
 
 import pytest
@@ -32,12 +34,31 @@ def test_population_trainer_agrees_with_sb3_on_reacher(comparison, row):
                          f"Welch p={c['welch p']:.4f}, Mann-Whitney p={c['mann-whitney p']:.4f} < {c['level']:.4f}")
 
 
-def test_compare_runs_detects_a_real_difference():
-    """The check can fail: a copy of the SB3 results shifted by 20 on one arm disagrees there."""
+def test_compare_runs_detects_a_real_difference_on_the_noisiest_row():
+    """The check can fail where it is weakest: the row with the largest seed spread, shifted by four of
+    its SDs, differs; a shift of a tenth of an SD is not detected (5 seeds cannot see it)."""
     a = sweep.load_results(SB3, "full")
-    shifted = {s: {n: dict(r) for n, r in jobs.items()} for s, jobs in a.items()}
-    for jobs in shifted.values():
-        jobs["fused"]["eval_after"] = [x + 20.0 for x in jobs["fused"]["eval_after"]]
-    c = summaries.compare_runs(a, shifted, ROWS)
-    assert not c["fused: eval_after"]["agrees"]
-    assert all(v["agrees"] for k, v in c.items() if k != "fused: eval_after")
+    base = summaries.compare_runs(a, a, ROWS)
+    noisiest = max(base, key=lambda k: base[k]["std a"])
+    name, key = noisiest.split(": ")
+
+    def shifted(by):
+        out = {s: {n: dict(r) for n, r in jobs.items()} for s, jobs in a.items()}
+        for jobs in out.values():
+            jobs[name][key] = [x + by for x in jobs[name][key]]
+        return summaries.compare_runs(a, out, ROWS)
+
+    sd = base[noisiest]["std a"]
+    assert not shifted(4 * sd)[noisiest]["agrees"]
+    assert shifted(0.1 * sd)[noisiest]["agrees"]
+
+
+def test_tost_shows_equivalence_only_inside_the_margin():
+    tight = {s: {"x": {"v": [10.0 + 0.01 * s]}} for s in range(8)}
+    near = {s: {"x": {"v": [10.2 + 0.01 * s]}} for s in range(8)}
+    far = {s: {"x": {"v": [11.5 + 0.01 * s]}} for s in range(8)}
+    assert summaries.compare_runs(tight, near, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
+    assert not summaries.compare_runs(tight, far, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
+    noisy = {s: {"x": {"v": [10.0 + 3.0 * (-1) ** s]}} for s in range(5)}
+    assert not summaries.compare_runs(noisy, noisy, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
+    assert np.isclose(summaries.compare_runs(tight, tight, [("x", "v")], equivalence=0.5)["x: v"]["difference (b - a)"], 0)

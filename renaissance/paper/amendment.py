@@ -101,6 +101,8 @@ def count_sentence(confirmed: Confirmed) -> str:
     """The headline count in one sentence: amended labels first, registered beside them."""
     by = _primary(confirmed)
     every = [c for cs in by.values() for c in cs.values()]
+    if not every:
+        return "No confirmatory seed is scored at this scale (the pre-registered run is at full scale)."
 
     def tally(get, names) -> str:
         found = [get(c) for c in every]

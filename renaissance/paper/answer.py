@@ -17,15 +17,15 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown
 
-from renaissance import behaviour, verdicts
+from renaissance import behaviour, labels, verdicts
 from renaissance.report import FullTable
 from renaissance.claim import PRIMARY, Claim
 from renaissance.protocol import arms_of
 from renaissance.run import Run
-from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, REPRODUCED,
+from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED,
                                   Comparison, ShareTest)
 
-from . import claims, configs, mnist, numbers, preregistration
+from . import amendment, claims, configs, mnist, numbers, preregistration
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
 """sections whose variants we had to reconstruct, and how"""
@@ -120,13 +120,14 @@ def why(section: str, ours: Claim | None, published: Claim | None, plan: Mapping
     v = {"ours": ours.verdict if ours else None, "published": published.verdict if published else None}
     reasons = []
     for name, c in (("ours", ours), ("as published", published)):
-        if c is not None and c.verdict == NOT_TESTABLE:
-            same = [f"{x.a} and {x.b}" for x in c.comparisons if x.identical]
-            reasons.append(f"not testable ({name}): {', '.join(same)} are identical in every seed")
+        same = [f"{x.a} and {x.b}" for x in c.comparisons if x.identical] if c is not None else []
+        if same:
+            reasons.append(f"{', '.join(same)} are identical in every seed ({name})")
     if v["ours"] and v["published"] and v["ours"] != v["published"]:
         reasons.append(f"the protocol: {', '.join(differing_fields(section))} differ together")
     decided = {REPRODUCED: None, CONTRADICTED: "the paper: the reverse order holds",
-               MARGIN_RULED_OUT: "the paper: its margin is ruled out", EQUIVALENT: "the paper: no difference that matters"}
+               labels.REFUTED: "the paper: the claim as stated fails (the label names why)",
+               EQUIVALENT: "the paper: no difference that matters"}
     for name, verdict in v.items():
         if verdict in decided and decided[verdict] and (v["ours"] == v["published"] or name == "ours"):
             reasons.append(decided[verdict] + ("" if v["ours"] == v["published"] else f" ({name})"))
@@ -243,7 +244,15 @@ def confirmatory_cells(section: str, scale: str = "full") -> list[Any]:
     pilot's (``beside_pilot``), then for each protocol whose planned seeds are all scored the plan
     against the fresh seeds (``preregistration.against_plan``) and its reading."""
     out: list[Any] = [FullTable(beside_pilot(section, scale))]
+    plan = preregistration.read()
     for protocol, label in (("ours", "ours"), ("published", "as published")):
+        confirmed, missing = preregistration.confirmatory(section, protocol, plan, scale)
+        if confirmed and not missing:
+            one = {(section, protocol): confirmed}
+            out += [Markdown(f"**The amended labels, {label}** (Verdicts v3: each from all of its comparisons; "
+                             "then each comparison's own outcome at the level that decides it)"),
+                    FullTable(amendment.label_table(one).drop(columns=["section", "protocol"])),
+                    FullTable(amendment.per_rival(one).drop(columns=["section", "protocol"]))]
         frame = preregistration.against_plan(section, protocol, scale=scale)
         if not frame.empty:
             out += [Markdown(f"**The plan against the fresh seeds, {label}**"), FullTable(frame),
@@ -251,8 +260,14 @@ def confirmatory_cells(section: str, scale: str = "full") -> list[Any]:
     return out
 
 
+def _both(c: Claim) -> str:
+    """The registered verdict → the amended label, or the one word where they agree."""
+    return c.verdict if c.registered == c.verdict else f"{c.registered} → {c.verdict}"
+
+
 def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
     """A section's primary claims: the pilot's verdict (seeds 0-4) beside the confirmatory run's
+    (registered → amended where they differ),
     (the plan's fresh seeds, scored alone), under both protocols; "pending (k of n)" while the
     planned seeds are not all finished, with the verdict the finished ones give so far."""
     plan = preregistration.read()
@@ -265,12 +280,12 @@ def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
         confirmed, missing = preregistration.confirmatory(section, protocol, plan, scale)
         for c in pilot:
             if c.primary:
-                rows.setdefault(c.primary, {"claim": f"({c.primary}) {c.claim}"})[f"pilot, {label}"] = f"{c.verdict} ({c.seeds})"
+                rows.setdefault(c.primary, {"claim": f"({c.primary}) {c.claim}"})[f"pilot, {label}"] = f"{_both(c)} ({c.seeds})"
         for c in confirmed:
             if c.primary:
                 done = len(planned) - len(missing)
                 rows.setdefault(c.primary, {"claim": f"({c.primary}) {c.claim}"})[f"confirmatory, {label}"] = (
-                    f"{c.verdict} ({c.seeds})" if not missing else f"pending ({done} of {len(planned)}): {c.verdict} so far")
+                    f"{_both(c)} ({c.seeds})" if not missing else f"pending ({done} of {len(planned)}): {_both(c)} so far")
         for number in rows:
             rows[number].setdefault(f"confirmatory, {label}", f"pending (0 of {len(planned)})" if not confirmed
                                     else "—")

@@ -81,13 +81,14 @@ def evidence(config: TaskConfig, results: summaries.Results, scale: str) -> None
 
 def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str, train_missing: bool) -> pd.DataFrame:
     """The whole section again with the population trainer (its own cache key), job by job against
-    SB3's loop: per evaluation, Welch's and the Mann-Whitney U test on the per-seed means (agreeing
-    when neither rejects at 5 % over the rows, Bonferroni). Returns that table; shows the curves of
-    both, the steps to the threshold, the rows agreeing, the throughput and the core-hours."""
+    SB3's loop: per evaluation, Welch's test on the per-seed means (no difference detected when it
+    does not reject at 5 % over the rows, Bonferroni; the Mann-Whitney p beside it) and Welch's TOST
+    within the task's practical margin (equivalence shown). Returns that table; shows the curves of
+    both, the steps to the threshold, both counts, the throughput and the core-hours."""
     pop_config = dataclasses.replace(config, trainer="population")
     pop = sweep.run_sweep(pop_config, scale) if train_missing else sweep.load_results(pop_config, scale)
     rows = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + [(a, k) for a in ARMS for k in ("eval_before", "eval_after")]
-    comparison = summaries.compare_runs(results, pop, rows) if pop else {}
+    comparison = summaries.compare_runs(results, pop, rows, equivalence=config.equivalence_margin) if pop else {}
     print(f"population trainer: {len(pop)} of {len(config.seeds)} seeds complete")
     display(pd.DataFrame(comparison).T.rename(columns={"mean a": "SB3 loop", "mean b": "population", "std a": "SB3 std",
                                                        "std b": "population std"}).round(3))
@@ -97,8 +98,11 @@ def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str
                  for k, r in (("SB3 loop", results), ("population", pop))}
         display(pd.concat(reach, axis=1))
     agree = [k for k, v in comparison.items() if v["agrees"]]
-    print(f"Rows agreeing: {len(agree)} of {len(comparison)}; disagreeing: "
+    print(f"Rows with no difference detected (Welch, Bonferroni): {len(agree)} of {len(comparison)}; with one: "
           f"{[k for k, v in comparison.items() if not v['agrees']] or 'none'}.")
+    shown = [k for k, v in comparison.items() if v.get("equivalent")]
+    print(f"Rows shown equivalent within ±{config.equivalence_margin:g} (TOST at 0.05): {len(shown)} of {len(comparison)}"
+          f"{': ' + ', '.join(shown) if shown else ''}.")
     sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
     print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
           + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(summaries.population_rates(pop).items())) + ".")
