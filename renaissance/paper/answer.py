@@ -295,6 +295,8 @@ def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
 def reading(frame: pd.DataFrame) -> str:
     """The one-screen table in sentences: per primary claim, how many sections reproduce it, and
     which, under each protocol (Markdown). Every count is counted here."""
+    if frame.empty:
+        return "No section has a scored seed yet."
     lines = []
     sections = list(dict.fromkeys(frame["section"]))
     for claim in dict.fromkeys(frame["claim"]):
