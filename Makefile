@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.py))
 SCALE  ?= $(or $(RENAISSANCE_SCALE),full)
 
-.PHONY: reproduce test venv data
+.PHONY: reproduce test venv data mutate
 
 venv: $(STAMP)
 
@@ -40,3 +40,11 @@ reproduce: data
 # beside them in the other. The notebooks come first so their chain starts at once.
 test: data
 	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest -n 2 --dist loadgroup --nbmake --nbmake-timeout=1200 notebooks tests
+
+# Mutation testing of the core (mutmut 3; not in CI): docs/mutation.md gets each module's score and
+# its survivors, each killed by a test or argued equivalent in tools/mutants_equivalent.txt.
+mutate: $(STAMP)
+	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
+	rm -rf mutants
+	start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start ))

@@ -31,7 +31,7 @@ STAYS = 0.9
 """"consistent": once past the threshold, the curve is at or above it at this share of the later
 points (one dip in ten evaluation windows is noise in a training curve, not inconsistency)"""
 PRIMARY = {1: "the fused agent ends highest", 2: "OT fusion starts above naive averaging",
-           3: "OT fusion ends above naive averaging", 4: "the speed claim"}
+           3: "OT fusion ends above naive averaging", 4: "the speed claim", 5: "the behaviour claim"}
 """a section's primary family, by number (the pre-registration's)"""
 
 

@@ -46,8 +46,59 @@ def same(a, b):
     assert all(torch.equal(x, y) for x, y in zip(a["adam"], b["adam"]))
 
 
+class Interrupted(Exception):
+    pass
+
+
+def uninterrupted_run(task):
+    with one_thread():
+        pop = population(task)
+        episodes, _ = pop.learn(STEPS)
+    return final_state(pop, episodes)
+
+
 @pytest.mark.parametrize("task", [TINY, NORMALIZED], ids=["plain", "normalized"])
+@pytest.mark.parametrize("stop_at", [3, 17])
+def test_a_unit_stopped_at_a_fixed_rollout_resumes_bitwise(task, stop_at, tmp_path):
+    """In-process and fast: the unit stops inside its loop at rollout ``stop_at`` (after that
+    rollout's update, before its checkpoint), and a fresh unit from the same starts resumes from
+    the checkpoint of the rollout before, ending bitwise where an uninterrupted unit ends."""
+    expected = uninterrupted_run(task)
+    path = tmp_path / "unit.pt"
+
+    def stop(steps):
+        if steps == stop_at * task.ppo.n_steps:
+            raise Interrupted
+
+    with one_thread(), pytest.raises(Interrupted):
+        population(task).learn(STEPS, progress=stop, checkpoint=Checkpoint(path, every=1))
+    saved = torch.load(path, weights_only=False)
+    assert saved["agents"][0]["num_timesteps"] == (stop_at - 1) * task.ppo.n_steps
+    with one_thread():
+        resumed = population(task)
+        episodes, _ = resumed.learn(STEPS, checkpoint=Checkpoint(path, every=1))
+    same(final_state(resumed, episodes), expected)
+
+
+def test_a_replayed_simulator_that_lands_elsewhere_is_refused(tmp_path):
+    path = tmp_path / "unit.pt"
+
+    def stop(steps):
+        if steps == 5 * TINY.ppo.n_steps:
+            raise Interrupted
+
+    with one_thread(), pytest.raises(Interrupted):
+        population(TINY).learn(STEPS, progress=stop, checkpoint=Checkpoint(path, every=1))
+    state = torch.load(path, weights_only=False)
+    state["agents"][0]["last_obs"] = state["agents"][0]["last_obs"] + 1.0  # not where the replay lands
+    torch.save(state, path)
+    with one_thread(), pytest.raises(RuntimeError, match="agent 0: the replayed simulator is not where the checkpoint"):
+        population(TINY).learn(STEPS, checkpoint=Checkpoint(path, every=1))
+
+
+@pytest.mark.parametrize("task", [TINY], ids=["plain"])
 def test_a_killed_unit_resumes_bitwise(task, tmp_path):
+    """One real SIGKILL of a child process mid-training (the in-process cases above cover the rest)."""
     # every side on one thread, as sweep jobs train: torch's thread count picks its kernels, and a
     # test run before this one may have left the process at another count than a fresh child's
     # (the networks' orthogonal initialisation, too, runs kernels that depend on the count)

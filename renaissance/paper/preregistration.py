@@ -100,7 +100,8 @@ def _power_at(n: int, test: Mapping[str, Any], alpha: float) -> float:
 
 
 def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | None = None,
-           configs: Mapping[tuple[str, str], Any] | None = None, rule: str = "amended") -> dict[str, Any]:
+           configs: Mapping[tuple[str, str], Any] | None = None, rule: str = "amended",
+           max_seeds: int = power.MAX_SEEDS, first_seed: int = FIRST_FRESH_SEED) -> dict[str, Any]:
     """The plan from the pilot's claims, ``{(section, protocol): claims}`` (module docstring);
     ``configs[(section, protocol)]``: the config each ran, whose cache key and margin the plan records.
 
@@ -108,22 +109,23 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
     80 % bound of the pilot's SD over the family's distinct hypotheses (``claim.power_table``), and
     a primary claim any of whose tests has planned power below ``power.EXPLORATORY_BELOW`` is
     declared exploratory in the plan (``"role"``), before any data. "registered": the rule of the
-    2026-12-18 plan (the pilot's point SD), kept to reproduce it."""
+    2026-12-18 plan (the pilot's point SD), kept to reproduce it. ``max_seeds``: the cap;
+    ``first_seed``: the first fresh seed."""
     plan: dict[str, Any] = {
         "registered": registered or datetime.date.today().isoformat(),
-        "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": power.MAX_SEEDS, "min_seeds": MIN_SEEDS,
+        "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": max_seeds, "min_seeds": MIN_SEEDS,
         "share_alternative": power.SHARE_ALTERNATIVE, "practical_share": PRACTICAL_SHARE,
         "rule": "renaissance.verdicts: one-sided paired t-tests at alpha; intersection-union for every-rival claims; "
                 "Holm on the reverse side, over equivalence (TOST) and margin tests, and over each section's primary "
                 "family (kind by kind); exact binomial tests on shares",
-        "pooling": POOLING, "first_fresh_seed": FIRST_FRESH_SEED, "planning rule": rule, "sections": {},
+        "pooling": POOLING, "first_fresh_seed": first_seed, "planning rule": rule, "sections": {},
     }
     if rule == "amended":
         plan["sd bound"] = f"one-sided upper {power.SD_CONFIDENCE:.0%} chi-square bound of the pilot's SD"
         plan["exploratory below"] = power.EXPLORATORY_BELOW
     for (section, protocol), scored in pilots.items():
         primary = sorted((c for c in scored if c.primary), key=lambda c: c.primary)
-        table = claims.power_table(primary, rule=rule)
+        table = claims.power_table(primary, capped=max_seeds, rule=rule)
         family = len(primary)
         alpha = verdicts.ALPHA / max(1, family)
         needs, tests = [], []
@@ -138,7 +140,7 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
             if need is not None:
                 needs.append(need[1])
         reachable = [x for x in needs if x is not None]
-        n = min(power.MAX_SEEDS, max([MIN_SEEDS, *reachable]))
+        n = min(max_seeds, max([MIN_SEEDS, *reachable]))
         for t in tests:
             if t["at"] != "not testable":
                 t["power at the plan's seeds"] = round(_power_at(n, t, alpha), 3)
@@ -148,15 +150,15 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
         entry[protocol] = {
             "config key": None if config is None else _key(section, config),
             "equivalence margin": None if config is None else config.equivalence_margin,
-            "seeds": list(range(FIRST_FRESH_SEED, FIRST_FRESH_SEED + n)), "pilot seeds": scored[0].seeds if scored else 0,
+            "seeds": list(range(first_seed, first_seed + n)), "pilot seeds": scored[0].seeds if scored else 0,
             "family": family, "first-step level": alpha,
             "primary": [{"number": c.primary, "claim": c.claim, "paper": c.paper, "where": c.where,
                          "tests": [t["test"] for t in tests if t["claim"] == c.primary],
                          **({"role": _role(tests, c.primary)} if rule == "amended" else {})} for c in primary],
             "power": tests,
-            "why this count": (f"the largest need of a primary test that {power.MAX_SEEDS} seeds can power "
+            "why this count": (f"the largest need of a primary test that {max_seeds} seeds can power "
                                f"({max(reachable) if reachable else 0}), at least {MIN_SEEDS}; {beyond} test(s) need more "
-                               f"than {power.MAX_SEEDS} and run underpowered (their power at this count is recorded)"),
+                               f"than {max_seeds} and run underpowered (their power at this count is recorded)"),
         }
     return plan
 

@@ -24,10 +24,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from renaissance import behaviour, budgets, cache
-from renaissance.protocol import TaskConfig, parents_of
+from renaissance import behaviour, budgets, cache, claim, power, verdicts
+from renaissance.claim import Claim
+from renaissance.protocol import TaskConfig, arms_of, parents_of
 
-from . import configs
+from . import claims, configs, preregistration
 
 RULE_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-pilot-rule.json"
 """the pilot's rule as committed before the pilot's first result"""
@@ -134,6 +135,108 @@ def write_rule_file() -> None:
     cache.atomic_write_json(RULE_FILE, {"registered": time.strftime("%Y-%m-%d"), "rule": RULE})
 
 
+# ---------------------------------------------------------------------------
+# The plan (committed before any arm): claims (1)-(5), seeds from a spread the project can defend
+# ---------------------------------------------------------------------------
+
+PLAN_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-plan.json"
+"""the section's pre-registration, beside the first plan"""
+FIRST_SEED = 100
+"""the section's fresh seeds start here: no sweep of this project has used seeds 100 and up (the
+first plan's pilot took 0-4, its confirmatory run 5-23), so no parent here shares its first steps with
+a parent whose results were read"""
+MAX_SEEDS = 24
+"""the cap of issue 50"""
+WALK_MARGIN = 0.1
+"""the behaviour claim's practical margin: one more walking episode in ten (declared here, before
+any arm; the walk share of an arm is the share of its 10 evaluation episodes that walk)"""
+RETRAIN_STEPS = 500_000
+"""the paper's retraining budget, unchanged: the only change from the paper's section is B"""
+
+
+def section_config(budget: int, scale: str = "full") -> TaskConfig:
+    """Walker2d (ours) with parents trained to ``budget`` and the plan's fresh seeds. Deviation from
+    the paper: ``parent_steps`` (500k there), chosen by the pilot's rule."""
+    config = configs.task_config("walker2d", scale)
+    if scale != "full":
+        return config
+    return dataclasses.replace(config, parent_steps=int(budget), retrain_steps=RETRAIN_STEPS, seeds=tuple(plan_seeds()))
+
+
+def behaviour_claim(section: str, moves: Mapping[int, Mapping[str, list[dict[str, Any]]]],
+                    margin: float = WALK_MARGIN) -> Claim:
+    """Primary claim (5): the fused agent walks in more of its evaluation episodes than the new
+    agent and than naive averaging (per seed, the share of episodes that walk; paired by seed)."""
+    shares = behaviour.per_seed(dict(moves), "walks")
+    rivals = ["new", "naive averaging"]
+    return claim.make(section, "the fused agent walks in more evaluation episodes than the new agent and naive "
+                      "averaging (share of its 10 episodes, paired by seed)", "walks forward (Sec. IV-C)",
+                      verdicts.compare(shares, "fused", rivals, equivalence=margin, measure="walks",
+                                       same_agents={r: behaviour.same_agents(dict(moves), "fused", r) for r in rivals}),
+                      where="Sec. IV-C", primary=5)
+
+
+def score(config: TaskConfig, results: Any, moves: Mapping[int, Any], section: str = "Walker2d, skilled parents") -> list[Claim]:
+    """The section's claims: Walker2d's (1)-(4) and exploratory claims, and (5), decided as one family."""
+    scored = [dataclasses.replace(c, section=section, levels=verdicts.Levels(), amended_parts=None,
+                                  amended_levels=None, repeats=()) for c in claims.walker2d(results, config)]
+    return claim.decide_family([*scored, behaviour_claim(section, moves)])
+
+
+def derive_plan(registered: str | None = None) -> dict[str, Any]:
+    """The plan from the spread the project can defend before any arm: the Walker2d confirmatory
+    seeds under ours (19 fresh seeds at the paper's budgets, parents that stand), their claims
+    (1)-(4) and the walk shares for (5), by the amended planning rule (the SD's upper 80 % bound,
+    distinct hypotheses, claims below power 0.5 exploratory), capped at ``MAX_SEEDS``."""
+    plan = preregistration.read()
+    seeds = preregistration.planned_seeds(plan, "Walker2d", "ours")
+    config = dataclasses.replace(preregistration.config_of("Walker2d", "ours"), seeds=tuple(seeds))
+    results = preregistration.load("Walker2d", config)
+    moves = behaviour.of_jobs(config, "full", arms_of(config))
+    scored = score(config, results, moves, "Walker2d, skilled parents")
+    out = preregistration.derive({("Walker2d, skilled parents", "ours"): scored}, registered=registered, rule="amended",
+                                 max_seeds=MAX_SEEDS, first_seed=FIRST_SEED)
+    out["pooling"] = ("fresh only: seeds from 100 on, never used before; the budget pilot's seeds (0-4) train parents "
+                      "only and are not scored")
+    out["spread from"] = (f"the Walker2d confirmatory seeds under ours ({seeds[0]}-{seeds[-1]}, {len(seeds)} seeds, "
+                          "parents at 500k steps): the only spread of these claims measured before any arm of this section")
+    out["parents' budget"] = ("B, the smallest budget that passes the pilot's rule (skill-pilot-rule.json); if no budget "
+                              "passes, even with VecNormalize, no arm is trained and the section reports why")
+    out["retraining"] = f"{RETRAIN_STEPS:,} steps on the paper's new domain (equal feet, 30 / 30), the paper's budget"
+    out["behaviour margin"] = WALK_MARGIN
+    out["re-estimation"] = (f"blinded: once the first half of the planned seeds is scored, each primary comparison's SD "
+                            f"is re-estimated without its mean (the root mean square of the paired differences, which "
+                            f"includes any effect and so errs high), and the count is raised, never lowered, to what "
+                            f"that SD needs, at most {MAX_SEEDS}; no test is read before the count is final")
+    out["protocol"] = "ours only: the paper's protocol does not fit in the compute after ours"
+    out["rule"] = ("the tests of renaissance.verdicts and the labels of renaissance.labels (Verdicts v3: each claim "
+                   "from all of its comparisons), Holm over the family's distinct hypotheses, claims (1)-(5)")
+    entry = next(iter(out["sections"].values()))["ours"]
+    low = min(t["power at the plan's seeds"] for t in entry["power"] if t["claim"] == 5)
+    for c in entry["primary"]:
+        if c["number"] == 5:  # issue 50 registers it primary; its spread at 500k (agents that stand) says little
+            c["role"] = ("primary; fixed at the blinded re-estimation: exploratory if its power there, at the re-estimated "
+                         "count and the blinded SD, is below 0.5 (at the 500k spread it is "
+                         f"{low:.2f})")
+    entry["config"] = (f"Walker2dConfig (ours) with parent_steps = B and retrain_steps = {RETRAIN_STEPS:,}; its cache key "
+                       "follows from B")
+    return out
+
+
+def write_plan() -> None:
+    if PLAN_FILE.exists():
+        raise FileExistsError(f"{cache.shown_path(PLAN_FILE)} exists: a registered plan changes only by a dated amendment")
+    cache.atomic_write_json(PLAN_FILE, derive_plan())
+
+
+def plan_seeds() -> list[int]:
+    """The plan's fresh seeds (empty before the plan is committed)."""
+    if not PLAN_FILE.exists():
+        return []
+    plan = json.loads(PLAN_FILE.read_text())
+    return list(next(iter(plan["sections"].values()))["ours"]["seeds"])
+
+
 def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
     """Two panels: per seed and parent, the own-variant walk share and mean return against the budget."""
     for (seed, parent), rows in frame.sort_values("budget").groupby(["seed", "parent"]):
@@ -171,7 +274,8 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
+__all__ = ["FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
+           "plan_seeds", "score", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
            "plot_pilot", "rule_met", "seeds_passing", "table"]
 
 if __name__ == "__main__":

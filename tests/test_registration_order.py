@@ -1,0 +1,59 @@
+"""What was registered came before the results it governs, as git records it: the confirmatory plan
+before any confirmatory seed's result, the labels amendment before any result of the skill section,
+the skill pilot's rule before the pilot's first snapshot, and the skill plan before any of its arms."""
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def git(*args: str) -> str:
+    return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+
+
+@pytest.fixture(scope="module")
+def history():
+    if git("rev-parse", "--is-shallow-repository").strip() == "true":
+        pytest.fail("a shallow clone cannot show the order: clone the whole history")
+    order = git("rev-list", "--reverse", "HEAD").split()
+    return {c: i for i, c in enumerate(order)}
+
+
+def first_commit(history, *pathspecs: str) -> int | None:
+    """The index in history of the first commit that added a file matching ``pathspecs``; None: never."""
+    found = git("log", "--diff-filter=A", "--format=%H", "--", *pathspecs).split()
+    return min((history[c] for c in found if c in history), default=None)
+
+
+def test_the_confirmatory_plan_came_before_any_confirmatory_result(history):
+    plan = first_commit(history, "data/preregistration/plan.json")
+    assert plan is not None
+    fresh = [f":(glob)data/results/{task}/full/*/seed{s}/**/result.json" for task in
+             ("reacher", "walker2d", "halfcheetah", "fetchreach") for s in range(5, 25)]
+    first = first_commit(history, *fresh)
+    assert first is None or plan < first
+
+
+def test_the_skill_rule_came_before_the_pilot_and_the_amendment_before_the_skill_results(history):
+    from renaissance.paper import skill
+
+    rule = first_commit(history, str(skill.RULE_FILE.relative_to(ROOT)))
+    amendment = first_commit(history, "data/preregistration/amendment-2026-12-22-labels.json")
+    assert rule is not None and amendment is not None
+    key = skill.pilot_config("full").key()
+    snapshots = first_commit(history, f":(glob)data/results/walker2d/full/{key}/**/result.json")
+    assert snapshots is None or (rule < snapshots and amendment < snapshots)
+
+
+def test_the_skill_plan_came_before_any_of_its_arms(history):
+    from renaissance.paper import skill
+
+    if not skill.PLAN_FILE.exists():
+        pytest.skip("the skill section's plan is not written yet: no arm may be trained")  # its arms check below
+    plan = first_commit(history, str(skill.PLAN_FILE.relative_to(ROOT)))
+    arms = [f":(glob)data/results/walker2d/full/*/seed{s}/{arm}/result.json" for s in skill.plan_seeds()
+            for arm in ("new", "fused", "original_1", "original_2", "naive_averaging")]
+    first = first_commit(history, *arms)
+    assert plan is not None and (first is None or plan < first)

@@ -1,0 +1,76 @@
+"""The mutation report of ``make mutate``: per module, the mutants mutmut made, those the tests of
+its own module kill, and each survivor either argued equivalent (``tools/mutants_equivalent.txt``:
+one ``name: why`` per line) or left unexplained. Writes ``docs/mutation.md``; exit status 1 while a
+survivor is unexplained.
+
+    .venv/bin/python tools/mutation_report.py [seconds]   # seconds: the run's wall time, for the report
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+EQUIVALENT = ROOT / "tools" / "mutants_equivalent.txt"
+REPORT = ROOT / "docs" / "mutation.md"
+
+
+def results() -> dict[str, str]:
+    out = subprocess.run([str(ROOT / ".venv" / "bin" / "mutmut"), "results", "--all", "true"], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    return dict(re.findall(r"^\s*(\S+__mutmut_\d+): (.+)$", out, flags=re.M))
+
+
+def equivalent() -> dict[str, str]:
+    if not EQUIVALENT.exists():
+        return {}
+    rows = [line.split(": ", 1) for line in EQUIVALENT.read_text().splitlines() if line.strip() and not line.startswith("#")]
+    return {name.strip(): why.strip() for name, why in rows}
+
+
+def main(argv: list[str]) -> int:
+    found, argued = results(), equivalent()
+    by_module: dict[str, Counter] = defaultdict(Counter)
+    unexplained = []
+    for name, status in sorted(found.items()):
+        module = name.split(".")[1]
+        by_module[module][status] += 1
+        if status == "survived":
+            if name in argued:
+                by_module[module]["equivalent"] += 1
+            else:
+                unexplained.append(name)
+    lines = ["# Mutation testing", "",
+             "`make mutate` runs mutmut 3 over the core, each mutant against the tests of its module "
+             "(`[tool.mutmut]` in pyproject.toml); not in CI. The score is killed over mutants less those "
+             "argued equivalent (`tools/mutants_equivalent.txt`: a mutant no test can kill because it "
+             "computes the same thing).", ""]
+    if len(argv) > 1:
+        lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores.", ""]
+    lines += ["| module | mutants | killed | survived | of which argued equivalent | unexplained | score |",
+              "| --- | --- | --- | --- | --- | --- | --- |"]
+    for module, c in sorted(by_module.items()):
+        total = sum(v for k, v in c.items() if k != "equivalent")
+        killed = c["killed"]
+        live = c["survived"] - c["equivalent"]
+        score = killed / max(1, total - c["equivalent"])
+        lines.append(f"| {module} | {total} | {killed} | {c['survived']} | {c['equivalent']} | {live} | {score:.0%} |")
+    others = sorted({s for c in by_module.values() for s in c} - {"killed", "survived", "equivalent"})
+    if others:
+        lines += ["", "Other outcomes (timeouts, suspicious, not checked): " + ", ".join(
+            f"{s} {sum(c[s] for c in by_module.values())}" for s in others) + "."]
+    lines += ["", "## Survivors argued equivalent", ""]
+    lines += [f"- `{n}`: {argued[n]}" for n in sorted(argued) if found.get(n) == "survived"] or ["- none"]
+    lines += ["", "## Survivors unexplained", ""]
+    lines += [f"- `{n}`" for n in unexplained] or ["- none"]
+    REPORT.parent.mkdir(exist_ok=True)
+    REPORT.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines[:12 + len(by_module)]))
+    return 1 if unexplained else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
