@@ -304,6 +304,14 @@ halfcheetah.episode_end_alone(results, theirs_parents, SCALE)
 nb.what_the_agents_do()
 
 # %% [markdown]
+# ## Beside Walker2d with parents that have the skill (notebook 08)
+# Here the agents already run at the paper's budget (the table above counts the episodes), so this
+# is the section where fusion had a skill to transfer, and the claims above are the paper's question
+# asked where it can be answered. On Walker2d the parents stand at 500k steps; notebook 08 trains
+# them longer, to a budget chosen by a registered rule, before it fuses them, so that the two
+# sections can be read side by side.
+
+# %% [markdown]
 # ## Appendix: throughput on this machine
 # PPO steps per second of each job as it ran, with both cores busy with the sweep. The population
 # trainer's rate counts all agents of a population. `bench.json`, when committed, was measured
