@@ -248,7 +248,11 @@ def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
     axes[0].set(xlabel="parent budget (M steps)", ylabel="share of own-variant episodes that walk", ylim=(-0.05, 1.05),
                 title="Walk share (dotted: the rule's 70 %)")
     axes[1].set(xlabel="parent budget (M steps)", ylabel="mean own-variant return", title="Return")
-    axes[1].legend(fontsize=7, ncol=2)
+    if len(frame):
+        axes[1].legend(fontsize=7, ncol=2)
+    else:
+        for ax in axes:
+            ax.text(0.5, 0.5, "no snapshot yet", ha="center", va="center", transform=ax.transAxes)
 
 
 def main(argv: list[str] | None = None) -> int:
