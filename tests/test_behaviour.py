@@ -68,7 +68,9 @@ def test_the_gait_claim_calls_arms_identical_only_when_their_episodes_are():
     versus = claims.locomotion_behaviour("Walker2d", b)[1]
     tests = {t.b: t for part in versus.parts for t in part.comparisons}
     assert tests["naive averaging"].identical and not tests["new"].identical and tests["new"].zero
-    assert versus.verdict == verdicts.NOT_TESTABLE  # naive averaging is the fused agent in every seed
+    assert versus.registered == verdicts.NOT_TESTABLE  # naive averaging is the fused agent in every seed
+    # amended: the fused agent is not above an arm that is itself, so "above every rival" is refuted, naming it
+    assert versus.verdict == "refuted" and "OT fusion is naive averaging here" in versus.label.why
     without_naive = {s: {arm: e for arm, e in arms.items() if arm != "naive averaging"} for s, arms in b.items()}
     # fused and new differ in their episodes yet both walk in none: undecided, not untestable
     assert claims.locomotion_behaviour("Walker2d", without_naive)[1].verdict == verdicts.INCONCLUSIVE

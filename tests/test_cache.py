@@ -63,6 +63,9 @@ def test_committed_folders_sit_at_their_configs_keys_and_hold_the_results_they_h
         folder, record = path.parent, json.loads(path.read_text())
         config = migrate.rebuild(record)
         assert folder.name == config.key() == record["key"], f"{folder} is not at its key {config.key()}"
+        if "previous keys" not in record:  # a folder made after the move (the skill pilot's): nothing moved into it
+            assert not any(k.endswith("/" + folder.name) for k in before), folder
+            continue
         old = f"{folder.parent.parent.name}/{record['previous keys'][-1]}"
         # the seeds the folder held before the move (seeds run since, the confirmatory ones, are new)
         blobs = [f"{r.relative_to(folder)}:{hashlib.sha256(r.read_bytes()).hexdigest()}"

@@ -50,8 +50,7 @@ def test_the_skill_rule_came_before_the_pilot_and_the_amendment_before_the_skill
 def test_the_skill_plan_came_before_any_of_its_arms(history):
     from renaissance.paper import skill
 
-    if not skill.PLAN_FILE.exists():
-        pytest.skip("the skill section's plan is not written yet: no arm may be trained")  # its arms check below
+    assert skill.PLAN_FILE.exists(), "the skill section's plan is missing: no arm may train before it"
     plan = first_commit(history, str(skill.PLAN_FILE.relative_to(ROOT)))
     arms = [f":(glob)data/results/walker2d/full/*/seed{s}/{arm}/result.json" for s in skill.plan_seeds()
             for arm in ("new", "fused", "original_1", "original_2", "naive_averaging")]
