@@ -1,4 +1,7 @@
-"""One verdict rule for every claim of the paper, decided from per-seed data.
+"""One verdict rule for every claim of the paper, decided from per-seed data: the tests, and the
+labelling the 2026-12-18 plan registered (``decide``). The amended labelling (Verdicts v3: a
+claim's label from all of its comparisons) is ``renaissance.labels``, over these same tests; the
+registered labels are kept, and shown beside the amended ones.
 
 A claim has one or more *parts* (a ``Decision`` each); a part rests on one or more elementary
 *tests*: a ``Comparison`` of two arms paired by seed, or a ``ShareTest`` of the seeds where a

@@ -172,3 +172,12 @@ def test_a_checkpointed_unit_is_resumed_as_it_was_cut_whatever_finished_since(mo
     units.checkpoint_path(in_flight).unlink()
     assert all(u != in_flight for u in units.sweep_units(task, "smoke", workers=2, max_population=8)), \
         "without its checkpoint a unit is cut anew"
+
+
+def test_removing_a_checkpoint_that_is_gone_is_quiet(tmp_path):
+    checkpoint = Checkpoint(tmp_path / "unit.pt")
+    checkpoint.remove()  # nothing there: no error (a unit that finished before its first checkpoint)
+    (tmp_path / "unit.pt").write_bytes(b"x")
+    assert checkpoint.exists()
+    checkpoint.remove()
+    assert not checkpoint.exists()

@@ -150,3 +150,26 @@ def test_the_transport_map_is_the_hungarian_optimum(n, d, seed):
     chosen = t.argmax(dim=1).numpy()
     # the same optimal cost (the optimum may be reached by two assignments only on ties)
     assert np.isclose(cost[np.arange(n), chosen].sum(), cost[rows, cols].sum())
+
+
+def test_the_transport_map_is_the_row_normalised_coupling_for_any_solver_and_width():
+    from renaissance.fusion import coupling
+
+    g = torch.Generator().manual_seed(5)
+    a, m = torch.randn(3, 4, generator=g, dtype=torch.float64), torch.randn(5, 4, generator=g, dtype=torch.float64)
+    for solver, reg in (("emd", 0.05), ("sinkhorn", 0.05), ("sinkhorn", 0.5)):
+        plan = coupling(a, m, solver=solver, sinkhorn_reg=reg)
+        t = transport_map(a, m, solver=solver, sinkhorn_reg=reg)
+        torch.testing.assert_close(t, plan / plan.sum(dim=1, keepdim=True))
+        torch.testing.assert_close(t.sum(dim=1), torch.ones(3, dtype=t.dtype))
+    square = torch.randn(4, 4, generator=g, dtype=torch.float64), torch.randn(4, 4, generator=g, dtype=torch.float64)
+    default = transport_map(*square, solver="sinkhorn")
+    torch.testing.assert_close(default, transport_map(*square, solver="sinkhorn", sinkhorn_reg=0.05))
+    assert not torch.allclose(default, transport_map(*square, solver="sinkhorn", sinkhorn_reg=0.5))
+    plan = coupling(*square, solver="sinkhorn")
+    torch.testing.assert_close(default, plan / plan.sum(dim=1, keepdim=True))  # each row by its own sum
+
+
+def test_neurons_moved_counts_anchor_neurons_for_unequal_widths_too():
+    t = torch.tensor([[0.0, 0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.5, 0.0]])
+    assert neurons_moved([t]) == [2]  # anchor neuron 0 takes model neuron 2, 1 keeps 1, 2 takes 0 (the first of a tie)

@@ -98,3 +98,14 @@ def test_bimodal_names_the_groups_and_the_gap():
     assert st.bimodal([0.0, 0.1, 1.0, 1.1]) is not None  # a gap of 0.9 is more than 3 times the groups' range, 0.1
     assert st.bimodal([0.0, 0.25, 1.0, 1.25]) is None  # a gap of 0.75 is exactly 3 times 0.25: not more
     assert st.bimodal([0.0, 0.1, float("nan"), 10.0, 10.1]) is None
+
+
+def test_holm_levels_fail_a_p_exactly_at_its_level():
+    # 0.025 is exactly 0.05 / 2: a p equal to its level does not pass (the test is p < level)
+    assert st.holm_levels([0.5, 0.025], 0.05) == pytest.approx([0.025, 0.025])
+    assert st.holm_levels([0.02, 0.02], 0.05) == pytest.approx([0.025, 0.05])  # ties: in the order given
+
+
+def test_bimodal_refuses_non_finite_values_wherever_they_sort():
+    assert st.bimodal([0.0, 0.1, 10.0, 10.1, float("nan"), float("nan")]) is None
+    assert st.bimodal([float("inf"), 0.0, 0.1, 10.0, 10.1]) is None

@@ -217,3 +217,66 @@ def test_a_claim_of_parts_takes_not_testable_before_equivalent_before_a_margin()
     assert v.combine([v.INCONCLUSIVE, v.MARGIN_RULED_OUT]) == v.MARGIN_RULED_OUT
     assert v.combine([v.REPRODUCED, v.INCONCLUSIVE]) == v.PARTLY and v.combine([v.REPRODUCED, v.CONTRADICTED]) == v.CONTRADICTED
     assert v.combine([]) == v.INCONCLUSIVE
+
+
+def test_a_comparisons_text_says_every_number_it_rests_on():
+    values = {"fused": [10.0, 11.0, 12.2, 9.8, 11.4], "new": [9.0, 10.5, 11.0, 10.0, 10.5]}  # d: 1, .5, 1.2, -.2, .9
+    c = v.compare(values, "fused", ["new"], margins={"new": 2.0}, equivalence=3.0).tests[0]
+    lo, hi = c.interval
+    assert c.text() == (f"fused - new: +0.68 [{lo:+.2f}, {hi:+.2f}], t p = {c.p_claimed:.3f} (reverse {c.p_reverse:.3f}), "
+                        f"sign-flip p = {c.p_sign_flip[0]:.3f}; paper's margin +2.00: p = {c.p_margin:.3f}; "
+                        f"within ±3: p = {c.p_equivalent:.3f} (the t-test and the sign-flip test disagree at 0.05)")
+    assert c.p_claimed < 0.05 <= c.p_sign_flip[0]  # why it says they disagree (5 seeds: 1/32 steps)
+    two = v.compare({"a": [1.0, 2.0], "b": [0.0, 0.5]}, "a", ["b"]).tests[0]
+    assert two.text().startswith("a - b: +1.25 [") and "one seed" not in two.text()  # two seeds have an interval
+    one = v.compare({"a": [1.0], "b": [0.0]}, "a", ["b"]).tests[0]
+    assert one.text() == "a - b: +1.00 (one seed: no interval, no test)"
+    split = v.compare({"a": [0.0, 0.1, 0.2, 10.0, 10.1], "b": [0.0] * 5}, "a", ["b"], digits=1).tests[0]
+    assert split.text(1).endswith("(bimodal: 3 and 2 seeds split by a gap of 9.8, so the mean is of a mixture and the "
+                                 "t-test's normality is doubtful (the sign-flip p is the check))")
+    agree = v.compare({"a": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], "b": [0.0] * 6}, "a", ["b"]).tests[0]
+    assert "disagree" not in agree.text() and agree.p_claimed < 0.05 and agree.p_sign_flip[0] < 0.05
+
+
+def test_compare_records_what_it_was_given():
+    values = {"fused": [1.0, 2.0, 3.0], "new": [2.0, 2.5, 5.0]}
+    d = v.compare(values, "fused", ["new"], larger=False, equivalence=0.5, digits=1)
+    assert d.tests[0].differences == (1.0, 0.5, 2.0)  # rival - claimed, exactly
+    assert d.larger is False and d.measure == "" and d.seeds == 3 and d.tests[0].equivalence == 0.5
+    assert d.per_seed == "fused: 1.0, 2.0, 3.0; new: 2.0, 2.5, 5.0"
+    assert v.compare(values, "fused", ["new"], measure="eval_after").measure == "eval_after"
+    with pytest.raises(ValueError, match="^compare needs at least one rival$"):
+        v.compare(values, "fused", [])
+    ints = v.compare({"a": [1, 2, 4], "b": [0, 0, 0]}, "a", ["b"]).tests[0]
+    assert ints.differences == (1.0, 2.0, 4.0) and all(isinstance(x, float) for x in ints.differences)
+
+
+def test_a_share_records_its_seeds_and_says_yes_or_no():
+    d = v.share([True, False, True])
+    assert d.seeds == 3 and d.per_seed == "yes, no, yes" and d.share == (2, 3)
+    t = d.tests[0]
+    assert t.p_claimed == pytest.approx(stats.binom.sf(1, 3, 0.5)) and t.p_reverse == pytest.approx(stats.binom.cdf(2, 3, 0.5))
+    one = v.share([True])
+    assert one.seeds == 1 and one.share == (1, 1) and one.tests[0].p_claimed == pytest.approx(0.5)
+    empty = v.share([])
+    assert empty.tests == () and empty.seeds == 0
+    assert v.ShareTest(0, 0, 1.0, 1.0).text() == "no seed tells them apart (the same outcome in every seed)"
+
+
+def test_paired_failures_count_the_discordant_seeds_exactly():
+    d = v.paired_failures([False, True, False, False], [True, False, True, True], "fused", "new")
+    t = d.tests[0]
+    assert (t.k, t.n, d.seeds) == (3, 4, 4)
+    assert t.p_claimed == pytest.approx(stats.binom.sf(2, 4, 0.5)) and t.p_reverse == pytest.approx(stats.binom.cdf(3, 4, 0.5))
+    assert d.per_seed == "fused fails in 1 of 4 seeds, new in 3; of the 4 seeds where one fails, it is new in 3"
+    none = v.paired_failures([False, True], [False, True]).tests[0]
+    assert (none.k, none.n, none.p_claimed, none.p_reverse) == (0, 0, 1.0, 1.0)
+    assert v.paired_failures([True], [False]).per_seed.startswith("claimed fails in 1 of 1 seeds, rival in 0")
+    with pytest.raises(ValueError, match=r"^'new' has 1 seeds, 'fused' has 2: values must be paired$"):
+        v.paired_failures([True, False], [True], "fused", "new")
+
+
+def test_a_claim_without_tests_decides_nothing_and_a_family_takes_its_alpha():
+    assert v.claim_p([]) == {"claimed": 1.0, "reverse": 1.0, "equivalent": 1.0, "margin": 1.0}
+    levels = v.family_levels([{"claimed": 0.01, "reverse": 1.0, "equivalent": 1.0, "margin": 1.0}] * 2, alpha=0.1)
+    assert [lv.claimed for lv in levels] == pytest.approx([0.05, 0.1])

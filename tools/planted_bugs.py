@@ -35,6 +35,8 @@ BUGS = [
     ("scheduler: no in-flight limit", "renaissance/scheduler.py",
      "for u in ready[: max(0, self.max_workers - len(self.running))]:", "for u in ready:",
      ["tests/test_scheduler.py"]),
+    ("checkpoints: the action-noise generators not restored", "renaissance/checkpoints.py",
+     "            g.set_state(s)\n", "            pass\n", ["tests/test_checkpoints.py"]),
     ("verdicts.combine: not testable and equivalent swapped", "renaissance/verdicts.py",
      "for outcome in (NOT_TESTABLE, EQUIVALENT, MARGIN_RULED_OUT):", "for outcome in (EQUIVALENT, NOT_TESTABLE, MARGIN_RULED_OUT):",
      ["tests/test_verdicts.py"]),
