@@ -8,3 +8,14 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.suffix == ".ipynb":
             item.add_marker(pytest.mark.xdist_group("notebooks"))
+
+
+# Under mutation testing (make mutate: mutmut sets MUTANT_UNDER_TEST) the property-based tests draw
+# fewer examples: each mutant reruns them, and a mutant that breaks a property breaks it at once.
+import os  # noqa: E402
+
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("suite", max_examples=40, deadline=None)
+settings.register_profile("mutation", max_examples=8, deadline=None)
+settings.load_profile("mutation" if os.environ.get("MUTANT_UNDER_TEST") else "suite")

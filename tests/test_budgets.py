@@ -4,6 +4,7 @@ are refused with the reason."""
 import dataclasses
 import io
 
+import numpy as np
 import pytest
 import torch
 from stable_baselines3 import PPO
@@ -94,3 +95,24 @@ def test_the_rule_chooses_the_smallest_budget_that_passes():
 
 def test_the_committed_rule_is_the_code_s():
     skill.check_rule_file()
+
+
+def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
+    import json
+
+    from renaissance import claim, verdicts
+
+    assert skill.blinded_sd([3.0, -4.0]) == pytest.approx(np.sqrt(12.5))  # about 0, not about the mean
+    entry = next(iter(json.loads(skill.PLAN_FILE.read_text())["sections"].values()))["ours"]
+    planned = len(entry["seeds"])
+
+    def first_half(spread):
+        rng = np.random.default_rng(0)
+        values = {"fused": rng.normal(0, spread, 10), **{a: np.zeros(10) for a in ("new", "original 1", "original 2",
+                                                                                      "naive averaging")}}
+        return [claim.make("W", "c", "-", verdicts.compare(values, "fused", ["new", "original 1", "original 2"]), primary=1)]
+
+    calm, _ = skill.reestimated_count(entry, first_half(1.0))
+    wild, rows = skill.reestimated_count(entry, first_half(1500.0))
+    assert calm == planned and planned < wild <= skill.MAX_SEEDS
+    assert {r["test"] for r in rows} == {"fused - new", "fused - original 1", "fused - original 2"}

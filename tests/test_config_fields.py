@@ -74,3 +74,51 @@ def test_good_values_pass_and_are_normalised():
     config = TaskConfig(**GOOD, seeds=[2, 0], equivalence_margin=0.5, threshold=-3)
     assert config.seeds == (2, 0) and config.parent_kwargs == ((("g", 9.0),), (("g", 11.0),))
     assert PPOConfig(net_arch=[32, 16]).net_arch == (32, 16)
+
+
+def test_job_names_are_built_and_read_back_here():
+    from renaissance.taskconfig import arms_of, is_one_shot, original_index, parent_index, parents_of
+
+    three = TaskConfig(**{**GOOD, "parent_kwargs": ({"g": 9.0}, {"g": 10.5}, {"g": 11.0})})
+    assert parents_of(three) == ("parent 1", "parent 2", "parent 3")
+    assert arms_of(three) == ("new", "fused", "original 1", "original 2", "original 3", "naive averaging")
+    assert [original_index(a) for a in arms_of(three)] == [None, None, 0, 1, 2, None]
+    assert [parent_index(p) for p in parents_of(three)] == [0, 1, 2]
+    assert original_index("parent 1") is None and parent_index("original 1") is None
+    assert original_index("original 0") is None and original_index("original x") is None
+    assert original_index("copy 2") is None and parent_index("parent") is None
+    assert is_one_shot("one-shot: naive averaging") and not is_one_shot("fused")
+
+
+def test_the_parents_count_is_checked_at_both_ends_and_the_new_domain_is_named():
+    from renaissance.seeds import MAX_PARENTS
+
+    many = tuple({"g": float(k)} for k in range(MAX_PARENTS))
+    assert len(TaskConfig(**{**GOOD, "parent_kwargs": many}).parent_kwargs) == MAX_PARENTS  # the most allowed
+    with pytest.raises(ValueError, match=f"2 to {MAX_PARENTS} parents' variants, got {MAX_PARENTS + 1}"):
+        TaskConfig(**{**GOOD, "parent_kwargs": many + ({"g": 99.0},)})
+    with pytest.raises(ValueError, match=r"^new domain: keyword arguments must be a dict or \(name, value\) pairs"):
+        TaskConfig(**{**GOOD, "new_kwargs": ((1, 2),)})
+    with pytest.raises(ValueError, match=r"^parent 2: keyword arguments must be a dict or \(name, value\) pairs"):
+        TaskConfig(**{**GOOD, "parent_kwargs": ({"g": 9.0}, (("g",),))})
+    assert TaskConfig(**GOOD).domains() == {"parent 1": {"g": 9.0}, "parent 2": {"g": 11.0}, "new domain": {"g": 10.0}}
+
+
+def test_a_refusal_names_the_value_and_its_type():
+    for field, bad, tail in (("parent_steps", 2.0, "got 2.0 (float)"), ("name", "", "got '' (str)"),
+                             ("threshold", "x", "got 'x' (str)"), ("equivalence_margin", -1, "got -1 (int)"),
+                             ("ppo", {}, "got {} (dict)"), ("seeds", (0, 0), "got (0, 0) (tuple)"),
+                             ("parent_kwargs", "g", "got 'g' (str)"), ("parent_kwargs", ({"g": 1.0}, 4), "got 4 (int)"),
+                             ("new_kwargs", 5, "got 5 (int)"), ("extra_arms", "x", "got 'x' (str)")):
+        with pytest.raises(ValueError) as raised:
+            TaskConfig(**{**GOOD, field: bad})
+        assert str(raised.value).endswith(tail), str(raised.value)
+    assert TaskConfig(**GOOD, extra_arms=("one-shot: naive averaging",)).extra_arms == ("one-shot: naive averaging",)
+    listed = TaskConfig(**GOOD, extra_arms=["one-shot: naive averaging"])
+    assert listed.extra_arms == ("one-shot: naive averaging",) and isinstance(listed.extra_arms, tuple)  # hashable
+
+
+def test_kw_gives_lists_back_as_tuples():
+    from renaissance.taskconfig import kw
+
+    assert kw((("quadrants", [1, 2]), ("mass", 1.0))) == {"quadrants": (1, 2), "mass": 1.0}

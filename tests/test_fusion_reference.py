@@ -87,7 +87,7 @@ def _net(draw_widths, seed):
 widths = st.lists(st.integers(1, 7), min_size=1, max_size=3)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(deadline=None)
 @given(hidden=widths, n_in=st.integers(1, 5), n_out=st.integers(1, 4), seed=st.integers(0, 10_000),
        perm_seed=st.integers(0, 10_000))
 def test_a_permuted_copy_aligns_back_and_fuses_to_the_same_function(hidden, n_in, n_out, seed, perm_seed):
@@ -115,7 +115,7 @@ def test_a_permuted_copy_aligns_back_and_fuses_to_the_same_function(hidden, n_in
         torch.testing.assert_close(bf, b)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(deadline=None)
 @given(hidden=widths, seed=st.integers(0, 10_000))
 def test_alignment_is_function_preserving_and_its_maps_are_permutations(hidden, seed):
     sizes = [3, *hidden, 2]
@@ -139,7 +139,7 @@ def test_alignment_is_function_preserving_and_its_maps_are_permutations(hidden, 
     assert neurons_moved(align_layers(anchor, anchor)[1]) == [0] * len(hidden)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(deadline=None)
 @given(n=st.integers(1, 8), d=st.integers(1, 6), seed=st.integers(0, 10_000))
 def test_the_transport_map_is_the_hungarian_optimum(n, d, seed):
     g = torch.Generator().manual_seed(seed)

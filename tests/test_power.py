@@ -76,3 +76,24 @@ def test_a_five_seed_sd_is_below_half_the_true_one_with_probability_0_09():
     rng = np.random.default_rng(2)
     simulated = np.mean(rng.normal(0, 1, (50_000, 5)).std(axis=1, ddof=1) < 0.5)
     assert power.sd_below_share(5, 0.5) == pytest.approx(simulated, abs=0.005)
+
+
+def test_the_seed_searches_start_where_a_test_can_run_and_stop_at_the_cap():
+    alpha = 0.0125
+    assert power.paired_t_seeds(1.0, 1.0, alpha, power=0.0) == 2  # the first count a t-test takes, not 0
+    assert power.paired_t_seeds(1.0, -1.0, alpha, power=0.0) is None  # no positive effect: no count
+    assert power.paired_t_seeds(1.0, 0.0, alpha, power=0.01) is None  # an effect of 0 is not one
+    assert power.paired_t_seeds(0.0, 1.0, alpha, power=1.0) == 2  # power 1 reached exactly
+    need = power.paired_t_seeds(2.0, 1.0, alpha, max_seeds=1000)
+    assert power.paired_t_seeds(2.0, 1.0, alpha, max_seeds=need) == need
+    assert power.paired_t_seeds(2.0, 1.0, alpha, max_seeds=need - 1) is None
+    assert power.share_seeds(0.9, 0.05, power=0.0) == 1
+    assert power.share_seeds(0.9, 0.6) == 1  # one seed: P(X >= 1) = 0.5 < 0.6 rejects, power 0.9
+    assert power.share_seeds(1.0, 0.05, power=1.0) == 5  # 1/32 < 0.05: the first count that can reject
+    need = power.share_seeds(0.9, 0.0125, max_seeds=1000)
+    assert power.share_seeds(0.9, 0.0125, max_seeds=need) == need
+    assert power.share_seeds(0.9, 0.0125, max_seeds=need - 1) is None
+    assert power.share_power(1, 0.9, 0.5) == 0.0  # P(X >= 1) = 0.5 is not below 0.5
+    assert power.sd_upper(1.0, 2) > 1.0  # two values are enough
+    with pytest.raises(ValueError, match="confidence must lie in"):
+        power.sd_upper(1.0, 5, 0.0)

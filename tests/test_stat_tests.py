@@ -109,3 +109,26 @@ def test_holm_levels_fail_a_p_exactly_at_its_level():
 def test_bimodal_refuses_non_finite_values_wherever_they_sort():
     assert st.bimodal([0.0, 0.1, 10.0, 10.1, float("nan"), float("nan")]) is None
     assert st.bimodal([float("inf"), 0.0, 0.1, 10.0, 10.1]) is None
+
+
+def test_holm_caps_adjusted_p_values_above_one():
+    assert st.holm([0.6, 0.7]) == pytest.approx([1.0, 1.0])  # 2 x 0.6 = 1.2 is capped
+
+
+def test_two_values_are_enough_for_an_interval_and_a_sign_flip():
+    lo, hi = st.t_interval([1.0, 3.0])
+    assert np.isfinite(lo) and np.isfinite(hi) and lo < 2.0 < hi
+    assert st.sign_flip_p([1.0, 2.0]) == (0.25, 1.0)  # four patterns; only the observed one is as high
+
+
+def test_the_sampled_sign_flip_p_is_the_seeded_sampling_itself():
+    d = np.array([1.0, -1.0] * 9) + 0.05 * np.arange(18)
+    signs = np.random.default_rng(0).choice([-1, 1], size=(200_000, 18))
+    means = (signs * d).mean(axis=1)
+    tol = 1e-12 * max(1.0, float(np.abs(d).max()))
+    assert st.sign_flip_p(d) == (float(np.mean(means >= d.mean() - tol)), float(np.mean(means <= d.mean() + tol)))
+
+
+def test_bimodal_prints_two_decimals_by_default():
+    assert ", split by" not in st.bimodal([0.0, 0.1, 10.0, 10.1, 10.2, 10.3])
+    assert "split by a gap of 9.90, so" in st.bimodal([0.0, 0.1, 10.0, 10.1, 10.2, 10.3])

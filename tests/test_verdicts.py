@@ -280,3 +280,11 @@ def test_a_claim_without_tests_decides_nothing_and_a_family_takes_its_alpha():
     assert v.claim_p([]) == {"claimed": 1.0, "reverse": 1.0, "equivalent": 1.0, "margin": 1.0}
     levels = v.family_levels([{"claimed": 0.01, "reverse": 1.0, "equivalent": 1.0, "margin": 1.0}] * 2, alpha=0.1)
     assert [lv.claimed for lv in levels] == pytest.approx([0.05, 0.1])
+
+
+def test_a_margin_of_zero_is_no_margin_and_a_flagged_text_keeps_its_statistic():
+    values = {"fused": [1.0, 2.0, 3.0], "new": [0.5, 1.0, 1.5]}
+    assert v.compare(values, "fused", ["new"], margins={"new": 0.0}).tests[0].margin is None
+    assert v.compare(values, "fused", ["new"], margins={"new": 0.5}).tests[0].margin == 0.5
+    split = v.compare({"a": [0.0, 0.1, 0.2, 10.0, 10.1], "b": [0.0] * 5}, "a", ["b"], digits=1).tests[0]
+    assert split.text(1).startswith("a - b: +4.1 [") and "(bimodal: 3 and 2 seeds" in split.text(1)

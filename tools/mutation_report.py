@@ -49,15 +49,22 @@ def main(argv: list[str]) -> int:
              "argued equivalent (`tools/mutants_equivalent.txt`: a mutant no test can kill because it "
              "computes the same thing).", ""]
     if len(argv) > 1:
-        lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores.", ""]
-    lines += ["| module | mutants | killed | survived | of which argued equivalent | unexplained | score |",
+        lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores (beside a "
+                  "running training sweep, so slower than on an idle machine).", ""]
+    lines += ["| module | mutants | killed (or timed out) | survived | of which argued equivalent | unexplained | score |",
               "| --- | --- | --- | --- | --- | --- | --- |"]
     for module, c in sorted(by_module.items()):
         total = sum(v for k, v in c.items() if k != "equivalent")
-        killed = c["killed"]
+        killed = c["killed"] + c["timeout"]  # a mutant whose tests run far past their time is caught (mutmut counts it so)
         live = c["survived"] - c["equivalent"]
         score = killed / max(1, total - c["equivalent"])
         lines.append(f"| {module} | {total} | {killed} | {c['survived']} | {c['equivalent']} | {live} | {score:.0%} |")
+    import tomllib
+
+    configured = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]["only_mutate"]
+    missing = [Path(f).stem for f in configured if Path(f).stem not in by_module]
+    if missing:
+        lines += ["", f"Configured but not in this run's results (not yet mutation-tested): {', '.join(missing)}."]
     others = sorted({s for c in by_module.values() for s in c} - {"killed", "survived", "equivalent"})
     if others:
         lines += ["", "Other outcomes (timeouts, suspicious, not checked): " + ", ".join(

@@ -18,7 +18,7 @@ import dataclasses
 import json
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -229,6 +229,39 @@ def write_plan() -> None:
     cache.atomic_write_json(PLAN_FILE, derive_plan())
 
 
+def blinded_sd(differences: Any) -> float:
+    """The blinded spread of paired differences: their root mean square about 0, not about their
+    mean, so that it can be read without reading the effect (it includes any effect, so it errs high)."""
+    d = np.asarray(differences, dtype=float)
+    return float(np.sqrt(np.mean(d ** 2)))
+
+
+def reestimated_count(entry: Mapping[str, Any], first_half: Sequence[Claim]) -> tuple[int, list[dict[str, Any]]]:
+    """The plan's blinded re-estimation (``plan["re-estimation"]``): from the claims scored on the
+    first half of the planned seeds, each planned comparison's blinded SD and the seeds it needs
+    at its planned effect and the family's first-step level; the count is the largest of the plan's
+    and those needs, at most ``MAX_SEEDS``. Returns (count, one row per comparison)."""
+    planned = len(entry["seeds"])
+    by_number = {c.primary: c for c in first_half if c.primary}
+    rows = []
+    for t in entry["power"]:
+        c = by_number.get(t["claim"])
+        if c is None or t["at"] not in ("the paper's margin", "the practical margin"):
+            continue
+        name = t["test"]
+        test = next((x for p in c.parts for x in p.tests if isinstance(x, verdicts.Comparison) and f"{x.a} - {x.b}" == name),
+                    None)
+        if test is None:
+            continue
+        effect = t["paper's margin"] if t["at"] == "the paper's margin" else t["practical margin"]
+        sd = blinded_sd(test.differences)
+        need = power.paired_t_seeds(sd, effect, entry["first-step level"], max_seeds=MAX_SEEDS)
+        rows.append({"claim": t["claim"], "test": name, "blinded sd": round(sd, 4), "planned sd": t["sd"],
+                     "seeds needed": need if need is not None else f"more than {MAX_SEEDS}"})
+    needs = [r["seeds needed"] if isinstance(r["seeds needed"], int) else MAX_SEEDS for r in rows]  # beyond: the cap
+    return min(MAX_SEEDS, max([planned, *needs])), rows
+
+
 def plan_seeds() -> list[int]:
     """The plan's fresh seeds (empty before the plan is committed)."""
     if not PLAN_FILE.exists():
@@ -278,7 +311,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
+__all__ = ["blinded_sd", "reestimated_count", "FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
            "plan_seeds", "score", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
            "plot_pilot", "rule_met", "seeds_passing", "table"]
 
