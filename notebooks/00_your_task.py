@@ -42,10 +42,12 @@ import matplotlib.pyplot as plt
 from gymnasium.envs.classic_control.pendulum import PendulumEnv
 from IPython.display import Markdown, display
 
-from renaissance import claim, section, tasks
-from renaissance.protocol import TaskConfig
-from renaissance.report import architecture_table, config_table, show_renders
-from renaissance.training import PPOConfig
+from renaissance.analysis import claim, section
+from renaissance.analysis.plots import show_renders
+from renaissance.analysis.report import architecture_table, config_table
+from renaissance.rl import tasks
+from renaissance.rl.taskconfig import TaskConfig
+from renaissance.rl.training import PPOConfig
 
 # %% [markdown]
 # ## The variant family
@@ -124,7 +126,7 @@ section.after_table(config, results)
 # %% [markdown]
 # ## Claims
 # The claims any task can be held to, scored by the project's one verdict rule
-# (`renaissance.verdicts`: paired tests over seeds with Holm's correction, or the share of seeds
+# (`renaissance.analysis.verdicts`: paired tests over seeds with Holm's correction, or the share of seeds
 # with an exact binomial test). At smoke scale there are too few seeds to decide anything.
 
 # %%

@@ -36,15 +36,16 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, seconds) or 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from IPython.display import Markdown, display
 import torch
+from IPython.display import Markdown, display
 
-from renaissance import paper
-from renaissance.paper import claims, mnist
-from renaissance.fusion import fuse
-from renaissance.report import FullTable, mean_std, plot_bands
+from renaissance.analysis import claim
+from renaissance.analysis.plots import plot_bands
+from renaissance.analysis.report import FullTable, mean_std
+from renaissance.fusion.transport import fuse
+from renaissance.paper import claims, mnist, mnist_data, numbers
 from renaissance.paper.plots import plot_confusion, plot_predictions
-from renaissance.scale import SCALES
+from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 config = mnist.MnistConfig.at_scale(SCALE)
@@ -59,7 +60,7 @@ config
 # %%
 net = mnist.make_mlp(config.hidden)
 ours = tuple([net[0].in_features] + [m.out_features for m in net if isinstance(m, torch.nn.Linear)])
-pd.DataFrame({"paper (Table I)": paper.ARCHITECTURE["MNIST"], "ours": ours},
+pd.DataFrame({"paper (Table I)": numbers.ARCHITECTURE["MNIST"], "ours": ours},
              index=["input", "hidden 1", "output"])
 
 # %% [markdown]
@@ -80,8 +81,8 @@ rows = {}
 for name in ("0s", "1s"):
     acc = [r["parents"][name]["own_task_test"]["acc"] for r in results]
     loss = [r["parents"][name]["own_task_test"]["loss"] for r in results]
-    rows[name] = {"paper acc (%)": paper.MNIST_PARENTS[name]["acc"], "ours acc (%)": mean_std(acc, 100),
-                  "paper loss (%)": paper.MNIST_PARENTS[name]["loss"], "ours loss (%)": mean_std(loss, 100)}
+    rows[name] = {"paper acc (%)": numbers.MNIST_PARENTS[name]["acc"], "ours acc (%)": mean_std(acc, 100),
+                  "paper loss (%)": numbers.MNIST_PARENTS[name]["loss"], "ours loss (%)": mean_std(loss, 100)}
 pd.DataFrame(rows).T
 
 # %% [markdown]
@@ -109,14 +110,14 @@ pd.DataFrame({k: {"new-task test acc (%)": mean_std([e["acc"] for e in v], 100),
 # the first 40 test images that are 0s or 1s plus the first 20 others.
 
 # %%
-data = mnist.load_mnist()
+data = mnist_data.load_mnist()
 fused = fuse(mnist.load_parents(config, results[0]["seed"], SCALE), method="ot")
-y_new = mnist.binary_labels(data["y_test"], config.new_digits)
-idx = np.concatenate([np.flatnonzero(y_new == mnist.YES)[:40], np.flatnonzero(y_new == mnist.NO)[:20]])
+y_new = mnist_data.binary_labels(data["y_test"], config.new_digits)
+idx = np.concatenate([np.flatnonzero(y_new == mnist_data.YES)[:40], np.flatnonzero(y_new == mnist_data.NO)[:20]])
 x = torch.from_numpy(data["x_test"][idx].reshape(len(idx), -1).astype(np.float32) / 255.0)
 with torch.no_grad():
     pred = fused(x).argmax(1).numpy()
-fig = plot_predictions(data["x_test"][idx], y_new[idx], pred, yes=mnist.YES)
+fig = plot_predictions(data["x_test"][idx], y_new[idx], pred, yes=mnist_data.YES)
 fig.suptitle("OT-fused model, no retraining: predicted label (false negatives in red)", y=1.01)
 plt.show()
 
@@ -127,7 +128,7 @@ plt.show()
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(7, 3))
-plot_confusion(axes[0], np.array(paper.MNIST_CONFUSION_FUSED), title="paper (fused, retrained)")
+plot_confusion(axes[0], np.array(numbers.MNIST_CONFUSION_FUSED), title="paper (fused, retrained)")
 plot_confusion(axes[1], mnist.mean_confusion(results, "fused"), title=f"ours (fused, mean of {len(results)} seeds)")
 fig.tight_layout()
 plt.show()
@@ -144,9 +145,9 @@ plt.show()
 epochs = np.arange(1, config.epochs + 1)
 fig, axes = plt.subplots(1, 2, figsize=(12, 4))
 plot_bands(axes[0], epochs, mnist.curves(results, "train_acc"), "training accuracy", "epoch",
-           ours=("naive averaging",), threshold=paper.MNIST_CLAIM["train_acc"])
+           ours=("naive averaging",), threshold=numbers.MNIST_CLAIM["train_acc"])
 plot_bands(axes[1], np.arange(config.epochs + 1), mnist.curves(results, "val_acc", with_epoch0=True),
-           "validation accuracy", "epoch", ours=("naive averaging",), threshold=paper.MNIST_CLAIM["val_acc"])
+           "validation accuracy", "epoch", ours=("naive averaging",), threshold=numbers.MNIST_CLAIM["val_acc"])
 fig.suptitle("Retraining on 0-or-1 vs rest")
 fig.tight_layout()
 plt.show()
@@ -159,7 +160,7 @@ rows = {}
 for arm in mnist.ARMS:
     acc = [r["arms"][arm]["test"]["acc"] for r in results]
     loss = [r["arms"][arm]["test"]["loss"] for r in results]
-    p = paper.MNIST_RETRAINED.get(arm, {})
+    p = numbers.MNIST_RETRAINED.get(arm, {})
     rows[arm] = {"paper acc (%)": p.get("acc", "—"), "ours acc (%)": mean_std(acc, 100),
                  "paper loss (%)": p.get("loss", "—"), "ours loss (%)": mean_std(loss, 100)}
 table3 = pd.DataFrame(rows).T
@@ -172,8 +173,8 @@ table3
 # epoch at which both thresholds are met (`None`: not within the budget).
 
 # %%
-claim = paper.MNIST_CLAIM
-reach = mnist.epochs_to_claim(results, claim["train_acc"], claim["val_acc"])
+speed = numbers.MNIST_CLAIM
+reach = mnist.epochs_to_claim(results, speed["train_acc"], speed["val_acc"])
 pd.DataFrame(reach, index=[f"seed {r['seed']}" for r in results]).T
 
 # %% [markdown]
@@ -183,41 +184,41 @@ pd.DataFrame(reach, index=[f"seed {r['seed']}" for r in results]).T
 # %%
 final_acc = {arm: np.mean([r["arms"][arm]["test"]["acc"] for r in results]) for arm in mnist.ARMS}
 final_loss = {arm: np.mean([r["arms"][arm]["test"]["loss"] for r in results]) for arm in mnist.ARMS}
-paper_arms = [a for a in mnist.ARMS if a in paper.MNIST_RETRAINED]
+paper_arms = [a for a in mnist.ARMS if a in numbers.MNIST_RETRAINED]
 best_acc = max(paper_arms, key=final_acc.get)
 best_loss = min(paper_arms, key=final_loss.get)
 fused_epochs = [e for e in reach["fused"]]
 others = {a: reach[a] for a in paper_arms if a != "fused"}
-fused_by_2 = sum(e is not None and e <= claim["fused_epochs"] for e in fused_epochs)
-others_before_4 = {a: sum(e is not None and e < claim["next_best_epochs"] for e in v) for a, v in others.items()}
+fused_by_2 = sum(e is not None and e <= speed["fused_epochs"] for e in fused_epochs)
+others_before_4 = {a: sum(e is not None and e < speed["next_best_epochs"] for e in v) for a, v in others.items()}
 parents_acc = {n: np.mean([r["parents"][n]["own_task_test"]["acc"] for r in results]) for n in ("0s", "1s")}
 print(f"Scale: {SCALE}, {len(results)} seeds.")
 print(f"1. Parents (Table II): ours {parents_acc['0s']:.1%} / {parents_acc['1s']:.1%} test accuracy "
-      f"vs the paper's {paper.MNIST_PARENTS['0s']['acc']}% / {paper.MNIST_PARENTS['1s']['acc']}%.")
+      f"vs the paper's {numbers.MNIST_PARENTS['0s']['acc']}% / {numbers.MNIST_PARENTS['1s']['acc']}%.")
 print(f"2. Highest final test accuracy (Table III, paper: fused): {best_acc} "
       f"({final_acc[best_acc]:.2%}; fused {final_acc['fused']:.2%}; spread of arm means "
       f"{max(final_acc[a] for a in paper_arms) - min(final_acc[a] for a in paper_arms):.2%}).")
 print(f"3. Lowest final test loss (Table III, paper: fused): {best_loss} "
       f"({100 * final_loss[best_loss]:.2f}%; fused {100 * final_loss['fused']:.2f}%).")
-print(f"4. Fused meets 95%/90% by epoch {claim['fused_epochs']} in {fused_by_2}/{len(results)} seeds; "
-      f"seeds in which another arm meets it before epoch {claim['next_best_epochs']}: {others_before_4}.")
+print(f"4. Fused meets 95%/90% by epoch {speed['fused_epochs']} in {fused_by_2}/{len(results)} seeds; "
+      f"seeds in which another arm meets it before epoch {speed['next_best_epochs']}: {others_before_4}.")
 print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averaging']:.2%}.")
 
 # %% [markdown]
-# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
 # "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
 # The cross-task notebook shows the same rows.
 
 # %%
 scored = claims.mnist(results, config)
-display(claims.table(scored))
-Markdown(claims.summary(scored))
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claims.reading(scored))
+Markdown(claim.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -265,12 +266,12 @@ def acc_loss(runs, get) -> list[str]:
 
 rows = {}
 for name in ("0s", "1s"):
-    p = paper.MNIST_PARENTS[name]
+    p = numbers.MNIST_PARENTS[name]
     rows[f"Table II: parent {name}"] = [f"{p['acc']} / {p['loss']}",
                                         *acc_loss(results, lambda r: r["parents"][name]["own_task_test"]),
                                         *acc_loss(published, lambda r: r["parents"][name]["own_task_test"])]
 for arm in mnist.ARMS:
-    p = paper.MNIST_RETRAINED.get(arm)
+    p = numbers.MNIST_RETRAINED.get(arm)
     rows[f"Table III: {arm}"] = ["—" if p is None else f"{p['acc']} / {p['loss']}",
                                  *acc_loss(results, lambda r: r["arms"][arm]["test"]),
                                  *acc_loss(published, lambda r: r["arms"][arm]["test"])]
@@ -278,7 +279,7 @@ pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)
                           "as published loss (%)"]).T
 
 # %%
-FullTable(pd.DataFrame(claims.side_by_side(claims.mnist(results, config), claims.mnist(published, published_config))))
+FullTable(pd.DataFrame(claim.side_by_side(claims.mnist(results, config), claims.mnist(published, published_config))))
 
 # %% [markdown]
 # **Reading the two protocols** (5 seeds each; the tables above are the evidence).

@@ -20,7 +20,7 @@
 # `ReacherBulletEnv`) reaches for a random target. Parent 1 is trained with targets in
 # **quadrant 1** of the workspace, parent 2 with targets in **quadrant 2**; the new domain
 # places targets anywhere in **quadrants 1 and 2**. The parents are fused with optimal
-# transport (`renaissance.policies.fuse_policies`) and five agents are then trained on the new
+# transport (`renaissance.fusion.policies.fuse_policies`) and five agents are then trained on the new
 # domain for the same budget: a new agent from scratch, the fused agent, each original
 # parent, and naive weight averaging.
 #
@@ -151,7 +151,7 @@ reacher.renders(nb.config, SCALE, results)
 reacher.evidence(nb.config, results, SCALE)
 
 # %% [markdown]
-# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
 # "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
 # The cross-task notebook shows the same rows.
 
@@ -239,7 +239,7 @@ nb.protocol_reading()
 
 # %% [markdown]
 # ## Appendix: the population trainer against SB3's loop
-# `renaissance.population` trains a seed's two parents, then its five arms, in lockstep in one
+# `renaissance.rl.population.trainer` trains a seed's two parents, then its five arms, in lockstep in one
 # process: the same PPO per agent (its tests check losses, clipped gradients and Adam steps
 # against SB3's `PPO.train()` to float rounding), several times faster, but not bitwise SB3's
 # run, because its noise comes from per-agent generators instead of SB3's global streams. So

@@ -50,7 +50,7 @@ nb.config_table()
 #   costs).
 # - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
 #   normalisation, 500k steps per parent and per arm, as for Reacher. The trainer is shown in
-#   the config above (`trainer`). "population" is `renaissance.population`: the same PPO per
+#   the config above (`trainer`). "population" is `renaissance.rl.population.trainer`: the same PPO per
 #   agent, which the Reacher notebook checked against SB3's loop over the whole section.
 # - **Fusion**: as for Reacher. Actor and critic are aligned separately, `log_std` is averaged,
 #   and every arm starts with a fresh Adam.
@@ -134,7 +134,7 @@ nb.renders(by_gait=True, clip=240, strip=6, ncols=6)  # one row of 6 frames and 
 
 # %% [markdown]
 # ## Verdict
-# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
 # "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
@@ -226,7 +226,7 @@ nb.protocol_reading()
 
 # %% [markdown]
 # ## What the agents do
-# Walker2d's returns of 600-1,000 can be earned without walking: the pybullet walker earns +1 a step for staying upright, and about 61 per metre of forward travel. `renaissance.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
+# Walker2d's returns of 600-1,000 can be earned without walking: the pybullet walker earns +1 a step for staying upright, and about 61 per metre of forward travel. `renaissance.analysis.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
 nb.what_the_agents_do()

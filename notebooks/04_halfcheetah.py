@@ -56,7 +56,7 @@ nb.config_table()
 #   when the body tips or a knee touches the ground, electricity and joint-limit costs).
 # - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
 #   normalisation, 500k steps per parent and per arm, as for Reacher. The trainer is shown in
-#   the config above (`trainer`). "population" is `renaissance.population`: the same PPO per
+#   the config above (`trainer`). "population" is `renaissance.rl.population.trainer`: the same PPO per
 #   agent, which the Reacher notebook checked against SB3's loop over the whole section.
 # - **Fusion**: as for Reacher. Actor and critic are aligned separately, `log_std` is averaged,
 #   and every arm starts with a fresh Adam.
@@ -161,7 +161,7 @@ halfcheetah.profile_distances(motion)
 
 # %% [markdown]
 # ## Verdict
-# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
 # "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
@@ -298,7 +298,7 @@ halfcheetah.episode_end_alone(results, theirs_parents, SCALE)
 
 # %% [markdown]
 # ## What the agents do
-# A HalfCheetah's return is mostly its forward travel, so returns and running go together more closely than on Walker2d; the table says how far each arm's runs go. `renaissance.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
+# A HalfCheetah's return is mostly its forward travel, so returns and running go together more closely than on Walker2d; the table says how far each arm's runs go. `renaissance.analysis.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
 nb.what_the_agents_do()

@@ -39,7 +39,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 # %%
 import pandas as pd
 
-from renaissance import summaries
+from renaissance.analysis import summaries
 from renaissance.paper import fetchreach, kinematics
 from renaissance.paper.notebook import SectionNotebook
 
@@ -58,7 +58,7 @@ nb.config_table()
 # - **PPO**: SB3's defaults (`PPOConfig`), actor and critic 2x64 with tanh, no observation
 #   normalisation. 500k steps per parent and 200k per arm (the paper), `MultiInputPolicy` (the same
 #   2x64 MLPs, reading the Dict's keys concatenated: Table I's 16 inputs). The trainer is shown in
-#   the config above (`trainer`). "population" is `renaissance.population`: the same PPO per
+#   the config above (`trainer`). "population" is `renaissance.rl.population.trainer`: the same PPO per
 #   agent, which the Reacher notebook checked against SB3's loop over the whole section.
 # - **Fusion**: as for Reacher. Actor and critic are aligned separately, `log_std` is averaged,
 #   and every arm starts with a fresh Adam.
@@ -182,7 +182,7 @@ fetchreach.renders(nb.config, SCALE, groups)
 
 # %% [markdown]
 # ## Verdict
-# The paper's claims, scored by the project's one verdict rule (`renaissance.verdicts`; README,
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
 # "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 

@@ -32,17 +32,20 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import paper, protocol, section, summaries, sweep, verdicts
-from renaissance.paper import amendment, answer, claims, figures, mnist, preregistration, sections
-from renaissance.policies import actor_layers
-from renaissance.protocol import kw
+from renaissance.analysis import claim, section, stat_tests, summaries
+from renaissance.analysis.plots import job_colors
+from renaissance.analysis.report import FullTable, architecture_table
+from renaissance.fusion.policies import actor_layers
+from renaissance.paper import amendment, answer, figures, mnist, numbers, preregistration, sections
 from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.report import FullTable, architecture_table, job_colors
-from renaissance.scale import SCALES
+from renaissance.rl import episodes, taskconfig
+from renaissance.rl.taskconfig import kw
+from renaissance.sweeps import jobs
+from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 configs = {s.title: s.config(SCALE) for s in sections.SECTIONS.values()}
-results = {title: sweep.load_results(c, SCALE) for title, c in configs.items()}
+results = {title: jobs.load_results(c, SCALE) for title, c in configs.items()}
 pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
           name="committed results").to_frame()
 
@@ -52,7 +55,7 @@ pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" f
 # III / V; (2) OT fusion starts above naive averaging; (3) it ends above naive averaging; (4) the
 # section's speed claim), scored on the pre-registered fresh seeds (`data/preregistration/plan.json`)
 # under our protocol and the paper's own. Each cell is the registered label, then, where it differs,
-# the amended one (Verdicts v3, `renaissance.labels`: a claim is labelled from all of its
+# the amended one (Verdicts v3, `renaissance.analysis.labels`: a claim is labelled from all of its
 # comparisons; `data/preregistration/amendment-2026-12-22-labels.json`, post hoc, changes no test,
 # seed or margin). The count above the table is computed from the same claims.
 
@@ -72,7 +75,7 @@ FullTable(amendment.answer_table(confirmed))
 # interquartile-mean bootstrap, bimodal or zero-inflated differences).
 
 # %%
-display(Markdown(claims.legend()))
+display(Markdown(claim.legend()))
 display(FullTable(amendment.label_table(confirmed)))
 FullTable(amendment.per_rival(confirmed))
 
@@ -129,7 +132,7 @@ answer.behaviour_reading("Walker2d", answer.behaviour_configs("Walker2d", walker
 # %%
 widths = {"MNIST": [784] + [m.out_features for m in mnist.make_mlp() if hasattr(m, "out_features")],
           **{t: architecture_table(c)["ours, actor"].tolist() for t, c in configs.items()}}
-pd.DataFrame({t: {"paper": paper.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")} for t in paper.ARCHITECTURE
+pd.DataFrame({t: {"paper": numbers.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")} for t in numbers.ARCHITECTURE
               if t in widths}).T
 
 # %% [markdown]
@@ -148,12 +151,12 @@ walker = configs["Walker2d"]
 if results["Walker2d"]:
     seed = figures.median_seed(results["Walker2d"])
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
-    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(PARENTS + ARMS), protocol.parents_of(walker),
-                         protocol.arms_of(walker), seed=seed)
+    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(PARENTS + ARMS), taskconfig.parents_of(walker),
+                         taskconfig.arms_of(walker), seed=seed)
     fig.tight_layout()
     plt.show()
-    layer = lambda job: actor_layers(sweep.load_job_model(walker, SCALE, seed, job)[0])[0]  # noqa: E731
-    parents = [layer(p) for p in protocol.parents_of(walker)]
+    layer = lambda job: actor_layers(jobs.load_job_model(walker, SCALE, seed, job)[0])[0]  # noqa: E731
+    parents = [layer(p) for p in taskconfig.parents_of(walker)]
     fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
     figures.plot_ot_technique(axes[0], *parents)
     figures.plot_coupling(axes[1], *parents)
@@ -169,7 +172,7 @@ if results["Walker2d"]:
 # %%
 fig, axes = plt.subplots(1, len(configs), figsize=(16, 3.6))
 for ax, (title, c) in zip(axes, configs.items()):
-    env = protocol.make_env(c.env_id, kw(c.new_kwargs), render_mode="rgb_array")
+    env = episodes.make_env(c.env_id, kw(c.new_kwargs), render_mode="rgb_array")
     env.reset(seed=0)
     ax.imshow(env.render())
     ax.set_title(title)
@@ -188,16 +191,16 @@ def cell(t: str, name: str, key: str, paper_value) -> str:
     ours = "pending"
     if r:
         v = summaries.seed_means(r, name, key)
-        lo, hi = verdicts.t_interval(v, 0.95)
+        lo, hi = stat_tests.t_interval(v, 0.95)
         ours = f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]" if len(v) > 1 else f"{v.mean():.2f}"
     return f"{paper_value[0]:.2f} | {ours}"
 
 
-table_iv = pd.DataFrame({t: {p: cell(t, p, "eval_own", paper.PARENTS[t][k]) for p, k in zip(PARENTS, ("first", "second"))}
+table_iv = pd.DataFrame({t: {p: cell(t, p, "eval_own", numbers.PARENTS[t][k]) for p, k in zip(PARENTS, ("first", "second"))}
                          for t in configs})
 paper_rows = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
               "naive averaging": "naive averaging"}
-table_v = pd.DataFrame({t: {a: cell(t, a, "eval_after", paper.RETRAINED[t][paper_rows[a]]) for a in ARMS}
+table_v = pd.DataFrame({t: {a: cell(t, a, "eval_after", numbers.RETRAINED[t][paper_rows[a]]) for a in ARMS}
                         for t in configs})
 display(table_iv.rename_axis("Table IV: paper | ours"))
 table_v.rename_axis("Table V: paper | ours")
@@ -214,7 +217,7 @@ table_v.rename_axis("Table V: paper | ours")
 # meet; a test that needs more runs underpowered, with its power recorded.
 
 # %%
-power = pd.concat([claims.power_table(c).assign(protocol=p) for (s_, p), c in pilot.items() if c], ignore_index=True)
+power = pd.concat([claim.power_table(c).assign(protocol=p) for (s_, p), c in pilot.items() if c], ignore_index=True)
 display(FullTable(power))
 FullTable(preregistration.seeds_table(plan))
 
@@ -229,13 +232,13 @@ FullTable(preregistration.seeds_table(plan))
 # end alone).
 
 # %%
-published = {s.title: sweep.load_results(s.config(SCALE, "published"), SCALE) for s in sections.SECTIONS.values()}
+published = {s.title: jobs.load_results(s.config(SCALE, "published"), SCALE) for s in sections.SECTIONS.values()}
 both = []
 for t in preregistration.SECTIONS:
     ours_, theirs = pilot[(t, "ours")], pilot[(t, "published")]
     if ours_ and theirs:
         fields = answer.differing_fields(t)
-        for row in claims.side_by_side(ours_, theirs):
+        for row in claim.side_by_side(ours_, theirs):
             both.append({"section": t, **row, "seeds (ours / as published)": f"{ours_[0].seeds} / {theirs[0].seeds}",
                          "fields that differ": ", ".join(fields)})
 print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
@@ -292,8 +295,8 @@ scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
 for s in sections.SECTIONS.values():  # the claims read from the models (HalfCheetah's kinematics; cached)
     if s.model_claims is not None and results[s.title]:
         scored += s.model_claims(configs[s.title], SCALE, results[s.title])
-display(claims.counts(scored).rename_axis(["ours", None]))
-claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in cs]).rename_axis(["as published", None])
+display(claim.counts(scored).rename_axis(["ours", None]))
+claim.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in cs]).rename_axis(["as published", None])
 
 # %% [markdown]
 # **Reading the paper as a whole** (the one-screen table and its sentences at the top are the
@@ -325,8 +328,8 @@ claims.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in c
 # notebooks print the same rows), then every claim under both protocols side by side.
 
 # %%
-display(Markdown(claims.summary(scored)))
-claims.table(scored, section=True)
+display(Markdown(claim.summary(scored)))
+claim.table(scored, section=True)
 
 # %%
 FullTable(both.drop(columns="fields that differ")) if len(both) else "no section has both protocols yet"

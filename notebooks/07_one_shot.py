@@ -46,11 +46,11 @@ import dataclasses
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from renaissance import summaries, sweep, tasks, verdicts
-from renaissance.paper import configs
-from renaissance.paper import mnist, oneshot
-from renaissance.report import plot_bands
-from renaissance.scale import SCALES
+from renaissance.analysis import summaries, verdicts
+from renaissance.analysis.plots import plot_bands
+from renaissance.paper import configs, mnist, mnist_data, oneshot
+from renaissance.sweeps import jobs, sweep
+from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 
@@ -62,7 +62,7 @@ assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 # %%
 mnist_config = mnist.MnistConfig.at_scale(SCALE)
 mnist.run_seeds(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
-data = mnist.load_mnist()
+data = mnist_data.load_mnist()
 mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
 mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
 mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int})
@@ -96,7 +96,7 @@ reacher = rl_configs["Reacher"]
 sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
 rl_results, rl_bars = {}, {}
 for title, config in rl_configs.items():
-    seeds = sweep.seeds_with_parents(config, SCALE)
+    seeds = jobs.seeds_with_parents(config, SCALE)
     rl_results[title] = {s: oneshot.rl_one_shot(config, SCALE, s) for s in seeds}
     if seeds:
         rl_bars[title] = oneshot.bar(rl_results[title], ("parent 1 alone", "parent 2 alone"))
@@ -133,7 +133,7 @@ for title, table, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test ac
 # %%
 SIXTH = "one-shot: naive averaging + correction"
 config6 = dataclasses.replace(reacher, extra_arms=(SIXTH,))
-results6 = sweep.run_sweep(config6, SCALE, progress=False) if TRAIN_MISSING else sweep.load_results(config6, SCALE)
+results6 = sweep.run_sweep(config6, SCALE, progress=False) if TRAIN_MISSING else jobs.load_results(config6, SCALE)
 if results6:
     names = ("fused", "naive averaging", SIXTH)
     after6 = summaries.eval_table(results6, names, "eval_after")
@@ -146,7 +146,7 @@ if results6:
                                       "mean curve, first 100k": summaries.curve_mean(results6, n, until=100_000).mean(),
                                       "mean curve, all 500k": summaries.curve_mean(results6, n).mean()}
                                   for n in names}).T.round(2)
-    # the project's verdict rule (renaissance.verdicts): is the sixth arm above the fused agent, paired by seed?
+    # the project's verdict rule (renaissance.analysis.verdicts): is the sixth arm above the fused agent, paired by seed?
     for what, per_seed in (("after retraining", {n: summaries.seed_means(results6, n, "eval_after") for n in names}),
                            ("mean curve, first 100k", {n: summaries.curve_mean(results6, n, until=100_000) for n in names})):
         d = verdicts.compare(per_seed, SIXTH, ["fused"])

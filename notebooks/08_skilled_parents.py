@@ -25,7 +25,7 @@
 # 1. **A parents-only pilot**, by a rule committed before it ran
 #    (`data/preregistration/skill-pilot-rule.json`): Walker2d's two foot-power parents, SB3's PPO
 #    defaults, 2x64 networks, each trained once to 4M steps with a snapshot at 1M, 2M and 3M
-#    (`renaissance.budgets`; a snapshot is bitwise the parent of that budget). The budget B is the
+#    (`renaissance.sweeps.budgets`; a snapshot is bitwise the parent of that budget). The budget B is the
 #    smallest at which both parents walk in at least 70 % of their own-variant episodes in at
 #    least 4 of 5 seeds. No arm trains in the pilot.
 # 2. **The plan** (`data/preregistration/skill-plan.json`), committed before any arm: claims
@@ -44,9 +44,9 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import budgets
+from renaissance.analysis.report import FullTable
 from renaissance.paper import skill
-from renaissance.report import FullTable
+from renaissance.sweeps import budgets
 
 config = skill.pilot_config(SCALE)
 if SCALE == "smoke":  # at full scale the pilot runs in the background (tools/skill_pilot.sh): read it only

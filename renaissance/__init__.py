@@ -1,9 +1,13 @@
 """renaissance: optimal transport policy fusion (Tan, Senanayake, Ramos), reproduced.
 
-The generic package fuses MLPs (``fusion``), adapts them to SB3 (``policies``), trains a task's
-parents and arms (``protocol``, ``population``, ``sweep``) and shows any task's section
-(``section``, ``claim``); ``renaissance.paper`` is the paper's own wing. Its layering is stated
-once, in the README ("Layout"), and ``tests/test_layers.py`` holds the code to it.
+Folders by concept, each importing only those below it (README, "Layout"; ``tests/test_layers.py``):
+
+- ``fusion/``: MLPs aligned with optimal transport and averaged; the same for SB3 policies.
+- ``rl/``: a task's config, SB3's PPO bit for bit, the paper's protocol for any task, the population trainer.
+- ``sweeps/``: every job of a task cached on disk, scheduled, checkpointed and resumed.
+- ``analysis/``: the verdict rule, claims, summaries, tables and figures of any task.
+- ``paper/``: the paper's own wing (its numbers, sections, claims and plans); nothing generic imports it.
+- ``envs/`` stands apart: the environment variants, registered with gymnasium.
 """
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"

@@ -16,9 +16,9 @@ DESCRIPTION = ("Optimal-transport policy fusion (Renaissance Robot): fuse SB3 po
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .protocol import ONE_SHOT_VARIANTS
-    from .paper.configs import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS
-    from .tasks import TASKS
+    from renaissance.paper.configs import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS
+    from renaissance.rl.taskconfig import ONE_SHOT_VARIANTS
+    from renaissance.rl.tasks import TASKS
 
     parser = argparse.ArgumentParser(prog="python -m renaissance", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def manifest_command(args: argparse.Namespace) -> int:
-    from .cache import verify_manifest, write_manifest
+    from renaissance.sweeps.cache import verify_manifest, write_manifest
 
     root = Path(args.root)
     if not root.is_dir():
@@ -155,10 +155,11 @@ def manifest_command(args: argparse.Namespace) -> int:
 
 
 def sweep_command(args: argparse.Namespace) -> int:
-    from . import sweep, tasks
-    from .paper import configs
-    from .protocol import ONE_SHOT
-    from .scale import get_scale
+    from renaissance.paper import configs
+    from renaissance.rl import tasks
+    from renaissance.rl.taskconfig import ONE_SHOT
+    from renaissance.sweeps import executors, jobs, sweep
+    from renaissance.sweeps.scale import get_scale
 
     scale = args.scale or get_scale()
     if (args.task is None) == (args.config is None):
@@ -176,7 +177,7 @@ def sweep_command(args: argparse.Namespace) -> int:
 
     try:
         if args.dask:
-            with sweep.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
+            with executors.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):
                 print(f"Dask: {args.dask}, {threads} worker threads")
                 results = sweep.run_sweep(config, scale, executor=executor, max_workers=threads, log=log,
                                           parents_only=args.parents_only, max_population=args.max_population)
@@ -187,15 +188,15 @@ def sweep_command(args: argparse.Namespace) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     what = "seeds with both parents" if args.parents_only else "seeds complete"
-    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} {what}, in {sweep.sweep_dir(config, scale)}")
+    print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} {what}, in {jobs.sweep_dir(config, scale)}")
     return 0
 
 
 def confirm_command(args: argparse.Namespace) -> int:
     """The plan's seeds of one section under one protocol, at full scale: trained where missing
     (resumable like any sweep), then a line saying how many of them are finished."""
-    from . import sweep
-    from .paper import configs, mnist, preregistration
+    from renaissance.paper import configs, mnist, preregistration
+    from renaissance.sweeps import sweep
 
     title = "MNIST" if args.section == "mnist" else next(t for t, n in configs.SECTION_TITLES.items() if n == args.section)
     seeds = preregistration.planned_seeds(preregistration.read(), title, args.protocol)
@@ -215,9 +216,10 @@ def confirm_command(args: argparse.Namespace) -> int:
 
 
 def runs_command(args: argparse.Namespace) -> int:
-    from . import cache, sweep
+    from renaissance.sweeps import cache
+    from renaissance.sweeps.runs import list_runs
 
-    runs = sweep.list_runs()
+    runs = list_runs()
     if not runs:
         print(f"no sweep folders under {cache.results_dir()} or {cache.runs_dir()}")
         return 0
@@ -233,8 +235,8 @@ def runs_command(args: argparse.Namespace) -> int:
 def costs_command(args: argparse.Namespace) -> int:
     import json
 
-    from . import cache
-    from .paper import configs, costs
+    from renaissance.paper import configs, costs
+    from renaissance.sweeps import cache
 
     speedups, rates = {}, {}
     for path in args.bench:
@@ -259,8 +261,8 @@ def costs_command(args: argparse.Namespace) -> int:
 
 
 def bench_command(args: argparse.Namespace) -> int:
-    from . import bench
-    from .paper import configs
+    from renaissance.paper import configs
+    from renaissance.rl import bench
 
     if args.json:
         _check_out_folder(Path(args.json), "--json")
@@ -293,7 +295,7 @@ def _load_vecnormalize(path: str, model, name: str):
 
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from .policies import ObsStats
+    from renaissance.fusion.observations import ObsStats
 
     if not Path(path).is_file():
         raise ValueError(f"{path}: no such file")
@@ -314,8 +316,9 @@ def fuse_command(args: argparse.Namespace) -> int:
 
     import torch
 
-    from . import cache
-    from .policies import actor_layers, critic_layers, fuse_policies, load_ppo_zip, merge_stats
+    from renaissance.fusion.observations import merge_stats
+    from renaissance.fusion.policies import actor_layers, critic_layers, fuse_policies, load_ppo_zip
+    from renaissance.sweeps import cache
 
     # 1. the arguments, and every output path, before reading any file
     if len(args.parents) < 2:

@@ -3,8 +3,9 @@ seeds, tests and margins as the registered analysis, its file lists exactly the 
 and README's answer is what the analysis gives."""
 import pytest
 
-from renaissance import cache, verdicts
+from renaissance.analysis import verdicts
 from renaissance.paper import amendment, preregistration
+from renaissance.sweeps import cache
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import renaissance.envs  # noqa: F401  (registers the variants)
-from renaissance.protocol import kw
 from renaissance.paper.configs import CONFIGS as TASKS
+from renaissance.rl.taskconfig import kw
 
 STEPS = 1500
 

@@ -2,11 +2,11 @@
 a stated rule."""
 import numpy as np
 
-from renaissance import behaviour, tasks
+from renaissance.analysis import behaviour
 from renaissance.paper import configs
-from renaissance.episodes import evaluate_episodes, make_vec_env
-from renaissance.protocol import kw
-from renaissance.training import PPOConfig, new_ppo
+from renaissance.rl.episodes import evaluate_episodes, make_vec_env
+from renaissance.rl.taskconfig import kw
+from renaissance.rl.training import PPOConfig, new_ppo
 
 
 def test_recording_behaviour_moves_no_return_and_a_fall_is_a_fall():
@@ -57,7 +57,7 @@ def test_the_behaviour_columns_beside_a_returns_table_count_episodes():
 
 
 def test_the_gait_claim_calls_arms_identical_only_when_their_episodes_are():
-    from renaissance import verdicts
+    from renaissance.analysis import verdicts
     from renaissance.paper import claims
     stand = {"return": 900.0, "steps": 1000, "metres": 0.4, "velocity": 0.02, "fell": False, "gait": "stands"}
     walk = dict(stand, **{"return": 1600.0, "metres": 17.0, "gait": "walks"})

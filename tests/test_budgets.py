@@ -1,4 +1,4 @@
-"""The budget pilot's trainer (``renaissance.budgets``): a snapshot at a budget is, bitwise, the
+"""The budget pilot's trainer (``renaissance.sweeps.budgets``): a snapshot at a budget is, bitwise, the
 parent a sweep with that many parent steps trains; a rerun resumes without rewriting; bad budgets
 are refused with the reason."""
 import dataclasses
@@ -9,10 +9,10 @@ import pytest
 import torch
 from stable_baselines3 import PPO
 
-from renaissance import budgets, cache
-from renaissance.jobs import Job
 from renaissance.paper import skill
-from renaissance.sweep import run_sweep
+from renaissance.sweeps import budgets, cache
+from renaissance.sweeps.jobs import Job
+from renaissance.sweeps.sweep import run_sweep
 
 
 def _weights(path) -> dict[str, torch.Tensor]:
@@ -100,7 +100,7 @@ def test_the_committed_rule_is_the_code_s():
 def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
     import json
 
-    from renaissance import claim, verdicts
+    from renaissance.analysis import claim, verdicts
 
     assert skill.blinded_sd([3.0, -4.0]) == pytest.approx(np.sqrt(12.5))  # about 0, not about the mean
     entry = next(iter(json.loads(skill.PLAN_FILE.read_text())["sections"].values()))["ours"]

@@ -3,8 +3,8 @@ from pathlib import Path
 
 import pytest
 
-from renaissance import cache
 from renaissance.__main__ import main
+from renaissance.sweeps import cache
 
 RESULTS = Path(__file__).resolve().parents[1] / "data" / "results"
 
@@ -51,7 +51,7 @@ def test_committed_folders_sit_at_their_configs_keys_and_hold_the_results_they_h
     import json
     from pathlib import Path
 
-    from renaissance import cache
+    from renaissance.sweeps import cache
 
     here = Path(__file__).parent
     spec = importlib.util.spec_from_file_location("migrate", here.parent / "tools" / "migrate_cache_keys.py")
@@ -75,3 +75,57 @@ def test_committed_folders_sit_at_their_configs_keys_and_hold_the_results_they_h
         seen.add(old)
     assert seen == set(before)
     assert migrate.migrate(cache.results_dir() / "mnist") == []  # nothing left to move, and MNIST has no threshold
+
+
+#: Every section's cache key under both protocols at both scales, and the skill section's, as
+#: 0.3's flat package computed them before 0.4 moved every module into its folder: a key that
+#: moves orphans committed results (or retrains what is done).
+PINNED_KEYS = {
+    "reacher smoke ours": "65894a196bae",
+    "reacher smoke published": "e3402a06c354",
+    "reacher full ours": "a95dba6177df",
+    "reacher full published": "ae7e6d0f08fe",
+    "walker2d smoke ours": "087fbfed715a",
+    "walker2d smoke published": "9c4d38ab99b2",
+    "walker2d full ours": "596cc2660668",
+    "walker2d full published": "0d2730d8b279",
+    "halfcheetah smoke ours": "bd2d17a2851d",
+    "halfcheetah smoke published": "6f88541b3901",
+    "halfcheetah full ours": "00e67b0fa883",
+    "halfcheetah full published": "09cb7fede42f",
+    "fetchreach smoke ours": "424e1db006a8",
+    "fetchreach smoke published": "90e6036be4e6",
+    "fetchreach full ours": "3d6674c2ee71",
+    "fetchreach full published": "74638b39ea4d",
+    "mnist smoke ours": "483a7ce51315",
+    "mnist smoke published": "18c431bb28d5",
+    "mnist full ours": "0bc059b94989",
+    "mnist full published": "7175f7131798",
+    "skill pilot": "a10bd96d4a66",
+    "skill section 1000000": "b59a12695359",
+    "skill section 2000000": "9cb2da5be9a4",
+    "skill section 3000000": "7562950e3cc8",
+    "skill section 4000000": "a10bd96d4a66",
+}
+
+
+def current_keys() -> dict[str, str]:
+    from renaissance.paper import configs, mnist, skill
+
+    out = {}
+    for name in ("reacher", "walker2d", "halfcheetah", "fetchreach"):
+        for scale in ("smoke", "full"):
+            for protocol in ("ours", "published"):
+                out[f"{name} {scale} {protocol}"] = configs.task_config(name, scale, protocol=protocol).key()
+    for scale in ("smoke", "full"):
+        config = mnist.MnistConfig.at_scale(scale)
+        out[f"mnist {scale} ours"], out[f"mnist {scale} published"] = config.key(), mnist.as_published(config).key()
+    out["skill pilot"] = skill.pilot_config().key()
+    for budget in (1_000_000, 2_000_000, 3_000_000, 4_000_000):
+        out[f"skill section {budget}"] = skill.section_config(budget).key()
+    return out
+
+
+def test_every_sections_cache_key_is_where_it_was():
+    moved = {k: (v, PINNED_KEYS[k]) for k, v in current_keys().items() if v != PINNED_KEYS[k]}
+    assert not moved, f"cache keys moved (now, pinned): {moved}"

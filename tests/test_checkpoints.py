@@ -8,16 +8,14 @@ import sys
 import textwrap
 import time
 
-import numpy as np
 import pytest
 import torch
 
-from renaissance import tasks
 from renaissance.paper import configs
-from renaissance.checkpoints import Checkpoint
-from renaissance.population import Population
-from renaissance.protocol import start_job
-from renaissance.training import GLOBAL_RNG_LOCK, PPOConfig, one_thread
+from renaissance.rl.population.trainer import Population
+from renaissance.rl.protocol import start_job
+from renaissance.rl.training import GLOBAL_RNG_LOCK, PPOConfig, one_thread
+from renaissance.sweeps.checkpoints import Checkpoint
 
 STEPS = 64 * 30
 TINY = dataclasses.replace(configs.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
@@ -112,8 +110,8 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
         import dataclasses, sys
         sys.path.insert(0, {str(os.path.dirname(__file__))!r})
         from test_checkpoints import TINY, NORMALIZED, STEPS, population
-        from renaissance.checkpoints import Checkpoint
-        from renaissance.training import one_thread
+        from renaissance.sweeps.checkpoints import Checkpoint
+        from renaissance.rl.training import one_thread
         with one_thread():
             population({'NORMALIZED' if task is NORMALIZED else 'TINY'}).learn(STEPS, checkpoint=Checkpoint({str(path)!r}, every=1))
     """)
@@ -148,7 +146,7 @@ def test_a_checkpointed_unit_is_resumed_as_it_was_cut_whatever_finished_since(mo
     """The partition of pending jobs changes as jobs finish (16 pending originals are cut 8 + 8, but
     were one unit of 16 when 32 were pending): a rerun keeps a checkpointed unit whole, so its
     checkpoint is found; without its listing, the rerun would cut it anew and start it over."""
-    from renaissance import jobs, units
+    from renaissance.sweeps import jobs, units
 
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     task = dataclasses.replace(configs.as_published(TINY), seeds=tuple(range(8)))

@@ -13,9 +13,10 @@ from pathlib import Path
 
 import pytest
 
-from renaissance import summaries, sweep, verdicts
+from renaissance.analysis import summaries, verdicts
 from renaissance.paper import claims, configs, mnist, preregistration
-from renaissance.protocol import arms_of, parents_of
+from renaissance.rl.taskconfig import arms_of, parents_of
+from renaissance.sweeps import jobs
 
 SNAPSHOT = Path(__file__).parent / "data" / "committed_scores.json"
 CONFIRMATORY = Path(__file__).parent / "data" / "confirmatory_scores.json"
@@ -24,7 +25,7 @@ RL = ("reacher", "walker2d", "halfcheetah", "fetchreach")
 
 def score_sweep(name: str, protocol: str) -> dict:
     config = configs.task_config(name, "full", protocol=protocol)
-    results = sweep.load_results(config, "full")
+    results = jobs.load_results(config, "full")
     out = {"seeds": sorted(results)}
     for key, names in (("eval_own", parents_of(config)), ("eval_before", arms_of(config)),
                        ("eval_after", arms_of(config))):

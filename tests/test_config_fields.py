@@ -2,8 +2,8 @@
 zero, negative, bool-for-int, duplicate, empty and wrong-type values, one row each."""
 import pytest
 
-from renaissance.protocol import TaskConfig
-from renaissance.training import PPOConfig
+from renaissance.rl.taskconfig import TaskConfig
+from renaissance.rl.training import PPOConfig
 
 GOOD = dict(name="t", env_id="Pendulum-v1", parent_kwargs=({"g": 9.0}, {"g": 11.0}), new_kwargs={"g": 10.0})
 
@@ -77,7 +77,7 @@ def test_good_values_pass_and_are_normalised():
 
 
 def test_job_names_are_built_and_read_back_here():
-    from renaissance.taskconfig import arms_of, is_one_shot, original_index, parent_index, parents_of
+    from renaissance.rl.taskconfig import arms_of, is_one_shot, original_index, parent_index, parents_of
 
     three = TaskConfig(**{**GOOD, "parent_kwargs": ({"g": 9.0}, {"g": 10.5}, {"g": 11.0})})
     assert parents_of(three) == ("parent 1", "parent 2", "parent 3")
@@ -91,7 +91,7 @@ def test_job_names_are_built_and_read_back_here():
 
 
 def test_the_parents_count_is_checked_at_both_ends_and_the_new_domain_is_named():
-    from renaissance.seeds import MAX_PARENTS
+    from renaissance.rl.seeds import MAX_PARENTS
 
     many = tuple({"g": float(k)} for k in range(MAX_PARENTS))
     assert len(TaskConfig(**{**GOOD, "parent_kwargs": many}).parent_kwargs) == MAX_PARENTS  # the most allowed
@@ -119,6 +119,6 @@ def test_a_refusal_names_the_value_and_its_type():
 
 
 def test_kw_gives_lists_back_as_tuples():
-    from renaissance.taskconfig import kw
+    from renaissance.rl.taskconfig import kw
 
     assert kw((("quadrants", [1, 2]), ("mass", 1.0))) == {"quadrants": (1, 2), "mass": 1.0}

@@ -5,9 +5,9 @@ import dataclasses
 
 import pytest
 
-from renaissance import cache, protocol, sweep
-from renaissance.paper import configs
-from renaissance.paper import costs
+from renaissance.paper import configs, costs
+from renaissance.rl import taskconfig
+from renaissance.sweeps import cache, jobs
 
 CONFIG = dataclasses.replace(configs.ReacherConfig(), parent_steps=1000, retrain_steps=2000, seeds=(0, 1))
 
@@ -24,10 +24,10 @@ def test_a_population_job_costs_its_share_of_its_unit_and_an_sb3_job_its_seconds
 
 
 def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(results_root):
-    names = (*protocol.parents_of(CONFIG), *protocol.arms_of(CONFIG))
+    names = (*taskconfig.parents_of(CONFIG), *taskconfig.arms_of(CONFIG))
     for seed in (0, 1):
         for name in names[: None if seed == 0 else -1]:  # seed 1 misses its last arm
-            path = sweep.job_dir(CONFIG, "full", seed, name) / "result.json"
+            path = jobs.job_dir(CONFIG, "full", seed, name) / "result.json"
             path.parent.mkdir(parents=True)
             cache.atomic_write_json(path, {"steps": 1000, "population_steps_per_second": 500.0})
     assert costs.seed_cpu_seconds(CONFIG, (0, 1)) == {0: 2.0 * len(names)}
@@ -39,10 +39,10 @@ def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(res
 def test_a_unit_in_flight_counts_the_steps_of_its_last_checkpoint(results_root):
     import torch
 
-    from renaissance import units
-    from renaissance.jobs import Job
+    from renaissance.sweeps import units
+    from renaissance.sweeps.jobs import Job
 
-    unit = tuple(Job(CONFIG, "full", 2, name) for name in protocol.parents_of(CONFIG))
+    unit = tuple(Job(CONFIG, "full", 2, name) for name in taskconfig.parents_of(CONFIG))
     units.record_unit(unit)
     # the parents of seed 2 had made 600 and 250 of their 1000 steps when the unit stopped
     torch.save({"target": 1000, "agents": [{"num_timesteps": 600}, {"num_timesteps": 250}]}, units.checkpoint_path(unit))

@@ -90,7 +90,7 @@ def test_envs_made_in_many_threads_at_once_leave_stdout_where_it_was():
     assert out.stdout == "done\n", out.stdout
 
 def test_target_mark_lands_on_the_rendered_target():
-    from renaissance.render import domain_picture
+    from renaissance.analysis.render import domain_picture
 
     for seed in (0, 1, 2):
         pic = domain_picture(ID, {"quadrants": (1, 2)}, resets=1, seed=seed)

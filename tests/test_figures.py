@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from renaissance.fusion.transport import align_layers  # noqa: E402
 from renaissance.paper import figures  # noqa: E402
-from renaissance.fusion import align_layers  # noqa: E402
 
 
 def test_fig2_of_a_permuted_copy_couples_each_neuron_with_its_twin():

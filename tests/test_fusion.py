@@ -5,7 +5,8 @@ import pytest
 import torch
 from torch import nn
 
-from renaissance.fusion import align, align_layers, fuse, linear_layers, neurons_moved, transport_map
+from renaissance.fusion.layers import linear_layers
+from renaissance.fusion.transport import align, align_layers, fuse, neurons_moved, transport_map
 
 
 def mlp(sizes, seed, act=nn.ReLU):
@@ -219,7 +220,7 @@ def test_error_malformed_pairs():
 
 
 def test_unequal_widths_fuse_into_the_first_models_widths():
-    from renaissance.fusion import coupling
+    from renaissance.fusion.transport import coupling
 
     torch.manual_seed(0)
     narrow = nn.Sequential(nn.Linear(5, 4), nn.Tanh(), nn.Linear(4, 3), nn.Tanh(), nn.Linear(3, 2))
@@ -274,7 +275,8 @@ def test_activation_matching_recovers_a_permuted_copy_exactly():
 
 
 def test_correction_restores_each_neurons_statistics_to_the_parents_average():
-    from renaissance.fusion import activations_of, align, hidden_activations, linear_layers
+    from renaissance.fusion.layers import linear_layers
+    from renaissance.fusion.transport import activations_of, align, hidden_activations
 
     a, b = mlp((6, 16, 12, 3), 2, act=nn.Tanh), mlp((6, 16, 12, 3), 3, act=nn.Tanh)
     fused = fuse([a, b], inputs=X, correct=True)

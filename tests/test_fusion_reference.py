@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
 
-from renaissance.fusion import align_layers, fuse, neurons_moved, transport_map
+from renaissance.fusion.transport import align_layers, fuse, neurons_moved, transport_map
 
 
 def random_layers(sizes, seed):
@@ -153,7 +153,7 @@ def test_the_transport_map_is_the_hungarian_optimum(n, d, seed):
 
 
 def test_the_transport_map_is_the_row_normalised_coupling_for_any_solver_and_width():
-    from renaissance.fusion import coupling
+    from renaissance.fusion.transport import coupling
 
     g = torch.Generator().manual_seed(5)
     a, m = torch.randn(3, 4, generator=g, dtype=torch.float64), torch.randn(5, 4, generator=g, dtype=torch.float64)

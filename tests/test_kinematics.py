@@ -2,12 +2,10 @@
 profile tells a policy that reaches from one that pushes at the action bounds."""
 import numpy as np
 
-from renaissance.run import Run
-from renaissance import tasks
-from renaissance.paper import configs
-from renaissance.paper import kinematics
 from renaissance.envs.fetch import TowardGoal
-from renaissance.protocol import kw
+from renaissance.paper import configs, kinematics
+from renaissance.rl.taskconfig import kw
+from renaissance.sweeps.run import Run
 
 
 def test_seed_motion_is_cached_and_keeps_the_joints_action_order(tmp_path, monkeypatch):

@@ -1,9 +1,11 @@
-"""The amended labels ("Verdicts v3", ``renaissance.labels``): a claim's label follows from every
+"""The amended labels ("Verdicts v3", ``renaissance.analysis.labels``): a claim's label follows from every
 one of its comparisons, on synthetic per-seed data whose outcome is known."""
 import numpy as np
 import pytest
 
-from renaissance import claim, labels as lb, verdicts as v
+from renaissance.analysis import claim, stat_tests
+from renaissance.analysis import labels as lb
+from renaissance.analysis import verdicts as v
 
 BASE = np.array([10.0, 11.0, 12.0, 10.5, 11.5, 10.2, 11.8, 12.4])
 
@@ -25,7 +27,7 @@ def test_one_tie_and_one_clear_loss_is_refuted_naming_both():
     got = lb.label([d], v.Levels(reverse=0.01))
     assert got.outcome == lb.REFUTED
     assert "tied within the practical margin: original 1" in got.why and "undecided: original 2 (below)" in got.why
-    assert claim.verdicts.decide([d], v.Levels(reverse=0.01))[0] == v.EQUIVALENT  # the registered rule's any()
+    assert v.decide([d], v.Levels(reverse=0.01))[0] == v.EQUIVALENT  # the registered rule's any()
 
 
 def test_every_rival_within_the_margin_is_equivalent():
@@ -96,7 +98,7 @@ def test_a_duplicated_hypothesis_enters_holm_once():
     order = np.argsort([p["claimed"] for p in ps], kind="stable")
     expected = {}
     for rank, i in enumerate(order):
-        expected[i] = v.ALPHA / (3 - rank)
+        expected[i] = stat_tests.ALPHA / (3 - rank)
         if not ps[i]["claimed"] < expected[i]:
             for j in order[rank:]:
                 expected[j] = expected[i]

@@ -16,8 +16,8 @@ import torch
 
 import renaissance.envs  # noqa: F401  (registers the variants)
 from renaissance.envs._lockstep import step_ahead
-from renaissance.protocol import kw
 from renaissance.paper.configs import CONFIGS as TASKS
+from renaissance.rl.taskconfig import kw
 
 STEPS = 1200
 LIMIT = 300  # shorter episodes than the tasks': more resets compared
@@ -101,10 +101,11 @@ def test_envs_that_cannot_step_ahead_are_left_alone():
 
 
 def test_a_population_trains_bitwise_the_same_with_its_robots_stepped_together():
-    from renaissance.population import Population
-    from renaissance.population_sb3 import ahead_groups
-    from renaissance.training import PPOConfig, new_ppo, one_thread
     from stable_baselines3.common.env_util import make_vec_env
+
+    from renaissance.rl.population.sb3 import ahead_groups
+    from renaissance.rl.population.trainer import Population
+    from renaissance.rl.training import PPOConfig, new_ppo, one_thread
 
     config = TASKS["walker2d"]()
     ppo = PPOConfig(n_steps=256, batch_size=64, n_epochs=2)

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 import torch
 
-from renaissance.paper import mnist
-from renaissance.fusion import fuse
+from renaissance.fusion.transport import fuse
+from renaissance.paper import mnist, mnist_data
 
 
 @pytest.fixture(scope="module")
 def data():
-    return mnist.load_mnist()
+    return mnist_data.load_mnist()
 
 
 def test_loader_shapes_dtypes_and_canonical_counts(data):
@@ -29,21 +29,21 @@ def test_loader_rejects_tampered_file(data, tmp_path):
     bad["y_test"][0] ^= 1
     np.savez(tmp_path / "mnist.npz", **bad)
     with pytest.raises(ValueError, match="not the pinned MNIST"):
-        mnist.load_mnist(tmp_path / "mnist.npz")
+        mnist_data.load_mnist(tmp_path / "mnist.npz")
 
 
 def test_loader_missing_file_says_how_to_make_it(tmp_path):
     with pytest.raises(FileNotFoundError, match="make data"):
-        mnist.load_mnist(tmp_path / "absent.npz")
+        mnist_data.load_mnist(tmp_path / "absent.npz")
 
 
 @pytest.mark.parametrize("digits", [(0,), (1,), (0, 1)])
 def test_undersampling_leaves_two_no_per_yes(data, digits):
-    task = mnist.make_task(data, digits, no_per_yes=2.0, val_fraction=0.1, seed=0)
+    task = mnist_data.make_task(data, digits, no_per_yes=2.0, val_fraction=0.1, seed=0)
     y = torch.cat([task.y_train, task.y_val])
-    n_yes = int((y == mnist.YES).sum())
+    n_yes = int((y == mnist_data.YES).sum())
     assert n_yes == int(np.isin(data["y_train"], digits).sum())  # every "yes" kept
-    assert int((y == mnist.NO).sum()) == 2 * n_yes
+    assert int((y == mnist_data.NO).sum()) == 2 * n_yes
     assert abs(len(task.y_val) / len(y) - 0.1) < 1e-3
     assert task.x_train.dtype == torch.float32 and task.x_train.shape[1] == 784
     assert 0.0 <= float(task.x_train.min()) and float(task.x_train.max()) <= 1.0
@@ -52,7 +52,7 @@ def test_undersampling_leaves_two_no_per_yes(data, digits):
 
 def test_binary_labels_rejects_bad_digits():
     with pytest.raises(ValueError, match="digits 0-9"):
-        mnist.binary_labels(np.arange(10), (10,))
+        mnist_data.binary_labels(np.arange(10), (10,))
 
 
 def test_scale_configs():

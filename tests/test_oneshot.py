@@ -1,12 +1,12 @@
 """One-shot fusion's MNIST numbers are cached and read back; the float-path probe finds what it says."""
 import pytest
 
-from renaissance.paper import mnist, oneshot
+from renaissance.paper import mnist, mnist_data, oneshot
 
 
 @pytest.fixture(scope="module")
 def data():
-    return mnist.load_mnist()
+    return mnist_data.load_mnist()
 
 
 @pytest.fixture(scope="module")

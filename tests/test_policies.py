@@ -7,20 +7,25 @@ import pytest
 import torch
 from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-from torch import nn
 
-from renaissance import protocol
 from renaissance.__main__ import main
-from renaissance.policies import (
-    ObsStats, actor_layers, actor_transport_maps, critic_layers, fold_normalization, fuse_policies, load_ppo_zip, merge_stats,
-    set_actor, set_critic, unfold_normalization,
+from renaissance.fusion.observations import ObsStats, fold_normalization, merge_stats, unfold_normalization
+from renaissance.fusion.policies import (
+    actor_layers,
+    actor_transport_maps,
+    critic_layers,
+    fuse_policies,
+    load_ppo_zip,
+    set_actor,
+    set_critic,
 )
+from renaissance.rl import episodes
 
 ENV = "renaissance/ReacherQuadrants-v0"
 
 
 def make_env(quadrants=(1,)):
-    return protocol.make_env(ENV, {"quadrants": quadrants})
+    return episodes.make_env(ENV, {"quadrants": quadrants})
 
 
 def ppo(seed, env=None):
@@ -82,7 +87,7 @@ def test_ot_fusing_a_policy_with_its_permuted_copy_keeps_actions_and_values():
 
 
 def test_actor_transport_maps_are_the_maps_fusion_undoes():
-    from renaissance.fusion import neurons_moved
+    from renaissance.fusion.transport import neurons_moved
 
     parent = randomize(ppo(0), 1)
     twin = permuted_copy(parent)
@@ -159,8 +164,8 @@ def test_fusion_under_different_normalizations_keeps_actions_in_raw_space():
     np.testing.assert_allclose(merged.mean, expected_merge.mean)
     assert merged.count == sa.count + sb.count
     raw = OBS * 0.5
-    act_a, val_a = outputs(a, protocol.normalize_obs(raw, sa))
-    act_f, val_f = outputs(fused, protocol.normalize_obs(raw, merged))
+    act_a, val_a = outputs(a, episodes.normalize_obs(raw, sa))
+    act_f, val_f = outputs(fused, episodes.normalize_obs(raw, merged))
     torch.testing.assert_close(act_f, act_a, rtol=1e-4, atol=1e-4)
     torch.testing.assert_close(val_f, val_a, rtol=1e-4, atol=1e-4)
 
@@ -184,7 +189,7 @@ def test_actor_only_variant_fuses_only_actor_weights():
         assert not torch.allclose(bias, bf)  # biases stay at their fresh initialisation
     # by default, as the author's notebook, the neurons are matched on their weight matrices alone
     notebook = fuse_policies([a, b], method="ot", actor_only=True, seed=3)
-    from renaissance.fusion import fuse
+    from renaissance.fusion.transport import fuse
 
     expected = fuse([actor_layers(a), actor_layers(b)], bias_in_cost=False, activation=torch.tanh)
     for (w, _), (we, _) in zip(actor_layers(notebook), expected):
@@ -487,8 +492,8 @@ def test_multi_input_policy_under_per_key_normalisation_keeps_actions_in_raw_spa
     assert set(merged.obs_rms) == {"achieved_goal", "desired_goal", "observation"}
     stats = ObsStats.of(merged)
     raw = {k: v * 0.5 for k, v in DICT_OBS.items()}
-    for got, want in zip(dict_outputs(fused, protocol.normalize_obs(raw, stats)),
-                         dict_outputs(a, protocol.normalize_obs(raw, sa))):
+    for got, want in zip(dict_outputs(fused, episodes.normalize_obs(raw, stats)),
+                         dict_outputs(a, episodes.normalize_obs(raw, sa))):
         torch.testing.assert_close(got, want, rtol=1e-4, atol=1e-4)
 
 
@@ -517,7 +522,7 @@ def test_cli_fuses_multi_input_zips_with_dict_vecnormalize(tmp_path, capsys):
 
 
 def test_dict_observations_flatten_as_the_policy_reads_them_and_fuse_one_shot():
-    from renaissance.policies import flatten_obs
+    from renaissance.fusion.observations import flatten_obs
 
     model = dict_ppo(5)
     flat = flatten_obs(DICT_OBS, model.observation_space)

@@ -8,15 +8,16 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.logger import configure
 
-from renaissance import protocol
-from renaissance.population import Population, Rollout
-from renaissance.training import PPOConfig, new_ppo
+from renaissance.rl import episodes
+from renaissance.rl.population.sb3 import Rollout
+from renaissance.rl.population.trainer import Population
+from renaissance.rl.training import PPOConfig, new_ppo
 
 ENV = "renaissance/ReacherQuadrants-v0"
 
 
 def agent(seed, config, quadrants=(1,), normalize=False):
-    return new_ppo(config, protocol.make_vec_env(ENV, {"quadrants": quadrants}, seed, normalize), seed)
+    return new_ppo(config, episodes.make_vec_env(ENV, {"quadrants": quadrants}, seed, normalize), seed)
 
 
 def rollout_into_sb3(pop_buffer: RolloutBuffer, k: int, model: PPO) -> None:
@@ -158,8 +159,8 @@ def test_a_population_can_start_from_a_zip_with_adam_state(tmp_path):
     trained = agent(0, config)
     trained.learn(128)
     trained.save(tmp_path / "t.zip")
-    a = PPO.load(tmp_path / "t.zip", env=protocol.make_vec_env(ENV, {"quadrants": (1,)}, 0, False), device="cpu")
-    b = PPO.load(tmp_path / "t.zip", env=protocol.make_vec_env(ENV, {"quadrants": (2,)}, 1, False), device="cpu")
+    a = PPO.load(tmp_path / "t.zip", env=episodes.make_vec_env(ENV, {"quadrants": (1,)}, 0, False), device="cpu")
+    b = PPO.load(tmp_path / "t.zip", env=episodes.make_vec_env(ENV, {"quadrants": (2,)}, 1, False), device="cpu")
     pop = Population([a, b], seeds=[0, 1])
     state = pop.optimizer.state[pop.params["log_std"]]
     torch.testing.assert_close(state["exp_avg"][1], trained.policy.optimizer.state[trained.policy.log_std]["exp_avg"])
@@ -193,11 +194,11 @@ def test_dict_observation_agents_train_export_and_continue(tmp_path):
     """MultiInputPolicy agents (FetchReach's Dict observations), one of them under VecNormalize."""
     config = PPOConfig(n_steps=64, batch_size=32, n_epochs=1)
     fetch = "renaissance/FetchReachRegions-v0"
-    models = [new_ppo(config, protocol.make_vec_env(fetch, {}, s, normalize=n), s) for s, n in ((0, False), (1, True))]
+    models = [new_ppo(config, episodes.make_vec_env(fetch, {}, s, normalize=n), s) for s, n in ((0, False), (1, True))]
     pop = Population(models)
     assert pop.flat_space.shape == (16,)
-    episodes, _ = pop.learn(128)
-    assert [len(e) for e in episodes] == [2, 2]  # 50-step episodes
+    trained, _ = pop.learn(128)
+    assert [len(e) for e in trained] == [2, 2]  # 50-step episodes
     obs = models[0].get_env().reset()
     flat = torch.as_tensor(np.concatenate([obs[k] for k in ("achieved_goal", "desired_goal", "observation")], 1),
                            dtype=torch.float32)

@@ -1,10 +1,10 @@
-"""Design-stage power (``renaissance.power``) against references computed here: the noncentral t by
+"""Design-stage power (``renaissance.analysis.power``) against references computed here: the noncentral t by
 Monte Carlo, the binomial by enumeration, the chi-square bound by its definition, and the edge cases."""
 import numpy as np
 import pytest
 from scipy import stats
 
-from renaissance import power
+from renaissance.analysis import power
 
 
 def test_paired_t_power_matches_a_simulation_of_the_test():

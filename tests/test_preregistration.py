@@ -1,11 +1,12 @@
 """The pre-registration: the committed plan names fresh seeds only, a registered plan is never
 overwritten, and the confirmatory analysis scores exactly the seeds the plan names."""
 import numpy as np
-from scipy import stats
 import pytest
+from scipy import stats
 
-from renaissance import power
-from renaissance.paper import claims, preregistration as pr
+from renaissance.analysis import power
+from renaissance.paper import claims
+from renaissance.paper import preregistration as pr
 from renaissance.paper.configs import ARMS, PARENTS
 
 

@@ -11,12 +11,14 @@ import pytest
 import torch
 
 import renaissance.envs  # noqa: F401
-from renaissance import protocol, section, sweep, tasks
+from renaissance.analysis import section
+from renaissance.fusion.transport import align_layers, fuse
 from renaissance.paper import configs
-from renaissance.fusion import align_layers, fuse
-from renaissance.protocol import Artifact
 from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.training import PPOConfig
+from renaissance.rl import protocol, tasks
+from renaissance.rl.protocol import Artifact
+from renaissance.rl.training import PPOConfig
+from renaissance.sweeps import jobs, sweep, units
 
 #: The cache keys of the committed results (data/results/<task>/full/<key>): the protocol fields'
 #: defaults must leave them where they are.
@@ -186,14 +188,14 @@ def test_retrained_originals_keep_their_trained_adam_state_only_when_asked(resul
     task = dataclasses.replace(TINY, original_optimizer="trained", trainer="population")
     with ThreadPoolExecutor(1) as ex:
         sweep.run_sweep(dataclasses.replace(task, trainer="sb3"), "test", executor=ex, max_workers=1, progress=False)
-    parents = [sweep.read_artifact(sweep.Job(dataclasses.replace(task, trainer="sb3"), "test", 0, p)) for p in PARENTS]
+    parents = [jobs.read_artifact(jobs.Job(dataclasses.replace(task, trainer="sb3"), "test", 0, p)) for p in PARENTS]
     kept = protocol.make_arm(task, 0, "original 1", parents)[0]
     trained = parents[0].load()[0]
     state = lambda m: [s["exp_avg"] for s in m.policy.optimizer.state.values()]  # noqa: E731
     assert state(kept) and all(torch.equal(x, y) for x, y in zip(state(kept), state(trained)))
     assert not protocol.make_arm(TINY, 0, "original 1", parents)[0].policy.optimizer.state
-    units = sweep.sweep_units(dataclasses.replace(task, seeds=(0, 1)), "test", workers=2)
-    trained_units = [u for u in units if any(j.name.startswith("original") for j in u)]
+    planned = units.sweep_units(dataclasses.replace(task, seeds=(0, 1)), "test", workers=2)
+    trained_units = [u for u in planned if any(j.name.startswith("original") for j in u)]
     assert all({j.name for j in u} <= {"original 1", "original 2"} for u in trained_units)
 
 
@@ -252,7 +254,7 @@ def test_fetchreach_dense_reward_is_minus_the_distance_to_the_goal():
 def test_mnist_published_fields_train_as_the_authors_notebook_and_keep_our_key():
     from torch import nn
 
-    from renaissance.paper import mnist
+    from renaissance.paper import mnist, mnist_data
 
     ours = mnist.MnistConfig.at_scale("full")
     assert ours.key() == "0bc059b94989"  # the committed MNIST results
@@ -261,10 +263,10 @@ def test_mnist_published_fields_train_as_the_authors_notebook_and_keep_our_key()
     assert isinstance(mnist.make_mlp(activation="sigmoid")[1], nn.Sigmoid)
     data = {"x_train": np.full((40, 28, 28), 200, np.uint8), "y_train": np.repeat(np.arange(10), 4).astype(np.uint8),
             "x_test": np.zeros((10, 28, 28), np.uint8), "y_test": np.arange(10).astype(np.uint8)}
-    raw = mnist.make_task(data, (0,), 2.0, 0.25, seed=0, pixels="raw", drop_digits=(1,))
+    raw = mnist_data.make_task(data, (0,), 2.0, 0.25, seed=0, pixels="raw", drop_digits=(1,))
     assert float(raw.x_train.max()) == 200.0  # raw pixels
     assert len(raw.y_train) + len(raw.y_val) == 12  # 4 zeros and 8 of the 32 others (the 1s removed first)
-    unit = mnist.make_task(data, (0,), 2.0, 0.25, seed=0)
+    unit = mnist_data.make_task(data, (0,), 2.0, 0.25, seed=0)
     assert float(unit.x_train.max()) == pytest.approx(200 / 255)
     with pytest.raises(ValueError, match="optimizer must be one of"):
         mnist.MnistConfig(optimizer="rmsprop")

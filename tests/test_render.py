@@ -5,9 +5,10 @@ import re
 import numpy as np
 import pytest
 
-from renaissance import render, sweep, tasks
+from renaissance.analysis import render
 from renaissance.paper import configs
-from renaissance.protocol import kw
+from renaissance.rl.taskconfig import kw
+from renaissance.sweeps import jobs
 
 
 def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
@@ -21,14 +22,14 @@ def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
 
 def test_the_picked_episode_replays_to_its_recorded_return():
     config = configs.task_config("walker2d", "full")
-    results = sweep.load_results(config, "full")
+    results = jobs.load_results(config, "full")
     assert results, "the committed Walker2d results are missing"
     picks = render.representative_episodes(results, "fused")
     means = sorted(np.mean(r["fused"]["eval_after"]) for r in results.values())
     assert np.mean(results[picks[0].seed]["fused"]["eval_after"]) == means[(len(means) - 1) // 2]
     for pick in picks[:1]:  # the first is enough to show the replay is exact; a second doubles the time
         assert results[pick.seed]["fused"]["eval_after"][pick.index] == pick.reward
-        model, stats = sweep.load_job_model(config, "full", pick.seed, "fused")
+        model, stats = jobs.load_job_model(config, "full", pick.seed, "fused")
         frames = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
                                        every=100, before=pick.before)
         assert frames.reward == pytest.approx(pick.reward, rel=1e-6)
@@ -60,7 +61,7 @@ def test_an_animation_is_an_apng_that_html_export_keeps():
 
 
 def test_an_arm_that_both_walks_and_stands_renders_one_episode_of_each():
-    from renaissance.protocol import eval_seed_of
+    from renaissance.rl.protocol import eval_seed_of
 
     returns = {0: [900.0, 1700.0, 950.0], 1: [1000.0, 880.0, 1600.0]}
     gaits = {0: ["stands", "walks", "stands"], 1: ["stands", "stands", "walks"]}

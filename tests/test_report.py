@@ -1,5 +1,5 @@
 """The notebooks' shared tables and plots: readable configs, one colour per arm."""
-from renaissance import report, tasks
+from renaissance.analysis import report
 from renaissance.paper import configs
 
 
@@ -18,7 +18,7 @@ def test_an_arm_has_one_colour_in_every_figure_and_the_threshold_is_in_the_legen
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from renaissance.report import arm_colors, plot_bands
+    from renaissance.analysis.plots import arm_colors, plot_bands
 
     assert arm_colors(["fused"])["fused"] == arm_colors(["new", "naive averaging", "fused"])["fused"]
     assert arm_colors(["original 0s"])["original 0s"] == arm_colors(["original 1"])["original 1"]  # MNIST's parent 1

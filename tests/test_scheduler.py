@@ -6,7 +6,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from renaissance.scheduler import UnitScheduler
+from renaissance.sweeps.scheduler import UnitScheduler
 
 
 class FakeJob:

@@ -5,8 +5,9 @@ import dataclasses
 
 import pytest
 
-from renaissance import section, sweep, tasks
+from renaissance.analysis import section
 from renaissance.paper import configs, published
+from renaissance.sweeps import jobs, sweep
 
 ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
 
@@ -64,25 +65,25 @@ def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_pat
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1))
     for name in ("parent 1", "parent 2", "new"):
-        d = sweep.job_dir(config, "smoke", 0, name)
+        d = jobs.job_dir(config, "smoke", 0, name)
         d.mkdir(parents=True)
         (d / "result.json").write_text(f'{{"job": "{name}"}}')
-    assert sweep.load_results(config, "smoke") == {}
-    assert sweep.load_results(config, "smoke", ("parent 1", "parent 2")) == {
+    assert jobs.load_results(config, "smoke") == {}
+    assert jobs.load_results(config, "smoke", ("parent 1", "parent 2")) == {
         0: {"parent 1": {"job": "parent 1"}, "parent 2": {"job": "parent 2"}}}
     with pytest.raises(ValueError, match=r"no job named \['parent 3'\]; its jobs are \['parent 1', 'parent 2', 'new'"):
-        sweep.load_results(config, "smoke", ("parent 3",))
+        jobs.load_results(config, "smoke", ("parent 3",))
 
 
 def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_is_given(tmp_path, monkeypatch):
-    from renaissance.training import PPOConfig
+    from renaissance.rl.training import PPOConfig
 
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     config = dataclasses.replace(configs.ReacherConfig(), parent_steps=64, retrain_steps=64, eval_episodes=2,
                                  curve_every=64, seeds=(0,),
                                  ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
     for name in ("parent 1", "parent 2"):
-        sweep.run_job(sweep.Job(config, "test", 0, name))
+        sweep.run_job(jobs.Job(config, "test", 0, name))
     replay = section.evaluate_under(config, "test", {})
     assert list(replay.columns) == ["recorded", "replayed"]
     assert (replay["recorded"] == replay["replayed"]).all()  # the very episodes, bitwise
@@ -90,7 +91,7 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
     assert other["recorded"].equals(replay["recorded"])
     assert (other["under quadrants=(3,)"] != other["recorded"]).all()  # targets elsewhere: other returns
     assert section.evaluate_under(config, "test", {}, names=["new"]).empty  # no finished "new": no rows
-    sweep.run_job(sweep.Job(config, "test", 0, "new"))
+    sweep.run_job(jobs.Job(config, "test", 0, "new"))
     arm = section.evaluate_under(config, "test", {}, names=["new"])  # an arm: the new domain's episodes
     assert (arm["recorded"] == arm["replayed"]).all()
     monkeypatch.setattr(section, "evaluate", lambda *a, **k: pytest.fail("a cached evaluation ran again"))

@@ -1,4 +1,4 @@
-"""The verdict rule's elementary tests (``renaissance.stat_tests``) against references computed here:
+"""The verdict rule's elementary tests (``renaissance.analysis.stat_tests``) against references computed here:
 scipy's own t-test and t-interval, the sign-flip test by enumeration, Holm by hand, the edge cases."""
 import itertools
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from renaissance import stat_tests as st
+from renaissance.analysis import stat_tests as st
 
 RNG = np.random.default_rng(3)
 SAMPLES = [RNG.normal(loc, scale, n) for loc, scale, n in ((0.3, 1.0, 5), (-1.0, 2.0, 8), (0.0, 0.5, 16), (2.0, 3.0, 3))]

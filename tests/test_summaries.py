@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from renaissance import summaries
+from renaissance.analysis import summaries
 from renaissance.paper.configs import ARMS, PARENTS
 
 

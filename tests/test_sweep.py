@@ -7,11 +7,13 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from renaissance import protocol, summaries, sweep, tasks
+from renaissance.analysis import summaries
 from renaissance.paper import configs
 from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.sweep import Job
-from renaissance.training import PPOConfig
+from renaissance.rl import protocol, taskconfig, tasks
+from renaissance.rl.training import PPOConfig
+from renaissance.sweeps import executors, jobs, runs, sweep, units
+from renaissance.sweeps.jobs import Job
 
 TINY = dataclasses.replace(
     configs.ReacherConfig(), parent_steps=128, retrain_steps=128, eval_episodes=1, curve_every=64, seeds=(0,),
@@ -26,7 +28,7 @@ def results_root(tmp_path, monkeypatch):
 
 
 def mtimes(task, scale):
-    return {j.name: (j.dir / "result.json").stat().st_mtime_ns for j in sweep.sweep_jobs(task, scale) if j.done}
+    return {j.name: (j.dir / "result.json").stat().st_mtime_ns for j in jobs.sweep_jobs(task, scale) if j.done}
 
 
 def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
@@ -38,7 +40,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
     for name in ("fused", "naive averaging"):
         (Job(TINY, "test", 0, name).dir / "result.json").unlink()
     (Job(TINY, "test", 0, "fused").dir / ".result.json.x.tmp").write_text('{"half": ')
-    assert sweep.load_results(TINY, "test") == {}  # an incomplete seed is not a result
+    assert jobs.load_results(TINY, "test") == {}  # an incomplete seed is not a result
     ran = []
     original = protocol.retrain_arm
 
@@ -79,12 +81,12 @@ def test_units_run_in_threads_at_once_train_as_they_do_one_after_another(trainer
     """SB3 seeds and draws from process-global generators: a thread-pool sweep (tests, a Dask
     worker with several threads) must give each agent the initialisation and training it gets alone."""
     task = dataclasses.replace(TINY, seeds=(0, 1), init="shared", trainer=trainer)
-    units = [[Job(task, "test", seed, p) for p in PARENTS] for seed in task.seeds]
-    alone = [sweep.execute_unit(u, [None, None]) for u in units]
+    seed_units = [[Job(task, "test", seed, p) for p in PARENTS] for seed in task.seeds]
+    alone = [sweep.execute_unit(u, [None, None]) for u in seed_units]
     with ThreadPoolExecutor(2) as ex:
-        together = list(ex.map(lambda u: sweep.execute_unit(u, [None, None]), units))
-    for unit, got in zip(units, together):
-        expected = alone[units.index(unit)]
+        together = list(ex.map(lambda u: sweep.execute_unit(u, [None, None]), seed_units))
+    for unit, got in zip(seed_units, together):
+        expected = alone[seed_units.index(unit)]
         for (r, a), (r0, a0) in zip(got, expected):
             assert r["episodes"] == r0["episodes"] and r["eval_own"] == r0["eval_own"], unit
             assert a.load()[0].policy.state_dict().keys() == a0.load()[0].policy.state_dict().keys()
@@ -118,44 +120,44 @@ def test_sweep_with_observation_normalisation(results_root):
     with ThreadPoolExecutor(1) as ex:
         res = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert set(res[0]) == set(PARENTS + ARMS)
-    p1 = sweep.load_job_model(task, "test", 0, "parent 1")[1]
-    p2 = sweep.load_job_model(task, "test", 0, "parent 2")[1]
+    p1 = jobs.load_job_model(task, "test", 0, "parent 1")[1]
+    p2 = jobs.load_job_model(task, "test", 0, "parent 2")[1]
     assert p1 is not None and p2 is not None and not np.allclose(p1.mean, p2.mean)
     # the fused arm's statistics started from the parents' pooled ones and kept updating
-    fused_stats = sweep.load_job_model(task, "test", 0, "fused")[1]
+    fused_stats = jobs.load_job_model(task, "test", 0, "fused")[1]
     assert fused_stats.count > p1.count + p2.count
 
 
 def without_timings(results):
-    return {s: {n: {k: v for k, v in r.items() if k not in ("seconds", "steps_per_second")} for n, r in jobs.items()}
-            for s, jobs in results.items()}
+    return {s: {n: {k: v for k, v in r.items() if k not in ("seconds", "steps_per_second")} for n, r in by_job.items()}
+            for s, by_job in results.items()}
 
 
 def cached_files(task, scale):
     return {j.name: {f: (j.dir / f).read_bytes() for f in ("model.zip",) if (j.dir / f).exists()}
-            for j in sweep.sweep_jobs(task, scale)}
+            for j in jobs.sweep_jobs(task, scale)}
 
 
 def test_dask_local_cluster_sweep_matches_the_local_pool(results_root):
     """Real worker processes with no filesystem of their own: same results and same models."""
     task = dataclasses.replace(TINY, name="reacher-dask")
     pooled = sweep.run_sweep(task, "pool", progress=False)
-    with sweep.dask_executor("local", n_workers=2) as (executor, threads):
+    with executors.dask_executor("local", n_workers=2) as (executor, threads):
         assert threads == 2
         on_dask = sweep.run_sweep(task, "dask", executor=executor, max_workers=threads, progress=False)
     assert without_timings(on_dask) == without_timings(pooled)
-    from renaissance.policies import actor_layers
+    from renaissance.fusion.policies import actor_layers
 
     for name in PARENTS + ARMS:
-        a = sweep.load_job_model(task, "pool", 0, name)[0]
-        b = sweep.load_job_model(task, "dask", 0, name)[0]
+        a = jobs.load_job_model(task, "pool", 0, name)[0]
+        b = jobs.load_job_model(task, "dask", 0, name)[0]
         for (wa, ba), (wb, bb) in zip(actor_layers(a), actor_layers(b)):
             assert np.array_equal(wa, wb) and np.array_equal(ba, bb), name
 
 
 def test_unreachable_dask_scheduler_is_one_clear_error():
     with pytest.raises(ValueError, match="cannot reach a Dask scheduler at tcp://127.0.0.1:9"):
-        with sweep.dask_executor("tcp://127.0.0.1:9", connect_timeout=2):
+        with executors.dask_executor("tcp://127.0.0.1:9", connect_timeout=2):
             pass
 
 
@@ -184,7 +186,7 @@ def test_a_failing_job_loses_only_itself_and_its_dependants(results_root, monkey
     assert "reacher-fail seed 0 parent 2: RuntimeError: simulated crash" in message
     assert "second line" not in message
     assert "reacher-fail seed 0 fused: not run: a parent failed" in message
-    done = {j.name for j in sweep.sweep_jobs(task, "test") if j.done}
+    done = {j.name for j in jobs.sweep_jobs(task, "test") if j.done}
     assert done == {"parent 1", "new"}  # what did not need parent 2 ran and is cached
     monkeypatch.setattr(protocol, "train_parent", original)
     with ThreadPoolExecutor(1) as ex:
@@ -242,12 +244,12 @@ def test_a_dying_worker_loses_its_job_alone(results_root, crashing_task, engine)
         with pytest.raises(sweep.SweepError) as err:
             sweep.run_sweep(crashing_task, engine, progress=False)
     else:
-        with sweep.dask_executor("local", n_workers=2) as (executor, threads), pytest.raises(sweep.SweepError) as err:
+        with executors.dask_executor("local", n_workers=2) as (executor, threads), pytest.raises(sweep.SweepError) as err:
             sweep.run_sweep(crashing_task, engine, executor=executor, max_workers=threads, progress=False)
     message = str(err.value)
     assert "crashy seed 0 parent 2: " in message, message
     assert "crashy seed 0 parent 1" not in message and "crashy seed 0 new:" not in message
-    done = {j.name for j in sweep.sweep_jobs(crashing_task, engine) if j.done}
+    done = {j.name for j in jobs.sweep_jobs(crashing_task, engine) if j.done}
     assert done == {"parent 1", "new"}
 
 
@@ -255,7 +257,7 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     task = dataclasses.replace(TINY, name="reacher-pop", trainer="population")
     assert task.key() != dataclasses.replace(task, trainer="sb3").key()
     assert dataclasses.replace(task, trainer="sb3").key() == dataclasses.replace(TINY, name="reacher-pop").key()
-    assert [len(u) for u in sweep.sweep_units(task, "test")] == [2, 3, 2]  # arms over both workers
+    assert [len(u) for u in units.sweep_units(task, "test")] == [2, 3, 2]  # arms over both workers
     with ThreadPoolExecutor(1) as ex:
         first = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert {r["trainer"] for r in first[0].values()} == {"population"}
@@ -274,9 +276,9 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     unit_fields = ("unit", "ballast", "population_size")
     strip = lambda r: {k: v for k, v in r.items() if "seconds" not in k and "per_second" not in k and k not in unit_fields}  # noqa: E731
     assert strip(again[0]["fused"]) == strip(json.loads(before["result.json"]))
-    from renaissance.policies import actor_layers
+    from renaissance.fusion.policies import actor_layers
 
-    a = sweep.load_job_model(task, "test", 0, "fused")[0]
+    a = jobs.load_job_model(task, "test", 0, "fused")[0]
     import io
 
     from stable_baselines3 import PPO
@@ -328,8 +330,8 @@ def test_parents_only_trains_the_parents_and_a_later_sweep_the_arms_from_them(re
     with ThreadPoolExecutor(1) as ex:
         parents = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False, parents_only=True)
     assert {s: set(r) for s, r in parents.items()} == {0: set(PARENTS), 1: set(PARENTS)}
-    assert not any(j.done for j in sweep.sweep_jobs(task, "test") if not j.is_parent)
-    assert sweep.load_results(task, "test") == {}  # no seed is complete yet
+    assert not any(j.done for j in jobs.sweep_jobs(task, "test") if not j.is_parent)
+    assert jobs.load_results(task, "test") == {}  # no seed is complete yet
     before = mtimes(task, "test")
     with ThreadPoolExecutor(1) as ex:
         full = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
@@ -344,13 +346,13 @@ def test_parents_only_trains_the_parents_and_a_later_sweep_the_arms_from_them(re
 
 
 def test_job_folders_are_distinct_and_portable():
-    from renaissance.protocol import ONE_SHOT, ONE_SHOT_VARIANTS
+    from renaissance.rl.taskconfig import ONE_SHOT, ONE_SHOT_VARIANTS
 
     names = PARENTS + ARMS + tuple(ONE_SHOT + v for v in ONE_SHOT_VARIANTS)
-    folders = [sweep.job_folder(n) for n in names]
+    folders = [jobs.job_folder(n) for n in names]
     assert len(set(folders)) == len(names)
     assert not any(set(f) & set('<>:"/\\|?* ') for f in folders)  # a Windows checkout holds them
-    assert sweep.job_folder("original 1") == "original_1"  # committed results' folders did not move
+    assert jobs.job_folder("original 1") == "original_1"  # committed results' folders did not move
 
 
 def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path, monkeypatch):
@@ -358,10 +360,10 @@ def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path
     config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1, 2))
     for seed, parents in ((0, ("parent 1", "parent 2")), (1, ("parent 1",))):
         for name in parents:
-            d = sweep.job_dir(config, "smoke", seed, name)
+            d = jobs.job_dir(config, "smoke", seed, name)
             d.mkdir(parents=True)
             (d / "result.json").write_text("{}")
-    assert sweep.seeds_with_parents(config, "smoke") == [0]
+    assert jobs.seeds_with_parents(config, "smoke") == [0]
 
 
 def test_a_smoke_sweep_runs_in_this_process_and_reports_a_jobs_own_error(results_root, monkeypatch):
@@ -392,8 +394,8 @@ def test_a_config_or_env_from_main_runs_in_this_process_instead_of_killing_worke
     local_class = dataclasses.dataclass(frozen=True)(type("MassConfig", (configs.ReacherConfig,), {"__module__": "__main__"}))
     base = dataclasses.replace(TINY, name="local")
     local = local_class(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
-    assert "MassConfig is defined in __main__" in sweep.needs_this_process(local)
-    assert sweep.needs_this_process(TINY) is None
+    assert "MassConfig is defined in __main__" in executors.needs_this_process(local)
+    assert executors.needs_this_process(TINY) is None
 
     def no_pool(*args, **kwargs):
         raise AssertionError("workers could not import this config: it must run in this process")
@@ -409,7 +411,7 @@ def test_a_config_or_env_from_main_runs_in_this_process_instead_of_killing_worke
     make_local.__module__ = "__main__"
     gym.register("mainns/Local-v0", entry_point=make_local)
     try:
-        reason = sweep.needs_this_process(dataclasses.replace(TINY, env_id="mainns/Local-v0"))
+        reason = executors.needs_this_process(dataclasses.replace(TINY, env_id="mainns/Local-v0"))
     finally:
         del gym.registry["mainns/Local-v0"]
     assert reason == "its env mainns/Local-v0 is registered from __main__"
@@ -430,52 +432,52 @@ def test_kwargs_given_as_dicts_become_the_sorted_tuples_of_the_committed_keys():
 
 def test_three_parents_train_fuse_and_retrain_with_an_original_arm_each(results_root):
     three = dataclasses.replace(TINY, name="reacher-3", parent_kwargs=(*TINY.parent_kwargs, {"quadrants": (3,)}))
-    assert protocol.parents_of(three) == ("parent 1", "parent 2", "parent 3")
-    assert protocol.arms_of(three) == ("new", "fused", "original 1", "original 2", "original 3", "naive averaging")
-    assert protocol.arms_of(TINY) == ARMS and protocol.parents_of(TINY) == PARENTS  # the paper's two: unchanged
+    assert taskconfig.parents_of(three) == ("parent 1", "parent 2", "parent 3")
+    assert taskconfig.arms_of(three) == ("new", "fused", "original 1", "original 2", "original 3", "naive averaging")
+    assert taskconfig.arms_of(TINY) == ARMS and taskconfig.parents_of(TINY) == PARENTS  # the paper's two: unchanged
     assert three.key() != TINY.key() and list(three.domains()) == ["parent 1", "parent 2", "parent 3", "new domain"]
     with ThreadPoolExecutor(1) as ex:
         results = sweep.run_sweep(three, "test", executor=ex, max_workers=1, progress=False)
-    jobs = results[0]
-    assert set(jobs) == set(protocol.parents_of(three) + protocol.arms_of(three))
-    assert jobs["parent 3"]["env_kwargs"] == {"quadrants": [3]}  # read back from result.json
+    seed0 = results[0]
+    assert set(seed0) == set(taskconfig.parents_of(three) + taskconfig.arms_of(three))
+    assert seed0["parent 3"]["env_kwargs"] == {"quadrants": [3]}  # read back from result.json
     # "original 3" starts from parent 3: before retraining it plays parent 3's new-domain episodes
-    assert jobs["original 3"]["eval_before"] == jobs["parent 3"]["eval_new"]
-    assert protocol.seed_of(0, "parent 3") == 3 and protocol.original_index("original 3") == 2
+    assert seed0["original 3"]["eval_before"] == seed0["parent 3"]["eval_new"]
+    assert protocol.seed_of(0, "parent 3") == 3 and taskconfig.original_index("original 3") == 2
     with pytest.raises(ValueError, match="2 to 49 parents"):
         dataclasses.replace(TINY, parent_kwargs=TINY.parent_kwargs[:1])
 
 
 def test_own_tasks_write_apart_from_the_papers_results_with_their_config_beside_them(results_root, monkeypatch):
     mine = dataclasses.replace(TINY, name="my-reacher")
-    assert sweep.sweep_dir(TINY, "test").is_relative_to(results_root / "results")  # a paper section
-    assert sweep.sweep_dir(mine, "test") == results_root / "runs" / "my-reacher" / "test" / mine.key()
+    assert jobs.sweep_dir(TINY, "test").is_relative_to(results_root / "results")  # a paper section
+    assert jobs.sweep_dir(mine, "test") == results_root / "runs" / "my-reacher" / "test" / mine.key()
     monkeypatch.setenv("RENAISSANCE_RUNS", str(results_root / "elsewhere"))
-    assert sweep.sweep_dir(mine, "test").is_relative_to(results_root / "elsewhere")
+    assert jobs.sweep_dir(mine, "test").is_relative_to(results_root / "elsewhere")
     with ThreadPoolExecutor(1) as ex:
         sweep.run_sweep(mine, "test", executor=ex, max_workers=1, progress=False)
-    config = json.loads((sweep.sweep_dir(mine, "test") / "config.json").read_text())
+    config = json.loads((jobs.sweep_dir(mine, "test") / "config.json").read_text())
     assert config["key"] == mine.key() and config["config"]["name"] == "my-reacher"
     assert config["class"] == "renaissance.paper.configs.ReacherConfig"
-    [run] = sweep.list_runs()
+    [run] = runs.list_runs()
     assert run["task"] == "my-reacher" and run["seeds complete"] == 1 and run["jobs finished"] == 7
 
 
 def test_a_population_cap_bounds_every_unit_and_covers_every_pending_job(results_root):
     task = dataclasses.replace(TINY, trainer="population", seeds=tuple(range(6)))
-    free = sweep.sweep_units(task, "test", workers=2)
+    free = units.sweep_units(task, "test", workers=2)
     assert [len(u) for u in free] == [6, 6, 15, 15]  # the 12 parents, then the 30 arms, over two workers
-    capped = sweep.sweep_units(task, "test", workers=2, max_population=4)
+    capped = units.sweep_units(task, "test", workers=2, max_population=4)
     # 12 parents under a cap of 4 need 3 units; 4 of 3 keep both workers busy to the end
     assert [len(u) for u in capped] == [3, 3, 3, 3] + [4, 4, 4, 4, 4, 4, 3, 3]
-    assert [len(u) for u in sweep.sweep_units(task, "test", workers=3, max_population=4)] == [4] * 3 + [4] * 3 + [3] * 6
+    assert [len(u) for u in units.sweep_units(task, "test", workers=3, max_population=4)] == [4] * 3 + [4] * 3 + [3] * 6
     assert sorted(map(str, (j for u in capped for j in u))) == sorted(map(str, (j for u in free for j in u)))
     with pytest.raises(ValueError, match="max_population must be at least 2"):
-        sweep.sweep_units(task, "test", max_population=1)
+        units.sweep_units(task, "test", max_population=1)
 
 
 def test_a_population_sweep_checkpoints_its_units_and_leaves_no_checkpoint_behind(results_root, monkeypatch):
-    from renaissance import checkpoints
+    from renaissance.sweeps import checkpoints
 
     saved = []
     real = checkpoints.Checkpoint.save
@@ -485,9 +487,9 @@ def test_a_population_sweep_checkpoints_its_units_and_leaves_no_checkpoint_behin
     with ThreadPoolExecutor(1) as ex:  # not our pool: no checkpoints
         sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert saved == []
-    for j in sweep.sweep_jobs(task, "test"):
+    for j in jobs.sweep_jobs(task, "test"):
         (j.dir / "result.json").unlink()
-    sweep.run_sweep(task, "test", executor=sweep.InlineExecutor(), max_workers=1, progress=False)
+    sweep.run_sweep(task, "test", executor=executors.InlineExecutor(), max_workers=1, progress=False)
     assert saved and all(p.is_relative_to(results_root / "checkpoints") for p in saved)
     assert not list((results_root / "checkpoints").rglob("*.pt"))  # each removed once its unit was stored
 
@@ -497,11 +499,11 @@ def test_an_env_registered_in_ones_own_module_trains_in_worker_processes(results
     registration from the driver, and train (no 'Namespace own not found' in every worker)."""
     import own_envs  # noqa: F401  (registers own/Pendulum-v0 here, and only here)
 
-    task = protocol.TaskConfig(name="own-pendulum", env_id="own/Pendulum-v0", parent_kwargs=({"g": 9.0}, {"g": 11.0}),
+    task = taskconfig.TaskConfig(name="own-pendulum", env_id="own/Pendulum-v0", parent_kwargs=({"g": 9.0}, {"g": 11.0}),
                                new_kwargs={"g": 10.0}, parent_steps=128, retrain_steps=128, eval_episodes=1,
                                curve_every=64, seeds=(0,), ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
-    assert sweep.registration_of("own/Pendulum-v0")["entry_point"].endswith("PendulumEnv")
-    assert sweep.registration_of("renaissance/ReacherQuadrants-v0") is None
+    assert executors.registration_of("own/Pendulum-v0")["entry_point"].endswith("PendulumEnv")
+    assert executors.registration_of("renaissance/ReacherQuadrants-v0") is None
     results = sweep.run_sweep(task, "test", max_workers=2, progress=False)
     assert set(results[0]) == set(PARENTS + ARMS)
 
@@ -517,7 +519,7 @@ def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
         dataclasses.replace(TINY, parent_kwargs=[6.0, 10.0])
     with pytest.raises(ValueError, match="PPOConfig.gamma must be a number in"):
         PPOConfig(gamma=1.5)
-    from renaissance import section
+    from renaissance.analysis import section
 
     with pytest.raises(ValueError, match="unknown scale 'medium'"):
         section.run(TINY, "medium")
@@ -531,8 +533,8 @@ def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
 
 
 def test_a_results_root_that_cannot_be_written_is_one_line_and_exit_code_2(tmp_path, monkeypatch, capsys):
-    from renaissance import preflight
     from renaissance.__main__ import main
+    from renaissance.sweeps import preflight
 
     afile = tmp_path / "afile"
     afile.write_text("")
@@ -563,19 +565,19 @@ def test_ctrl_c_says_what_is_kept_and_how_to_resume(monkeypatch, capsys):
 
 
 def test_a_sweep_keeps_the_record_of_where_its_folder_was_before_a_key_moved(results_root):
-    path = sweep.write_config(TINY, "test")
+    path = jobs.write_config(TINY, "test")
     record = json.loads(path.read_text())
     record["previous keys"] = ["0123456789ab"]
     path.write_text(json.dumps(record))
-    sweep.write_config(TINY, "test")  # as every run_sweep does
+    jobs.write_config(TINY, "test")  # as every run_sweep does
     assert json.loads(path.read_text())["previous keys"] == ["0123456789ab"]
 
 
 def test_a_folders_config_records_every_seed_run_into_it(results_root):
     pilot = dataclasses.replace(TINY, seeds=(0, 1))
-    path = sweep.write_config(pilot, "test")
-    sweep.write_config(dataclasses.replace(TINY, seeds=(5, 6)), "test")  # a confirmatory run's fresh seeds
+    path = jobs.write_config(pilot, "test")
+    jobs.write_config(dataclasses.replace(TINY, seeds=(5, 6)), "test")  # a confirmatory run's fresh seeds
     assert json.loads(path.read_text())["config"]["seeds"] == [0, 1, 5, 6]
-    sweep.write_config(dataclasses.replace(TINY, extra_arms=("one-shot: naive averaging",)), "test")  # 07's arm
-    sweep.write_config(TINY, "test")  # 02's run, without it
+    jobs.write_config(dataclasses.replace(TINY, extra_arms=("one-shot: naive averaging",)), "test")  # 07's arm
+    jobs.write_config(TINY, "test")  # 02's run, without it
     assert json.loads(path.read_text())["config"]["extra_arms"] == ["one-shot: naive averaging"]

@@ -1,10 +1,10 @@
 """Each section's config holds the paper's values; the scale switch and the task names work."""
 import pytest
 
-from renaissance import tasks
-from renaissance.paper import configs
 from renaissance.envs.locomotion import HALFCHEETAH_JOINTS
-from renaissance.protocol import kw
+from renaissance.paper import configs
+from renaissance.rl import tasks
+from renaissance.rl.taskconfig import kw
 
 
 def coefs(kwargs):
@@ -68,10 +68,10 @@ def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, m
     import sys
 
     from renaissance.__main__ import main
-    from renaissance.training import PPOConfig
+    from renaissance.rl.training import PPOConfig
 
     (tmp_path / "my_tasks.py").write_text(
-        "import dataclasses\nfrom renaissance.paper import configs\nfrom renaissance.training import PPOConfig\n"
+        "import dataclasses\nfrom renaissance.paper import configs\nfrom renaissance.rl.training import PPOConfig\n"
         "MINE = dataclasses.replace(configs.ReacherConfig(), name='my-reacher', parent_steps=128, retrain_steps=128,\n"
         "    eval_episodes=1, curve_every=64, seeds=(0,), ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))\n")
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -94,8 +94,8 @@ def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, m
 
 
 def test_help_shows_every_fields_docstring():
-    from renaissance.protocol import TaskConfig
-    from renaissance.training import PPOConfig
+    from renaissance.rl.taskconfig import TaskConfig
+    from renaissance.rl.training import PPOConfig
 
     for cls in (TaskConfig, PPOConfig, configs.ReacherConfig, configs.FetchReachConfig):
         doc = cls.__doc__

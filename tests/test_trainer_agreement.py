@@ -5,14 +5,15 @@ over the number of rows (Bonferroni): no difference detected. That is not agreem
 within the practical margin (``compare_runs(equivalence=...)``) shows none at 5 seeds a side, and
 notebook 02 says so. This is the check that decided which trainer the later sections use.
 """
-import numpy as np
 import dataclasses
 
+import numpy as np
 import pytest
 
-from renaissance import summaries, sweep, tasks
+from renaissance.analysis import summaries
 from renaissance.paper import configs
 from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.sweeps import jobs
 
 SB3 = configs.ReacherConfig()
 POPULATION = dataclasses.replace(SB3, trainer="population")
@@ -21,7 +22,7 @@ ROWS = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + [(a, k) for
 
 @pytest.fixture(scope="module")
 def comparison():
-    a, b = sweep.load_results(SB3, "full"), sweep.load_results(POPULATION, "full")
+    a, b = jobs.load_results(SB3, "full"), jobs.load_results(POPULATION, "full")
     assert len(a) == len(b) == len(SB3.seeds), "both Reacher sweeps must be committed in full"
     assert {r["trainer"] for s in b.values() for r in s.values()} == {"population"}
     return summaries.compare_runs(a, b, ROWS)
@@ -37,15 +38,15 @@ def test_population_trainer_agrees_with_sb3_on_reacher(comparison, row):
 def test_compare_runs_detects_a_real_difference_on_the_noisiest_row():
     """The check can fail where it is weakest: the row with the largest seed spread, shifted by four of
     its SDs, differs; a shift of a tenth of an SD is not detected (5 seeds cannot see it)."""
-    a = sweep.load_results(SB3, "full")
+    a = jobs.load_results(SB3, "full")
     base = summaries.compare_runs(a, a, ROWS)
     noisiest = max(base, key=lambda k: base[k]["std a"])
     name, key = noisiest.split(": ")
 
     def shifted(by):
-        out = {s: {n: dict(r) for n, r in jobs.items()} for s, jobs in a.items()}
-        for jobs in out.values():
-            jobs[name][key] = [x + by for x in jobs[name][key]]
+        out = {s: {n: dict(r) for n, r in by_job.items()} for s, by_job in a.items()}
+        for by_job in out.values():
+            by_job[name][key] = [x + by for x in by_job[name][key]]
         return summaries.compare_runs(a, out, ROWS)
 
     sd = base[noisiest]["std a"]

@@ -4,18 +4,17 @@ import zipfile
 
 import pytest
 import torch
-from stable_baselines3 import PPO
 
-from renaissance import protocol
 from renaissance.__main__ import main
-from renaissance.training import PPOConfig, exact_speedups, learn, new_ppo
+from renaissance.rl import episodes
+from renaissance.rl.training import PPOConfig, exact_speedups, learn, new_ppo
 
 ENV = "renaissance/ReacherQuadrants-v0"
 SMALL = PPOConfig(n_steps=256, batch_size=64, n_epochs=3)
 
 
 def venv(normalize):
-    return protocol.make_vec_env(ENV, {"quadrants": (1,)}, seed=3, normalize=normalize)
+    return episodes.make_vec_env(ENV, {"quadrants": (1,)}, seed=3, normalize=normalize)
 
 
 def zip_members(model):

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from renaissance import power, verdicts as v
+from renaissance.analysis import power, stat_tests
+from renaissance.analysis import verdicts as v
 
 AHEAD = {"fused": [10.0, 11.0, 12.0, 10.5, 11.5], "new": [1.0, 2.0, 1.5, 0.5, 1.2], "naive": [3.0, 2.0, 4.0, 3.5, 2.5]}
 
@@ -31,8 +32,8 @@ def test_every_rival_is_intersection_union_where_holm_would_not_reproduce():
     # four rivals, each at one-sided p of about 0.02: each holds at 0.05, so all four hold (Berger
     # 1982), though Holm over four would ask 0.0125 of the smallest
     d = np.array([1.0, 2.2, -0.4, 1.6, 0.2]) * 0.75 + 0.3
-    p = v.one_sided_p(d)[0]
-    assert p < v.ALPHA < 4 * p and not (v.holm([p] * 4) < v.ALPHA).any()
+    p = stat_tests.one_sided_p(d)[0]
+    assert p < stat_tests.ALPHA < 4 * p and not (stat_tests.holm([p] * 4) < stat_tests.ALPHA).any()
     values = {"fused": list(d), **{f"r{i}": [0.0] * 5 for i in range(4)}}
     assert v.compare(values, "fused", ["r0", "r1", "r2", "r3"]).verdict == v.REPRODUCED
 
@@ -44,7 +45,7 @@ def test_the_reverse_side_is_a_union_and_holm_corrected():
     assert v.compare(one, "fused", ["r0"]).verdict == v.CONTRADICTED
     four = {**one, **{f"r{i}": [-5.0, -6.0, -5.5, -5.2, -5.8] for i in range(1, 4)}}
     assert v.compare(four, "fused", ["r0", "r1", "r2", "r3"]).verdict == v.INCONCLUSIVE
-    assert np.allclose(v.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
+    assert np.allclose(stat_tests.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
 
 
 def test_identical_arms_are_not_testable():
@@ -69,7 +70,7 @@ def test_tost_within_the_practical_margin_is_equivalent():
     close = {"fused": [5.0, 6.0, 7.0, 8.0, 9.0], "naive": [5.1, 5.9, 7.05, 7.9, 9.1]}
     assert v.compare(close, "fused", ["naive"], equivalence=0.5).verdict == v.EQUIVALENT
     assert v.compare(close, "fused", ["naive"]).verdict == v.INCONCLUSIVE  # no margin declared: no test
-    lo, hi = v.t_interval(np.subtract(close["fused"], close["naive"]))
+    lo, hi = stat_tests.t_interval(np.subtract(close["fused"], close["naive"]))
     assert -0.5 < lo < hi < 0.5  # the 90 % interval inside the margin is TOST at 0.05
     wide = {"fused": [5.0, 6.0, 7.0, 8.0, 9.0], "naive": [3.0, 8.0, 6.0, 10.0, 8.0]}
     assert v.compare(wide, "fused", ["naive"], equivalence=0.5).verdict == v.INCONCLUSIVE
@@ -100,8 +101,8 @@ def test_a_conjunctive_claim_with_a_contradicted_part_is_contradicted():
 
 
 def test_a_family_lowers_the_levels_by_holms_step_down():
-    assert np.allclose(v.holm_levels([0.01, 0.04, 0.03]), [0.05 / 3, 0.05 / 2, 0.05 / 2])  # stops at 0.03 >= 0.025
-    assert np.allclose(v.holm_levels([0.001, 0.02, 0.03]), [0.05 / 3, 0.05 / 2, 0.05])
+    assert np.allclose(stat_tests.holm_levels([0.01, 0.04, 0.03]), [0.05 / 3, 0.05 / 2, 0.05 / 2])  # stops at 0.03 >= 0.025
+    assert np.allclose(stat_tests.holm_levels([0.001, 0.02, 0.03]), [0.05 / 3, 0.05 / 2, 0.05])
     strong = v.compare(AHEAD, "fused", ["new"])
     faint = v.compare({"fused": list(np.array([1.0, 2.2, -0.4, 1.6, 0.2]) * 0.75 + 0.15), "new": [0.0] * 5}, "fused",
                       ["new"])
@@ -114,8 +115,8 @@ def test_a_family_lowers_the_levels_by_holms_step_down():
 
 
 def test_the_sign_flip_p_is_exact():
-    assert v.sign_flip_p([1.0, 2.0, 3.0, 4.0, 5.0]) == (1 / 32, 1.0)
-    assert v.sign_flip_p([1.0, 2.0, 3.0, 4.0, -0.5])[0] == pytest.approx(2 / 32)  # flipping the 0.5 alone ties it
+    assert stat_tests.sign_flip_p([1.0, 2.0, 3.0, 4.0, 5.0]) == (1 / 32, 1.0)
+    assert stat_tests.sign_flip_p([1.0, 2.0, 3.0, 4.0, -0.5])[0] == pytest.approx(2 / 32)  # flipping the 0.5 alone ties it
     d = v.compare(AHEAD, "fused", ["new"])
     assert d.tests[0].p_sign_flip[0] == pytest.approx(1 / 32) and "sign-flip p = 0.031" in d.statistic
 
@@ -124,10 +125,10 @@ def test_intervals_agree_with_the_one_sided_tests():
     rng = np.random.default_rng(1)
     for _ in range(200):
         d = rng.normal(0.5, 1.0, size=5)
-        lo, hi = v.t_interval(d)
-        greater, less = v.one_sided_p(d)
-        assert (lo > 0) == (greater < v.ALPHA) and (hi < 0) == (less < v.ALPHA)
-    assert v.CONFIDENCE == pytest.approx(0.90)
+        lo, hi = stat_tests.t_interval(d)
+        greater, less = stat_tests.one_sided_p(d)
+        assert (lo > 0) == (greater < stat_tests.ALPHA) and (hi < 0) == (less < stat_tests.ALPHA)
+    assert stat_tests.CONFIDENCE == pytest.approx(0.90)
 
 
 def test_share_bounds_agree_with_the_binomial_tests():
@@ -135,15 +136,15 @@ def test_share_bounds_agree_with_the_binomial_tests():
         for k in range(n + 1):
             t = v.share([True] * k + [False] * (n - k)).tests[0]
             lower, upper = t.bounds
-            assert (lower > 0.5) == (t.p_claimed < v.ALPHA) and (upper < 0.5) == (t.p_reverse < v.ALPHA)
+            assert (lower > 0.5) == (t.p_claimed < stat_tests.ALPHA) and (upper < 0.5) == (t.p_reverse < stat_tests.ALPHA)
     assert "5 of 5 seeds (100%; one-sided 95% bounds: at least 55%" in v.share([True] * 5).statistic
     assert v.share([True] * 4 + [False]).verdict == v.INCONCLUSIVE  # p = 6/32
 
 
 def test_bimodal_differences_are_flagged():
     fetch = [-48.5, -46.6, 0.2, 0.1, 0.1]
-    assert "2 and 3 seeds" in v.bimodal(fetch) and "mixture" in v.bimodal(fetch)
-    assert v.bimodal([1.0, 2.0, 3.0, 4.0, 5.0]) is None and v.bimodal([0.0] * 5) is None
+    assert "2 and 3 seeds" in stat_tests.bimodal(fetch) and "mixture" in stat_tests.bimodal(fetch)
+    assert stat_tests.bimodal([1.0, 2.0, 3.0, 4.0, 5.0]) is None and stat_tests.bimodal([0.0] * 5) is None
     d = v.compare({"fused": fetch, "new": [0.0] * 5}, "fused", ["new"])
     assert "bimodal" in d.statistic
 

@@ -21,15 +21,16 @@ import json
 import sys
 from pathlib import Path
 
-from renaissance import cache
-from renaissance.protocol import PROTOCOL_DEFAULTS
-from renaissance.training import PPOConfig
+from renaissance.rl import taskconfig
+from renaissance.rl.taskconfig import PROTOCOL_DEFAULTS
+from renaissance.rl.training import PPOConfig
+from renaissance.sweeps import cache
 
 
 def rebuild(record: dict):
     module, _, name = record["class"].rpartition(".")
     # the paper's section configs moved into its wing (tools/migrate_config_class.py rewrote the records)
-    module = {"renaissance.tasks": "renaissance.paper.configs"}.get(module, module)
+    module = {"renaissance.rl.tasks": "renaissance.paper.configs"}.get(module, module)
     cls = getattr(importlib.import_module(module), name)
     fields = dict(record["config"])
     fields["ppo"] = PPOConfig(**fields["ppo"])
@@ -48,7 +49,7 @@ def legacy_key(config) -> str:
     for k, default in PROTOCOL_DEFAULTS.items():
         if d[k] == default:
             d.pop(k)
-    return cache.config_key(d)
+    return taskconfig.config_key(d)
 
 
 def migrate(root: Path) -> list[str]:

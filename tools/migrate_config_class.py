@@ -1,4 +1,4 @@
-"""Once, when the paper's section configs moved into its wing (renaissance.tasks ->
+"""Once, when the paper's section configs moved into its wing (renaissance.rl.tasks ->
 renaissance.paper.configs): rewrite the class each committed results folder's config.json names,
 so that a sweep run by the new code finds its config.json as it would write it (a rerun then
 rewrites nothing, and the manifests stay valid). Idempotent; prints what it changed. Then

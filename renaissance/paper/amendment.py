@@ -1,5 +1,5 @@
 """The labels amendment (2026-12-22, post hoc): the confirmatory claims under the registered rule and
-under Verdicts v3 (``renaissance.labels``), side by side, and the dated file that records it.
+under Verdicts v3 (``renaissance.analysis.labels``), side by side, and the dated file that records it.
 
 The amendment changes no test, seed or margin: the same fresh seeds, the same paired t-tests, TOSTs,
 margin tests and binomial tests, at the same α. It changes how a claim's label follows from its
@@ -22,10 +22,10 @@ from typing import Any
 
 import pandas as pd
 
-from renaissance import cache, labels, power
-from renaissance.claim import PRIMARY, REGISTERED, VERDICTS, Claim
-
-from . import preregistration
+from renaissance.analysis import labels, power
+from renaissance.analysis.claim import PRIMARY, REGISTERED, VERDICTS, Claim
+from renaissance.paper import preregistration
+from renaissance.sweeps import cache
 
 AMENDMENT = cache.REPO_ROOT / "data" / "preregistration" / "amendment-2026-12-22-labels.json"
 """the committed amendment"""
@@ -179,7 +179,7 @@ def document(confirmed: Confirmed, pilots: Confirmed, plan: Mapping[str, Any]) -
         "date": "2026-12-22",
         "amends": f"plan.json (registered {plan['registered']})",
         "post hoc": True,
-        "what": "how a claim's label follows from its tests (renaissance.labels, Verdicts v3), and Holm over the family's "
+        "what": "how a claim's label follows from its tests (renaissance.analysis.labels, Verdicts v3), and Holm over the family's "
                 "distinct hypotheses (claim (1) no longer counts claim (3)'s test against naive averaging)",
         "post hoc, said plainly": "written after every confirmatory result was read: the registered labels stay "
                                   "exactly as registered and are shown beside the amended ones",

@@ -17,15 +17,13 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown
 
-from renaissance import behaviour, labels, verdicts
-from renaissance.report import FullTable
-from renaissance.claim import PRIMARY, Claim
-from renaissance.protocol import arms_of
-from renaissance.run import Run
-from renaissance.verdicts import (CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED,
-                                  Comparison, ShareTest)
-
-from . import amendment, claims, configs, mnist, numbers, preregistration
+from renaissance.analysis import behaviour, claim, labels, stat_tests
+from renaissance.analysis.claim import PRIMARY, Claim
+from renaissance.analysis.report import FullTable
+from renaissance.analysis.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED, Comparison, ShareTest
+from renaissance.paper import amendment, claims, configs, mnist, numbers, preregistration
+from renaissance.rl.taskconfig import arms_of
+from renaissance.sweeps.run import Run
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
 """sections whose variants we had to reconstruct, and how"""
@@ -54,7 +52,7 @@ def binding(c: Claim) -> str:
     if t.identical:
         return f"{t.a} - {t.b}: 0 in every seed (identical)"
     lo, hi = t.interval
-    flag = " (bimodal)" if verdicts.bimodal(t.differences) else ""
+    flag = " (bimodal)" if stat_tests.bimodal(t.differences) else ""
     return f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]{flag}"
 
 
@@ -111,7 +109,7 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
             continue
         out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
                 *(Markdown(text) for text in _counted(title, moves, verb)),
-                claims.table(claims.locomotion_behaviour(title, moves))]
+                claim.table(claims.locomotion_behaviour(title, moves))]
     return out
 
 
@@ -299,14 +297,14 @@ def reading(frame: pd.DataFrame) -> str:
         return "No section has a scored seed yet."
     lines = []
     sections = list(dict.fromkeys(frame["section"]))
-    for claim in dict.fromkeys(frame["claim"]):
-        rows = frame[frame["claim"] == claim]
+    for name in dict.fromkeys(frame["claim"]):
+        rows = frame[frame["claim"] == name]
         parts = []
         for column, name in (("ours", "ours"), ("as published", "as published")):
             by = {v: list(rows.loc[rows[column] == v, "section"]) for v in dict.fromkeys(rows[column])}
             parts.append(f"under {name}, " + "; ".join(f"{v} in {len(s)} of {len(rows)} ({', '.join(s)})"
                                                        for v, s in by.items()))
-        lines.append(f"- **{claim}**: " + "; ".join(parts) + ".")
+        lines.append(f"- **{name}**: " + "; ".join(parts) + ".")
     n = len(frame)
     decided = {q: int(np.sum(~frame[q].isin([INCONCLUSIVE, "pending"]))) for q in ("ours", "as published")}
     lines.append(f"- Of the {n} primary rows over {len(sections)} sections, the pilot decides {decided['ours']} under "

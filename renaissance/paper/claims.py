@@ -5,7 +5,7 @@ per-seed values and a verdict) computed from ``summaries`` of a sweep's results.
 notebooks print them, the cross-task notebook tabulates the same rows, and both protocols (ours,
 ``configs.as_published``) are scored by the same functions, so a verdict is computed in one place.
 
-Every verdict follows the one rule of ``renaissance.verdicts`` (README, "Verdicts"). Each section
+Every verdict follows the one rule of ``renaissance.analysis.verdicts`` (README, "Verdicts"). Each section
 declares its primary family (``claim.PRIMARY``): (1) the fused agent ends highest (Table V / III),
 (2) OT fusion starts above naive averaging, (3) it ends above naive averaging, (4) the section's
 speed claim; they are decided together under Holm's step-down. Every other claim is exploratory,
@@ -23,18 +23,26 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from renaissance import behaviour as bh
-from renaissance import summaries, verdicts
-from renaissance.claim import (PRIMARY, REFUTED, REGISTERED, STAYS, VERDICTS, Claim, consistent, counts, decide_family, for_task,  # noqa: F401
-                               highest_mean, legend, less_compute, make, ot_against_naive, per_arm, power_table, reading,
-                               rows, side_by_side, summary, table, with_per_seed)  # (re-exported: the claims' one import)
-from renaissance.protocol import TaskConfig
-from renaissance.report import FullTable
-from renaissance.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, MARGIN_RULED_OUT, NOT_TESTABLE, PARTLY, REPRODUCED
-
-from . import configs, numbers
-from . import mnist as mn
-from .configs import ARMS
+from renaissance.analysis import behaviour as bh
+from renaissance.analysis import summaries, verdicts
+from renaissance.analysis.claim import (
+    Claim,
+    consistent,
+    decide_family,
+    highest_mean,
+    legend,
+    less_compute,
+    make,
+    ot_against_naive,
+    per_arm,
+    side_by_side,
+    with_per_seed,
+)
+from renaissance.analysis.report import FullTable
+from renaissance.paper import configs, numbers
+from renaissance.paper import mnist as mn
+from renaissance.paper.configs import ARMS
+from renaissance.rl.taskconfig import TaskConfig
 
 RIVALS = tuple(a for a in ARMS if a != "fused")
 RETRAINED_FROM_SCRATCH_OR_PARENTS = ("new", "original 1", "original 2")
@@ -362,8 +370,8 @@ def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, publishe
                      caption=legend())
 
 
-__all__ = ["ABOUT", "CONTRADICTED", "Claim", "EQUIVALENT", "INCONCLUSIVE", "MARGIN_RULED_OUT", "NOT_TESTABLE", "PARTLY",
-           "PAPER_ROWS", "PRIMARY", "REFUTED", "REGISTERED", "REPRODUCED", "SECTIONS", "STAYS", "VERDICTS", "compare_protocols", "counts",
-           "decide_family", "fetchreach", "fetchreach_behaviour", "locomotion_behaviour", "for_task", "halfcheetah", "halfcheetah_kinematics", "legend", "mnist",
-           "on_papers_scale", "paper_margins", "power_table", "reacher", "reading", "rows", "score", "side_by_side", "summary",
-           "table", "walker2d"]
+__all__ = [
+    "ABOUT", "PAPER_ROWS", "SECTIONS", "compare_protocols", "fetchreach", "fetchreach_behaviour",
+    "locomotion_behaviour", "halfcheetah", "halfcheetah_kinematics", "mnist", "on_papers_scale", "paper_margins",
+    "reacher", "score", "walker2d"
+]

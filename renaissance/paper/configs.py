@@ -1,21 +1,19 @@
 """The paper's four RL sections as configs: one ``TaskConfig`` subclass each, holding the paper's
 values with each deviation commented, and the paper's own protocol as reconstructed (``as_published``).
 
-Importing this module registers the four sections with ``renaissance.tasks`` (``task_config``, the
+Importing this module registers the four sections with ``renaissance.rl.tasks`` (``task_config``, the
 command line). Generic modules never import it (tests/test_layers.py)."""
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from collections.abc import Callable, Collection
+from dataclasses import dataclass
 from typing import Any
 
-from renaissance import tasks
-from renaissance.docfields import document_fields
-from renaissance.protocol import TaskConfig, arms_of, parents_of
-from renaissance.training import PPOConfig  # noqa: F401  (re-exported)
-
-from . import numbers
+from renaissance.paper import numbers
+from renaissance.rl import tasks
+from renaissance.rl.docfields import document_fields
+from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
 
 #: The trainer of the sections that came after the population trainer's check: it ran the whole
 #: Reacher section again and agreed with SB3's loop on every evaluation of every job (5 seeds a
@@ -118,7 +116,7 @@ MILDER_HALFCHEETAH = ((("power_coefs", _cheetah(7 / 6, 5 / 6)),), (("power_coefs
 def halfcheetah_milder() -> HalfCheetahConfig:
     """HalfCheetah with ``MILDER_HALFCHEETAH``'s parents (the new domain stays stock): a sensitivity
     run of the coefficient reading, under its own cache key beside the section's results.
-    ``python -m renaissance sweep --config renaissance.tasks:halfcheetah_milder [--protocol published]``."""
+    ``python -m renaissance sweep --config renaissance.rl.tasks:halfcheetah_milder [--protocol published]``."""
     return dataclasses.replace(HalfCheetahConfig(), parent_kwargs=MILDER_HALFCHEETAH)
 
 # FetchReach regions, in the default camera's view (renaissance.envs.fetch): h to the right, v up,
@@ -233,7 +231,7 @@ ARMS = arms_of(ReacherConfig())
 SECTION_TITLES: dict[str, str] = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah",
                                   "FetchReach": "fetchreach"}
 
-#: The section configs by name; registered with ``renaissance.tasks`` below.
+#: The section configs by name; registered with ``renaissance.rl.tasks`` below.
 CONFIGS: dict[str, Callable[[], TaskConfig]] = {"reacher": ReacherConfig, "walker2d": Walker2dConfig,
                                                 "halfcheetah": HalfCheetahConfig, "fetchreach": FetchReachConfig}
 for _name, _make in CONFIGS.items():

@@ -21,10 +21,10 @@ from typing import Any
 
 import pandas as pd
 
-from renaissance import cache, protocol, sweep, units
-from renaissance.jobs import Job
-
-from . import configs, preregistration
+from renaissance.paper import configs, preregistration
+from renaissance.rl import taskconfig
+from renaissance.sweeps import cache, jobs, units
+from renaissance.sweeps.jobs import Job
 
 
 def job_cpu_seconds(result: Mapping[str, Any]) -> float:
@@ -33,23 +33,23 @@ def job_cpu_seconds(result: Mapping[str, Any]) -> float:
     return result["steps"] / rate if rate else float(result["seconds"])
 
 
-def seed_cpu_seconds(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
+def seed_cpu_seconds(config: taskconfig.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
     """CPU seconds of each of ``seeds`` whose jobs all finished (a seed with a job missing is left out)."""
     out = {}
     for seed in seeds:
-        paths = [sweep.job_dir(config, scale, seed, name) / "result.json" for name in (*protocol.parents_of(config), *protocol.arms_of(config))]
+        paths = [jobs.job_dir(config, scale, seed, name) / "result.json" for name in (*taskconfig.parents_of(config), *taskconfig.arms_of(config))]
         if paths and all(p.exists() for p in paths):
             out[seed] = sum(job_cpu_seconds(cache.read_json(p)) for p in paths)
     return out
 
 
-def seeds_left(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "full") -> float:
+def seeds_left(config: taskconfig.TaskConfig, seeds: Sequence[int], scale: str = "full") -> float:
     """How many of ``seeds`` are left to train, counting a seed part-done by the share of its PPO
     steps behind it: its finished jobs' and, for a job of a unit in flight, the steps it had made
     at the unit's last checkpoint (a seed with its parents done and its arms not has 2 of 7 jobs'
     steps behind it)."""
-    steps = {**{n: config.parent_steps for n in protocol.parents_of(config)},
-             **{n: config.retrain_steps for n in protocol.arms_of(config)}}
+    steps = {**{n: config.parent_steps for n in taskconfig.parents_of(config)},
+             **{n: config.retrain_steps for n in taskconfig.arms_of(config)}}
     in_flight = units.checkpointed_steps_left(config, scale)
     left = 0.0
     for seed in seeds:
@@ -61,9 +61,9 @@ def seeds_left(config: configs.TaskConfig, seeds: Sequence[int], scale: str = "f
     return left
 
 
-def steps_per_seed(config: configs.TaskConfig) -> int:
+def steps_per_seed(config: taskconfig.TaskConfig) -> int:
     """PPO steps of one seed: its parents' and its arms'."""
-    return len(config.parent_kwargs) * config.parent_steps + len(protocol.arms_of(config)) * config.retrain_steps
+    return len(config.parent_kwargs) * config.parent_steps + len(taskconfig.arms_of(config)) * config.retrain_steps
 
 
 def estimate(speedups: Mapping[str, float] | None = None, rates: Mapping[str, Mapping[str, float]] | None = None,

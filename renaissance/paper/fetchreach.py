@@ -6,15 +6,14 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import render, section, summaries
-from renaissance.episodes import make_env
-from renaissance.plots import plot_bands, plot_frames
-from renaissance.protocol import TaskConfig, arms_of, kw
-from renaissance.run import Run
-
-from . import claims, kinematics
-from .configs import ARMS
-from .plots import plot_goal_regions, plot_reach
+from renaissance.analysis import claim, render, section, summaries
+from renaissance.analysis.plots import plot_bands, plot_frames
+from renaissance.paper import claims, kinematics
+from renaissance.paper.configs import ARMS
+from renaissance.paper.plots import plot_goal_regions, plot_reach
+from renaissance.rl.episodes import make_env
+from renaissance.rl.taskconfig import TaskConfig, arms_of, kw
+from renaissance.sweeps.run import Run
 
 PAPER_STEPS = 25_000
 """the paper's step of the speed claim, marked on the curves"""
@@ -95,8 +94,8 @@ def claims_where_parents_reach(config: TaskConfig, groups: dict[str, summaries.R
     """The section's claims on the seeds where both parents reach (none with fewer than two)."""
     reaching = groups.get("both parents reach", {})
     scored = claims.fetchreach(reaching, config) if len(reaching) > 1 else []
-    display(claims.table(scored))
-    return Markdown(claims.summary(scored))
+    display(claim.table(scored))
+    return Markdown(claim.summary(scored))
 
 
 def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
@@ -112,8 +111,8 @@ def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
             continue
         display(pd.DataFrame(summaries.reaching_table(results)).T.round({"success": 2}))
         moves = claims.fetchreach_behaviour(results)
-        display(claims.table(moves))
-        display(Markdown(claims.reading(moves)))
+        display(claim.table(moves))
+        display(Markdown(claim.reading(moves)))
 
 
 __all__ = ["PAPER_STEPS", "what_the_agents_do", "claims_where_parents_reach", "domains_figure", "means_by_group",

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from renaissance.fusion import coupling
+from renaissance.fusion.transport import coupling
 
 FIG1_CAPTION = ("Fig. 1 (paper): two policy networks are trained independently on variants of a task, "
                 "fused post-hoc, and the fused (Renaissance) agent is refined on a new domain.")

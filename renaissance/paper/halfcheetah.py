@@ -8,12 +8,11 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import display
 
-from renaissance import section, summaries
-from renaissance.protocol import TaskConfig
-
-from . import kinematics, numbers, published
-from .configs import PARENTS
-from .plots import plot_joint_motion
+from renaissance.analysis import section, summaries
+from renaissance.paper import kinematics, numbers, published
+from renaissance.paper.configs import PARENTS
+from renaissance.paper.plots import plot_joint_motion
+from renaissance.rl.taskconfig import TaskConfig
 
 
 def motion(config: TaskConfig, scale: str, results: summaries.Results) -> dict[int, dict[str, dict[str, float]]]:

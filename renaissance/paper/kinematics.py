@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from renaissance.envs.locomotion import joint_positions
-from renaissance.episodes import make_env, play_episode, rollout_observations
-from renaissance.protocol import TaskConfig, evaluated_on
-from renaissance.run import Run
-
-from .configs import ARMS, PARENTS
+from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl.episodes import make_env, play_episode, rollout_observations
+from renaissance.rl.protocol import evaluated_on
+from renaissance.rl.taskconfig import TaskConfig
+from renaissance.sweeps.run import Run
 
 VERSION = 1  # of the procedure; part of the cache file name
 EPISODES = 2  # per policy: the first two of its evaluation episodes

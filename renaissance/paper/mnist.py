@@ -5,7 +5,7 @@ rest, parent B 1s vs rest, each on a training set randomly undersampled so that 
 has twice as many samples as "yes"; both are fused (OT and naive averaging) and every
 arm is then retrained on 0-or-1 vs rest. ``run_seed`` is one seed of the whole protocol
 and caches its result; ``run_seeds`` runs all seeds of a config. The data and the binary
-tasks are ``renaissance.mnist_data``'s, re-exported here.
+tasks are ``renaissance.paper.mnist_data``'s.
 """
 from __future__ import annotations
 
@@ -21,14 +21,12 @@ import numpy as np
 import torch
 from torch import nn
 
-from renaissance import cache, seeds
-from renaissance.docfields import document_fields
-from renaissance.fusion import fuse
-
-from .mnist_data import (  # noqa: F401  (re-exported: renaissance.mnist is the section's one import)
-    ARRAYS_SHA256, NO, PICKLE_MEMBER, PICKLE_SHA256, PIXELS, WHEEL, WHEEL_SHA256, YES,
-    TaskData, binary_labels, load_mnist, make_task, mnist_path, prepare_mnist, undersample)
-from renaissance.progress import progress_bar
+from renaissance.fusion.transport import fuse
+from renaissance.paper.mnist_data import NO, PIXELS, YES, TaskData, load_mnist, make_task, mnist_path, prepare_mnist
+from renaissance.rl import seeds, taskconfig
+from renaissance.rl.docfields import document_fields
+from renaissance.sweeps import cache
+from renaissance.sweeps.progress import progress_bar
 
 # ---------------------------------------------------------------------------
 # Model, training, evaluation
@@ -169,7 +167,7 @@ class MnistConfig:
         for name, default in MNIST_PROTOCOL_DEFAULTS.items():
             if d[name] == default:
                 d.pop(name)
-        return cache.config_key(d)
+        return taskconfig.config_key(d)
 
     def __post_init__(self) -> None:
         for name, choices in (("optimizer", OPTIMIZERS), ("activation", ACTIVATIONS), ("pixels", PIXELS),

@@ -21,14 +21,13 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance import behaviour, report, section, summaries
-from renaissance.plots import show_renders
-from renaissance.protocol import TaskConfig, arms_of, parents_of
-from renaissance.run import Run
-from renaissance.scale import SCALES
-from renaissance.summaries import Results
-
-from . import answer, claims, fetchreach, published, sections
+from renaissance.analysis import behaviour, claim, report, section, summaries
+from renaissance.analysis.plots import show_renders
+from renaissance.analysis.summaries import Results
+from renaissance.paper import answer, claims, fetchreach, published, sections
+from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.sweeps.run import Run
+from renaissance.sweeps.scale import SCALES
 
 
 class SectionNotebook:
@@ -114,11 +113,11 @@ class SectionNotebook:
     def verdicts(self) -> Markdown:
         """The claims table, then its summary (the cell's value)."""
         scored = self.scored()
-        display(claims.table(scored))
-        return Markdown(claims.summary(scored))
+        display(claim.table(scored))
+        return Markdown(claim.summary(scored))
 
     def reading(self) -> Markdown:
-        return Markdown(claims.reading(self.scored()))
+        return Markdown(claim.reading(self.scored()))
 
     def confirmatory(self) -> None:
         """The pre-registered confirmatory verdicts beside the pilot's, and where a protocol's planned

@@ -22,15 +22,17 @@ import numpy as np
 import pandas as pd
 import torch
 
-from renaissance import cache, seeds
-from renaissance.episodes import evaluate
-from renaissance.fusion import fuse
-from renaissance.policies import fuse_policies, merge_stats
-from renaissance.protocol import ONE_SHOT_VARIANTS, TaskConfig, kw, one_shot_inputs
-from renaissance.run import Run
-
-from . import mnist
-from .configs import PARENTS
+from renaissance.fusion.observations import merge_stats
+from renaissance.fusion.policies import fuse_policies
+from renaissance.fusion.transport import fuse
+from renaissance.paper import mnist, mnist_data
+from renaissance.paper.configs import PARENTS
+from renaissance.rl import seeds
+from renaissance.rl.episodes import evaluate
+from renaissance.rl.protocol import one_shot_inputs
+from renaissance.rl.taskconfig import ONE_SHOT_VARIANTS, TaskConfig, kw
+from renaissance.sweeps import cache
+from renaissance.sweeps.run import Run
 
 VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
 VERSION = 1  # of the procedure; part of the cache file name
@@ -59,8 +61,8 @@ def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float
 
 
 def _mnist_inputs(config: mnist.MnistConfig, seed: int, batch: int, data: dict[str, np.ndarray] | None):
-    data = mnist.load_mnist() if data is None else data
-    task = mnist.make_task(data, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
+    data = mnist_data.load_mnist() if data is None else data
+    task = mnist_data.make_task(data, config.new_digits, config.no_per_yes, config.val_fraction, seed, config.train_fraction)
     inputs = task.x_train[torch.randperm(len(task.x_train), generator=torch.Generator().manual_seed(seed))[:batch]]
     return task, inputs
 

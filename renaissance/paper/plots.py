@@ -10,8 +10,8 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.patches import Rectangle
 
-from renaissance.episodes import make_env
-from renaissance.plots import job_colors
+from renaissance.analysis.plots import job_colors
+from renaissance.rl.episodes import make_env
 
 
 def plot_confusion(ax: plt.Axes, matrix: np.ndarray, labels: Sequence[str] = ("yes", "no"),

@@ -30,11 +30,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from renaissance import cache, power, sweep, verdicts
-from renaissance.claim import Claim
-
-from . import claims, configs, mnist
-from .configs import PRACTICAL_SHARE
+from renaissance.analysis import claim, power, stat_tests, verdicts
+from renaissance.analysis.claim import Claim
+from renaissance.paper import claims, configs, mnist
+from renaissance.paper.configs import PRACTICAL_SHARE
+from renaissance.sweeps import cache, jobs
 
 PLAN = cache.REPO_ROOT / "data" / "preregistration" / "plan.json"
 """the committed plan"""
@@ -71,7 +71,7 @@ def load(section: str, config: Any, scale: str = "full") -> Any:
     if section == "MNIST":
         done = tuple(s for s in config.seeds if (mnist.seed_dir(config, s, scale) / "result.json").exists())
         return mnist.run_seeds(dataclasses.replace(config, seeds=done), scale) if done else []
-    return sweep.load_results(config, scale)
+    return jobs.load_results(config, scale)
 
 
 def _key(section: str, config: Any) -> str:
@@ -113,7 +113,7 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
     ``first_seed``: the first fresh seed."""
     plan: dict[str, Any] = {
         "registered": registered or datetime.date.today().isoformat(),
-        "alpha": verdicts.ALPHA, "power": power.POWER, "max_seeds": max_seeds, "min_seeds": MIN_SEEDS,
+        "alpha": stat_tests.ALPHA, "power": power.POWER, "max_seeds": max_seeds, "min_seeds": MIN_SEEDS,
         "share_alternative": power.SHARE_ALTERNATIVE, "practical_share": PRACTICAL_SHARE,
         "rule": "renaissance.verdicts: one-sided paired t-tests at alpha; intersection-union for every-rival claims; "
                 "Holm on the reverse side, over equivalence (TOST) and margin tests, and over each section's primary "
@@ -125,9 +125,9 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
         plan["exploratory below"] = power.EXPLORATORY_BELOW
     for (section, protocol), scored in pilots.items():
         primary = sorted((c for c in scored if c.primary), key=lambda c: c.primary)
-        table = claims.power_table(primary, capped=max_seeds, rule=rule)
+        table = claim.power_table(primary, capped=max_seeds, rule=rule)
         family = len(primary)
-        alpha = verdicts.ALPHA / max(1, family)
+        alpha = stat_tests.ALPHA / max(1, family)
         needs, tests = [], []
         for row in table.to_dict("records"):
             need = _need(row)
@@ -348,8 +348,8 @@ def against_plan_reading(frame: pd.DataFrame) -> str:
                 text += (f" with the pilot's spread {r['sd, pilot']:.3g}; the fresh seeds spread {r['sd, fresh']:.3g}"
                          f" (power {r['power at the fresh spread']:.2f} at that spread)")
             p, level = r["p, claimed order"], r["level, claimed order"]
-            if level <= p < verdicts.ALPHA:
-                text += (f"; its one-sided p, {p:.3f}, is below {verdicts.ALPHA:g} but not below the family's"
+            if level <= p < stat_tests.ALPHA:
+                text += (f"; its one-sided p, {p:.3f}, is below {stat_tests.ALPHA:g} but not below the family's"
                          f" Holm level for it, {level:.3g}")
             bits.append(text)
         lines.append(f"- ({number}) **{verdict}**: " + "; ".join(bits) + ".")

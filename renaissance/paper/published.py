@@ -2,19 +2,19 @@
 and V as paper | ours | as published, and a reading of the two (every number computed here).
 
 The paper's rows are keyed by our job names here (``parents_rows``, ``arms_rows``), so the generic
-tables (``renaissance.section``) take them as they are."""
+tables (``renaissance.analysis.section``) take them as they are."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
 import pandas as pd
 
-from renaissance import summaries, sweep
-from renaissance.protocol import TaskConfig, parents_of
-from renaissance.report import reward_table
-
-from . import configs, numbers
-from .configs import ARMS, PARENTS
+from renaissance.analysis import summaries
+from renaissance.analysis.report import reward_table
+from renaissance.paper import configs, numbers
+from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl.taskconfig import TaskConfig, parents_of
+from renaissance.sweeps import jobs, sweep
 
 #: The paper's Table IV row of each parent, and Table V row of each arm.
 PAPER_PARENT_ROWS = {"parent 1": "first", "parent 2": "second"}
@@ -39,8 +39,8 @@ def run_published(name: str, scale: str, train_missing: bool = True, only: Seque
     its config, its finished seeds (trained first when ``train_missing``), and the seeds whose
     parents are finished, so that Table IV fills in before the arms do. Prints how many of each."""
     config = configs.task_config(name, scale, protocol="published", only=only)
-    results = sweep.run_sweep(config, scale) if train_missing else sweep.load_results(config, scale)
-    parents = sweep.load_results(config, scale, parents_of(config))
+    results = sweep.run_sweep(config, scale) if train_missing else jobs.load_results(config, scale)
+    parents = jobs.load_results(config, scale, parents_of(config))
     label = "as published" + (f" ({', '.join(only)} alone)" if only else "")
     print(f"{label}: {len(results)} of {len(config.seeds)} seeds complete; "
           f"parents finished in {len(parents)} of {len(config.seeds)}")

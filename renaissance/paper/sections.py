@@ -17,11 +17,10 @@ from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from types import ModuleType
 
-from renaissance.claim import Claim
-from renaissance.protocol import TaskConfig
-from renaissance.summaries import Results
-
-from . import claims, configs, fetchreach, halfcheetah, numbers, published, reacher
+from renaissance.analysis.claim import Claim
+from renaissance.analysis.summaries import Results
+from renaissance.paper import claims, configs, fetchreach, halfcheetah, numbers, published, reacher
+from renaissance.rl.taskconfig import TaskConfig
 
 
 @dataclass(frozen=True)

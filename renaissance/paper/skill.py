@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from renaissance import behaviour, budgets, cache, claim, power, verdicts
-from renaissance.claim import Claim
-from renaissance.protocol import TaskConfig, arms_of, parents_of
-
-from . import claims, configs, preregistration
+from renaissance.analysis import behaviour, claim, power, verdicts
+from renaissance.analysis.claim import Claim
+from renaissance.paper import claims, configs, preregistration
+from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.sweeps import budgets, cache
 
 RULE_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-pilot-rule.json"
 """the pilot's rule as committed before the pilot's first result"""
