@@ -94,7 +94,7 @@ config_table(config)
 # ## Run the five arms
 
 # %%
-results = section.run(config, SCALE, train_missing=TRAIN_MISSING)
+results = section.train_or_read(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## The parents on their own variant (the paper's Table IV)

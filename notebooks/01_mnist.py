@@ -68,7 +68,7 @@ pd.DataFrame({"paper (Table I)": numbers.ARCHITECTURE["MNIST"], "ours": ours},
 # OT and naive fusion, then five retraining arms on the new task.
 
 # %%
-results = mnist.run_seeds(config, SCALE)
+results = mnist.train_or_read(config, SCALE)
 print(f"{len(results)} seeds; training set sizes after undersampling: {results[0]['n_train']}")
 
 # %% [markdown]
@@ -256,7 +256,7 @@ for cell in answer.confirmatory_cells("MNIST", SCALE):
 
 # %%
 published_config = mnist.as_published(config)
-published = mnist.run_seeds(published_config, SCALE)
+published = mnist.train_or_read(published_config, SCALE)
 
 
 def acc_loss(runs, get) -> list[str]:

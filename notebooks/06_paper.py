@@ -44,7 +44,7 @@ from renaissance.sweeps import jobs
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-configs = {s.title: s.config(SCALE) for s in sections.SECTIONS.values()}
+configs = {s.title: s.config(SCALE) for s in sections.RL_SECTIONS}
 results = {title: jobs.load_results(c, SCALE) for title, c in configs.items()}
 pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
           name="committed results").to_frame()
@@ -232,9 +232,9 @@ FullTable(preregistration.seeds_table(plan))
 # end alone).
 
 # %%
-published = {s.title: jobs.load_results(s.config(SCALE, "published"), SCALE) for s in sections.SECTIONS.values()}
+published = {s.title: jobs.load_results(s.config(SCALE, "published"), SCALE) for s in sections.RL_SECTIONS}
 both = []
-for t in preregistration.SECTIONS:
+for t in (s.title for s in sections.SECTIONS.values()):
     ours_, theirs = pilot[(t, "ours")], pilot[(t, "published")]
     if ours_ and theirs:
         fields = answer.differing_fields(t)
@@ -262,7 +262,7 @@ if both:
 # %%
 alignment = section.alignment_summary(
     {f"{s.title}, {label}": s.config(SCALE, protocol_name)
-     for s in sections.SECTIONS.values() for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
+     for s in sections.RL_SECTIONS for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
     SCALE)
 display(alignment)
 
@@ -292,7 +292,7 @@ aggregate.round(3)
 
 # %%
 scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
-for s in sections.SECTIONS.values():  # the claims read from the models (HalfCheetah's kinematics; cached)
+for s in sections.RL_SECTIONS:  # the claims read from the models (HalfCheetah's kinematics; cached)
     if s.model_claims is not None and results[s.title]:
         scored += s.model_claims(configs[s.title], SCALE, results[s.title])
 display(claim.counts(scored).rename_axis(["ours", None]))

@@ -61,7 +61,7 @@ assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 
 # %%
 mnist_config = mnist.MnistConfig.at_scale(SCALE)
-mnist.run_seeds(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
+mnist.train_or_read(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
 data = mnist_data.load_mnist()
 mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
 mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
@@ -91,7 +91,7 @@ oneshot.spread_table(nudged)
 # better parent of that seed. A section whose parents are not committed yet shows as pending.
 
 # %%
-rl_configs = {title: configs.task_config(name, SCALE) for title, name in configs.SECTION_TITLES.items()}
+rl_configs = {title: configs.section_config(name, SCALE) for title, name in configs.SECTION_TITLES.items()}
 reacher = rl_configs["Reacher"]
 sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
 rl_results, rl_bars = {}, {}

@@ -17,6 +17,7 @@ DESCRIPTION = ("Optimal-transport policy fusion (Renaissance Robot): fuse SB3 po
 
 def build_parser() -> argparse.ArgumentParser:
     from renaissance.paper.configs import PUBLISHED_ENV_KWARGS, PUBLISHED_FIELDS
+    from renaissance.paper.sections import SECTIONS
     from renaissance.rl.taskconfig import ONE_SHOT_VARIANTS
     from renaissance.rl.tasks import TASKS
 
@@ -58,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     co = sub.add_parser("confirm", help="run (or resume) the pre-registered confirmatory seeds of a section "
                         "(data/preregistration/plan.json)")
-    co.add_argument("section", choices=["mnist", *sorted(TASKS)], help="a section of the plan")
+    co.add_argument("section", choices=list(SECTIONS), help="a section of the plan")
     co.add_argument("--protocol", choices=["ours", "published"], default="ours")
     co.add_argument("--workers", type=int, default=2, help="worker processes for an RL section (default 2)")
     co.add_argument("--max-population", type=int, default=16, metavar="K",
@@ -165,7 +166,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.config is None):
         raise ValueError("give a task name or --config module:attr (one of them)")
     task = tasks.load_config(args.config) if args.config else args.task
-    config = configs.task_config(task, scale, trainer=args.trainer, protocol=args.protocol, only=args.only)
+    config = configs.section_config(task, scale, trainer=args.trainer, protocol=args.protocol, only=args.only)
     args.task = config.name
     if args.extra_arm:
         config = dataclasses.replace(config, extra_arms=tuple(ONE_SHOT + v for v in dict.fromkeys(args.extra_arm)))
@@ -195,31 +196,29 @@ def sweep_command(args: argparse.Namespace) -> int:
 def confirm_command(args: argparse.Namespace) -> int:
     """The plan's seeds of one section under one protocol, at full scale: trained where missing
     (resumable like any sweep), then a line saying how many of them are finished."""
-    from renaissance.paper import configs, mnist, preregistration
+    from renaissance.paper import preregistration, sections
     from renaissance.sweeps import sweep
 
-    title = "MNIST" if args.section == "mnist" else next(t for t, n in configs.SECTION_TITLES.items() if n == args.section)
-    seeds = preregistration.planned_seeds(preregistration.read(), title, args.protocol)
-    config = dataclasses.replace(preregistration.config_of(title, args.protocol, "full"), seeds=tuple(seeds))
-    print(f"{title}, {args.protocol}: the plan's seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})", flush=True)
-    if title == "MNIST":
-        results = mnist.run_seeds(config, "full")
-    else:
-        try:
-            results = sweep.run_sweep(config, "full", max_workers=args.workers, log=lambda line: print(line, flush=True),
-                                      max_population=args.max_population)
-        except sweep.SweepError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 1
-    print(f"{title}, {args.protocol}: {len(results)} of {len(seeds)} planned seeds finished")
+    section = sections.section(args.section)
+    seeds = preregistration.planned_seeds(preregistration.read(), section.title, args.protocol)
+    config = dataclasses.replace(section.config("full", args.protocol), seeds=tuple(seeds))
+    print(f"{section.title}, {args.protocol}: the plan's seeds {seeds[0]}-{seeds[-1]} ({len(seeds)})", flush=True)
+    options = {"max_workers": args.workers, "log": lambda line: print(line, flush=True),
+               "max_population": args.max_population} if section.rl else {}
+    try:
+        results = section.train_or_read(config, "full", **options)
+    except sweep.SweepError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    print(f"{section.title}, {args.protocol}: {len(results)} of {len(seeds)} planned seeds finished")
     return 0
 
 
 def runs_command(args: argparse.Namespace) -> int:
     from renaissance.sweeps import cache
-    from renaissance.sweeps.runs import list_runs
+    from renaissance.sweeps.listing import list_sweeps
 
-    runs = list_runs()
+    runs = list_sweeps()
     if not runs:
         print(f"no sweep folders under {cache.results_dir()} or {cache.runs_dir()}")
         return 0
@@ -266,7 +265,7 @@ def bench_command(args: argparse.Namespace) -> int:
 
     if args.json:
         _check_out_folder(Path(args.json), "--json")
-    report = bench.run_bench(configs.task_config(args.task, "full"), steps=args.steps, seed=args.seed,
+    report = bench.run_bench(configs.section_config(args.task, "full"), steps=args.steps, seed=args.seed,
                              populations=tuple(args.population), stock_populations=tuple(args.stock_population),
                              separate_populations=tuple(args.separate_population))
     print(bench.format_bench(report))

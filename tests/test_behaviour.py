@@ -10,7 +10,7 @@ from renaissance.rl.training import PPOConfig, new_ppo
 
 
 def test_recording_behaviour_moves_no_return_and_a_fall_is_a_fall():
-    task = configs.task_config("walker2d", "smoke")
+    task = configs.section_config("walker2d", "smoke")
     model = new_ppo(PPOConfig(n_steps=64), make_vec_env(task.env_id, kw(task.new_kwargs), 0, False), 0)
     body = []
     with_body, _ = evaluate_episodes(model, task.env_id, kw(task.new_kwargs), 2, 100, None, body)

@@ -116,7 +116,7 @@ def current_keys() -> dict[str, str]:
     for name in ("reacher", "walker2d", "halfcheetah", "fetchreach"):
         for scale in ("smoke", "full"):
             for protocol in ("ours", "published"):
-                out[f"{name} {scale} {protocol}"] = configs.task_config(name, scale, protocol=protocol).key()
+                out[f"{name} {scale} {protocol}"] = configs.section_config(name, scale, protocol=protocol).key()
     for scale in ("smoke", "full"):
         config = mnist.MnistConfig.at_scale(scale)
         out[f"mnist {scale} ours"], out[f"mnist {scale} published"] = config.key(), mnist.as_published(config).key()

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from renaissance.analysis import claim, stat_tests, summaries, verdicts
-from renaissance.paper import claims, configs
+from renaissance.paper import claims, sections
 from renaissance.paper.configs import ARMS, PARENTS
 
 SEEDS = 5
@@ -201,21 +201,15 @@ def test_design_power_uses_the_spread_not_the_observed_effect():
     assert again["seeds at the paper's margin"].equals(table["seeds at the paper's margin"])
 
 
-@pytest.mark.parametrize("section", ["mnist", *claims.SECTIONS])
-def test_every_section_scores_its_committed_full_results(section):
-    """Each section's claims function runs on the committed full-scale results (the notebooks' and
-    06's path), and every row carries one of the rule's verdicts."""
-    from renaissance.paper import mnist
-    from renaissance.sweeps import jobs
-
-    if section == "mnist":
-        results = mnist.run_seeds(mnist.MnistConfig.at_scale("full"), "full")
-        rows = claims.mnist(results, mnist.MnistConfig.at_scale("full"))
-    else:
-        config = configs.task_config(section, "full")
-        results = jobs.load_results(config, "full")
-        assert results, f"the committed full results of {section} are missing from {jobs.sweep_dir(config, 'full')}"
-        rows = claims.score(config, results)
+@pytest.mark.parametrize("key", list(sections.SECTIONS))
+def test_every_section_scores_its_committed_full_results(key):
+    """Each section's claims run on the committed full-scale results (the notebooks' and 06's path,
+    ``Section.score``), and every primary row carries the amended label beside the registered one."""
+    section = sections.section(key)
+    config = section.config("full")
+    results = section.results(config, "full")
+    assert len(results) == 5, f"the committed full results of {key} are missing (the pilot's five seeds)"
+    rows = section.score(results, config)
     primary = sorted(r.primary for r in rows if r.primary)
     assert primary == [1, 2, 3, 4] and {r.seeds for r in rows} == {5}  # the pilot's five seeds, every primary claim
     assert all(r.amended_parts is not None and r.amended_levels is not None for r in rows if r.primary)

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from renaissance.analysis import summaries, verdicts
-from renaissance.paper import claims, configs, mnist, preregistration
+from renaissance.paper import claims, configs, mnist, preregistration, sections
 from renaissance.rl.taskconfig import arms_of, parents_of
 from renaissance.sweeps import jobs
 
@@ -24,13 +24,13 @@ RL = ("reacher", "walker2d", "halfcheetah", "fetchreach")
 
 
 def score_sweep(name: str, protocol: str) -> dict:
-    config = configs.task_config(name, "full", protocol=protocol)
+    config = configs.section_config(name, "full", protocol=protocol)
     results = jobs.load_results(config, "full")
     out = {"seeds": sorted(results)}
     for key, names in (("eval_own", parents_of(config)), ("eval_before", arms_of(config)),
                        ("eval_after", arms_of(config))):
         out[key] = summaries.eval_table(results, tuple(names), key)
-    out["claims"] = [_registered(c) for c in claims.score(config, results)]
+    out["claims"] = [_registered(c) for c in sections.section(name).score(results, config)]
     return out
 
 
@@ -43,7 +43,7 @@ def _registered(c) -> dict:
 
 def score_mnist() -> dict:
     config = mnist.MnistConfig.at_scale("full")
-    results = mnist.run_seeds(config, "full")
+    results = mnist.train_or_read(config, "full")
     return {"claims": [_registered(c) for c in claims.mnist(results, config)]}
 
 

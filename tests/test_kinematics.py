@@ -5,7 +5,7 @@ import numpy as np
 from renaissance.envs.fetch import TowardGoal
 from renaissance.paper import configs, kinematics
 from renaissance.rl.taskconfig import kw
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 
 def test_seed_motion_is_cached_and_keeps_the_joints_action_order(tmp_path, monkeypatch):
@@ -17,9 +17,9 @@ def test_seed_motion_is_cached_and_keeps_the_joints_action_order(tmp_path, monke
         calls.append(seed)
         return {j: float(i + seed % 7) for i, j in enumerate(order)}
 
-    monkeypatch.setattr(Run, "model", lambda run, seed, name: (None, None))
+    monkeypatch.setattr(SweepFolder, "model", lambda run, seed, name: (None, None))
     monkeypatch.setattr(kinematics, "joint_motion", fake_motion)
-    config = configs.task_config("halfcheetah", "smoke")
+    config = configs.section_config("halfcheetah", "smoke")
     first = kinematics.seed_motion(config, "smoke", 0)
     again = kinematics.seed_motion(config, "smoke", 0)
     assert len(calls) == 7  # two parents and five arms, once: the second call reads the cache
@@ -38,7 +38,7 @@ class _Scripted:
 
 
 def test_reach_profile_tells_a_reaching_policy_from_one_pushing_at_the_bounds():
-    config = configs.task_config("fetchreach", "smoke")
+    config = configs.section_config("fetchreach", "smoke")
     new = kw(config.new_kwargs)
     reaching = kinematics.reach_profile(TowardGoal(), config.env_id, new, 3, 7)
     pushing = kinematics.reach_profile(_Scripted(lambda obs: np.array([1.0, -1.0, 1.0, 1.0], np.float32)),
@@ -59,9 +59,9 @@ def test_seed_reach_is_cached_per_seed(tmp_path, monkeypatch):
         calls.append((seed, episodes))
         return {m: float(i * seed) for i, m in enumerate(kinematics.REACH_MEASURES)}
 
-    monkeypatch.setattr(Run, "model", lambda run, seed, name: (None, None))
+    monkeypatch.setattr(SweepFolder, "model", lambda run, seed, name: (None, None))
     monkeypatch.setattr(kinematics, "reach_profile", fake_reach)
-    config = configs.task_config("fetchreach", "smoke")
+    config = configs.section_config("fetchreach", "smoke")
     first = kinematics.seed_reach(config, "smoke", 1)
     assert kinematics.seed_reach(config, "smoke", 1) == first and len(calls) == 7
     assert {e for _, e in calls} == {config.eval_episodes}  # every evaluation episode, not two
@@ -70,7 +70,7 @@ def test_seed_reach_is_cached_per_seed(tmp_path, monkeypatch):
 
 
 def test_the_scripted_controller_reaches_every_domain():
-    config = configs.task_config("fetchreach", "smoke")
+    config = configs.section_config("fetchreach", "smoke")
     profiles = kinematics.scripted_reach(config, episodes=3)
     assert list(profiles) == ["parent 1", "parent 2", "new domain"]
     assert all(p["success"] == 1.0 for p in profiles.values())

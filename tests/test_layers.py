@@ -218,7 +218,10 @@ def python_sources() -> list[tuple[str, str, str, bool]]:
     return out
 
 
-@pytest.mark.parametrize("where, source, module, is_package", python_sources(), ids=lambda v: v if isinstance(v, str) and "/" in v else "")
+SOURCES = python_sources()
+
+
+@pytest.mark.parametrize("where, source, module, is_package", SOURCES, ids=[s[0] for s in SOURCES])
 def test_every_import_names_the_module_that_defines_it(where, source, module, is_package):
     bad = not_from_home(source, module, is_package)
     assert not bad, f"{where}: " + "; ".join(bad)

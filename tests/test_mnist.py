@@ -65,12 +65,12 @@ def test_scale_configs():
 def test_same_seed_gives_same_fused_weights_and_curves(data, tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     cfg = mnist.MnistConfig(epochs=1, train_fraction=0.05, seeds=(3,))
-    first = mnist.run_seed(cfg, 3, "test", data)
-    second = mnist.run_seed(cfg, 3, "test", data, force=True)
+    first = mnist.train_or_read_seed(cfg, 3, "test", data)
+    second = mnist.train_or_read_seed(cfg, 3, "test", data, force=True)
     for arm in mnist.ARMS:
         assert first["arms"][arm]["curves"] == second["arms"][arm]["curves"]
     fused = [fuse(mnist.load_parents(cfg, 3, "test"), method="ot") for _ in range(2)]
     for p, q in zip(fused[0].parameters(), fused[1].parameters()):
         assert torch.equal(p, q)
     # a cached seed is read back, not recomputed
-    assert mnist.run_seed(cfg, 3, "test", data)["seconds"] == second["seconds"]
+    assert mnist.train_or_read_seed(cfg, 3, "test", data)["seconds"] == second["seconds"]

@@ -14,7 +14,7 @@ def parents(data, tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:  # one seed's parents for the module's tests
         mp.setenv("RENAISSANCE_DATA", str(tmp_path_factory.mktemp("data")))
         cfg = mnist.MnistConfig(epochs=1, train_fraction=0.05, seeds=(3,))
-        mnist.run_seed(cfg, 3, "test", data)
+        mnist.train_or_read_seed(cfg, 3, "test", data)
         yield cfg
 
 

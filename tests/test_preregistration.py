@@ -5,7 +5,7 @@ import pytest
 from scipy import stats
 
 from renaissance.analysis import power
-from renaissance.paper import claims
+from renaissance.paper import claims, sections
 from renaissance.paper import preregistration as pr
 from renaissance.paper.configs import ARMS, PARENTS
 
@@ -61,7 +61,7 @@ def test_the_count_comes_from_power_within_the_cap():
 def test_the_committed_plan_names_fresh_seeds_for_every_section_and_protocol():
     plan = pr.read()
     assert plan["registered"] == "2026-12-18" and plan["pooling"].startswith("fresh only")
-    for section in pr.SECTIONS:
+    for section in (s.title for s in sections.SECTIONS.values()):
         for protocol in pr.PROTOCOLS.values():
             seeds = pr.planned_seeds(plan, section, protocol)
             assert seeds == list(range(pr.FIRST_FRESH_SEED, pr.FIRST_FRESH_SEED + len(seeds)))

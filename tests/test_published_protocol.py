@@ -37,8 +37,8 @@ def params(model) -> dict[str, torch.Tensor]:
 
 def test_the_defaults_keep_the_committed_cache_keys():
     for name, key in COMMITTED_KEYS.items():
-        assert configs.task_config(name, "full").key() == key
-    population = dataclasses.replace(configs.task_config("reacher", "full"), trainer="population")
+        assert configs.section_config(name, "full").key() == key
+    population = dataclasses.replace(configs.section_config("reacher", "full"), trainer="population")
     assert population.key() == "694e339d2cb9"
     for field, value in configs.PUBLISHED_FIELDS.items():  # each field, alone, moves the key
         assert dataclasses.replace(configs.ReacherConfig(), **{field: value}).key() != COMMITTED_KEYS["reacher"]
@@ -46,16 +46,16 @@ def test_the_defaults_keep_the_committed_cache_keys():
 
 def test_as_published_sets_every_field_and_the_sections_env_keywords():
     for name in tasks.TASKS:
-        c = configs.task_config(name, "full", protocol="published")
+        c = configs.section_config(name, "full", protocol="published")
         assert all(getattr(c, f) == v for f, v in configs.PUBLISHED_FIELDS.items()) and c.trainer == "population"
-    cheetah = configs.task_config("halfcheetah", "full", protocol="published")
+    cheetah = configs.section_config("halfcheetah", "full", protocol="published")
     assert all(dict(k)["episode_end"] == "pybulletgym" for k in cheetah.parent_kwargs + (cheetah.new_kwargs,))
-    fetch = configs.task_config("fetchreach", "full", protocol="published")
+    fetch = configs.section_config("fetchreach", "full", protocol="published")
     assert all(dict(k)["reward_type"] == "dense" for k in fetch.parent_kwargs + (fetch.new_kwargs,))
-    reacher = configs.task_config("reacher", "full", protocol="published")
+    reacher = configs.section_config("reacher", "full", protocol="published")
     assert [dict(k)["quadrants"] for k in reacher.parent_kwargs] == [(2,), (1,)]  # the notebook's first is x < 0
     with pytest.raises(ValueError, match="unknown protocol 'paper'"):
-        configs.task_config("reacher", protocol="paper")
+        configs.section_config("reacher", protocol="paper")
     with pytest.raises(ValueError, match="unknown init 'same'"):
         dataclasses.replace(TINY, init="same")
 
@@ -67,24 +67,24 @@ PUBLISHED_KEYS = {"reacher": "ae7e6d0f08fe", "walker2d": "0d2730d8b279", "halfch
 def test_each_difference_alone_runs_under_its_own_key_and_all_of_them_keep_the_committed_one():
     for name, key in PUBLISHED_KEYS.items():
         every = configs.published_differences(name)
-        assert configs.task_config(name, "full", protocol="published").key() == key
-        assert configs.task_config(name, "full", protocol="published", only=every).key() == key
-        alone = {d: configs.task_config(name, "full", protocol="published", only=[d]) for d in every}
+        assert configs.section_config(name, "full", protocol="published").key() == key
+        assert configs.section_config(name, "full", protocol="published", only=every).key() == key
+        alone = {d: configs.section_config(name, "full", protocol="published", only=[d]) for d in every}
         assert len({c.key() for c in alone.values()} | {key, COMMITTED_KEYS[name]}) == len(every) + 2
-    cheetah = configs.task_config("halfcheetah", "full", protocol="published", only=["episode_end"])
-    ours = configs.task_config("halfcheetah", "full")
+    cheetah = configs.section_config("halfcheetah", "full", protocol="published", only=["episode_end"])
+    ours = configs.section_config("halfcheetah", "full")
     assert all(getattr(cheetah, f) == getattr(ours, f) for f in configs.PUBLISHED_FIELDS)  # ours, all five
     assert [dict(k)["episode_end"] for k in cheetah.parent_kwargs] == ["pybulletgym"] * 2
     assert [dict(k)["power_coefs"] for k in cheetah.parent_kwargs] == [dict(k)["power_coefs"] for k in ours.parent_kwargs]
-    init = configs.task_config("halfcheetah", "full", protocol="published", only=["init"])
+    init = configs.section_config("halfcheetah", "full", protocol="published", only=["init"])
     assert init.init == "shared" and init.align_output is False and "episode_end" not in dict(init.new_kwargs)
     with pytest.raises(ValueError, match=r"differs from ours in \['init', .*'reward_type'\]; only \(--only\) takes one "
                                          r"or more of them, got \['episode_end'\]"):
-        configs.task_config("fetchreach", protocol="published", only=["episode_end"])
+        configs.section_config("fetchreach", protocol="published", only=["episode_end"])
     with pytest.raises(ValueError, match="got \\[\\]"):
-        configs.task_config("fetchreach", protocol="published", only=[])
+        configs.section_config("fetchreach", protocol="published", only=[])
     with pytest.raises(ValueError, match="it needs protocol='published', got 'ours'"):
-        configs.task_config("fetchreach", only=["init"])
+        configs.section_config("fetchreach", only=["init"])
     from renaissance.__main__ import main
 
     assert main(["sweep", "fetchreach", "--only", "init", "--scale", "smoke"]) == 2  # the command line says so too

@@ -21,7 +21,7 @@ def test_modes_split_a_bimodal_evaluation_and_leave_a_unimodal_one_whole():
 
 
 def test_the_picked_episode_replays_to_its_recorded_return():
-    config = configs.task_config("walker2d", "full")
+    config = configs.section_config("walker2d", "full")
     results = jobs.load_results(config, "full")
     assert results, "the committed Walker2d results are missing"
     picks = render.representative_episodes(results, "fused")

@@ -4,7 +4,7 @@ from renaissance.paper import configs
 
 
 def test_a_config_prints_as_a_short_table_with_readable_variants():
-    table = report.config_table(configs.task_config("halfcheetah", "full"))
+    table = report.config_table(configs.section_config("halfcheetah", "full"))
     values = table["value"]
     assert values["parent 1"].startswith("power_coefs={bfoot=40, ") and "fthigh=186.7}" in values["parent 1"]
     assert values["ppo.n_steps"] == "2048" and values["trainer"] == "population"

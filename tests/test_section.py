@@ -55,15 +55,15 @@ def test_parents_by_run_puts_each_sweep_in_a_column_and_a_dash_where_none_finish
 def test_run_published_with_only_reads_that_differences_own_sweep(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
     config, results, parents = published.run_published("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
-    assert config.key() == configs.task_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
-    assert config.key() != configs.task_config("halfcheetah", "smoke", protocol="published").key()
+    assert config.key() == configs.section_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
+    assert config.key() != configs.section_config("halfcheetah", "smoke", protocol="published").key()
     assert results == parents == {}
     assert capsys.readouterr().out.startswith("as published (episode_end alone): 0 of ")
 
 
 def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1))
+    config = dataclasses.replace(configs.section_config("reacher", "smoke"), seeds=(0, 1))
     for name in ("parent 1", "parent 2", "new"):
         d = jobs.job_dir(config, "smoke", 0, name)
         d.mkdir(parents=True)
@@ -83,7 +83,7 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
                                  curve_every=64, seeds=(0,),
                                  ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
     for name in ("parent 1", "parent 2"):
-        sweep.run_job(jobs.Job(config, "test", 0, name))
+        sweep.train_or_read_job(jobs.Job(config, "test", 0, name))
     replay = section.evaluate_under(config, "test", {})
     assert list(replay.columns) == ["recorded", "replayed"]
     assert (replay["recorded"] == replay["replayed"]).all()  # the very episodes, bitwise
@@ -91,7 +91,7 @@ def test_evaluate_under_replays_the_recorded_episodes_and_changes_only_what_it_i
     assert other["recorded"].equals(replay["recorded"])
     assert (other["under quadrants=(3,)"] != other["recorded"]).all()  # targets elsewhere: other returns
     assert section.evaluate_under(config, "test", {}, names=["new"]).empty  # no finished "new": no rows
-    sweep.run_job(jobs.Job(config, "test", 0, "new"))
+    sweep.train_or_read_job(jobs.Job(config, "test", 0, "new"))
     arm = section.evaluate_under(config, "test", {}, names=["new"])  # an arm: the new domain's episodes
     assert (arm["recorded"] == arm["replayed"]).all()
     monkeypatch.setattr(section, "evaluate", lambda *a, **k: pytest.fail("a cached evaluation ran again"))

@@ -12,7 +12,7 @@ from renaissance.paper import configs
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl import protocol, taskconfig, tasks
 from renaissance.rl.training import PPOConfig
-from renaissance.sweeps import executors, jobs, runs, sweep, units
+from renaissance.sweeps import executors, jobs, listing, sweep, units
 from renaissance.sweeps.jobs import Job
 
 TINY = dataclasses.replace(
@@ -317,7 +317,7 @@ def test_sweep_command_line_takes_extra_arms_and_rejects_unknown_ones(monkeypatc
     assert main(["sweep", "reacher", "--scale", "smoke", "--extra-arm", "naive averaging + correction",
                  "--extra-arm", "activations-OT"]) == 0
     assert seen[0].extra_arms == ("one-shot: naive averaging + correction", "one-shot: activations-OT")
-    assert seen[0].key() == configs.task_config("reacher", "smoke").key()  # the five arms' jobs are reused
+    assert seen[0].key() == configs.section_config("reacher", "smoke").key()  # the five arms' jobs are reused
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", "reacher", "--extra-arm", "magic"])
     assert exit_.value.code == 2 and "invalid choice: 'magic'" in capsys.readouterr().err
@@ -357,7 +357,7 @@ def test_job_folders_are_distinct_and_portable():
 
 def test_seeds_with_parents_lists_only_seeds_whose_two_parents_are_done(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = dataclasses.replace(configs.task_config("reacher", "smoke"), seeds=(0, 1, 2))
+    config = dataclasses.replace(configs.section_config("reacher", "smoke"), seeds=(0, 1, 2))
     for seed, parents in ((0, ("parent 1", "parent 2")), (1, ("parent 1",))):
         for name in parents:
             d = jobs.job_dir(config, "smoke", seed, name)
@@ -459,7 +459,7 @@ def test_own_tasks_write_apart_from_the_papers_results_with_their_config_beside_
     config = json.loads((jobs.sweep_dir(mine, "test") / "config.json").read_text())
     assert config["key"] == mine.key() and config["config"]["name"] == "my-reacher"
     assert config["class"] == "renaissance.paper.configs.ReacherConfig"
-    [run] = runs.list_runs()
+    [run] = listing.list_sweeps()
     assert run["task"] == "my-reacher" and run["seeds complete"] == 1 and run["jobs finished"] == 7
 
 
@@ -522,7 +522,7 @@ def test_bad_values_fail_before_any_folder_or_process_exists(results_root):
     from renaissance.analysis import section
 
     with pytest.raises(ValueError, match="unknown scale 'medium'"):
-        section.run(TINY, "medium")
+        section.train_or_read(TINY, "medium")
     typo = dataclasses.replace(TINY, new_kwargs=(("quadrantz", (1,)),))
     with pytest.raises(ValueError, match=r"reacher, new domain: gym.make\(.*unexpected keyword argument 'quadrantz'"):
         sweep.run_sweep(typo, "test")

@@ -38,17 +38,17 @@ def test_the_milder_halfcheetah_reading_halves_every_change_under_its_own_key():
             leg = "thigh" in joint or "shin" in joint
             assert value == pytest.approx(HALFCHEETAH_JOINTS[joint] * (up if leg else down))
     assert mild.new_kwargs == ours.new_kwargs and mild.name == ours.name == "halfcheetah"
-    assert len({mild.key(), ours.key(), configs.task_config(mild, protocol="published").key()}) == 3
-    published = configs.task_config(mild, protocol="published")  # the paper's episode end joins the milder parents
+    assert len({mild.key(), ours.key(), configs.section_config(mild, protocol="published").key()}) == 3
+    published = configs.section_config(mild, protocol="published")  # the paper's episode end joins the milder parents
     assert all(dict(kw(p))["episode_end"] == "pybulletgym" for p in published.parent_kwargs)
     assert tasks.load_config("renaissance.paper.configs:halfcheetah_milder").key() == mild.key()
 
 def test_task_names_and_errors():
     assert set(tasks.TASKS) >= {"reacher", "walker2d", "halfcheetah"}
-    assert configs.task_config("walker2d", "smoke", trainer="population").trainer == "population"
-    assert configs.task_config("walker2d", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
+    assert configs.section_config("walker2d", "smoke", trainer="population").trainer == "population"
+    assert configs.section_config("walker2d", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
     with pytest.raises(ValueError, match="unknown task 'hopper': expected one of"):
-        configs.task_config("hopper")
+        configs.section_config("hopper")
 
 
 def test_the_reacher_cache_key_never_moves():
@@ -60,7 +60,7 @@ def test_the_reacher_cache_key_never_moves():
 def test_sections_after_the_reacher_check_use_the_population_trainer():
     assert configs.ReacherConfig().trainer == "sb3"  # its committed results are SB3's loop
     for name in ("walker2d", "halfcheetah", "fetchreach"):
-        assert configs.task_config(name).trainer == configs.LATER_SECTIONS_TRAINER == "population"
+        assert configs.section_config(name).trainer == configs.LATER_SECTIONS_TRAINER == "population"
 
 
 def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, monkeypatch, capsys):
@@ -85,7 +85,7 @@ def test_a_task_of_ones_own_registers_and_runs_from_the_command_line(tmp_path, m
     mine = dataclasses.replace(configs.ReacherConfig(), name="mine-registered", ppo=PPOConfig(n_steps=64))
     tasks.register_task(mine)
     try:
-        assert configs.task_config("mine-registered", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
+        assert configs.section_config("mine-registered", "smoke").parent_steps == tasks.SMOKE["parent_steps"]
         with pytest.raises(ValueError, match="exists already"):
             tasks.register_task(mine)
     finally:

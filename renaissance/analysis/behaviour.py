@@ -35,7 +35,7 @@ import pandas as pd
 from renaissance.rl.episodes import evaluate_episodes
 from renaissance.rl.protocol import evaluated_on
 from renaissance.rl.taskconfig import TaskConfig
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 WALKS_METRES = 5.0
 """an episode walks (or runs) when the torso travels at least this far forward (module docstring)"""
@@ -81,7 +81,7 @@ def episodes_of(task: TaskConfig, scale: str, seed: int, name: str) -> list[dict
     sweep recorded it (its jobs since behaviour was recorded), else replayed here on the recorded
     episode seeds, each row then carrying ``"replayed": True`` and its ``"recorded return"`` (a
     machine whose float path differs replays to other returns, and then to other behaviour)."""
-    run = Run(task, scale)
+    run = SweepFolder(task, scale)
     result = run.result(seed, name)
     variant, first, key = evaluated_on(task, seed, name)
     success = result.get(f"{key}_success")
@@ -103,7 +103,7 @@ def of_jobs(task: TaskConfig, scale: str, names: Sequence[str], seeds: Sequence[
             ) -> dict[int, dict[str, list[dict[str, Any]]]]:
     """``{seed: {job: episodes}}`` for the finished seeds (``episodes_of``); replays are cached in
     ``behaviour.json`` beside each seed's jobs."""
-    run = Run(task, scale)
+    run = SweepFolder(task, scale)
     return {seed: run.derived_per_job(seed, "behaviour.json", names, lambda n: episodes_of(task, scale, seed, n),
                                       keep=lambda episodes: any(e.get("replayed") for e in episodes))
             for seed in (task.seeds if seeds is None else seeds) if run.done(seed, names)}

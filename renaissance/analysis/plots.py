@@ -15,7 +15,7 @@ from scipy import stats
 from renaissance.analysis import render
 from renaissance.analysis.stat_tests import bimodal
 from renaissance.rl.taskconfig import kw, parent_index
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 ARM_COLORS = dict(zip(("new", "fused", "original 1", "original 2", "naive averaging"),
                       sns.color_palette("colorblind", 5)))
@@ -133,7 +133,7 @@ def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3
     (``render.representative_episodes``)."""
     picks = render.episodes_by_gait(results, moves, arm, verb=verb) if moves else None
     for pick in picks or render.representative_episodes(results, arm):
-        model, stats = Run(config, scale).model(pick.seed, arm)
+        model, stats = SweepFolder(config, scale).model(pick.seed, arm)
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                         stats=stats, every=every, before=pick.before)
         print(f"{pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f}; replayed here "

@@ -6,7 +6,7 @@ retraining (Table V) and the claims. These calls make it for any ``TaskConfig``,
 of parents; pass ``paper`` (published "(mean, std)" rows by our job names) to set a paper's
 numbers beside ours.
 
-    results = section.run(config, SCALE)
+    results = section.train_or_read(config, SCALE)
     section.parents_table(config, results)
     section.plot_curves(config, results)
     section.after_table(config, results)
@@ -33,11 +33,11 @@ from renaissance.rl.episodes import evaluate
 from renaissance.rl.protocol import evaluated_on, fused_arm_maps
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache, jobs, preflight, sweep
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 from renaissance.sweeps.scale import SCALES
 
 
-def run(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> summaries.Results:
+def train_or_read(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> summaries.Results:
     """The sweep's finished seeds: trains what is missing first (``sweep.run_sweep``), or with
     ``train_missing=False`` only reads what is on disk; prints how many seeds it has."""
     preflight.check_before_compute(config, scale, SCALES)  # before any folder, pool or training
@@ -114,7 +114,7 @@ def alignment_table(config: TaskConfig, scale: str) -> pd.DataFrame:
     pairs naive averaging does. Once both arms are finished: the fused minus the naive arm's mean
     evaluation return before and after retraining, and "trains as naive averaging", whether their
     training episodes and evaluations after retraining are equal, one by one."""
-    rows, run = [], Run(config, scale)
+    rows, run = [], SweepFolder(config, scale)
     for seed in config.seeds:
         if not run.done(seed, parents_of(config)):
             continue
@@ -166,7 +166,7 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     names = jobs.job_names(config, parents_of(config) if names is None else names)
     label = ",".join(f"{k}={v}" for k, v in sorted(env_kwargs.items()))
     under = f"under {label}" if label else "replayed"
-    run = Run(config, scale)
+    run = SweepFolder(config, scale)
 
     def replay(seed: int, name: str) -> list[float]:
         recorded = cache.read_json(run.job(seed, name).dir / "result.json")
@@ -189,4 +189,4 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
 
 
 __all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "parents_table", "plot_curves",
-           "evaluate_under", "run"]
+           "evaluate_under", "train_or_read"]

@@ -24,7 +24,7 @@ import pandas as pd
 
 from renaissance.analysis import labels, power
 from renaissance.analysis.claim import PRIMARY, REGISTERED, VERDICTS, Claim
-from renaissance.paper import preregistration
+from renaissance.paper import preregistration, sections
 from renaissance.sweeps import cache
 
 AMENDMENT = cache.REPO_ROOT / "data" / "preregistration" / "amendment-2026-12-22-labels.json"
@@ -51,7 +51,7 @@ def answer_table(confirmed: Confirmed) -> pd.DataFrame:
     protocol (one word where they agree), and the seeds scored."""
     by = _primary(confirmed)
     rows = []
-    for section in preregistration.SECTIONS:
+    for section in (s.title for s in sections.SECTIONS.values()):
         for number, text in PRIMARY.items():
             o, p = by.get((section, "ours"), {}).get(number), by.get((section, "published"), {}).get(number)
             if o is None and p is None:
@@ -109,7 +109,7 @@ def count_sentence(confirmed: Confirmed) -> str:
         return ", ".join(f"{v} {found.count(v)}" for v in names if v in found)
 
     changed = sum(c.registered != c.verdict for c in every)
-    return (f"Of the {len(every)} confirmatory primary claims ({len(by)} sweeps: {len(preregistration.SECTIONS)} sections, "
+    return (f"Of the {len(every)} confirmatory primary claims ({len(by)} sweeps: {len(sections.SECTIONS)} sections, "
             f"two protocols), the amended labels give {tally(lambda c: c.verdict, VERDICTS)}; the registered rule gave "
             f"{tally(lambda c: c.registered, REGISTERED)}. The amendment changes {changed} labels.")
 

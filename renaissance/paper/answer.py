@@ -21,9 +21,9 @@ from renaissance.analysis import behaviour, claim, labels, stat_tests
 from renaissance.analysis.claim import PRIMARY, Claim
 from renaissance.analysis.report import FullTable
 from renaissance.analysis.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED, Comparison, ShareTest
-from renaissance.paper import amendment, claims, configs, mnist, numbers, preregistration
+from renaissance.paper import amendment, claims, numbers, preregistration, sections
 from renaissance.rl.taskconfig import arms_of
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
 """sections whose variants we had to reconstruct, and how"""
@@ -31,9 +31,7 @@ RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coeffici
 
 def differing_fields(section: str) -> list[str]:
     """The ways the paper's protocol differs from ours in ``section`` (README, "The paper's own protocol")."""
-    if section == "MNIST":
-        return sorted(mnist.MNIST_PUBLISHED)
-    return list(configs.published_differences(configs.SECTION_TITLES[section]))
+    return list(sections.by_title(section).differences())
 
 
 def binding(c: Claim) -> str:
@@ -75,7 +73,7 @@ def behaviour_configs(title: str, ours: Any, published: Any, scale: str) -> dict
     for protocol, label, config in (("ours", "ours", ours), ("published", "as published", published)):
         seeds = preregistration.planned_seeds(plan, title, protocol)
         fresh = dataclasses.replace(config, seeds=tuple(seeds))
-        if seeds and all(Run(fresh, scale).done(s) for s in seeds):
+        if seeds and all(SweepFolder(fresh, scale).done(s) for s in seeds):
             out[f"{label}, the confirmatory seeds {seeds[0]}-{seeds[-1]}"] = fresh
     return out
 
@@ -272,8 +270,8 @@ def beside_pilot(section: str, scale: str = "full") -> pd.DataFrame:
     rows: dict[int, dict[str, str]] = {}
     for protocol, label in (("ours", "ours"), ("published", "as published")):
         config = preregistration.config_of(section, protocol, scale)
-        results = preregistration.load(section, config, scale)
-        pilot = preregistration.score(section, config, results) if len(results) else []
+        results = sections.by_title(section).results(config, scale)
+        pilot = sections.by_title(section).score(results, config) if len(results) else []
         planned = preregistration.planned_seeds(plan, section, protocol)
         confirmed, missing = preregistration.confirmatory(section, protocol, plan, scale)
         for c in pilot:

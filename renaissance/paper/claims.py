@@ -16,7 +16,7 @@ the claim is about returns.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -74,7 +74,7 @@ def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, f
 
 
 def _config(name: str, config: TaskConfig | None) -> TaskConfig:
-    return config if config is not None else configs.task_config(name)
+    return config if config is not None else configs.section_config(name)
 
 
 def _primaries(section: str, results: summaries.Results, config: TaskConfig) -> list[Claim]:
@@ -297,7 +297,7 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     against naive averaging before and after, and the speed claim ("much faster ... surpassing 95 % /
     90 % after only 2 epochs", and before every other model). Exploratory: the lowest loss, "at least
     4 epochs for the next best", the confusion matrix ("mainly predicts true positives and true
-    negatives"). From ``renaissance.mnist.run_seeds``'s results; ``config``: its ``MnistConfig``
+    negatives"). From ``renaissance.paper.mnist.train_or_read``'s results; ``config``: its ``MnistConfig``
     (the equivalence margin)."""
     e = (config or mn.MnistConfig()).equivalence_margin
     arms = [a for a in mn.ARMS if a in numbers.MNIST_RETRAINED]
@@ -349,29 +349,16 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     ])
 
 
-SECTIONS = {"reacher": reacher, "walker2d": walker2d, "halfcheetah": halfcheetah, "fetchreach": fetchreach}
-
-
-def score(config: TaskConfig, results: summaries.Results) -> list[Claim]:
-    """The claims of the RL section ``config.name`` (a key of ``SECTIONS``) on ``results``, with
-    ``config``'s threshold and practical margin (either protocol)."""
-    if config.name not in SECTIONS:
-        raise ValueError(f"no claims for {config.name!r}: the paper's RL sections are {sorted(SECTIONS)}")
-    return SECTIONS[config.name](results, config)
-
-
-def compare_protocols(ours_config: TaskConfig, ours: summaries.Results, published_config: TaskConfig,
-                      published: summaries.Results) -> FullTable:
-    """``side_by_side`` of an RL section's claims on our sweep and the as-published one, as a table
-    (empty while the as-published sweep has no finished seed)."""
+def compare_protocols(ours: Sequence[Claim], published: Sequence[Claim]) -> FullTable:
+    """``side_by_side`` of a section's claims on our sweep and on the as-published one (each scored by
+    ``Section.score``), as a table; empty while the as-published sweep has no scored claim."""
     if not published:
         return FullTable(pd.DataFrame())
-    return FullTable(pd.DataFrame(side_by_side(score(ours_config, ours), score(published_config, published))),
-                     caption=legend())
+    return FullTable(pd.DataFrame(side_by_side(list(ours), list(published))), caption=legend())
 
 
 __all__ = [
-    "ABOUT", "PAPER_ROWS", "SECTIONS", "compare_protocols", "fetchreach", "fetchreach_behaviour",
+    "ABOUT", "PAPER_ROWS", "compare_protocols", "fetchreach", "fetchreach_behaviour",
     "locomotion_behaviour", "halfcheetah", "halfcheetah_kinematics", "mnist", "on_papers_scale", "paper_margins",
-    "reacher", "score", "walker2d"
+    "reacher", "walker2d"
 ]

@@ -227,7 +227,7 @@ def as_published(config: TaskConfig, only: Collection[str] | None = None) -> Tas
 PARENTS = parents_of(ReacherConfig())
 ARMS = arms_of(ReacherConfig())
 
-#: The RL sections as the paper titles them (its tables' columns), to the names ``task_config`` takes.
+#: The RL sections as the paper titles them (its tables' columns), to the names ``section_config`` takes.
 SECTION_TITLES: dict[str, str] = {"Reacher": "reacher", "Walker2d": "walker2d", "HalfCheetah": "halfcheetah",
                                   "FetchReach": "fetchreach"}
 
@@ -238,7 +238,7 @@ for _name, _make in CONFIGS.items():
     tasks.TASKS.setdefault(_name, _make)
 
 
-def task_config(name: str | TaskConfig, scale: str = "full", trainer: str | None = None,
+def section_config(name: str | TaskConfig, scale: str = "full", trainer: str | None = None,
                 protocol: str = "ours", only: Collection[str] | None = None) -> TaskConfig:
     """The config of task ``name`` (a section's name, a registered task, or a ``TaskConfig``) at
     ``scale`` (``tasks.task_config``), under ``protocol`` ("ours", or "published": ``as_published``,
@@ -258,4 +258,4 @@ def task_config(name: str | TaskConfig, scale: str = "full", trainer: str | None
 __all__ = ["ARMS", "CONFIGS", "PARENTS", "FetchReachConfig", "HalfCheetahConfig", "LATER_SECTIONS_TRAINER", "MILDER_HALFCHEETAH",
            "PRACTICAL_SHARE", "PROTOCOLS", "PUBLISHED_ANALYSIS", "PUBLISHED_ENV_KWARGS", "PUBLISHED_FIELDS",
            "ReacherConfig", "SECTION_TITLES", "Walker2dConfig", "as_published", "halfcheetah_milder",
-           "published_differences", "task_config"]
+           "published_differences", "section_config"]

@@ -13,7 +13,7 @@ from renaissance.paper.configs import ARMS
 from renaissance.paper.plots import plot_goal_regions, plot_reach
 from renaissance.rl.episodes import make_env
 from renaissance.rl.taskconfig import TaskConfig, arms_of, kw
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 PAPER_STEPS = 25_000
 """the paper's step of the speed claim, marked on the curves"""
@@ -78,7 +78,7 @@ def renders(config: TaskConfig, scale: str, groups: dict[str, summaries.Results]
     """The fused agent's representative episodes in each group; the first group's animated."""
     for k, (label, g) in enumerate(groups.items()):
         for pick in render.representative_episodes(g, "fused"):
-            model, stats = Run(config, scale).model(pick.seed, "fused")
+            model, stats = SweepFolder(config, scale).model(pick.seed, "fused")
             episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                             stats=stats, every=3, before=pick.before)
             print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "
@@ -104,7 +104,7 @@ def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
     seeds, from the success the sweep recorded (``summaries.reaching_table``), then the behaviour
     claims (``claims.fetchreach_behaviour``, exploratory)."""
     for label, config in configs.items():
-        results = Run(config, scale).results()
+        results = SweepFolder(config, scale).results()
         print(label)
         if not results:
             print("no finished seed")

@@ -29,7 +29,7 @@ from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl.episodes import make_env, play_episode, rollout_observations
 from renaissance.rl.protocol import evaluated_on
 from renaissance.rl.taskconfig import TaskConfig
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 VERSION = 1  # of the procedure; part of the cache file name
 EPISODES = 2  # per policy: the first two of its evaluation episodes
@@ -83,7 +83,7 @@ def _seed_profiles(task: TaskConfig, scale: str, seed: int, measure: Callable[..
     on the first ``episodes`` of their evaluation episodes: ``{job name: {key: value}}``, cached as
     ``path_name`` next to the seed's jobs (``labels`` name the stored key and value lists)."""
     keys_label, values_label = labels
-    run = Run(task, scale)
+    run = SweepFolder(task, scale)
 
     def profiles() -> dict[str, dict[str, float]]:
         out: dict[str, dict[str, float]] = {}

@@ -3,8 +3,8 @@
 Protocol (paper, "Proof of Concept: Image Classification Task"): parent A learns 0s vs
 rest, parent B 1s vs rest, each on a training set randomly undersampled so that "no"
 has twice as many samples as "yes"; both are fused (OT and naive averaging) and every
-arm is then retrained on 0-or-1 vs rest. ``run_seed`` is one seed of the whole protocol
-and caches its result; ``run_seeds`` runs all seeds of a config. The data and the binary
+arm is then retrained on 0-or-1 vs rest. ``train_or_read_seed`` is one seed of the whole protocol
+and caches its result; ``train_or_read`` runs all seeds of a config. The data and the binary
 tasks are ``renaissance.paper.mnist_data``'s.
 """
 from __future__ import annotations
@@ -13,6 +13,7 @@ import copy
 import dataclasses
 import sys
 import time
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -190,6 +191,16 @@ def as_published(config: MnistConfig) -> MnistConfig:
     return dataclasses.replace(config, **MNIST_PUBLISHED)
 
 
+def config_at(scale: str = "full", protocol: str = "ours", only: Collection[str] | None = None) -> MnistConfig:
+    """The section's config at ``scale`` under ``protocol`` ("ours", or "published": ``as_published``)."""
+    if protocol not in ("ours", "published"):
+        raise ValueError(f"unknown protocol {protocol!r}: expected one of ('ours', 'published')")
+    if only is not None:
+        raise ValueError("MNIST's paper protocol is taken whole: only picks differences of the RL sections' protocol")
+    config = MnistConfig.at_scale(scale)
+    return as_published(config) if protocol == "published" else config
+
+
 def fuse_parents(config: MnistConfig, parents: list[nn.Sequential], method: str) -> nn.Sequential:
     """The parents fused by ``method`` ("ot" or "average"), as ``config.fusion`` says."""
     if config.fusion == "ours":
@@ -206,8 +217,8 @@ def seed_dir(config: MnistConfig, seed: int, scale: str) -> Path:
     return cache.results_dir() / "mnist" / scale / config.key() / f"seed{seed}"
 
 
-def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.ndarray] | None = None,
-             force: bool = False) -> dict[str, Any]:
+def train_or_read_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.ndarray] | None = None,
+                       force: bool = False) -> dict[str, Any]:
     """One seed of the protocol; cached in ``seed_dir`` (parents' weights and ``result.json``)."""
     out = seed_dir(config, seed, scale)
     done = out / "result.json"
@@ -257,19 +268,25 @@ def run_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.nda
     return result
 
 
-def run_seeds(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
+def train_or_read(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
     """All seeds of ``config``; finished seeds are read from the cache."""
     mnist = None
     results = []
     for seed in progress_bar(config.seeds, desc="MNIST seeds"):
         if mnist is None and not (seed_dir(config, seed, scale) / "result.json").exists():
             mnist = load_mnist()
-        results.append(run_seed(config, seed, scale, mnist))
+        results.append(train_or_read_seed(config, seed, scale, mnist))
     return results
 
 
+def read_results(config: MnistConfig, scale: str = "full") -> list[dict[str, Any]]:
+    """The finished seeds' results of ``config``, read from the cache; nothing is trained."""
+    done = tuple(s for s in config.seeds if (seed_dir(config, s, scale) / "result.json").exists())
+    return train_or_read(dataclasses.replace(config, seeds=done), scale) if done else []
+
+
 def load_parents(config: MnistConfig, seed: int, scale: str) -> list[nn.Sequential]:
-    """The cached parents of one seed (run ``run_seed`` first)."""
+    """The cached parents of one seed (run ``train_or_read_seed`` first)."""
     nets = []
     for i, digits in enumerate(config.parent_digits):
         net = make_mlp(config.hidden, activation=config.activation)

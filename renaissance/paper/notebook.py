@@ -26,7 +26,7 @@ from renaissance.analysis.plots import show_renders
 from renaissance.analysis.summaries import Results
 from renaissance.paper import answer, claims, fetchreach, published, sections
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 from renaissance.sweeps.scale import SCALES
 
 
@@ -40,7 +40,7 @@ class SectionNotebook:
         self.section, self.scale, self.train_missing = sections.section(key), scale, train_missing
         self.config = self.section.config(scale)
         self.published_config = self.section.config(scale, "published")
-        self.ours, self.theirs = Run(self.config, scale), Run(self.published_config, scale)
+        self.ours, self.theirs = SweepFolder(self.config, scale), SweepFolder(self.published_config, scale)
         self.parents, self.arms = parents_of(self.config), arms_of(self.config)
         self._results: dict[str, Any] | None = None
         self._published: tuple[Any, Any] | None = None
@@ -58,9 +58,9 @@ class SectionNotebook:
 
     # --- our sweep --------------------------------------------------------------------------------
     def run(self) -> dict[int, dict[str, dict[str, Any]]]:
-        """Our sweep's finished seeds, trained first where missing (``section.run``)."""
+        """Our sweep's finished seeds, trained first where missing (``section.train_or_read``)."""
         if self._results is None:
-            self._results = section.run(self.config, self.scale, train_missing=self.train_missing)
+            self._results = section.train_or_read(self.config, self.scale, train_missing=self.train_missing)
         return self._results
 
     @property
@@ -142,7 +142,8 @@ class SectionNotebook:
     def compare_protocols(self) -> None:
         results, _ = self.published()
         if results:
-            display(claims.compare_protocols(self.config, self.results, self.published_config, results))
+            display(claims.compare_protocols(self.section.score(self.results, self.config),
+                                             self.section.score(results, self.published_config)))
 
     def alignment(self) -> None:
         """How far OT moves the neurons under each protocol (``section.alignment_table``)."""

@@ -32,7 +32,7 @@ from renaissance.rl.episodes import evaluate
 from renaissance.rl.protocol import one_shot_inputs
 from renaissance.rl.taskconfig import ONE_SHOT_VARIANTS, TaskConfig, kw
 from renaissance.sweeps import cache
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.fuse_policies``
 VERSION = 1  # of the procedure; part of the cache file name
@@ -41,7 +41,7 @@ VERSION = 1  # of the procedure; part of the cache file name
 def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float]]:
     """New-domain evaluation returns of each parent and each ``VARIANTS`` fusion of seed ``seed``'s
     parents (cached next to the seed's jobs)."""
-    run = Run(task, scale)
+    run = SweepFolder(task, scale)
 
     def returns() -> dict[str, list[float]]:
         parents = [run.model(seed, p) for p in PARENTS]

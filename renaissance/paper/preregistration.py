@@ -32,9 +32,9 @@ import pandas as pd
 
 from renaissance.analysis import claim, power, stat_tests, verdicts
 from renaissance.analysis.claim import Claim
-from renaissance.paper import claims, configs, mnist
+from renaissance.paper import sections
 from renaissance.paper.configs import PRACTICAL_SHARE
-from renaissance.sweeps import cache, jobs
+from renaissance.sweeps import cache
 
 PLAN = cache.REPO_ROOT / "data" / "preregistration" / "plan.json"
 """the committed plan"""
@@ -45,33 +45,14 @@ MIN_SEEDS = 5
 POOLING = ("fresh only: the confirmatory analysis scores the fresh seeds alone. Seeds 0-4 are the pilot: "
            "their spread set the seed counts and their effects were read before this plan was written, so "
            "they do not enter a confirmatory test")
-SECTIONS = ("MNIST", *configs.SECTION_TITLES)
 PROTOCOLS = {"ours": "ours", "as published": "published"}
 
 
 def config_of(section: str, protocol: str, scale: str = "full") -> Any:
-    """The config a section runs under ``protocol`` ("ours" or "published"): a ``TaskConfig``, or MNIST's."""
+    """The config the section titled ``section`` (the plan's key: "Walker2d") runs under ``protocol``."""
     if protocol not in PROTOCOLS.values():
         raise ValueError(f"unknown protocol {protocol!r}: expected one of {list(PROTOCOLS.values())}")
-    if section == "MNIST":
-        config = mnist.MnistConfig.at_scale(scale)
-        return mnist.as_published(config) if protocol == "published" else config
-    if section not in configs.SECTION_TITLES:
-        raise ValueError(f"unknown section {section!r}: expected one of {list(SECTIONS)}")
-    return configs.task_config(configs.SECTION_TITLES[section], scale, protocol=protocol)
-
-
-def score(section: str, config: Any, results: Any) -> list[Claim]:
-    """Every claim of ``section`` on ``results`` (MNIST's: a list of seed results; RL: ``{seed: jobs}``)."""
-    return claims.mnist(results, config) if section == "MNIST" else claims.score(config, results)
-
-
-def load(section: str, config: Any, scale: str = "full") -> Any:
-    """The finished results of ``config``'s seeds, read from the cache; nothing is trained."""
-    if section == "MNIST":
-        done = tuple(s for s in config.seeds if (mnist.seed_dir(config, s, scale) / "result.json").exists())
-        return mnist.run_seeds(dataclasses.replace(config, seeds=done), scale) if done else []
-    return jobs.load_results(config, scale)
+    return sections.by_title(section).config(scale, protocol)
 
 
 def _key(section: str, config: Any) -> str:
@@ -236,25 +217,26 @@ def confirmatory(section: str, protocol: str, plan: Mapping[str, Any] | None = N
     plan = plan if plan is not None else read()
     seeds = planned_seeds(plan, section, protocol)
     config = dataclasses.replace(config_of(section, protocol, scale), seeds=tuple(seeds))
-    results, missing = planned_results(load(section, config, scale), seeds, allow_missing)
-    return (score(section, config, results) if len(results) >= 2 else []), missing
+    results, missing = planned_results(sections.by_title(section).results(config, scale), seeds, allow_missing)
+    return (sections.by_title(section).score(results, config) if len(results) >= 2 else []), missing
 
 
 def pilot(scale: str = "full") -> dict[tuple[str, str], list[Claim]]:
     """Every section's claims on its finished pilot seeds, under both protocols: ``{(section, protocol): claims}``."""
     out = {}
-    for section in SECTIONS:
+    for section in sections.SECTIONS.values():
         for protocol in PROTOCOLS.values():
-            config = config_of(section, protocol, scale)
-            results = load(section, config, scale)
-            out[(section, protocol)] = score(section, config, results) if len(results) else []
+            config = section.config(scale, protocol)
+            results = section.results(config, scale)
+            out[(section.title, protocol)] = section.score(results, config) if len(results) else []
     return out
 
 
 def confirmatory_all(plan: Mapping[str, Any] | None = None, scale: str = "full") -> dict[tuple[str, str], list[Claim]]:
     """Every section's claims on the plan's confirmatory seeds finished so far (empty until two are)."""
     plan = plan if plan is not None else read()
-    return {(s, p): confirmatory(s, p, plan, scale)[0] for s in SECTIONS for p in PROTOCOLS.values()
+    titles = [s.title for s in sections.SECTIONS.values()]
+    return {(s, p): confirmatory(s, p, plan, scale)[0] for s in titles for p in PROTOCOLS.values()
             if p in plan["sections"].get(s, {})}
 
 
@@ -366,5 +348,5 @@ def seeds_table(plan: Mapping[str, Any]) -> pd.DataFrame:
                          for s, entries in plan["sections"].items() for p, e in entries.items()])
 
 
-__all__ = ["against_plan", "against_plan_reading", "beside_the_plan", "confirmatory_all", "pilot", "seeds_table", "FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "SECTIONS", "amendments", "config_of",
-           "confirmatory", "derive", "load", "planned_results", "planned_seeds", "read", "score", "write"]
+__all__ = ["against_plan", "against_plan_reading", "beside_the_plan", "confirmatory_all", "pilot", "seeds_table", "FIRST_FRESH_SEED", "MIN_SEEDS", "PLAN", "POOLING", "PROTOCOLS", "amendments", "config_of",
+           "confirmatory", "derive", "planned_results", "planned_seeds", "read", "write"]

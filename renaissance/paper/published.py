@@ -34,11 +34,11 @@ def arms_rows(title: str) -> dict[str, tuple[float, float]]:
 
 def run_published(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
                   ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
-    """The paper's own protocol for section ``name`` (``configs.task_config(name, scale,
+    """The paper's own protocol for section ``name`` (``configs.section_config(name, scale,
     protocol="published", only=only)``; ``only`` takes just those of the paper's differences):
     its config, its finished seeds (trained first when ``train_missing``), and the seeds whose
     parents are finished, so that Table IV fills in before the arms do. Prints how many of each."""
-    config = configs.task_config(name, scale, protocol="published", only=only)
+    config = configs.section_config(name, scale, protocol="published", only=only)
     results = sweep.run_sweep(config, scale) if train_missing else jobs.load_results(config, scale)
     parents = jobs.load_results(config, scale, parents_of(config))
     label = "as published" + (f" ({', '.join(only)} alone)" if only else "")

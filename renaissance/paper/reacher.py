@@ -18,7 +18,7 @@ from renaissance.paper import numbers
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl.taskconfig import TaskConfig, kw
 from renaissance.sweeps import jobs, sweep
-from renaissance.sweeps.run import Run
+from renaissance.sweeps.folder import SweepFolder
 
 
 def domains_figure(config: TaskConfig, resets: int = 300, seed: int = 3) -> None:
@@ -41,7 +41,7 @@ def renders(config: TaskConfig, scale: str, results: summaries.Results) -> None:
     animation, and where the target lies against the arm's reach."""
     radius = reach_radius()
     for pick in render.representative_episodes(results, "fused"):
-        model, stats = Run(config, scale).model(pick.seed, "fused")
+        model, stats = SweepFolder(config, scale).model(pick.seed, "fused")
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
                                         every=2, before=pick.before)
         target = target_distances(kw(config.new_kwargs)["quadrants"], 1, seed=pick.reset_seed)[0]

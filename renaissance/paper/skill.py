@@ -26,7 +26,7 @@ import pandas as pd
 
 from renaissance.analysis import behaviour, claim, power, verdicts
 from renaissance.analysis.claim import Claim
-from renaissance.paper import claims, configs, preregistration
+from renaissance.paper import claims, configs, preregistration, sections
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
 from renaissance.sweeps import budgets, cache
 
@@ -59,7 +59,7 @@ def pilot_config(scale: str = "full", normalize: bool = False) -> TaskConfig:
     Deviations from the paper's section: ``parent_steps`` (the paper: 500k; the question of this
     section is what longer-trained parents give), and, only if the rule's fallback is taken,
     ``normalize_obs``."""
-    config = configs.task_config("walker2d", scale)
+    config = configs.section_config("walker2d", scale)
     steps = RULE["budgets"][-1] if scale == "full" else SMOKE_BUDGETS[-1]
     seeds = tuple(RULE["seeds"]) if scale == "full" else config.seeds
     ppo = dataclasses.replace(config.ppo, normalize_obs=True) if normalize else config.ppo
@@ -157,7 +157,7 @@ RETRAIN_STEPS = 500_000
 def section_config(budget: int, scale: str = "full") -> TaskConfig:
     """Walker2d (ours) with parents trained to ``budget`` and the plan's fresh seeds. Deviation from
     the paper: ``parent_steps`` (500k there), chosen by the pilot's rule."""
-    config = configs.task_config("walker2d", scale)
+    config = configs.section_config("walker2d", scale)
     if scale != "full":
         return config
     return dataclasses.replace(config, parent_steps=int(budget), retrain_steps=RETRAIN_STEPS, seeds=tuple(plan_seeds()))
@@ -191,7 +191,7 @@ def derive_plan(registered: str | None = None) -> dict[str, Any]:
     plan = preregistration.read()
     seeds = preregistration.planned_seeds(plan, "Walker2d", "ours")
     config = dataclasses.replace(preregistration.config_of("Walker2d", "ours"), seeds=tuple(seeds))
-    results = preregistration.load("Walker2d", config)
+    results = sections.section("walker2d").results(config)
     moves = behaviour.of_jobs(config, "full", arms_of(config))
     scored = score(config, results, moves, "Walker2d, skilled parents")
     out = preregistration.derive({("Walker2d, skilled parents", "ours"): scored}, registered=registered, rule="amended",

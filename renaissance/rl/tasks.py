@@ -50,7 +50,7 @@ def load_config(spec: str) -> TaskConfig:
 
 def task_config(name: str | TaskConfig, scale: str = "full", trainer: str | None = None) -> TaskConfig:
     """The config of task ``name`` (a key of ``TASKS``, or a ``TaskConfig`` itself) at ``scale``,
-    with ``trainer`` if given. The paper's own protocol is ``renaissance.paper.configs.task_config``."""
+    with ``trainer`` if given. The paper's own protocol is ``renaissance.paper.configs.section_config``."""
     if not isinstance(name, TaskConfig) and name not in TASKS:
         raise ValueError(f"unknown task {name!r}: expected one of {sorted(TASKS)} (or register_task your own; "
                          "the paper's sections register when renaissance.paper is imported)")

@@ -64,7 +64,7 @@ def sweep_dir(task: TaskConfig, scale: str) -> Path:
 
 def write_config(task: TaskConfig, scale: str) -> Path:
     """``config.json`` in ``sweep_dir``: the config's class and fields, so a results folder says
-    what made it (``list_runs`` reads it); its ``seeds`` and ``extra_arms`` are every one run into the folder."""
+    what made it (``list_sweeps`` reads it); its ``seeds`` and ``extra_arms`` are every one run into the folder."""
     path = sweep_dir(task, scale) / "config.json"
     fields = dataclasses.asdict(task)
     fields.pop("equivalence_margin")  # the analysis's: it made nothing in the folder

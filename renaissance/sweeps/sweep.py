@@ -70,7 +70,7 @@ def inputs_of(job: Job) -> list[Artifact] | None:
     return [read_artifact(p) for p in job.needs] or None
 
 
-def run_job(job: Job) -> dict[str, Any]:
+def train_or_read_job(job: Job) -> dict[str, Any]:
     """Run one job in this process and cache it (or read it if finished)."""
     if job.done:
         return cache.read_json(job.dir / "result.json")
@@ -218,4 +218,4 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     return load_results(task, scale, parents_of(task) if parents_only else None)
 
 
-__all__ = ["SweepError", "execute", "execute_unit", "run_job", "run_sweep", "store"]
+__all__ = ["SweepError", "execute", "execute_unit", "train_or_read_job", "run_sweep", "store"]

@@ -7,7 +7,7 @@ from renaissance.rl import taskconfig
 from renaissance.sweeps import cache
 
 
-def list_runs() -> list[dict[str, Any]]:
+def list_sweeps() -> list[dict[str, Any]]:
     """Every sweep folder on disk (the paper's results and one's own runs): task, scale, key,
     seeds with every job finished, jobs finished, the folder, and the config class when a
     ``config.json`` says it."""
@@ -38,4 +38,4 @@ def list_runs() -> list[dict[str, Any]]:
     return out
 
 
-__all__ = ["list_runs"]
+__all__ = ["list_sweeps"]

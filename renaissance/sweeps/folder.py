@@ -1,4 +1,4 @@
-"""A handle on one sweep on disk: ``Run(config, scale)``.
+"""A handle on one sweep on disk: ``SweepFolder(config, scale)``.
 
 It owns what a notebook or an analysis reads of a sweep: its results folder, its finished seeds'
 results, its trained models, and one cache of results derived from them (a replay, a profile, a
@@ -6,12 +6,12 @@ one-shot fusion), a JSON file beside each seed's jobs. Derived results are compu
 back after; a file's name says what made it (and the procedure's version), so a changed procedure
 gets a new file rather than a stale one.
 
-    run = Run(config, "full")
-    run.results()                         # {seed: {job: result}} of the finished seeds
-    run.result(0, "fused")                # a finished job's result.json
-    model, stats = run.model(0, "fused")  # its PPO and observation statistics
-    run.derived(0, "one_shot_v1.json", compute)           # computed once, then read back
-    run.derived_per_job(0, "behaviour.json", names, one)   # one entry per job, written as each ends
+    folder = SweepFolder(config, "full")
+    folder.results()                         # {seed: {job: result}} of the finished seeds
+    folder.result(0, "fused")                # a finished job's result.json
+    model, stats = folder.model(0, "fused")  # its PPO and observation statistics
+    folder.derived(0, "one_shot_v1.json", compute)           # computed once, then read back
+    folder.derived_per_job(0, "behaviour.json", names, one)   # one entry per job, written as each ends
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ T = TypeVar("T")
 
 
 @dataclass(frozen=True)
-class Run:
+class SweepFolder:
     """One task's sweep at one scale: ``config`` (its cache key names the folder) and ``scale``."""
 
     config: TaskConfig
@@ -99,4 +99,4 @@ class Run:
         return {name: stored[name] for name in names}
 
 
-__all__ = ["Run"]
+__all__ = ["SweepFolder"]
