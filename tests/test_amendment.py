@@ -72,3 +72,24 @@ def test_the_answer_has_every_confirmatory_primary_row(confirmed):
     rows = amendment.per_rival(confirmed)
     # a per-rival row for every amended test of every primary claim
     assert len(rows) == sum(len(c.label.outcomes) for cs in confirmed.values() for c in cs if c.primary)
+
+
+def test_the_pilots_reading_names_each_claim_and_counts_its_sections():
+    """``answer.reading`` says, per primary claim, how many sections give which verdict under each
+    protocol; each line names its own claim (a shadowed loop name once put "as published" there)."""
+    import pandas as pd
+
+    from renaissance.paper import answer
+
+    frame = pd.DataFrame([
+        {"section": "Reacher", "claim": "(1) the fused agent ends highest", "ours": "refuted", "as published": "inconclusive"},
+        {"section": "Walker2d", "claim": "(1) the fused agent ends highest", "ours": "refuted", "as published": "refuted"},
+        {"section": "Reacher", "claim": "(2) OT fusion starts above naive averaging", "ours": "reproduced",
+         "as published": "inconclusive"},
+    ])
+    lines = answer.reading(frame).splitlines()
+    assert lines[0] == ("- **(1) the fused agent ends highest**: under ours, refuted in 2 of 2 (Reacher, Walker2d); "
+                        "under as published, inconclusive in 1 of 2 (Reacher); refuted in 1 of 2 (Walker2d).")
+    assert lines[1].startswith("- **(2) OT fusion starts above naive averaging**: under ours, reproduced in 1 of 1 (Reacher)")
+    assert lines[2] == ("- Of the 3 primary rows over 2 sections, the pilot decides 3 under ours and 1 as published "
+                        "(any verdict but inconclusive).")

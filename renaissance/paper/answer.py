@@ -295,14 +295,14 @@ def reading(frame: pd.DataFrame) -> str:
         return "No section has a scored seed yet."
     lines = []
     sections = list(dict.fromkeys(frame["section"]))
-    for name in dict.fromkeys(frame["claim"]):
-        rows = frame[frame["claim"] == name]
+    for claim_text in dict.fromkeys(frame["claim"]):
+        rows = frame[frame["claim"] == claim_text]
         parts = []
         for column, name in (("ours", "ours"), ("as published", "as published")):
             by = {v: list(rows.loc[rows[column] == v, "section"]) for v in dict.fromkeys(rows[column])}
             parts.append(f"under {name}, " + "; ".join(f"{v} in {len(s)} of {len(rows)} ({', '.join(s)})"
                                                        for v, s in by.items()))
-        lines.append(f"- **{name}**: " + "; ".join(parts) + ".")
+        lines.append(f"- **{claim_text}**: " + "; ".join(parts) + ".")
     n = len(frame)
     decided = {q: int(np.sum(~frame[q].isin([INCONCLUSIVE, "pending"]))) for q in ("ours", "as published")}
     lines.append(f"- Of the {n} primary rows over {len(sections)} sections, the pilot decides {decided['ours']} under "
