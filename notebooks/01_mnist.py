@@ -36,19 +36,18 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, seconds) or 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import torch
 from IPython.display import Markdown, display
 
 from renaissance.analysis import claim
 from renaissance.analysis.plots import plot_bands
-from renaissance.analysis.report import FullTable, mean_std
-from renaissance.fusion.transport import fuse
-from renaissance.paper import claims, mnist, mnist_data, numbers
-from renaissance.paper.plots import plot_confusion, plot_predictions
+from renaissance.analysis.report import FullTable
+from renaissance.paper import mnist, mnist_tables, numbers, sections
+from renaissance.paper.plots import plot_confusion
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-config = mnist.MnistConfig.at_scale(SCALE)
+section = sections.section("mnist")
+config = section.config(SCALE)
 config
 
 # %% [markdown]
@@ -58,10 +57,7 @@ config
 # 10% validation split. The paper names no optimiser; `MnistConfig` records each choice.
 
 # %%
-net = mnist.make_mlp(config.hidden)
-ours = tuple([net[0].in_features] + [m.out_features for m in net if isinstance(m, torch.nn.Linear)])
-pd.DataFrame({"paper (Table I)": numbers.ARCHITECTURE["MNIST"], "ours": ours},
-             index=["input", "hidden 1", "output"])
+mnist_tables.architecture(config)
 
 # %% [markdown]
 # Run (or read from `data/results/mnist/`) every seed of the protocol: two parents,
@@ -77,13 +73,7 @@ print(f"{len(results)} seeds; training set sizes after undersampling: {results[0
 # images, labels modified the same way (no undersampling of the test set).
 
 # %%
-rows = {}
-for name in ("0s", "1s"):
-    acc = [r["parents"][name]["own_task_test"]["acc"] for r in results]
-    loss = [r["parents"][name]["own_task_test"]["loss"] for r in results]
-    rows[name] = {"paper acc (%)": numbers.MNIST_PARENTS[name]["acc"], "ours acc (%)": mean_std(acc, 100),
-                  "paper loss (%)": numbers.MNIST_PARENTS[name]["loss"], "ours loss (%)": mean_std(loss, 100)}
-pd.DataFrame(rows).T
+mnist_tables.table_ii(results)
 
 # %% [markdown]
 # ## The fused model before any retraining
@@ -92,16 +82,7 @@ pd.DataFrame(rows).T
 # (each parent alone says "yes" to only one of the two digits).
 
 # %%
-before = {
-    "OT fused": [r["fused_before_retraining"]["ot"] for r in results],
-    "naive averaging": [r["fused_before_retraining"]["average"] for r in results],
-    "parent 0s": [r["parents"]["0s"]["new_task_test"] for r in results],
-    "parent 1s": [r["parents"]["1s"]["new_task_test"] for r in results],
-}
-pd.DataFrame({k: {"new-task test acc (%)": mean_std([e["acc"] for e in v], 100),
-                  "recall of yes (%)": mean_std([e["confusion"][0][0] for e in v], 100),
-                  "recall of no (%)": mean_std([e["confusion"][1][1] for e in v], 100)}
-              for k, v in before.items()}).T
+mnist_tables.before_table(results)
 
 # %% [markdown]
 # ### Fig. 3: predictions of the fused model without retraining
@@ -110,16 +91,7 @@ pd.DataFrame({k: {"new-task test acc (%)": mean_std([e["acc"] for e in v], 100),
 # the first 40 test images that are 0s or 1s plus the first 20 others.
 
 # %%
-data = mnist_data.load_mnist()
-fused = fuse(mnist.load_parents(config, results[0]["seed"], SCALE), method="ot")
-y_new = mnist_data.binary_labels(data["y_test"], config.new_digits)
-idx = np.concatenate([np.flatnonzero(y_new == mnist_data.YES)[:40], np.flatnonzero(y_new == mnist_data.NO)[:20]])
-x = torch.from_numpy(data["x_test"][idx].reshape(len(idx), -1).astype(np.float32) / 255.0)
-with torch.no_grad():
-    pred = fused(x).argmax(1).numpy()
-fig = plot_predictions(data["x_test"][idx], y_new[idx], pred, yes=mnist_data.YES)
-fig.suptitle("OT-fused model, no retraining: predicted label (false negatives in red)", y=1.01)
-plt.show()
+mnist_tables.fused_predictions(config, results, SCALE)
 
 # %% [markdown]
 # ## After retraining on 0-or-1 vs rest
@@ -156,15 +128,7 @@ plt.show()
 # ## Table III: final test accuracy and loss after retraining
 
 # %%
-rows = {}
-for arm in mnist.ARMS:
-    acc = [r["arms"][arm]["test"]["acc"] for r in results]
-    loss = [r["arms"][arm]["test"]["loss"] for r in results]
-    p = numbers.MNIST_RETRAINED.get(arm, {})
-    rows[arm] = {"paper acc (%)": p.get("acc", "—"), "ours acc (%)": mean_std(acc, 100),
-                 "paper loss (%)": p.get("loss", "—"), "ours loss (%)": mean_std(loss, 100)}
-table3 = pd.DataFrame(rows).T
-table3
+mnist_tables.table_iii(results)
 
 # %% [markdown]
 # ## The speed claim
@@ -173,36 +137,15 @@ table3
 # epoch at which both thresholds are met (`None`: not within the budget).
 
 # %%
-speed = numbers.MNIST_CLAIM
-reach = mnist.epochs_to_claim(results, speed["train_acc"], speed["val_acc"])
-pd.DataFrame(reach, index=[f"seed {r['seed']}" for r in results]).T
+reach, reach_table = mnist_tables.epochs_to_claim(results)
+reach_table
 
 # %% [markdown]
 # ## Verdict
 # First the evidence, computed from the numbers above:
 
 # %%
-final_acc = {arm: np.mean([r["arms"][arm]["test"]["acc"] for r in results]) for arm in mnist.ARMS}
-final_loss = {arm: np.mean([r["arms"][arm]["test"]["loss"] for r in results]) for arm in mnist.ARMS}
-paper_arms = [a for a in mnist.ARMS if a in numbers.MNIST_RETRAINED]
-best_acc = max(paper_arms, key=final_acc.get)
-best_loss = min(paper_arms, key=final_loss.get)
-fused_epochs = [e for e in reach["fused"]]
-others = {a: reach[a] for a in paper_arms if a != "fused"}
-fused_by_2 = sum(e is not None and e <= speed["fused_epochs"] for e in fused_epochs)
-others_before_4 = {a: sum(e is not None and e < speed["next_best_epochs"] for e in v) for a, v in others.items()}
-parents_acc = {n: np.mean([r["parents"][n]["own_task_test"]["acc"] for r in results]) for n in ("0s", "1s")}
-print(f"Scale: {SCALE}, {len(results)} seeds.")
-print(f"1. Parents (Table II): ours {parents_acc['0s']:.1%} / {parents_acc['1s']:.1%} test accuracy "
-      f"vs the paper's {numbers.MNIST_PARENTS['0s']['acc']}% / {numbers.MNIST_PARENTS['1s']['acc']}%.")
-print(f"2. Highest final test accuracy (Table III, paper: fused): {best_acc} "
-      f"({final_acc[best_acc]:.2%}; fused {final_acc['fused']:.2%}; spread of arm means "
-      f"{max(final_acc[a] for a in paper_arms) - min(final_acc[a] for a in paper_arms):.2%}).")
-print(f"3. Lowest final test loss (Table III, paper: fused): {best_loss} "
-      f"({100 * final_loss[best_loss]:.2f}%; fused {100 * final_loss['fused']:.2f}%).")
-print(f"4. Fused meets 95%/90% by epoch {speed['fused_epochs']} in {fused_by_2}/{len(results)} seeds; "
-      f"seeds in which another arm meets it before epoch {speed['next_best_epochs']}: {others_before_4}.")
-print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averaging']:.2%}.")
+mnist_tables.evidence(results, reach, SCALE)
 
 # %% [markdown]
 # The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
@@ -210,7 +153,7 @@ print(f"5. Naive averaging (ours) final test accuracy {final_acc['naive averagin
 # The cross-task notebook shows the same rows.
 
 # %%
-scored = claims.mnist(results, config)
+scored = section.score(results, config)
 display(claim.table(scored))
 Markdown(claim.summary(scored))
 
@@ -230,8 +173,7 @@ Markdown(claim.reading(scored))
 # %%
 from renaissance.paper import answer
 
-for cell in answer.confirmatory_cells("MNIST", SCALE):
-    display(cell)
+display(*answer.confirmatory_cells("MNIST", SCALE))
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -255,31 +197,12 @@ for cell in answer.confirmatory_cells("MNIST", SCALE):
 # it (the seeds, the undersampling and our torch training loop stay ours).
 
 # %%
-published_config = mnist.as_published(config)
-published = mnist.train_or_read(published_config, SCALE)
-
-
-def acc_loss(runs, get) -> list[str]:
-    """Test accuracy and loss (%) over seeds, each "mean ± std"."""
-    return [mean_std([get(r)["acc"] for r in runs], 100), mean_std([get(r)["loss"] for r in runs], 100)]
-
-
-rows = {}
-for name in ("0s", "1s"):
-    p = numbers.MNIST_PARENTS[name]
-    rows[f"Table II: parent {name}"] = [f"{p['acc']} / {p['loss']}",
-                                        *acc_loss(results, lambda r: r["parents"][name]["own_task_test"]),
-                                        *acc_loss(published, lambda r: r["parents"][name]["own_task_test"])]
-for arm in mnist.ARMS:
-    p = numbers.MNIST_RETRAINED.get(arm)
-    rows[f"Table III: {arm}"] = ["—" if p is None else f"{p['acc']} / {p['loss']}",
-                                 *acc_loss(results, lambda r: r["arms"][arm]["test"]),
-                                 *acc_loss(published, lambda r: r["arms"][arm]["test"])]
-pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)", "as published acc (%)",
-                          "as published loss (%)"]).T
+published_config = section.config(SCALE, "published")
+published = section.train_or_read(published_config, SCALE)
+mnist_tables.protocols_table(results, published)
 
 # %%
-FullTable(pd.DataFrame(claim.side_by_side(claims.mnist(results, config), claims.mnist(published, published_config))))
+FullTable(pd.DataFrame(claim.side_by_side(scored, section.score(published, published_config))))
 
 # %% [markdown]
 # **Reading the two protocols** (5 seeds each; the tables above are the evidence).

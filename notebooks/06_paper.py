@@ -27,27 +27,17 @@ import os
 SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI) or "full" (the paper)
 
 # %%
-import matplotlib.pyplot as plt
-import numpy as np
-import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim, section, stat_tests, summaries
-from renaissance.analysis.plots import job_colors
-from renaissance.analysis.report import FullTable, architecture_table
-from renaissance.fusion.policies import actor_layers
-from renaissance.paper import amendment, answer, figures, mnist, numbers, preregistration, sections
-from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.rl import episodes, taskconfig
-from renaissance.rl.taskconfig import kw
-from renaissance.sweeps import jobs
+from renaissance.analysis import claim
+from renaissance.analysis.report import FullTable
+from renaissance.paper import across, amendment, answer, preregistration, sections
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-configs = {s.title: s.config(SCALE) for s in sections.RL_SECTIONS}
-results = {title: jobs.load_results(c, SCALE) for title, c in configs.items()}
-pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
-          name="committed results").to_frame()
+configs = across.rl_configs(SCALE)
+results = across.rl_results(configs, SCALE)
+across.seeds_status(configs, results)
 
 # %% [markdown]
 # ## The answer: the confirmatory run
@@ -130,10 +120,7 @@ answer.behaviour_reading("Walker2d", answer.behaviour_configs("Walker2d", walker
 # ## Table I: network widths (input, hidden 1, hidden 2, output)
 
 # %%
-widths = {"MNIST": [784] + [m.out_features for m in mnist.make_mlp() if hasattr(m, "out_features")],
-          **{t: architecture_table(c)["ours, actor"].tolist() for t, c in configs.items()}}
-pd.DataFrame({t: {"paper": numbers.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")} for t in numbers.ARCHITECTURE
-              if t in widths}).T
+across.architectures(configs)
 
 # %% [markdown]
 # ## Fig. 1 and Fig. 2: the method, drawn from committed models
@@ -147,38 +134,13 @@ pd.DataFrame({t: {"paper": numbers.ARCHITECTURE[t], "ours (actor)": widths.get(t
 # third network trained independently (the seed's new agent, trained from scratch on the new domain).
 
 # %%
-walker = configs["Walker2d"]
-if results["Walker2d"]:
-    seed = figures.median_seed(results["Walker2d"])
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
-    figures.plot_concept(axes, results["Walker2d"][seed], job_colors(PARENTS + ARMS), taskconfig.parents_of(walker),
-                         taskconfig.arms_of(walker), seed=seed)
-    fig.tight_layout()
-    plt.show()
-    layer = lambda job: actor_layers(jobs.load_job_model(walker, SCALE, seed, job)[0])[0]  # noqa: E731
-    parents = [layer(p) for p in taskconfig.parents_of(walker)]
-    fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
-    figures.plot_ot_technique(axes[0], *parents)
-    figures.plot_coupling(axes[1], *parents)
-    distances = figures.matching_distances(*parents, layer("new"))
-    figures.plot_matching_distances(axes[2], distances, third="the new agent")
-    fig.tight_layout()
-    plt.show()
-    print("; ".join(f"{k}: mean distance {v.mean():.3f}" for k, v in distances.items()))
+across.method_figures(configs["Walker2d"], results["Walker2d"], SCALE)
 
 # %% [markdown]
 # ## Fig. 5: the RL environments (one render of each new domain)
 
 # %%
-fig, axes = plt.subplots(1, len(configs), figsize=(16, 3.6))
-for ax, (title, c) in zip(axes, configs.items()):
-    env = episodes.make_env(c.env_id, kw(c.new_kwargs), render_mode="rgb_array")
-    env.reset(seed=0)
-    ax.imshow(env.render())
-    ax.set_title(title)
-    ax.axis("off")
-    env.close()
-plt.show()
+across.new_domains_figure(configs)
 
 # %% [markdown]
 # ## Table IV (parents on their own variant) and Table V (after retraining)
@@ -186,24 +148,9 @@ plt.show()
 # in brackets.
 
 # %%
-def cell(t: str, name: str, key: str, paper_value) -> str:
-    r = results[t]
-    ours = "pending"
-    if r:
-        v = summaries.seed_means(r, name, key)
-        lo, hi = stat_tests.t_interval(v, 0.95)
-        ours = f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]" if len(v) > 1 else f"{v.mean():.2f}"
-    return f"{paper_value[0]:.2f} | {ours}"
-
-
-table_iv = pd.DataFrame({t: {p: cell(t, p, "eval_own", numbers.PARENTS[t][k]) for p, k in zip(PARENTS, ("first", "second"))}
-                         for t in configs})
-paper_rows = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
-              "naive averaging": "naive averaging"}
-table_v = pd.DataFrame({t: {a: cell(t, a, "eval_after", numbers.RETRAINED[t][paper_rows[a]]) for a in ARMS}
-                        for t in configs})
-display(table_iv.rename_axis("Table IV: paper | ours"))
-table_v.rename_axis("Table V: paper | ours")
+table_iv, table_v = across.tables_iv_v(results)
+display(table_iv)
+table_v
 
 # %% [markdown]
 # ## Design-stage power and the pre-registration
@@ -217,8 +164,7 @@ table_v.rename_axis("Table V: paper | ours")
 # meet; a test that needs more runs underpowered, with its power recorded.
 
 # %%
-power = pd.concat([claim.power_table(c).assign(protocol=p) for (s_, p), c in pilot.items() if c], ignore_index=True)
-display(FullTable(power))
+display(across.power_table(pilot))
 FullTable(preregistration.seeds_table(plan))
 
 # %% [markdown]
@@ -232,24 +178,8 @@ FullTable(preregistration.seeds_table(plan))
 # end alone).
 
 # %%
-published = {s.title: jobs.load_results(s.config(SCALE, "published"), SCALE) for s in sections.RL_SECTIONS}
-both = []
-for t in (s.title for s in sections.SECTIONS.values()):
-    ours_, theirs = pilot[(t, "ours")], pilot[(t, "published")]
-    if ours_ and theirs:
-        fields = answer.differing_fields(t)
-        for row in claim.side_by_side(ours_, theirs):
-            both.append({"section": t, **row, "seeds (ours / as published)": f"{ours_[0].seeds} / {theirs[0].seeds}",
-                         "fields that differ": ", ".join(fields)})
-print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
-if both:
-    both = pd.DataFrame(both)
-    changed = both[both["verdict changes"]]
-    per_section = both.groupby("section", sort=False)["verdict changes"].sum()
-    print(f"verdicts that change: {len(changed)} of {len(both)} claims; "
-          + ", ".join(f"{t} {n} of {(both['section'] == t).sum()}" for t, n in per_section.items()))
-    display(FullTable(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]])
-            if len(changed) else "no verdict changes")
+published = across.rl_results(across.rl_configs(SCALE, "published"), SCALE)
+both = across.protocol_changes(pilot, published)
 
 # %% [markdown]
 # **How far OT moves the neurons, under both protocols.** OT fusion differs from naive
@@ -260,11 +190,7 @@ if both:
 # one shared initialisation (the paper's) keeps them in the order they started in.
 
 # %%
-alignment = section.alignment_summary(
-    {f"{s.title}, {label}": s.config(SCALE, protocol_name)
-     for s in sections.RL_SECTIONS for label, protocol_name in (("ours", "ours"), ("as published", "published"))},
-    SCALE)
-display(alignment)
+display(across.alignment(SCALE))
 
 # %% [markdown]
 # ## Across tasks: normalised final returns, IQM and probability of improvement
@@ -277,13 +203,7 @@ display(alignment)
 # environment's pandas.
 
 # %%
-done = {t: r for t, r in results.items() if r}
-scores = summaries.normalized_finals(done, ARMS)
-aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
-aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, "fused", a) if a != "fused" else np.nan
-                               for a in ARMS]
-print(f"tasks pooled: {list(done)}")
-aggregate.round(3)
+across.iqm_table(results)
 
 # %% [markdown]
 # ## Verdicts, counted
@@ -291,12 +211,9 @@ aggregate.round(3)
 # from the models themselves (HalfCheetah's kinematics), which are scored under ours alone.
 
 # %%
-scored = [c for (s_, p), cs in pilot.items() if p == "ours" for c in cs]
-for s in sections.RL_SECTIONS:  # the claims read from the models (HalfCheetah's kinematics; cached)
-    if s.model_claims is not None and results[s.title]:
-        scored += s.model_claims(configs[s.title], SCALE, results[s.title])
+scored = across.with_model_claims(across.claims_under(pilot, "ours"), configs, results, SCALE)
 display(claim.counts(scored).rename_axis(["ours", None]))
-claim.counts([c for (s_, p), cs in pilot.items() if p == "published" for c in cs]).rename_axis(["as published", None])
+claim.counts(across.claims_under(pilot, "published")).rename_axis(["as published", None])
 
 # %% [markdown]
 # **Reading the paper as a whole** (the one-screen table and its sentences at the top are the
@@ -332,4 +249,4 @@ display(Markdown(claim.summary(scored)))
 claim.table(scored, section=True)
 
 # %%
-FullTable(both.drop(columns="fields that differ")) if len(both) else "no section has both protocols yet"
+across.protocol_table(both)

@@ -41,15 +41,8 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-import dataclasses
-
-import matplotlib.pyplot as plt
-import pandas as pd
-
-from renaissance.analysis import summaries, verdicts
-from renaissance.analysis.plots import plot_bands
-from renaissance.paper import configs, mnist, mnist_data, oneshot
-from renaissance.sweeps import jobs, sweep
+from renaissance.paper import across, mnist_data, oneshot_tables, sections
+from renaissance.sweeps import sweep
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -60,12 +53,12 @@ assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
 # "recall of yes" is the share of 0s and 1s the model calls "yes".
 
 # %%
-mnist_config = mnist.MnistConfig.at_scale(SCALE)
-mnist.train_or_read(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
+mnist_section = sections.section("mnist")
+mnist_config = mnist_section.config(SCALE)
+mnist_section.train_or_read(mnist_config, SCALE)  # reads the cached parents (trains them at smoke scale)
 data = mnist_data.load_mnist()
-mnist_results = {s: oneshot.mnist_one_shot(mnist_config, SCALE, s, data=data) for s in mnist_config.seeds}
-mnist_table = pd.DataFrame(oneshot.mnist_bar(mnist_results)).T.round(2)
-mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int})
+mnist_results = oneshot_tables.mnist_one_shots(mnist_config, SCALE, data)
+oneshot_tables.mnist_table(mnist_results)
 
 # %% [markdown]
 # ### Why activation matching moves from one machine to another
@@ -78,10 +71,8 @@ mnist_table.astype({"seeds at or above the better parent": int, "of seeds": int}
 # and reads no activation sums.
 
 # %%
-nudged = {s: oneshot.float_path_spread(mnist_config, SCALE, s, ["weights-OT (paper)", "activations-OT",
-                                                                  "activations-OT + correction"], data=data)
-          for s in mnist_config.seeds}
-oneshot.spread_table(nudged)
+oneshot_tables.float_path_spreads(mnist_config, SCALE, ["weights-OT (paper)", "activations-OT",
+                                                        "activations-OT + correction"], data)
 
 # %% [markdown]
 # ## The RL sections: new-domain reward before retraining
@@ -91,36 +82,23 @@ oneshot.spread_table(nudged)
 # better parent of that seed. A section whose parents are not committed yet shows as pending.
 
 # %%
-rl_configs = {title: configs.section_config(name, SCALE) for title, name in configs.SECTION_TITLES.items()}
+rl_configs = across.rl_configs(SCALE)
 reacher = rl_configs["Reacher"]
 sweep.run_sweep(reacher, SCALE, progress=False) if SCALE == "smoke" else None  # smoke: Reacher's parents
-rl_results, rl_bars = {}, {}
-for title, config in rl_configs.items():
-    seeds = jobs.seeds_with_parents(config, SCALE)
-    rl_results[title] = {s: oneshot.rl_one_shot(config, SCALE, s) for s in seeds}
-    if seeds:
-        rl_bars[title] = oneshot.bar(rl_results[title], ("parent 1 alone", "parent 2 alone"))
-rows = list(next(iter(rl_bars.values())))
-pd.DataFrame({title: {r: f"{b[r]['mean']:.2f} [{b[r]['seeds at or above the better parent']}/{b[r]['of seeds']}]"
-                      for r in rows} if (b := rl_bars.get(title)) else {r: "pending" for r in rows}
-              for title in rl_configs})
+rl_results, rl_bars = oneshot_tables.rl_one_shots(rl_configs, SCALE)
+oneshot_tables.rl_table(list(rl_configs), rl_bars)
 
 # %% [markdown]
 # The spread of each section's rows: the std across seeds of the mean return.
 
 # %%
-pd.DataFrame({title: {r: b[r]["std across seeds"] for r in rows} for title, b in rl_bars.items()}).round(2)
+oneshot_tables.rl_spread_table(rl_bars)
 
 # %% [markdown]
 # ## Verdict
 
 # %%
-for title, table, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test accuracy (%)"),
-                            *((t, b, "mean") for t, b in rl_bars.items())):
-    v = oneshot.best_variant(table, score)
-    print(f"{title}: best one-shot variant {v['best']!r} ({v['score']:.2f}); parents "
-          f"{ {k: round(x, 2) for k, x in v['parents'].items()} }; at or above the better parent in every "
-          f"seed: {v['worth using'] or 'none'}; the paper's weights-OT {v['paper']:.2f}.")
+oneshot_tables.best_variants(mnist_results, rl_bars)
 
 # %% [markdown]
 # ## The best one-shot start, retrained
@@ -131,33 +109,7 @@ for title, table, score in (("MNIST", oneshot.mnist_bar(mnist_results), "test ac
 # jobs alone (`TaskConfig.extra_arms`).
 
 # %%
-SIXTH = "one-shot: naive averaging + correction"
-config6 = dataclasses.replace(reacher, extra_arms=(SIXTH,))
-results6 = sweep.run_sweep(config6, SCALE, progress=False) if TRAIN_MISSING else jobs.load_results(config6, SCALE)
-if results6:
-    names = ("fused", "naive averaging", SIXTH)
-    after6 = summaries.eval_table(results6, names, "eval_after")
-    before6 = summaries.eval_table(results6, names, "eval_before")
-    reach6 = summaries.threshold_summary(summaries.threshold_table(results6, 15.0, names))
-    display_table = pd.DataFrame({n: {"before retraining": before6[n]["mean"], "after retraining": after6[n]["mean"],
-                                      "std across seeds (after)": after6[n]["seed_std"],
-                                      "seeds reaching 15": reach6[n]["seeds reaching"],
-                                      "median steps to 15": reach6[n]["median steps (those reaching)"],
-                                      "mean curve, first 100k": summaries.curve_mean(results6, n, until=100_000).mean(),
-                                      "mean curve, all 500k": summaries.curve_mean(results6, n).mean()}
-                                  for n in names}).T.round(2)
-    # the project's verdict rule (renaissance.analysis.verdicts): is the sixth arm above the fused agent, paired by seed?
-    for what, per_seed in (("after retraining", {n: summaries.seed_means(results6, n, "eval_after") for n in names}),
-                           ("mean curve, first 100k", {n: summaries.curve_mean(results6, n, until=100_000) for n in names})):
-        d = verdicts.compare(per_seed, SIXTH, ["fused"])
-        print(f"{what}: {d.verdict}; {d.statistic}")
-    grid6, curves6 = summaries.curves_by_arm(results6, names)
-    fig, ax = plt.subplots(figsize=(9, 4))
-    plot_bands(ax, grid6, curves6, "mean training-episode reward", "timesteps on the new domain", ours=(SIXTH,))
-    plt.show()
-else:
-    display_table = "pending: run with RENAISSANCE_TRAIN_MISSING=1 (5 seeds x 500k PPO steps at full scale)"
-display_table
+oneshot_tables.sixth_arm(reacher, SCALE, TRAIN_MISSING)
 
 # %% [markdown]
 # **Reading the verdict at full scale** (5 seeds each; the tables above are the evidence, and

@@ -1,4 +1,5 @@
 """Each notebooks/*.py is paired with a committed, executed .ipynb holding the same cells and clean outputs."""
+import ast
 import json
 import re
 from pathlib import Path
@@ -134,3 +135,30 @@ def test_no_reading_types_a_count_by_hand(script):
     nb = json.loads(script.with_suffix(".ipynb").read_text())
     found = sorted({m.group().lower() for r in readings(nb) for m in COUNT_LIKE.finditer(r)})
     assert not found, f"{script.name}: its readings type {found}: compute them, or generate the sentence"
+
+
+#: The notebooks whose cells hold narrative and calls only (issue 51): their logic lives in
+#: ``renaissance.paper`` (``mnist_tables``, ``across``, ``oneshot_tables``), where it is tested and reused.
+NARRATIVE_ONLY = ("01_mnist", "06_paper", "07_one_shot")
+LOGIC = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda, ast.For, ast.While)
+
+
+def logic_in_cells(script: Path) -> list[str]:
+    """Each definition or loop statement in a notebook's code cells, as "cell k: For"."""
+    found = []
+    for k, cell in enumerate(c for c in jupytext.read(script).cells if c.cell_type == "code"):
+        code = "\n".join(line for line in cell.source.splitlines() if not line.lstrip().startswith(("%", "!")))
+        found += [f"cell {k}: {type(n).__name__} (line {n.lineno})" for n in ast.walk(ast.parse(code)) if isinstance(n, LOGIC)]
+    return found
+
+
+@pytest.mark.parametrize("name", NARRATIVE_ONLY)
+def test_cells_hold_narrative_and_calls(name):
+    script = next(p for p in NOTEBOOKS if p.stem == name)
+    assert not logic_in_cells(script), f"{name}: {logic_in_cells(script)} (move it into renaissance.paper)"
+
+
+def test_the_narrative_check_sees_a_loop(tmp_path):
+    script = tmp_path / "09_x.py"
+    script.write_text("# %%\nx = [1]\n\n# %%\nfor v in x:\n    print(v)\n\n# %%\nf = lambda: 1\n")
+    assert logic_in_cells(script) == ["cell 1: For (line 1)", "cell 2: Lambda (line 1)"]

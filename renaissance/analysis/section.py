@@ -32,16 +32,18 @@ from renaissance.fusion.transport import neurons_moved
 from renaissance.rl.episodes import evaluate
 from renaissance.rl.protocol import evaluated_on, fused_arm_maps
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
-from renaissance.sweeps import cache, jobs, preflight, sweep
+from renaissance.sweeps import cache, jobs, sweep
 from renaissance.sweeps.folder import SweepFolder
 from renaissance.sweeps.scale import SCALES
 
 
 def train_or_read(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> summaries.Results:
-    """The sweep's finished seeds: trains what is missing first (``sweep.run_sweep``), or with
-    ``train_missing=False`` only reads what is on disk; prints how many seeds it has."""
-    preflight.check_before_compute(config, scale, SCALES)  # before any folder, pool or training
-    results = sweep.run_sweep(config, scale, **sweep_options) if train_missing else jobs.load_results(config, scale)
+    """The sweep's finished seeds: trains what is missing first (``sweep.run_sweep``, whose preflight
+    checks the config before any folder, pool or training), or with ``train_missing=False`` only
+    reads what is on disk; prints how many seeds it has."""
+    if scale not in SCALES:
+        raise ValueError(f"unknown scale {scale!r}: expected one of {tuple(SCALES)}")
+    results = sweep.train_or_read(config, scale, train_missing, **sweep_options)
     if not results:
         raise RuntimeError(f"{config.name} ({scale}): no finished seed to show under "
                            f"{cache.shown_path(jobs.sweep_dir(config, scale))}; "

@@ -51,9 +51,6 @@ COMPUTE = "less time and computational resources"
 """the abstract's words (the compute claim)"""
 ABOUT = 2.0
 """"about N timesteps" holds within this factor of N either way"""
-PAPER_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
-              "naive averaging": "naive averaging"}
-"""our arm names to the rows of the paper's Table V"""
 PREMISE = "naive policy averaging \"is ineffective\""
 """Sec. III's words, the method's premise (primary claims 2 and 3)"""
 
@@ -70,7 +67,7 @@ def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, f
     if config is not None and not on_papers_scale(config):
         return {}
     table = numbers.RETRAINED[section]
-    return {a: round(table["fused"][0] - table[PAPER_ROWS[a]][0], 2) for a in RIVALS}
+    return {a: round(table["fused"][0] - table[numbers.ARM_ROWS[a]][0], 2) for a in RIVALS}
 
 
 def _config(name: str, config: TaskConfig | None) -> TaskConfig:
@@ -358,7 +355,7 @@ def compare_protocols(ours: Sequence[Claim], published: Sequence[Claim]) -> Full
 
 
 __all__ = [
-    "ABOUT", "PAPER_ROWS", "compare_protocols", "fetchreach", "fetchreach_behaviour",
+    "ABOUT", "compare_protocols", "fetchreach", "fetchreach_behaviour",
     "locomotion_behaviour", "halfcheetah", "halfcheetah_kinematics", "mnist", "on_papers_scale", "paper_margins",
     "reacher", "walker2d"
 ]

@@ -55,3 +55,8 @@ SPEED_CLAIMS = {
     "Reacher": {"fused_steps": 200_000, "next_best_steps": 350_000},
     "FetchReach": {"fused_steps": 25_000, "next_best_steps": 100_000},
 }
+
+#: Our job names to the rows of the paper's Table IV (parents) and Table V (arms): the one map.
+PARENT_ROWS = {"parent 1": "first", "parent 2": "second"}
+ARM_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
+            "naive averaging": "naive averaging"}

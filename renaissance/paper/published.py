@@ -16,20 +16,15 @@ from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl.taskconfig import TaskConfig, parents_of
 from renaissance.sweeps import jobs, sweep
 
-#: The paper's Table IV row of each parent, and Table V row of each arm.
-PAPER_PARENT_ROWS = {"parent 1": "first", "parent 2": "second"}
-PAPER_ARM_ROWS = {"new": "new", "fused": "fused", "original 1": "parent 1", "original 2": "parent 2",
-                  "naive averaging": "naive averaging"}
-
 
 def parents_rows(title: str) -> dict[str, tuple[float, float]]:
     """Table IV's "(mean, std)" of section ``title`` (e.g. "Walker2d") by our parents' job names."""
-    return {job: numbers.PARENTS[title][row] for job, row in PAPER_PARENT_ROWS.items()}
+    return {job: numbers.PARENTS[title][row] for job, row in numbers.PARENT_ROWS.items()}
 
 
 def arms_rows(title: str) -> dict[str, tuple[float, float]]:
     """Table V's "(mean, std)" of section ``title`` by our arms' job names."""
-    return {job: numbers.RETRAINED[title][row] for job, row in PAPER_ARM_ROWS.items()}
+    return {job: numbers.RETRAINED[title][row] for job, row in numbers.ARM_ROWS.items()}
 
 
 def run_published(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
@@ -39,7 +34,7 @@ def run_published(name: str, scale: str, train_missing: bool = True, only: Seque
     its config, its finished seeds (trained first when ``train_missing``), and the seeds whose
     parents are finished, so that Table IV fills in before the arms do. Prints how many of each."""
     config = configs.section_config(name, scale, protocol="published", only=only)
-    results = sweep.run_sweep(config, scale) if train_missing else jobs.load_results(config, scale)
+    results = sweep.train_or_read(config, scale, train_missing)
     parents = jobs.load_results(config, scale, parents_of(config))
     label = "as published" + (f" ({', '.join(only)} alone)" if only else "")
     print(f"{label}: {len(results)} of {len(config.seeds)} seeds complete; "
@@ -53,7 +48,7 @@ def parents_by_run(section: str | None, runs: Mapping[str, summaries.Results]) -
     variant, "—" for a run with no finished parents; the paper's column first when ``section``
     names one of its tables' columns (e.g. "HalfCheetah")."""
     rows = {}
-    for job, paper_row in PAPER_PARENT_ROWS.items():
+    for job, paper_row in numbers.PARENT_ROWS.items():
         p = numbers.PARENTS.get(section, {}).get(paper_row)
         rows[job] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}"} if section else {}
         for label, results in runs.items():
@@ -74,10 +69,10 @@ def protocol_tables(section: str, ours: summaries.Results, published: summaries.
     parents = published if published_parents is None else published_parents
     return {
         "Table IV (parents, own variant)": reward_table(
-            table(ours, PARENTS, "eval_own"), numbers.PARENTS[section], list(PAPER_PARENT_ROWS.items()),
+            table(ours, PARENTS, "eval_own"), numbers.PARENTS[section], list(numbers.PARENT_ROWS.items()),
             published=table(parents, PARENTS, "eval_own")),
         "Table V (after retraining)": reward_table(
-            table(ours, ARMS, "eval_after"), numbers.RETRAINED[section], list(PAPER_ARM_ROWS.items()),
+            table(ours, ARMS, "eval_after"), numbers.RETRAINED[section], list(numbers.ARM_ROWS.items()),
             published=table(published, ARMS, "eval_after")),
     }
 
@@ -114,5 +109,5 @@ def protocol_reading(section: str, ours: summaries.Results, published: summaries
     ])
 
 
-__all__ = ["PAPER_ARM_ROWS", "PAPER_PARENT_ROWS", "arms_rows", "parents_by_run", "parents_rows", "protocol_reading",
+__all__ = ["arms_rows", "parents_by_run", "parents_rows", "protocol_reading",
            "protocol_tables", "run_published"]

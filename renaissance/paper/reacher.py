@@ -17,7 +17,7 @@ from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.paper import numbers
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl.taskconfig import TaskConfig, kw
-from renaissance.sweeps import jobs, sweep
+from renaissance.sweeps import sweep
 from renaissance.sweeps.folder import SweepFolder
 
 
@@ -86,7 +86,7 @@ def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str
     within the task's practical margin (equivalence shown). Returns that table; shows the curves of
     both, the steps to the threshold, both counts, the throughput and the core-hours."""
     pop_config = dataclasses.replace(config, trainer="population")
-    pop = sweep.run_sweep(pop_config, scale) if train_missing else jobs.load_results(pop_config, scale)
+    pop = sweep.train_or_read(pop_config, scale, train_missing)
     rows = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + [(a, k) for a in ARMS for k in ("eval_before", "eval_after")]
     comparison = summaries.compare_runs(results, pop, rows, equivalence=config.equivalence_margin) if pop else {}
     print(f"population trainer: {len(pop)} of {len(config.seeds)} seeds complete")

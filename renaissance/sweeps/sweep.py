@@ -28,14 +28,7 @@ from renaissance.rl.taskconfig import TaskConfig, parents_of
 from renaissance.rl.training import GLOBAL_RNG_LOCK, one_thread
 from renaissance.sweeps import cache
 from renaissance.sweeps.executors import InlineExecutor, needs_this_process, registration_of, worker_init
-from renaissance.sweeps.jobs import (
-    Job,
-    Unit,
-    load_results,  # their old home)
-    read_artifact,
-    sweep_jobs,
-    write_config,
-)
+from renaissance.sweeps.jobs import Job, Unit, load_results, read_artifact, sweep_jobs, write_config
 from renaissance.sweeps.preflight import check_before_compute
 from renaissance.sweeps.progress import progress_bar
 from renaissance.sweeps.scheduler import UnitScheduler
@@ -152,7 +145,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     check_before_compute(task, scale)
     jobs = sweep_jobs(task, scale, parents_only)
     write_config(task, scale)
-    pending = sweep_units(task, scale, max_workers, parents_only, max_population)
+    pending = sweep_units(task, scale, max_workers, parents_only, max_population, jobs)
     if executor is None and scale == "smoke":
         executor = InlineExecutor()
     reason = needs_this_process(task) if executor is None else None
@@ -218,4 +211,11 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     return load_results(task, scale, parents_of(task) if parents_only else None)
 
 
-__all__ = ["SweepError", "execute", "execute_unit", "train_or_read_job", "run_sweep", "store"]
+def train_or_read(task: TaskConfig, scale: str, train_missing: bool = True, **options: Any) -> dict[int, dict[str, Any]]:
+    """The sweep's finished seeds, ``{seed: {job: result}}``: what is missing is trained first
+    (``run_sweep(task, scale, **options)``), or with ``train_missing=False`` only what is on disk
+    is read (``jobs.load_results``). The one train-or-read path: every notebook's goes through here."""
+    return run_sweep(task, scale, **options) if train_missing else load_results(task, scale)
+
+
+__all__ = ["SweepError", "execute", "execute_unit", "train_or_read_job", "run_sweep", "store", "train_or_read"]

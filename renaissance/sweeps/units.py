@@ -9,6 +9,7 @@ an interruption loses only the work since a unit's last checkpoint, whatever fin
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Sequence
 from pathlib import Path
 
 from renaissance.rl.taskconfig import TaskConfig, original_index, parents_of
@@ -36,7 +37,7 @@ def split_evenly(jobs: list[Job], parts: int, smallest: int = 1) -> list[Unit]:
 
 
 def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False,
-                max_population: int | None = None) -> list[Unit]:
+                max_population: int | None = None, jobs: Sequence[Job] | None = None) -> list[Unit]:
     """What runs together, among the jobs not yet finished (seed-major).
 
     SB3's loop: one job at a time. The population trainer: the pending parents of every seed
@@ -50,10 +51,11 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     ``max_population``: no unit holds more agents than this; a group is cut into as many units
     as that takes, rounded up to a multiple of ``workers`` so that no unit of a group trains
     alone. A cap also bounds what a unit's checkpoint holds and what a kill loses (the updates
-    since its last checkpoint: about a minute of a 13-agent locomotion unit, README)."""
+    since its last checkpoint: about a minute of a 13-agent locomotion unit, README). ``jobs``: the
+    sweep's jobs when the caller has them (``sweep_jobs``), else listed here."""
     if max_population is not None and max_population < MIN_POPULATION:
         raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
-    pending = [j for j in sweep_jobs(task, scale, parents_only) if not j.done]
+    pending = [j for j in (jobs if jobs is not None else sweep_jobs(task, scale, parents_only)) if not j.done]
     if task.trainer == "sb3":
         return [(j,) for j in pending]
     kept = checkpointed_units(pending)  # resumed as they were cut, whatever finished since

@@ -1,0 +1,186 @@
+"""The cross-task notebook's (06) tables and figures: the paper's four RL sections side by side.
+
+Each function is one of 06's cells, so that the notebook holds narrative and calls:
+
+    configs = across.rl_configs(SCALE)           # {title: config}, our protocol
+    results = across.rl_results(configs, SCALE)  # {title: {seed: {job: result}}}, read from disk
+    across.tables_iv_v(results)                  # Tables IV and V: paper | ours [95 % t-interval]
+    across.iqm_table(results)                    # normalised finals: IQM and P(fused > arm)
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import display
+
+from renaissance.analysis import claim, section, stat_tests, summaries
+from renaissance.analysis.claim import Claim
+from renaissance.analysis.plots import job_colors
+from renaissance.analysis.report import FullTable, architecture_table
+from renaissance.analysis.summaries import Results
+from renaissance.fusion.policies import actor_layers
+from renaissance.paper import answer, figures, mnist, numbers, sections
+from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl import episodes
+from renaissance.rl.taskconfig import TaskConfig, arms_of, kw, parents_of
+from renaissance.sweeps import jobs
+
+Pilot = Mapping[tuple[str, str], Sequence[Claim]]
+"""``preregistration.pilot``: ``{(section title, protocol): claims}``"""
+
+
+def rl_configs(scale: str, protocol: str = "ours") -> dict[str, TaskConfig]:
+    """Each RL section's config at ``scale`` under ``protocol``, by its title."""
+    return {s.title: s.config(scale, protocol) for s in sections.RL_SECTIONS}
+
+
+def rl_results(configs: Mapping[str, TaskConfig], scale: str) -> dict[str, Results]:
+    """The finished seeds of each config, read from disk (nothing is trained here)."""
+    return {title: jobs.load_results(c, scale) for title, c in configs.items()}
+
+
+def seeds_status(configs: Mapping[str, TaskConfig], results: Mapping[str, Results]) -> pd.DataFrame:
+    """How many of each section's seeds are committed ("pending" for none)."""
+    return pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
+                     name="committed results").to_frame()
+
+
+def architectures(configs: Mapping[str, TaskConfig]) -> pd.DataFrame:
+    """Table I: the paper's layer widths beside ours (the actor's, input to output), MNIST's included."""
+    widths = {"MNIST": [784] + [m.out_features for m in mnist.make_mlp() if hasattr(m, "out_features")],
+              **{t: architecture_table(c)["ours, actor"].tolist() for t, c in configs.items()}}
+    return pd.DataFrame({t: {"paper": numbers.ARCHITECTURE[t], "ours (actor)": widths.get(t, "—")}
+                         for t in numbers.ARCHITECTURE if t in widths}).T
+
+
+def method_figures(config: TaskConfig, results: Results, scale: str) -> None:
+    """Figs. 1 and 2 from real trained models of the median seed: the concept (returns of each
+    step), then the OT technique, its coupling and the matching distances of the first actor layer."""
+    if not results:
+        return
+    seed = figures.median_seed(results)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
+    figures.plot_concept(axes, results[seed], job_colors(PARENTS + ARMS), parents_of(config), arms_of(config), seed=seed)
+    fig.tight_layout()
+    plt.show()
+    first = {job: actor_layers(jobs.load_job_model(config, scale, seed, job)[0])[0] for job in (*parents_of(config), "new")}
+    parents = [first[p] for p in parents_of(config)]
+    fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
+    figures.plot_ot_technique(axes[0], *parents)
+    figures.plot_coupling(axes[1], *parents)
+    distances = figures.matching_distances(*parents, first["new"])
+    figures.plot_matching_distances(axes[2], distances, third="the new agent")
+    fig.tight_layout()
+    plt.show()
+    print("; ".join(f"{k}: mean distance {v.mean():.3f}" for k, v in distances.items()))
+
+
+def new_domains_figure(configs: Mapping[str, TaskConfig]) -> None:
+    """One frame of each section's new domain (its first reset at seed 0)."""
+    fig, axes = plt.subplots(1, len(configs), figsize=(16, 3.6))
+    for ax, (title, c) in zip(axes, configs.items()):
+        env = episodes.make_env(c.env_id, kw(c.new_kwargs), render_mode="rgb_array")
+        env.reset(seed=0)
+        ax.imshow(env.render())
+        ax.set_title(title)
+        ax.axis("off")
+        env.close()
+    plt.show()
+
+
+def _paper_and_ours(r: Results, job: str, key: str, paper_value: tuple[float, float]) -> str:
+    """"paper | ours": the paper's mean, then ours with its 95 % t-interval over seeds."""
+    ours = "pending"
+    if r:
+        v = summaries.seed_means(r, job, key)
+        lo, hi = stat_tests.t_interval(v, 0.95)
+        ours = f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]" if len(v) > 1 else f"{v.mean():.2f}"
+    return f"{paper_value[0]:.2f} | {ours}"
+
+
+def tables_iv_v(results: Mapping[str, Results]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Table IV (each parent on its own variant) and Table V (each arm after retraining), one
+    column per section, each cell "paper | ours [95 % t-interval]"; rows by ``numbers``' one map."""
+    table_iv = pd.DataFrame({t: {p: _paper_and_ours(results[t], p, "eval_own", numbers.PARENTS[t][row])
+                                 for p, row in numbers.PARENT_ROWS.items()} for t in results})
+    table_v = pd.DataFrame({t: {a: _paper_and_ours(results[t], a, "eval_after", numbers.RETRAINED[t][row])
+                                for a, row in numbers.ARM_ROWS.items()} for t in results})
+    return table_iv.rename_axis("Table IV: paper | ours"), table_v.rename_axis("Table V: paper | ours")
+
+
+def power_table(pilot: Pilot) -> FullTable:
+    """Every pilot claim's design-stage power (``claim.power_table``), with its protocol."""
+    return FullTable(pd.concat([claim.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
+                               ignore_index=True))
+
+
+def protocol_changes(pilot: Pilot, published: Mapping[str, Results]) -> pd.DataFrame:
+    """Every claim scored under both protocols, side by side, with the fields in which the two
+    protocols differ; prints how many as-published seeds each section has and how many verdicts
+    change, and shows the claims whose verdict changes. An empty frame while no section has both."""
+    both = []
+    for title in (s.title for s in sections.SECTIONS.values()):
+        ours, theirs = pilot[(title, "ours")], pilot[(title, "published")]
+        if ours and theirs:
+            fields = answer.differing_fields(title)
+            for row in claim.side_by_side(ours, theirs):
+                both.append({"section": title, **row, "seeds (ours / as published)": f"{ours[0].seeds} / {theirs[0].seeds}",
+                             "fields that differ": ", ".join(fields)})
+    print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))
+    frame = pd.DataFrame(both)
+    if len(frame):
+        changed = frame[frame["verdict changes"]]
+        per_section = frame.groupby("section", sort=False)["verdict changes"].sum()
+        print(f"verdicts that change: {len(changed)} of {len(frame)} claims; "
+              + ", ".join(f"{t} {n} of {(frame['section'] == t).sum()}" for t, n in per_section.items()))
+        display(FullTable(changed[["section", "claim", "ours: verdict", "as published: verdict", "fields that differ"]])
+                if len(changed) else "no verdict changes")
+    return frame
+
+
+def protocol_table(both: pd.DataFrame) -> FullTable | str:
+    """``protocol_changes``' frame in full (every claim, both protocols), or a line while it is empty."""
+    return FullTable(both.drop(columns="fields that differ")) if len(both) else "no section has both protocols yet"
+
+
+def alignment(scale: str) -> pd.DataFrame:
+    """How far OT moves the neurons, per RL section under both protocols (``section.alignment_summary``)."""
+    return section.alignment_summary({f"{s.title}, {label}": s.config(scale, protocol)
+                                      for s in sections.RL_SECTIONS
+                                      for label, protocol in (("ours", "ours"), ("as published", "published"))}, scale)
+
+
+def iqm_table(results: Mapping[str, Results]) -> pd.DataFrame:
+    """The arms' normalised final returns pooled over the sections with results: the IQM with its
+    stratified-bootstrap 95 % interval, and P(fused > arm); prints which sections are pooled."""
+    done = {t: r for t, r in results.items() if r}
+    scores = summaries.normalized_finals(done, ARMS)
+    aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
+    aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, "fused", a) if a != "fused" else np.nan
+                                   for a in ARMS]
+    print(f"tasks pooled: {list(done)}")
+    return aggregate.round(3)
+
+
+def claims_under(pilot: Pilot, protocol: str) -> list[Claim]:
+    """Every pilot claim under ``protocol``, the sections in order."""
+    return [c for (_, p), cs in pilot.items() if p == protocol for c in cs]
+
+
+def with_model_claims(scored: Sequence[Claim], configs: Mapping[str, TaskConfig], results: Mapping[str, Results],
+                      scale: str) -> list[Claim]:
+    """``scored`` and the claims read from the models themselves (HalfCheetah's kinematics; cached),
+    which are scored under our protocol alone."""
+    out = list(scored)
+    for s in sections.RL_SECTIONS:
+        if s.model_claims is not None and results[s.title]:
+            out += s.model_claims(configs[s.title], scale, results[s.title])
+    return out
+
+
+__all__ = ["Pilot", "alignment", "architectures", "claims_under", "iqm_table", "method_figures",
+           "new_domains_figure", "power_table", "protocol_changes", "protocol_table", "rl_configs", "rl_results",
+           "seeds_status", "tables_iv_v", "with_model_claims"]
