@@ -41,6 +41,33 @@ def test_a_snapshot_is_the_parent_of_that_budget(pilot):
         assert mine["steps"] == small
 
 
+def test_a_normalised_snapshot_is_the_parent_of_that_budget_with_its_statistics(tmp_path, monkeypatch):
+    """The rule's fallback (VecNormalize): a snapshot carries the observation statistics as they stood
+    at its budget, and model, statistics and evaluations are, bitwise, the parent of that budget."""
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = skill.pilot_config("smoke", normalize=True)
+    budgets.train(config, "smoke", skill.SMOKE_BUDGETS, workers=1)
+    small = skill.SMOKE_BUDGETS[0]
+    straight = dataclasses.replace(config, parent_steps=small)
+    run_sweep(straight, "smoke", parents_only=True, progress=False)
+    for name in ("parent 1", "parent 2"):
+        snap = budgets.snapshot_dir(Job(config, "smoke", 0, name), small)
+        done = Job(straight, "smoke", 0, name).dir
+        a, b = _weights(snap / "model.zip"), _weights(done / "model.zip")
+        assert all(torch.equal(a[k], b[k]) for k in a)
+        assert (snap / "vecnormalize.json").read_bytes() == (done / "vecnormalize.json").read_bytes()
+        final = Job(config, "smoke", 0, name).dir / "vecnormalize.json"
+        assert final.read_bytes() != (snap / "vecnormalize.json").read_bytes()  # training went on updating them
+        mine, theirs = cache.read_json(snap / "result.json"), cache.read_json(done / "result.json")
+        assert mine["eval_own"] == theirs["eval_own"] and mine["eval_new"] == theirs["eval_new"]
+
+
+def test_the_fallback_pilot_waits_for_the_first_to_choose_no_budget(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    with pytest.raises(SystemExit, match="only when the first chose no budget; the first: undecided"):
+        skill.main(["pilot", "--scale", "smoke", "--normalize"])
+
+
 def test_the_table_has_every_budget_and_a_rerun_writes_nothing(pilot):
     frame = skill.table(pilot, "smoke")
     assert sorted(set(frame["budget"])) == list(skill.SMOKE_BUDGETS)
@@ -116,3 +143,17 @@ def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
     wild, rows = skill.reestimated_count(entry, first_half(1500.0))
     assert calm == planned and planned < wild <= skill.MAX_SEEDS
     assert {r["test"] for r in rows} == {"fused - new", "fused - original 1", "fused - original 2"}
+
+
+def test_the_rule_decides_nothing_before_every_parent_has_its_snapshot():
+    """No snapshot at all is undecided, not "no budget passes" (it once was: the seeds came from the table)."""
+    import pandas as pd
+
+    config = skill.pilot_config("full")
+    empty = pd.DataFrame(columns=["seed", "parent", "budget", "walks"])
+    assert skill.chosen_budget(empty, config)[1] == "undecided: not every parent has reached 1,000,000 steps yet"
+    rows = [{"seed": s, "parent": p, "budget": b, "walks": 1.0 if s < 4 else 0.0}
+            for s in config.seeds for p in ("parent 1", "parent 2") for b in skill.RULE["budgets"][:1]]
+    assert skill.chosen_budget(pd.DataFrame(rows), config)[0] == 1_000_000  # 4 of 5 seeds: the rule's count
+    partial = pd.DataFrame(rows[:-1])  # seed 4's parent 2 not there yet
+    assert skill.chosen_budget(partial, config)[1].startswith("undecided")

@@ -14,6 +14,7 @@ pilot, so the budget cannot lean on the claims.
 from __future__ import annotations
 
 import argparse
+import functools
 import dataclasses
 import json
 import sys
@@ -87,12 +88,13 @@ def table(config: TaskConfig, scale: str = "full") -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["seed", "parent", "budget", "steps", "walks", "falls", "return", "metres"])
 
 
-def seeds_passing(frame: pd.DataFrame, budget: int, parents: tuple[str, ...]) -> tuple[int, int] | None:
-    """At ``budget``: (seeds where every parent walks in at least the rule's share, seeds), or None
-    while some seed's parent has no snapshot there."""
-    at = frame[frame["budget"] == budget]
-    seeds = RULE["seeds"] if len(frame) and set(frame["seed"]) <= set(RULE["seeds"]) else sorted(set(frame["seed"]))
-    if len(at) < len(seeds) * len(parents):
+def seeds_passing(frame: pd.DataFrame, budget: int, parents: Sequence[str], seeds: Sequence[int]) -> tuple[int, int] | None:
+    """At ``budget``: (of ``seeds``, those where every parent walks in at least the rule's share,
+    and how many seeds), or None while some seed's parent has no snapshot there (no snapshot at all
+    included: an empty table decides nothing)."""
+    at = frame[frame["budget"] == budget] if len(frame) else frame
+    have = set(zip(at["seed"], at["parent"])) if len(at) else set()
+    if any((s, p) not in have for s in seeds for p in parents):
         return None
     passed = sum(all(at[(at["seed"] == s) & (at["parent"] == p)]["walks"].iloc[0] >= RULE["seed passes"]
                      for p in parents) for s in seeds)
@@ -104,7 +106,7 @@ def chosen_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") 
     parents = parents_of(config)
     needed = RULE["seeds needed"] if scale == "full" else 1
     for b in pilot_budgets(scale):
-        counted = seeds_passing(frame, b, parents)
+        counted = seeds_passing(frame, b, parents, config.seeds)
         if counted is None:
             return None, f"undecided: not every parent has reached {b:,} steps yet"
         if counted[0] >= needed:
@@ -113,9 +115,10 @@ def chosen_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") 
     return None, "no budget passes the rule"
 
 
-def rule_met() -> bool:
-    """The pilot's stop: has the rule chosen a budget at full scale? (asked after each snapshot)"""
-    config = pilot_config("full")
+def rule_met(normalize: bool = False) -> bool:
+    """The pilot's stop: has the rule chosen a budget at full scale? (asked after each snapshot;
+    ``normalize``: the fallback pilot's)"""
+    config = pilot_config("full", normalize)
     return chosen_budget(table(config, "full"), config, "full")[0] is not None
 
 
@@ -294,8 +297,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("command", choices=("pilot", "status"))
     p.add_argument("--scale", default="full", choices=("smoke", "full"))
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--normalize", action="store_true",
+                   help="the rule's fallback: the same pilot with VecNormalize (only once the first chose no budget)")
     args = p.parse_args(argv)
-    config = pilot_config(args.scale)
+    config = pilot_config(args.scale, args.normalize)
     if args.command == "status":
         frame = table(config, args.scale)
         print(frame.to_string(index=False) if len(frame) else "no snapshot yet")
@@ -303,9 +308,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.scale == "full":
         check_rule_file()
+    if args.normalize:
+        first = pilot_config(args.scale)
+        budget, why = chosen_budget(table(first, args.scale), first, args.scale)
+        if budget is not None or not why.startswith("no budget"):
+            raise SystemExit(f"the fallback pilot runs only when the first chose no budget; the first: {why}")
     log = lambda line: print(line, flush=True)  # noqa: E731
-    budgets.train(config, args.scale, pilot_budgets(args.scale), stop=rule_met if args.scale == "full" else None,
-                  workers=args.workers, log=log)
+    stop = functools.partial(rule_met, args.normalize) if args.scale == "full" else None
+    budgets.train(config, args.scale, pilot_budgets(args.scale), stop=stop, workers=args.workers, log=log)
     frame = table(config, args.scale)
     log(f"{time.strftime('%H:%M:%S')} {chosen_budget(frame, config, args.scale)[1]}")
     return 0

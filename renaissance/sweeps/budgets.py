@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from renaissance.fusion.observations import ObsStats
 from renaissance.rl import protocol, seeds, training
 from renaissance.rl.taskconfig import TaskConfig, kw, parents_of
 from renaissance.rl.training import GLOBAL_RNG_LOCK, one_thread
@@ -64,14 +65,15 @@ class StopAtBudget(Exception):
     """Raised inside a unit's loop when ``stop()`` says the pilot needs no larger budget."""
 
 
-def _evaluate(task: TaskConfig, job: Job, model: Any, steps: int, budget: int, seconds: float) -> dict[str, Any]:
+def _evaluate(task: TaskConfig, job: Job, model: Any, stats: ObsStats | None, steps: int, budget: int,
+              seconds: float) -> dict[str, Any]:
     i = parents_of(task).index(job.name)
     env_kwargs = kw(task.parent_kwargs[i])
     # evaluation draws nothing from the global generators (deterministic actions), but the
     # population's loop must not depend on it: keep them as they were
     states = torch.get_rng_state(), np.random.get_state(), random.getstate()
     try:
-        evals = protocol._evaluations(model, task, None, eval_own=(env_kwargs, seeds.own_variant_episodes(job.seed, i)),
+        evals = protocol._evaluations(model, task, stats, eval_own=(env_kwargs, seeds.own_variant_episodes(job.seed, i)),
                                       eval_new=(kw(task.new_kwargs), seeds.new_domain_episodes(job.seed)))
     finally:
         torch.set_rng_state(states[0])
@@ -88,8 +90,6 @@ def run_unit(unit: tuple[Job, ...], budgets: Sequence[int], checkpoint: str | No
     from renaissance.rl.population.trainer import Population
 
     task = unit[0].task
-    if task.ppo.normalize_obs:
-        raise ValueError("budget snapshots do not carry VecNormalize statistics yet: normalize_obs is not supported")
     smaller = [b for b in budgets if b < task.parent_steps]
     with one_thread():
         with GLOBAL_RNG_LOCK:
@@ -109,8 +109,10 @@ def run_unit(unit: tuple[Job, ...], budgets: Sequence[int], checkpoint: str | No
                 for job, s in zip(unit, starts):
                     if snapshot_done(job, b):
                         continue
-                    result = _evaluate(task, job, s.model, steps, b, time.perf_counter() - t0)
-                    store_snapshot(job, b, result, protocol.Artifact.of(s.model, None))
+                    # VecNormalize's statistics as they stand at the budget (a copy: training goes on updating them)
+                    stats = ObsStats.of(s.model.get_vec_normalize_env()) if task.ppo.normalize_obs else None
+                    result = _evaluate(task, job, s.model, stats, steps, b, time.perf_counter() - t0)
+                    store_snapshot(job, b, result, protocol.Artifact.of(s.model, stats))
                 if stop is not None and stop():
                     raise StopAtBudget(b)
 
