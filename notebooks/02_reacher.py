@@ -35,11 +35,15 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-from renaissance.paper import reacher
-from renaissance.paper.notebook import SectionNotebook
+import matplotlib.pyplot as plt
+from IPython.display import Markdown, display
 
-nb = SectionNotebook("reacher", SCALE, TRAIN_MISSING)
-nb.config_table()
+from renaissance.analysis import claim, report, section
+from renaissance.paper import answer, claims, published, reacher, sections
+
+record = sections.section("reacher")
+config, published_config = record.config(SCALE), record.config(SCALE, "published")
+report.config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -68,7 +72,7 @@ nb.config_table()
 # Table I's Reacher column against our networks:
 
 # %%
-nb.architecture_table()
+report.architecture_table(config, record.architecture)
 
 # %% [markdown]
 # The three domains, seen from above (pybullet's headless renderer; x to the right, y up). Each
@@ -79,7 +83,7 @@ nb.architecture_table()
 # the best an agent can do there is to come as close as the arm allows.
 
 # %%
-reacher.domains_figure(nb.config)
+reacher.domains_figure(config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -89,7 +93,7 @@ reacher.domains_figure(nb.config)
 # runs the whole protocol with tiny budgets.
 
 # %%
-results = nb.run()
+results = section.train_or_read(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -98,14 +102,14 @@ results = nb.run()
 # mean within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-nb.parents_table()
+section.parents_table(config, results, record.paper_parents, scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 # The same 10 evaluation episodes (targets in quadrants 1 and 2) for every arm of a seed.
 
 # %%
-nb.before_table(digits=2)
+section.before_table(config, results, digits=2)
 
 # %% [markdown]
 # ## Fig. 8: retraining curves (the paper's "Retraining curves for Reacher environment")
@@ -114,14 +118,16 @@ nb.before_table(digits=2)
 # bands 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-nb.curves(f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)")
+section.plot_curves(config, results, f"Reacher, retraining on quadrants 1 and 2 ({len(results)} seeds)",
+                    threshold_label="the paper's threshold")
+plt.show()
 
 # %% [markdown]
 # ## Table V (Reacher column): after retraining
 # 10 deterministic evaluation episodes per seed, the same episodes for every arm.
 
 # %%
-nb.after_table()
+section.after_table(config, results, record.paper_arms, scale=SCALE)
 
 # %% [markdown]
 # ## The speed claim
@@ -130,7 +136,7 @@ nb.after_table()
 # arm's training curve reaches the threshold, per seed (`None`: not within the budget).
 
 # %%
-nb.steps_table()
+section.steps_table(config, results, record.threshold)
 
 # %% [markdown]
 # ## Fig. 7: renders of the fused agent after retraining
@@ -141,14 +147,14 @@ nb.steps_table()
 # then the whole episode as an animation.
 
 # %%
-reacher.renders(nb.config, SCALE, results)
+reacher.renders(config, SCALE, results)
 
 # %% [markdown]
 # ## Verdict
 # First the evidence, computed from the numbers above:
 
 # %%
-reacher.evidence(nb.config, results, SCALE)
+reacher.evidence(config, results, SCALE)
 
 # %% [markdown]
 # The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
@@ -156,13 +162,15 @@ reacher.evidence(nb.config, results, SCALE)
 # The cross-task notebook shows the same rows.
 
 # %%
-nb.verdicts()
+scored = record.score(results, config, SCALE)
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-nb.reading()
+Markdown(claim.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -172,7 +180,7 @@ nb.reading()
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
 
 # %%
-nb.confirmatory()
+display(*answer.confirmatory_cells(record.title, SCALE))
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -199,10 +207,11 @@ nb.confirmatory()
 # done, Table V's when its arms are (`python -m renaissance sweep reacher --protocol published`).
 
 # %%
-nb.published_tables()
+_, theirs, theirs_parents = published.train_or_read(record.key, SCALE, TRAIN_MISSING)
+published.show_tables(record.title, results, theirs, theirs_parents)
 
 # %%
-nb.compare_protocols()
+claims.compare_protocols(record.score(results, config), record.score(theirs, published_config)) if theirs else None
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
@@ -211,14 +220,14 @@ nb.compare_protocols()
 # naive averaging), and the fused minus the naive arm's mean return before and after retraining.
 
 # %%
-nb.alignment()
+section.show_alignment({"ours": config, "as published": published_config}, SCALE)
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-nb.protocol_reading()
+Markdown(published.protocol_reading(record.title, results, theirs, theirs_parents))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -252,7 +261,7 @@ nb.protocol_reading()
 # so the curves and the speed claim are shown as well.
 
 # %%
-agreement = reacher.trainer_agreement(nb.config, results, SCALE, TRAIN_MISSING)
+agreement = reacher.trainer_agreement(config, results, SCALE, TRAIN_MISSING)
 
 # %% [markdown]
 # **Reading the check at full scale** (5 seeds a side; the printed lines above are the evidence,

@@ -34,10 +34,15 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-from renaissance.paper.notebook import SectionNotebook
+import matplotlib.pyplot as plt
+from IPython.display import Markdown, display
 
-nb = SectionNotebook("walker2d", SCALE, TRAIN_MISSING)
-nb.config_table()
+from renaissance.analysis import behaviour, claim, report, section
+from renaissance.paper import answer, claims, notebook, published, sections
+
+record = sections.section("walker2d")
+config, published_config = record.config(SCALE), record.config(SCALE, "published")
+report.config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -58,14 +63,14 @@ nb.config_table()
 # Table I's Walker2d column against our networks:
 
 # %%
-nb.architecture_table()
+report.architecture_table(config, record.architecture)
 
 # %% [markdown]
 # The three variants: the power coefficient in force on each joint, read from the simulator after
 # a reset (the paper's "torso-connected foot" is `foot_joint`):
 
 # %%
-nb.coefficients_table()
+report.coefficients_table(config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -75,7 +80,7 @@ nb.coefficients_table()
 # the whole protocol with tiny budgets.
 
 # %%
-results = nb.run()
+results = section.train_or_read(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -84,13 +89,13 @@ results = nb.run()
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-nb.parents_table()
+section.parents_table(config, results, record.paper_parents, scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-nb.before_table()
+section.before_table(config, results, digits=1)
 
 # %% [markdown]
 # ## Fig. 10: retraining curves (the paper's "Retraining curves for Walker2d environment")
@@ -99,13 +104,15 @@ nb.before_table()
 # 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-nb.curves(f"Walker2d, retraining on equal feet ({len(results)} seeds)")
+section.plot_curves(config, results, f"Walker2d, retraining on equal feet ({len(results)} seeds)",
+                    threshold_label="the paper's threshold")
+plt.show()
 
 # %% [markdown]
 # ## Table V (Walker2d column): after retraining
 
 # %%
-nb.after_table()
+section.after_table(config, results, record.paper_arms, scale=SCALE)
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest minimum, maximum and mean reward"
@@ -113,7 +120,7 @@ nb.after_table()
 # mean:
 
 # %%
-nb.extremes()
+section.extremes_table(config, results)
 
 # %% [markdown]
 # ## Fig. 9: renders of the fused agent after retraining
@@ -130,7 +137,7 @@ nb.extremes()
 # 3 steps).
 
 # %%
-nb.renders(by_gait=True, clip=240, strip=6, ncols=6)  # one row of 6 frames and 4 s a render: under 1 MB
+section.show_renders(config, SCALE, results, by_gait=True, clip=240, strip=6, ncols=6)  # one row of 6 frames and 4 s a render: under 1 MB
 
 # %% [markdown]
 # ## Verdict
@@ -139,14 +146,16 @@ nb.renders(by_gait=True, clip=240, strip=6, ncols=6)  # one row of 6 frames and 
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
 # %%
-nb.evidence()
-nb.verdicts()
+print(notebook.evidence(record, config, results, SCALE))
+scored = record.score(results, config, SCALE)
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-nb.reading()
+Markdown(claim.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -156,7 +165,7 @@ nb.reading()
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
 
 # %%
-nb.confirmatory()
+display(*answer.confirmatory_cells(record.title, SCALE))
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win; its numbers are computed here from the same results).
@@ -166,7 +175,7 @@ nb.confirmatory()
 #   share of each arm's episodes that walk beside Table V's returns.
 
 # %%
-nb.starts_reading()
+Markdown(notebook.starts_reading(record, config, results))
 
 # %% [markdown]
 # ## The paper's own protocol, beside ours
@@ -180,10 +189,11 @@ nb.starts_reading()
 # Table V's when its arms are (`python -m renaissance sweep walker2d --protocol published`).
 
 # %%
-nb.published_tables()
+_, theirs, theirs_parents = published.train_or_read(record.key, SCALE, TRAIN_MISSING)
+published.show_tables(record.title, results, theirs, theirs_parents)
 
 # %%
-nb.compare_protocols()
+claims.compare_protocols(record.score(results, config), record.score(theirs, published_config)) if theirs else None
 
 # %% [markdown]
 # **How far OT moves the neurons.** Fusion is only as different from naive averaging as the
@@ -193,14 +203,14 @@ nb.compare_protocols()
 # before and after retraining, and whether the two arms trained alike, episode for episode.
 
 # %%
-nb.alignment()
+section.show_alignment({"ours": config, "as published": published_config}, SCALE)
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-nb.protocol_reading()
+Markdown(published.protocol_reading(record.title, results, theirs, theirs_parents))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -229,7 +239,8 @@ nb.protocol_reading()
 # Walker2d's returns of 600-1,000 can be earned without walking: the pybullet walker earns +1 a step for staying upright, and about 61 per metre of forward travel. `renaissance.analysis.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
-nb.what_the_agents_do()
+display(*answer.what_the_agents_do(record.title, answer.behaviour_configs(record.title, config, published_config, SCALE),
+                                   SCALE, behaviour.verb(config)))
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
@@ -242,4 +253,4 @@ nb.what_the_agents_do()
 # both reasons.
 
 # %%
-nb.throughput()
+report.show_throughput(results, config)

@@ -39,11 +39,15 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI, minutes) or 
 TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
-from renaissance.paper import halfcheetah
-from renaissance.paper.notebook import SectionNotebook
+import matplotlib.pyplot as plt
+from IPython.display import Markdown, display
 
-nb = SectionNotebook("halfcheetah", SCALE, TRAIN_MISSING)
-nb.config_table()
+from renaissance.analysis import behaviour, claim, report, section
+from renaissance.paper import answer, claims, halfcheetah, notebook, published, sections
+
+record = sections.section("halfcheetah")
+config, published_config = record.config(SCALE), record.config(SCALE, "published")
+report.config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -64,14 +68,14 @@ nb.config_table()
 # Table I's HalfCheetah column against our networks:
 
 # %%
-nb.architecture_table()
+report.architecture_table(config, record.architecture)
 
 # %% [markdown]
 # The three variants: the power coefficient in force on each joint, read from the simulator after
 # a reset:
 
 # %%
-nb.coefficients_table()
+report.coefficients_table(config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -81,7 +85,7 @@ nb.coefficients_table()
 # the whole protocol with tiny budgets.
 
 # %%
-results = nb.run()
+results = section.train_or_read(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -90,13 +94,13 @@ results = nb.run()
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-nb.parents_table()
+section.parents_table(config, results, record.paper_parents, scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-nb.before_table()
+section.before_table(config, results, digits=1)
 
 # %% [markdown]
 # ## Fig. 12: retraining curves (the paper's "Retraining curves for HalfCheetah environment")
@@ -105,13 +109,15 @@ nb.before_table()
 # 95 % t intervals (mean ± t(0.975, n - 1) standard errors across the n seeds, 2.78 at 5 seeds), clipped to the seeds' own range.
 
 # %%
-nb.curves(f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)")
+section.plot_curves(config, results, f"HalfCheetah, retraining with the stock coefficients ({len(results)} seeds)",
+                    threshold_label="the paper's threshold")
+plt.show()
 
 # %% [markdown]
 # ## Table V (HalfCheetah column): after retraining
 
 # %%
-nb.after_table()
+section.after_table(config, results, record.paper_arms, scale=SCALE)
 
 # %% [markdown]
 # The paper also says that the fused agent "exhibits the highest mean reward and lowest standard
@@ -119,7 +125,7 @@ nb.after_table()
 # maximum, mean and std:
 
 # %%
-nb.extremes()
+section.extremes_table(config, results)
 
 # %% [markdown]
 # ## Fig. 11: renders of the fused agent after retraining
@@ -134,7 +140,7 @@ nb.extremes()
 # 3 steps).
 
 # %%
-nb.renders()
+section.show_renders(config, SCALE, results, )
 
 # %% [markdown]
 # ## Kinematics: how much each joint moves
@@ -147,7 +153,7 @@ nb.renders()
 # retraining on the new domain. Bars are means over seeds, and dots are seeds.
 
 # %%
-motion = halfcheetah.motion(nb.config, SCALE, results)
+motion = halfcheetah.motion(config, SCALE, results)
 halfcheetah.motion_figure(motion)
 
 # %% [markdown]
@@ -166,14 +172,16 @@ halfcheetah.profile_distances(motion)
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
 # %%
-nb.evidence()
-nb.verdicts()
+print(notebook.evidence(record, config, results, SCALE))
+scored = record.score(results, config, SCALE)
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-nb.reading()
+Markdown(claim.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -183,7 +191,7 @@ nb.reading()
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
 
 # %%
-nb.confirmatory()
+display(*answer.confirmatory_cells(record.title, SCALE))
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -217,27 +225,27 @@ nb.confirmatory()
 # renaissance sweep halfcheetah --protocol published`).
 
 # %%
-nb.published_tables()
+_, theirs, theirs_parents = published.train_or_read(record.key, SCALE, TRAIN_MISSING)
+published.show_tables(record.title, results, theirs, theirs_parents)
 
 # %%
-nb.compare_protocols()
+claims.compare_protocols(record.score(results, config), record.score(theirs, published_config)) if theirs else None
 
 # %%
-nb.alignment()
+section.show_alignment({"ours": config, "as published": published_config}, SCALE)
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-nb.protocol_reading()
+Markdown(published.protocol_reading(record.title, results, theirs, theirs_parents))
 
 # %% [markdown]
 # Parent 2's robot is the weakened one; how much weaker it ends than parent 1, on their own
 # variants, is the number the milder reading (`configs.MILDER_HALFCHEETAH`) was chosen from.
 
 # %%
-theirs, theirs_parents = nb.published()
 halfcheetah.parent_ratio(results, theirs_parents)
 
 # %% [markdown]
@@ -247,7 +255,7 @@ halfcheetah.parent_ratio(results, theirs_parents)
 # over seeds, by the protocol it trained under and the episode end it is evaluated with.
 
 # %%
-halfcheetah.episode_end(nb.config, nb.published_config, SCALE, theirs_parents)
+halfcheetah.episode_end(config, published_config, SCALE, theirs_parents)
 
 # %% [markdown]
 # Two training differences can make the as-published parent 2 stronger: the shared
@@ -301,7 +309,8 @@ halfcheetah.episode_end_alone(results, theirs_parents, SCALE)
 # A HalfCheetah's return is mostly its forward travel, so returns and running go together more closely than on Walker2d; the table says how far each arm's runs go. `renaissance.analysis.behaviour` reads, for each arm's evaluation episodes after retraining, how far the torso travelled, whether the episode ended early (a fall), and a gait label: *walks* at 5 m or more forward in an episode, *falls* when it ended early, *stands* otherwise (the rule and its reason: the module's docstring). Jobs evaluated since behaviour is recorded carry it in their results; older ones are replayed on their recorded episodes, and the drift line says how far this machine's replayed returns are from the recorded ones (another machine's float path replays to other returns). Both protocols, then the paper's behaviour claim made measurable (exploratory); then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
-nb.what_the_agents_do()
+display(*answer.what_the_agents_do(record.title, answer.behaviour_configs(record.title, config, published_config, SCALE),
+                                   SCALE, behaviour.verb(config)))
 
 # %% [markdown]
 # ## Beside Walker2d with parents that have the skill (notebook 08)
@@ -320,4 +329,4 @@ nb.what_the_agents_do()
 # trainer.
 
 # %%
-nb.throughput()
+report.show_throughput(results, config)

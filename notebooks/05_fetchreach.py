@@ -38,13 +38,15 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 
 # %%
 import pandas as pd
+from IPython.display import Markdown, display
 
-from renaissance.analysis import summaries
-from renaissance.paper import fetchreach, kinematics
-from renaissance.paper.notebook import SectionNotebook
+from renaissance.analysis import claim, report, section, summaries
+from renaissance.paper import answer, claims, fetchreach, kinematics, notebook, published, sections
+from renaissance.rl.taskconfig import parents_of
 
-nb = SectionNotebook("fetchreach", SCALE, TRAIN_MISSING)
-nb.config_table()
+record = sections.section("fetchreach")
+config, published_config = record.config(SCALE), record.config(SCALE, "published")
+report.config_table(config)
 
 # %% [markdown]
 # ## Setup
@@ -66,14 +68,14 @@ nb.config_table()
 # Table I's FetchReach column against our networks:
 
 # %%
-nb.architecture_table()
+report.architecture_table(config, record.architecture)
 
 # %% [markdown]
 # The three domains: 300 sampled goals each in the view coordinates (green: the region's boxes,
 # red: the boxes taken out of it), and the workspace as the camera sees it.
 
 # %%
-fetchreach.domains_figure(nb.config)
+fetchreach.domains_figure(config)
 
 # %% [markdown]
 # ## Run the protocol
@@ -83,7 +85,7 @@ fetchreach.domains_figure(nb.config)
 # the whole protocol with tiny budgets.
 
 # %%
-results = nb.run()
+results = section.train_or_read(config, SCALE, train_missing=TRAIN_MISSING)
 
 # %% [markdown]
 # ## Table IV: the parents on their own variant
@@ -92,13 +94,13 @@ results = nb.run()
 # within-seed episode std, and the std of the 10-episode means across seeds.
 
 # %%
-nb.parents_table()
+section.parents_table(config, results, record.paper_parents, scale=SCALE)
 
 # %% [markdown]
 # ## Before retraining: every starting point on the new domain
 
 # %%
-nb.before_table(digits=2)
+section.before_table(config, results, digits=2)
 
 # %% [markdown]
 # ## Fig. 14: retraining curves (the paper's "Retraining curves for FetchReach environment")
@@ -114,18 +116,18 @@ nb.before_table(digits=2)
 # the others; pooled, below them, the bands span the two modes.
 
 # %%
-reach = fetchreach.reach(nb.config, SCALE, results)
-groups = summaries.by_parents_reaching(results, reach, nb.parents)
-fetchreach.split_curves(nb.config, groups)
+reach = fetchreach.reach(config, SCALE, results)
+groups = summaries.by_parents_reaching(results, reach, parents_of(config))
+fetchreach.split_curves(config, groups)
 
 # %%
-fetchreach.pooled_curves(nb.config, results)
+fetchreach.pooled_curves(config, results)
 
 # %% [markdown]
 # ## Table V (FetchReach column): after retraining
 
 # %%
-nb.after_table()
+section.after_table(config, results, record.paper_arms, scale=SCALE)
 
 # %% [markdown]
 # Success rates (the env's `is_success` at an episode's end), beside the returns: the share of the
@@ -152,7 +154,7 @@ fetchreach.reach_tables(reach)
 # episodes.
 
 # %%
-pd.DataFrame(kinematics.scripted_reach(nb.config)).T.round(3)
+pd.DataFrame(kinematics.scripted_reach(config)).T.round(3)
 
 # %% [markdown]
 # A parent that never reaches its own goals hands the fusion a policy that reaches for nothing.
@@ -167,7 +169,7 @@ fetchreach.means_by_group(groups)
 # steps; `None`: not within the budget).
 
 # %%
-nb.steps_table()
+section.steps_table(config, results, record.threshold)
 
 # %% [markdown]
 # ## Fig. 13: renders of the fused agent after retraining
@@ -178,7 +180,7 @@ nb.steps_table()
 # animation (a frame every 3 steps).
 
 # %%
-fetchreach.renders(nb.config, SCALE, groups)
+fetchreach.renders(config, SCALE, groups)
 
 # %% [markdown]
 # ## Verdict
@@ -187,8 +189,10 @@ fetchreach.renders(nb.config, SCALE, groups)
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
 # %%
-nb.evidence(digits=2)
-nb.verdicts()
+print(notebook.evidence(record, config, results, SCALE, digits=2))
+scored = record.score(results, config, SCALE)
+display(claim.table(scored))
+Markdown(claim.summary(scored))
 
 # %% [markdown]
 # The same claims on the seeds in which both parents reach their goals (the split above). Three
@@ -196,13 +200,13 @@ nb.verdicts()
 # 1/8), a paired comparison only when its gap is steady.
 
 # %%
-fetchreach.claims_where_parents_reach(nb.config, groups)
+fetchreach.claims_where_parents_reach(config, groups)
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-nb.reading()
+Markdown(claim.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -212,7 +216,7 @@ nb.reading()
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
 
 # %%
-nb.confirmatory()
+display(*answer.confirmatory_cells(record.title, SCALE))
 
 # %% [markdown]
 # **Reading what the verdicts rest on** (the tables above are the evidence, and where they disagree with this paragraph, they win).
@@ -247,10 +251,11 @@ nb.confirmatory()
 # renaissance sweep fetchreach --protocol published`).
 
 # %%
-nb.published_tables()
+_, theirs, theirs_parents = published.train_or_read(record.key, SCALE, TRAIN_MISSING)
+published.show_tables(record.title, results, theirs, theirs_parents)
 
 # %%
-nb.compare_protocols()
+claims.compare_protocols(record.score(results, config), record.score(theirs, published_config)) if theirs else None
 
 # %% [markdown]
 # **How far OT moves the neurons** (`section.alignment_table`; notebook 03 reads it for
@@ -259,14 +264,14 @@ nb.compare_protocols()
 # naive averaging), and the fused minus the naive arm's mean return before and after retraining.
 
 # %%
-nb.alignment()
+section.show_alignment({"ours": config, "as published": published_config}, SCALE)
 
 # %% [markdown]
 # **Reading the two protocols**, computed from the tables above (a claim-by-claim comparison is
 # in the verdicts just printed):
 
 # %%
-nb.protocol_reading()
+Markdown(published.protocol_reading(record.title, results, theirs, theirs_parents))
 
 # %% [markdown]
 # **Reading the change** (5 seeds each; the tables above are the evidence, and where they
@@ -294,7 +299,7 @@ nb.protocol_reading()
 # The paper: the fused agent "is able to quickly and consistently move its end-effector to target positions located anywhere over the central area". Per seed, the share of an arm's new-domain evaluation episodes that end at the goal (recorded by the sweep). Where seeds split into failure and success (a parent that never finds the goal fails the arms built on it), the failure rate and the return given success are decided apart (`claims.fetchreach_behaviour`: an exact McNemar test on the seeds where one arm fails and the other does not, then paired t-tests on the seeds where every arm succeeds). First, per job, the seeds that reach their goals (at least half the evaluation episodes successful: parents on their own region, arms after retraining) and those that do not. Both protocols; then, for a protocol whose confirmatory seeds are all finished, the same on those seeds alone (still exploratory: the plan registers no behaviour claim).
 
 # %%
-nb.what_the_agents_do()
+fetchreach.what_the_agents_do(answer.behaviour_configs(record.title, config, published_config, SCALE), SCALE)
 
 # %% [markdown]
 # ## Appendix: throughput on this machine
@@ -305,4 +310,4 @@ nb.what_the_agents_do()
 # trainer.
 
 # %%
-nb.throughput()
+report.show_throughput(results, config)

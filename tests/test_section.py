@@ -52,9 +52,9 @@ def test_parents_by_run_puts_each_sweep_in_a_column_and_a_dash_where_none_finish
     assert list(published.parents_by_run(None, runs).columns) == list(runs)  # one's own task: no paper column
 
 
-def test_run_published_with_only_reads_that_differences_own_sweep(tmp_path, monkeypatch, capsys):
+def test_the_published_train_or_read_with_only_reads_that_differences_own_sweep(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config, results, parents = published.run_published("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
+    config, results, parents = published.train_or_read("halfcheetah", "smoke", train_missing=False, only=["episode_end"])
     assert config.key() == configs.section_config("halfcheetah", "smoke", protocol="published", only=["episode_end"]).key()
     assert config.key() != configs.section_config("halfcheetah", "smoke", protocol="published").key()
     assert results == parents == {}

@@ -187,3 +187,13 @@ def config_table(config) -> pd.DataFrame:
         else:
             rows[f.name] = text(value, top=True)
     return pd.DataFrame({"value": rows})
+
+
+def show_throughput(results, config) -> None:
+    """``throughput_tables``, shown: each job's steps/s, then the task's bench beside it where committed."""
+    from IPython.display import display
+
+    job_rates, bench = throughput_tables(results, config)
+    display(job_rates)
+    if bench is not None:
+        display(bench)

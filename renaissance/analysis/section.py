@@ -23,9 +23,11 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from IPython.display import display
 
 from renaissance.analysis import behaviour, summaries
 from renaissance.analysis.plots import plot_bands
+from renaissance.analysis.plots import show_renders as _show_renders
 from renaissance.analysis.report import before_table as _before_table
 from renaissance.analysis.report import reward_table
 from renaissance.fusion.transport import neurons_moved
@@ -190,5 +192,31 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     return pd.DataFrame(rows).set_index(["seed", "job"]) if rows else pd.DataFrame()
 
 
-__all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "parents_table", "plot_curves",
-           "evaluate_under", "train_or_read"]
+def steps_table(config: TaskConfig, results: summaries.Results, threshold: float) -> pd.DataFrame:
+    """Per arm and seed, the first grid timestep at which its training curve reaches ``threshold``
+    (None: not within the budget)."""
+    reach = summaries.threshold_table(results, threshold, arms_of(config))
+    return pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
+
+
+def extremes_table(config: TaskConfig, results: summaries.Results) -> pd.DataFrame:
+    """Each arm's minimum, maximum and mean evaluation return after retraining, means over seeds."""
+    return pd.DataFrame(summaries.episode_extremes(results, arms_of(config), "eval_after")).T.round(1)
+
+
+def show_renders(config: TaskConfig, scale: str, results: summaries.Results, by_gait: bool = False, **options: Any) -> None:
+    """The fused agent's representative episodes after retraining (``plots.show_renders``);
+    ``by_gait``: one that moves and one that does not, where its episodes do both."""
+    moves = behaviour.of_jobs(config, scale, ["fused"]) if by_gait else None
+    _show_renders(config, scale, results, moves=moves, verb=behaviour.verb(config), **options)
+
+
+def show_alignment(configs: Mapping[str, TaskConfig], scale: str) -> None:
+    """``alignment_table`` of each config, under its label ({"ours": ..., "as published": ...})."""
+    for name, c in configs.items():
+        print(name)
+        display(alignment_table(c, scale).round(2))
+
+
+__all__ = ["after_table", "alignment_summary", "alignment_table", "before_table", "evaluate_under", "extremes_table",
+           "parents_table", "plot_curves", "show_alignment", "show_renders", "steps_table", "train_or_read"]

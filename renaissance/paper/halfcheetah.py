@@ -56,7 +56,7 @@ def episode_end(config: TaskConfig, published_config: TaskConfig, scale: str, pu
 def episode_end_alone(results: summaries.Results, published_parents: summaries.Results, scale: str) -> None:
     """Table IV with the paper's episode end alone (``--only episode_end``) between ours and the
     as-published parents, and how far of the way it moves parent 2."""
-    _, _, alone = published.run_published("halfcheetah", scale, train_missing=False, only=["episode_end"])
+    _, _, alone = published.train_or_read("halfcheetah", scale, train_missing=False, only=["episode_end"])
     display(published.parents_by_run("HalfCheetah", {"ours": results, "pybulletgym's episode end alone": alone,
                                                      "as published": published_parents}))
     if not (alone and published_parents):

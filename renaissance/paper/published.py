@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import pandas as pd
+from IPython.display import display
 
 from renaissance.analysis import summaries
 from renaissance.analysis.report import reward_table
@@ -27,7 +28,7 @@ def arms_rows(title: str) -> dict[str, tuple[float, float]]:
     return {job: numbers.RETRAINED[title][row] for job, row in numbers.ARM_ROWS.items()}
 
 
-def run_published(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
+def train_or_read(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
                   ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
     """The paper's own protocol for section ``name`` (``configs.section_config(name, scale,
     protocol="published", only=only)``; ``only`` takes just those of the paper's differences):
@@ -40,6 +41,13 @@ def run_published(name: str, scale: str, train_missing: bool = True, only: Seque
     print(f"{label}: {len(results)} of {len(config.seeds)} seeds complete; "
           f"parents finished in {len(parents)} of {len(config.seeds)}")
     return config, results, parents
+
+
+def show_tables(title: str, ours: summaries.Results, published: summaries.Results, parents: summaries.Results) -> None:
+    """``protocol_tables``, each under its caption: Tables IV and V as paper | ours | as published."""
+    for caption, table in protocol_tables(title, ours, published, parents).items():
+        print(caption)
+        display(table)
 
 
 def parents_by_run(section: str | None, runs: Mapping[str, summaries.Results]) -> pd.DataFrame:
@@ -61,7 +69,7 @@ def protocol_tables(section: str, ours: summaries.Results, published: summaries.
                     published_parents: summaries.Results | None = None) -> dict[str, pd.DataFrame]:
     """Tables IV and V of RL section ``section`` (the paper's title, e.g. "Walker2d") as paper | ours |
     as published: ``ours`` and ``published`` are the two sweeps' results (``published`` may be
-    empty: its columns then say so). ``published_parents`` (``run_published``'s third result)
+    empty: its columns then say so). ``published_parents`` (``train_or_read``'s third result)
     fills Table IV before the arms finish; by default Table IV has ``published``'s seeds."""
     def table(results, jobs, key):
         return summaries.eval_table(results, jobs, key) if results else {}
@@ -110,4 +118,4 @@ def protocol_reading(section: str, ours: summaries.Results, published: summaries
 
 
 __all__ = ["arms_rows", "parents_by_run", "parents_rows", "protocol_reading",
-           "protocol_tables", "run_published"]
+           "protocol_tables", "show_tables", "train_or_read"]
