@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt
 from gymnasium.envs.classic_control.pendulum import PendulumEnv
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim, section
+from renaissance.analysis import claim, claim_tables, section
 from renaissance.analysis.plots import show_renders
 from renaissance.analysis.report import architecture_table, config_table
 from renaissance.rl import tasks
@@ -131,8 +131,8 @@ section.after_table(config, results)
 
 # %%
 scored = claim.for_task(config, results)
-display(claim.table(scored))
-Markdown(claim.summary(scored))
+display(claim_tables.table(scored))
+Markdown(claim_tables.summary(scored))
 
 # %% [markdown]
 # ## The fused agent after retraining

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim
+from renaissance.analysis import claim_tables
 from renaissance.analysis.plots import plot_bands
 from renaissance.analysis.report import FullTable
 from renaissance.paper import mnist, mnist_tables, numbers, sections
@@ -154,14 +154,14 @@ mnist_tables.evidence(results, reach, SCALE)
 
 # %%
 scored = section.score(results, config)
-display(claim.table(scored))
-Markdown(claim.summary(scored))
+display(claim_tables.table(scored))
+Markdown(claim_tables.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claim.reading(scored))
+Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
@@ -202,7 +202,7 @@ published = section.train_or_read(published_config, SCALE)
 mnist_tables.protocols_table(results, published)
 
 # %%
-FullTable(pd.DataFrame(claim.side_by_side(scored, section.score(published, published_config))))
+FullTable(pd.DataFrame(claim_tables.side_by_side(scored, section.score(published, published_config))))
 
 # %% [markdown]
 # **Reading the two protocols** (5 seeds each; the tables above are the evidence).

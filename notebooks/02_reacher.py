@@ -38,7 +38,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 import matplotlib.pyplot as plt
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim, report, section
+from renaissance.analysis import claim_tables, report, section
 from renaissance.paper import answer, claims, published, reacher, sections
 
 record = sections.section("reacher")
@@ -163,14 +163,14 @@ reacher.evidence(config, results, SCALE)
 
 # %%
 scored = record.score(results, config, SCALE)
-display(claim.table(scored))
-Markdown(claim.summary(scored))
+display(claim_tables.table(scored))
+Markdown(claim_tables.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claim.reading(scored))
+Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run

@@ -37,7 +37,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 import matplotlib.pyplot as plt
 from IPython.display import Markdown, display
 
-from renaissance.analysis import behaviour, claim, report, section
+from renaissance.analysis import behaviour, claim_tables, report, section
 from renaissance.paper import answer, claims, notebook, published, sections
 
 record = sections.section("walker2d")
@@ -148,14 +148,14 @@ section.show_renders(config, SCALE, results, by_gait=True, clip=240, strip=6, nc
 # %%
 print(notebook.evidence(record, config, results, SCALE))
 scored = record.score(results, config, SCALE)
-display(claim.table(scored))
-Markdown(claim.summary(scored))
+display(claim_tables.table(scored))
+Markdown(claim_tables.summary(scored))
 
 # %% [markdown]
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claim.reading(scored))
+Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run

@@ -40,7 +40,7 @@ TRAIN_MISSING = os.environ.get("RENAISSANCE_TRAIN_MISSING", "1") != "0"
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim, report, section, summaries
+from renaissance.analysis import claim_tables, report, section, summaries
 from renaissance.paper import answer, claims, fetchreach, kinematics, notebook, published, sections
 from renaissance.rl.taskconfig import parents_of
 
@@ -191,8 +191,8 @@ fetchreach.renders(config, SCALE, groups)
 # %%
 print(notebook.evidence(record, config, results, SCALE, digits=2))
 scored = record.score(results, config, SCALE)
-display(claim.table(scored))
-Markdown(claim.summary(scored))
+display(claim_tables.table(scored))
+Markdown(claim_tables.summary(scored))
 
 # %% [markdown]
 # The same claims on the seeds in which both parents reach their goals (the split above). Three
@@ -206,7 +206,7 @@ fetchreach.claims_where_parents_reach(config, groups)
 # **Reading the verdicts**, generated from the decisions above (`claims.reading`): per claim its status, its verdict, and per test the effect with its t-interval and the seeds where the claimed order holds, so that no count here is typed by hand.
 
 # %%
-Markdown(claim.reading(scored))
+Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run

@@ -29,7 +29,7 @@ SCALE = os.environ.get("RENAISSANCE_SCALE", "full")  # "smoke" (CI) or "full" (t
 # %%
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim
+from renaissance.analysis import claim_tables
 from renaissance.analysis.report import FullTable
 from renaissance.paper import across, amendment, answer, preregistration, sections
 from renaissance.sweeps.scale import SCALES
@@ -65,7 +65,7 @@ FullTable(amendment.answer_table(confirmed))
 # interquartile-mean bootstrap, bimodal or zero-inflated differences).
 
 # %%
-display(Markdown(claim.legend()))
+display(Markdown(claim_tables.legend()))
 display(FullTable(amendment.label_table(confirmed)))
 FullTable(amendment.per_rival(confirmed))
 
@@ -158,7 +158,7 @@ table_v
 # pilot's seeds (never the observed effect), and the seeds for 80 % power to detect (a) the paper's
 # margin and (b) the declared practical margin (`TaskConfig.equivalence_margin`: 5 % of the paper's
 # fused return; MNIST 0.1 percentage points), at the level of Holm's first step over the family
-# and with each of a claim's tests at the power that leaves the claim 80 % (`claim.power_table`).
+# and with each of a claim's tests at the power that leaves the claim 80 % (`claim_tables.power_table`).
 # A share's alternative is a share of 0.9. The plan (`preregistration.derive`, committed before
 # any further seed) takes per section and protocol the largest need a capped count of 20 can
 # meet; a test that needs more runs underpowered, with its power recorded.
@@ -212,8 +212,8 @@ across.iqm_table(results)
 
 # %%
 scored = across.with_model_claims(across.claims_under(pilot, "ours"), configs, results, SCALE)
-display(claim.counts(scored).rename_axis(["ours", None]))
-claim.counts(across.claims_under(pilot, "published")).rename_axis(["as published", None])
+display(claim_tables.counts(scored).rename_axis(["ours", None]))
+claim_tables.counts(across.claims_under(pilot, "published")).rename_axis(["as published", None])
 
 # %% [markdown]
 # **Reading the paper as a whole** (the one-screen table and its sentences at the top are the
@@ -245,8 +245,8 @@ claim.counts(across.claims_under(pilot, "published")).rename_axis(["as published
 # notebooks print the same rows), then every claim under both protocols side by side.
 
 # %%
-display(Markdown(claim.summary(scored)))
-claim.table(scored, section=True)
+display(Markdown(claim_tables.summary(scored)))
+claim_tables.table(scored, section=True)
 
 # %%
 across.protocol_table(both)

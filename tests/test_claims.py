@@ -3,7 +3,7 @@ kind of claim is reachable, and the tables show their text whole."""
 import numpy as np
 import pytest
 
-from renaissance.analysis import claim, stat_tests, summaries, verdicts
+from renaissance.analysis import claim, claim_tables, stat_tests, summaries, verdicts
 from renaissance.paper import claims, sections
 from renaissance.paper.configs import ARMS, PARENTS
 
@@ -161,16 +161,16 @@ def test_kinematics_claims_compare_joint_motion_profiles():
 def test_tables_show_every_claims_text_whole():
     curves = {a: [0.0] * 5 for a in ARMS}
     rows = claims.walker2d(fake(curves, {a: noisy([1.0, 2.0]) for a in ARMS}))
-    table = claim.table(rows)
+    table = claim_tables.table(rows)
     text, html = repr(table), table._repr_html_()
     for c in rows:
         assert c.claim in text and c.claim in html
         assert c.ours in text and c.per_seed in text
     assert "..." not in text and list(table.frame.columns) == ["claim", "status", "paper", "verdict", "registered", "ours",
                                                                 "per seed", "seeds"]
-    assert all(line.lstrip("- ").split(":")[0] in text for line in claim.legend().replace("**", "").splitlines())
+    assert all(line.lstrip("- ").split(":")[0] in text for line in claim_tables.legend().replace("**", "").splitlines())
     assert list(table.frame["status"][:4]) == [f"primary ({k})" for k in (1, 2, 3, 4)]  # primary claims first
-    counts = claim.counts(rows)
+    counts = claim_tables.counts(rows)
     assert counts.loc["Walker2d"].values.sum() == len(rows)
     assert counts.loc[("Walker2d", "primary")].sum() == 4
 
@@ -189,7 +189,7 @@ def test_design_power_uses_the_spread_not_the_observed_effect():
     curves = {a: [0.0] * 5 for a in ARMS}
     after = {a: noisy([1.0]) for a in ARMS} | {"fused": lambda s: [1.0 + 0.4 * np.sin(3.1 * s + 1) + 0.3 + 0.5 * (-1) ** s]}
     rows = claims.walker2d(fake(curves, after))
-    table = claim.power_table(rows)
+    table = claim_tables.power_table(rows)
     assert set(table["claim"]) == {1, 2, 3, 4}
     row = table[(table["claim"] == 1) & (table["test"] == "fused - new")].iloc[0]
     assert row["paper's margin"] == claims.paper_margins("Walker2d")["new"] and row["sd"] > 0
@@ -197,7 +197,7 @@ def test_design_power_uses_the_spread_not_the_observed_effect():
     assert int(row["seeds at the paper's margin"]) <= 5
     # shifting every fused value moves the observed effect, not the spread: the design is unchanged
     shifted = dict(after, fused=lambda s: [x + 50.0 for x in after["fused"](s)])
-    again = claim.power_table(claims.walker2d(fake(curves, shifted)))
+    again = claim_tables.power_table(claims.walker2d(fake(curves, shifted)))
     assert again["seeds at the paper's margin"].equals(table["seeds at the paper's margin"])
 
 

@@ -202,7 +202,8 @@ def not_from_home(source: str, module: str = "", is_package: bool = False) -> li
 
 
 def python_sources() -> list[tuple[str, str, str, bool]]:
-    """(where, source, module, is_package) for every tracked Python file and notebook code cell."""
+    """(where, source, module, is_package) for every tracked Python file, notebook and the README's
+    and docs' Python blocks (what a reader copies)."""
     files = subprocess.run(["git", "ls-files", "--", "renaissance", "tests", "tools", "notebooks", "conftest.py"],
                            cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     out = []
@@ -215,6 +216,9 @@ def python_sources() -> list[tuple[str, str, str, bool]]:
             cells = [c for c in json.loads(path.read_text())["cells"] if c["cell_type"] == "code"]
             code = "\n".join("".join(c["source"]) for c in cells if not "".join(c["source"]).lstrip().startswith(("%", "!")))
             out.append((name, code, "", False))
+    for doc in ["README.md", *sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "docs").glob("*.md"))]:
+        blocks = re.findall(r"```python\n(.*?)```", (ROOT / doc).read_text(), flags=re.S)
+        out += [(f"{doc} python block {k}", block, "", False) for k, block in enumerate(blocks)]
     return out
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import display
 
-from renaissance.analysis import claim, section, stat_tests, summaries
+from renaissance.analysis import claim_tables, section, stat_tests, summaries
 from renaissance.analysis.claim import Claim
 from renaissance.analysis.plots import job_colors
 from renaissance.analysis.report import FullTable, architecture_table
@@ -112,8 +112,8 @@ def tables_iv_v(results: Mapping[str, Results]) -> tuple[pd.DataFrame, pd.DataFr
 
 
 def power_table(pilot: Pilot) -> FullTable:
-    """Every pilot claim's design-stage power (``claim.power_table``), with its protocol."""
-    return FullTable(pd.concat([claim.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
+    """Every pilot claim's design-stage power (``claim_tables.power_table``), with its protocol."""
+    return FullTable(pd.concat([claim_tables.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
                                ignore_index=True))
 
 
@@ -126,7 +126,7 @@ def protocol_changes(pilot: Pilot, published: Mapping[str, Results]) -> pd.DataF
         ours, theirs = pilot[(title, "ours")], pilot[(title, "published")]
         if ours and theirs:
             fields = answer.differing_fields(title)
-            for row in claim.side_by_side(ours, theirs):
+            for row in claim_tables.side_by_side(ours, theirs):
                 both.append({"section": title, **row, "seeds (ours / as published)": f"{ours[0].seeds} / {theirs[0].seeds}",
                              "fields that differ": ", ".join(fields)})
     print("as published: " + ", ".join(f"{t} {len(r)} seeds" if r else f"{t} pending" for t, r in published.items()))

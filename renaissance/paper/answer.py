@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown
 
-from renaissance.analysis import behaviour, claim, labels, stat_tests
+from renaissance.analysis import behaviour, claim_tables, labels, stat_tests
 from renaissance.analysis.claim import PRIMARY, Claim
 from renaissance.analysis.report import FullTable
 from renaissance.analysis.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED, Comparison, ShareTest
@@ -107,7 +107,7 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
             continue
         out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
                 *(Markdown(text) for text in _counted(title, moves, verb)),
-                claim.table(claims.locomotion_behaviour(title, moves))]
+                claim_tables.table(claims.locomotion_behaviour(title, moves))]
     return out
 
 

@@ -30,14 +30,13 @@ from renaissance.analysis.claim import (
     consistent,
     decide_family,
     highest_mean,
-    legend,
     less_compute,
     make,
     ot_against_naive,
     per_arm,
-    side_by_side,
     with_per_seed,
 )
+from renaissance.analysis.claim_tables import legend, side_by_side
 from renaissance.analysis.report import FullTable
 from renaissance.paper import configs, numbers
 from renaissance.paper import mnist as mn

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
-from renaissance.analysis import claim, render, section, summaries
+from renaissance.analysis import claim_tables, render, section, summaries
 from renaissance.analysis.plots import plot_bands, plot_frames
 from renaissance.paper import claims, kinematics
 from renaissance.paper.configs import ARMS
@@ -94,8 +94,8 @@ def claims_where_parents_reach(config: TaskConfig, groups: dict[str, summaries.R
     """The section's claims on the seeds where both parents reach (none with fewer than two)."""
     reaching = groups.get("both parents reach", {})
     scored = claims.fetchreach(reaching, config) if len(reaching) > 1 else []
-    display(claim.table(scored))
-    return Markdown(claim.summary(scored))
+    display(claim_tables.table(scored))
+    return Markdown(claim_tables.summary(scored))
 
 
 def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
@@ -111,8 +111,8 @@ def what_the_agents_do(configs: dict[str, TaskConfig], scale: str) -> None:
             continue
         display(pd.DataFrame(summaries.reaching_table(results)).T.round({"success": 2}))
         moves = claims.fetchreach_behaviour(results)
-        display(claim.table(moves))
-        display(Markdown(claim.reading(moves)))
+        display(claim_tables.table(moves))
+        display(Markdown(claim_tables.reading(moves)))
 
 
 __all__ = ["PAPER_STEPS", "what_the_agents_do", "claims_where_parents_reach", "domains_figure", "means_by_group",

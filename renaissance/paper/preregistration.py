@@ -2,7 +2,7 @@
 
 ``derive`` turns the pilot's claims (seeds 0-4) into a plan: per section and protocol, the primary
 claims, their tests, margins and level, and a seed count from design-stage power
-(``claim.power_table``: the between-seed spread of the pilot's paired differences, never its
+(``claim_tables.power_table``: the between-seed spread of the pilot's paired differences, never its
 observed effects). ``write`` commits it as ``data/preregistration/plan.json``; once confirmatory
 results exist it changes only by a dated amendment file beside it (``amendments``).
 
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from renaissance.analysis import claim, power, stat_tests, verdicts
+from renaissance.analysis import claim_tables, power, stat_tests, verdicts
 from renaissance.analysis.claim import Claim
 from renaissance.paper import sections
 from renaissance.paper.configs import PRACTICAL_SHARE
@@ -60,7 +60,7 @@ def _key(section: str, config: Any) -> str:
 
 
 def _need(row: Mapping[str, Any]) -> tuple[str, int | None] | None:
-    """The seeds one test of ``claim.power_table`` asks for, and at what effect; None: not testable."""
+    """The seeds one test of ``claim_tables.power_table`` asks for, and at what effect; None: not testable."""
     for column, what in (("seeds at the paper's margin", "the paper's margin"),
                          ("seeds at the practical margin", "the practical margin"),
                          ("seeds at the share alternative", f"a share of {power.SHARE_ALTERNATIVE:g}")):
@@ -87,7 +87,7 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
     ``configs[(section, protocol)]``: the config each ran, whose cache key and margin the plan records.
 
     ``rule``: "amended" (every plan after 2026-12-22, Verdicts v3): the seeds come from the upper
-    80 % bound of the pilot's SD over the family's distinct hypotheses (``claim.power_table``), and
+    80 % bound of the pilot's SD over the family's distinct hypotheses (``claim_tables.power_table``), and
     a primary claim any of whose tests has planned power below ``power.EXPLORATORY_BELOW`` is
     declared exploratory in the plan (``"role"``), before any data. "registered": the rule of the
     2026-12-18 plan (the pilot's point SD), kept to reproduce it. ``max_seeds``: the cap;
@@ -106,7 +106,7 @@ def derive(pilots: Mapping[tuple[str, str], Sequence[Claim]], registered: str | 
         plan["exploratory below"] = power.EXPLORATORY_BELOW
     for (section, protocol), scored in pilots.items():
         primary = sorted((c for c in scored if c.primary), key=lambda c: c.primary)
-        table = claim.power_table(primary, capped=max_seeds, rule=rule)
+        table = claim_tables.power_table(primary, capped=max_seeds, rule=rule)
         family = len(primary)
         alpha = stat_tests.ALPHA / max(1, family)
         needs, tests = [], []

@@ -14,8 +14,8 @@ pilot, so the budget cannot lean on the claims.
 from __future__ import annotations
 
 import argparse
-import functools
 import dataclasses
+import functools
 import json
 import sys
 import time
