@@ -21,7 +21,7 @@ from renaissance.analysis.verdicts import (
     Decision,
     Levels,
 )
-from renaissance.rl.taskconfig import TaskConfig, arms_of, is_one_shot, original_index
+from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, TaskConfig, arms_of, is_one_shot, original_index
 
 VERDICTS = amended.LABELS
 """the amended labels, in the order tables count them (``renaissance.analysis.labels``)"""
@@ -213,9 +213,9 @@ def highest_mean(section: str, results: summaries.Results, text: str, paper_says
                  where: str = "Table V") -> Claim:
     """Primary claim (1): the fused arm's mean after retraining against every other arm of ``arms``
     but the one-shot ones, paired by seed (``margins[arm]``: the paper's margin over that arm)."""
-    rivals = [a for a in arms if a != "fused" and not is_one_shot(a)]
+    rivals = [a for a in arms if a != FUSED and not is_one_shot(a)]
     return make(section, text, paper_says,
-                verdicts.compare(per_arm(results, "eval_after", names=arms), "fused", rivals, margins=margins,
+                verdicts.compare(per_arm(results, "eval_after", names=arms), FUSED, rivals, margins=margins,
                                  equivalence=equivalence, measure="eval_after"), where=where, primary=1)
 
 
@@ -224,7 +224,7 @@ def ot_against_naive(section: str, results: summaries.Results, paper_says: str =
                      where: str = "") -> list[Claim]:
     """Primary claims (2) and (3): OT fusion against naive averaging on the new domain, before and
     after retraining (``margin``: the paper's margin after retraining, where it prints one)."""
-    pair = ("fused", "naive averaging")
+    pair = (FUSED, NAIVE)
     return [
         make(section, "OT fusion starts above naive averaging on the new domain (before retraining)", paper_says,
              verdicts.compare(per_arm(results, "eval_before", names=pair), *pair[:1], pair[1:], equivalence=equivalence,
@@ -232,7 +232,7 @@ def ot_against_naive(section: str, results: summaries.Results, paper_says: str =
              where=where, primary=2),
         make(section, "the OT-fused agent ends above the naive-averaging agent after retraining", paper_says,
              verdicts.compare(per_arm(results, "eval_after", names=pair), *pair[:1], pair[1:],
-                              margins=None if margin is None else {"naive averaging": margin}, equivalence=equivalence,
+                              margins=None if margin is None else {NAIVE: margin}, equivalence=equivalence,
                               measure="eval_after"),
              where=where, primary=3),
     ]
@@ -244,7 +244,7 @@ def consistent(section: str, results: summaries.Results, threshold: float, paper
     at or above it at ``STAYS`` of the later points (a seed that never passes it: no)."""
     hits, texts = [], []
     for r in results.values():
-        curve = np.asarray(r["fused"]["curve"], dtype=float)
+        curve = np.asarray(r[FUSED]["curve"], dtype=float)
         above = np.flatnonzero(curve >= threshold)
         if not len(above):
             hits.append(False)
@@ -272,7 +272,7 @@ def less_compute(section: str, results: summaries.Results, rivals: Sequence[str]
         hits, texts = [], []
         for r, lv in zip(results.values(), level):
             theirs = summaries.steps_to_threshold(r[rival]["grid"], r[rival]["curve"], lv)
-            mine = summaries.steps_to_threshold(r["fused"]["grid"], r["fused"]["curve"], lv)
+            mine = summaries.steps_to_threshold(r[FUSED]["grid"], r[FUSED]["curve"], lv)
             hits.append(mine is not None and theirs is not None and mine < theirs)
             texts.append("never" if mine is None else f"{mine / theirs:.0%}" if theirs else "—")
         parts.append(with_per_seed(verdicts.share(hits), texts))
@@ -293,9 +293,9 @@ def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
     out = [highest_mean(name, results, "the fused agent has the highest mean reward after retraining", "—", arms,
                         equivalence=e, where=""),
            *ot_against_naive(name, results, equivalence=e),
-           less_compute(name, results, ("new", *originals), primary=4)]
+           less_compute(name, results, (NEW, *originals), primary=4)]
     if config.threshold is not None:
-        end = summaries.curve_end(results, "fused")
+        end = summaries.curve_end(results, FUSED)
         out.append(make(name, f"the fused agent's training curve ends above {config.threshold:g}", "—",
                         with_per_seed(verdicts.share(end > config.threshold), [f"{e:.4g}" for e in end])))
         out.append(consistent(name, results, config.threshold, "—"))

@@ -42,6 +42,7 @@ from scipy import stats
 
 from renaissance.analysis.stat_tests import bimodal, holm, holm_levels, holm_where
 from renaissance.analysis.verdicts import Comparison, Decision, Levels, ShareTest, Test
+from renaissance.rl.taskconfig import FUSED, NAIVE
 
 REPRODUCED, CONTRADICTED, REFUTED = "reproduced", "contradicted", "refuted"
 EQUIVALENT, INCONCLUSIVE = "equivalent", "inconclusive"
@@ -197,7 +198,7 @@ def _name(o: Outcome) -> str:
 
 def _identical_text(o: Outcome) -> str:
     t = o.test
-    if isinstance(t, Comparison) and (t.a, t.b) == ("fused", "naive averaging"):
+    if isinstance(t, Comparison) and (t.a, t.b) == (FUSED, NAIVE):
         return "OT fusion is naive averaging here"
     return f"identical to {o.rival}" if isinstance(t, Comparison) else f"{o.rival}: the same agents"
 

@@ -14,10 +14,10 @@ from scipy import stats
 
 from renaissance.analysis import render
 from renaissance.analysis.stat_tests import bimodal
-from renaissance.rl.taskconfig import kw, parent_index
+from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, kw, parent_index
 from renaissance.sweeps.folder import SweepFolder
 
-ARM_COLORS = dict(zip(("new", "fused", "original 1", "original 2", "naive averaging"),
+ARM_COLORS = dict(zip((NEW, FUSED, "original 1", "original 2", NAIVE),
                       sns.color_palette("colorblind", 5)))
 """each arm's colour in every notebook; MNIST's retrained parents take their RL counterparts'"""
 ARM_COLORS |= {"original 0s": ARM_COLORS["original 1"], "original 1s": ARM_COLORS["original 2"]}
@@ -123,7 +123,7 @@ def job_colors(jobs: Sequence[str]) -> dict[str, object]:
     return {**greys, **arm_colors([j for j in jobs if j not in greys])}
 
 
-def show_renders(config, scale: str, results, arm: str = "fused", every: int = 3, clip: int | None = 300,
+def show_renders(config, scale: str, results, arm: str = FUSED, every: int = 3, clip: int | None = 300,
                  strip: int = 8, ncols: int = 4, moves=None, verb: str = "walk", **animation) -> None:
     """Render ``arm``'s representative evaluation episodes, each replayed as the evaluation played
     it: a line with the recorded and replayed returns, a filmstrip of ``strip`` frames spread over

@@ -29,7 +29,7 @@ from renaissance.envs._pybullet import world_to_pixels
 from renaissance.fusion.observations import ObsStats
 from renaissance.rl.episodes import make_env, normalize_obs, play_episode
 from renaissance.rl.seeds import eval_base, new_domain_episodes, own_variant_episodes
-from renaissance.rl.taskconfig import parent_index
+from renaissance.rl.taskconfig import FUSED, parent_index
 from renaissance.rl.training import one_thread
 
 
@@ -168,7 +168,7 @@ def _median_index(returns: np.ndarray, among: np.ndarray) -> int:
     return int(ranked[(len(ranked) - 1) // 2])
 
 
-def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: str = "fused",
+def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: str = FUSED,
                             key: str = "eval_after") -> list[Pick]:
     """The episodes of ``arm``'s evaluation ``key`` to render (see the module docstring): the
     median episode of the median seed, or one per mode when its returns have two."""
@@ -194,7 +194,7 @@ def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: 
 
 
 def episodes_by_gait(results: dict[int, dict[str, dict[str, Any]]], moves: dict[int, dict[str, list[dict[str, Any]]]],
-                     arm: str = "fused", gaits: Sequence[str] = ("walks", "stands"), verb: str = "walk") -> list[Pick] | None:
+                     arm: str = FUSED, gaits: Sequence[str] = ("walks", "stands"), verb: str = "walk") -> list[Pick] | None:
     """Where ``arm``'s evaluation episodes after retraining (``moves``: ``behaviour.of_jobs``, one
     row per episode with its ``gait`` and ``metres``) hold more than one of ``gaits``, one episode
     of each: the median-return episode of that gait over every seed, labelled with its gait and

@@ -33,7 +33,7 @@ from renaissance.analysis.report import reward_table
 from renaissance.fusion.transport import neurons_moved
 from renaissance.rl.episodes import evaluate
 from renaissance.rl.protocol import evaluated_on, fused_arm_maps
-from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.rl.taskconfig import FUSED, NAIVE, TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache, jobs, sweep
 from renaissance.sweeps.folder import SweepFolder
 from renaissance.sweeps.scale import SCALES
@@ -123,7 +123,7 @@ def alignment_table(config: TaskConfig, scale: str) -> pd.DataFrame:
         if not run.done(seed, parents_of(config)):
             continue
         maps = fused_arm_maps(config, [run.artifact(seed, p) for p in parents_of(config)])
-        pair = ("fused", "naive averaging")
+        pair = (FUSED, NAIVE)
         fused, naive = (_arm_record(run.result(seed, a)) for a in pair) if run.done(seed, pair) else ({}, {})
         compared = {"fused - naive, before": fused["before"] - naive["before"],
                     "fused - naive, after": fused["after"] - naive["after"],
@@ -207,7 +207,7 @@ def extremes_table(config: TaskConfig, results: summaries.Results) -> pd.DataFra
 def show_renders(config: TaskConfig, scale: str, results: summaries.Results, by_gait: bool = False, **options: Any) -> None:
     """The fused agent's representative episodes after retraining (``plots.show_renders``);
     ``by_gait``: one that moves and one that does not, where its episodes do both."""
-    moves = behaviour.of_jobs(config, scale, ["fused"]) if by_gait else None
+    moves = behaviour.of_jobs(config, scale, [FUSED]) if by_gait else None
     _show_renders(config, scale, results, moves=moves, verb=behaviour.verb(config), **options)
 
 

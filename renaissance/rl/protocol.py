@@ -39,6 +39,7 @@ from renaissance.rl.taskconfig import (
     FUSION_METHOD,
     INPUT_EPISODES,
     INPUT_SEED,
+    NEW,
     ONE_SHOT,
     ONE_SHOT_VARIANTS,
     TaskConfig,
@@ -159,7 +160,7 @@ def make_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | N
     if name not in arms_of(task):
         raise ValueError(f"unknown arm {name!r}: expected one of {arms_of(task)}")
     ppo_seed, new_kwargs, normalize = seed_of(seed, name, task.init), kw(task.new_kwargs), task.ppo.normalize_obs
-    if name == "new":
+    if name == NEW:
         return new_ppo(task.ppo, make_vec_env(task.env_id, new_kwargs, ppo_seed, normalize), ppo_seed), None
     if parents is None or len(parents) != len(task.parent_kwargs):
         raise ValueError(f"arm {name!r} needs the artifacts of all {len(task.parent_kwargs)} parents")

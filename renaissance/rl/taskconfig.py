@@ -15,7 +15,16 @@ from renaissance.rl.docfields import document_fields
 from renaissance.rl.seeds import MAX_PARENTS
 from renaissance.rl.training import PPOConfig
 
-FUSION_METHOD = {"fused": "ot", "naive averaging": "average"}
+#: The arms every task has, by name. A job's name is a string because it names the results'
+#: folders and JSON keys (the boundary); code names these three by these constants, and the
+#: parents' and originals' names by ``parent_job`` and ``original_job``.
+NEW = "new"
+"""the new agent, trained from scratch on the new domain"""
+FUSED = "fused"
+"""the Renaissance agent: the parents fused by optimal transport, then retrained"""
+NAIVE = "naive averaging"
+"""the parents' weights averaged without alignment, then retrained"""
+FUSION_METHOD = {FUSED: "ot", NAIVE: "average"}
 TRAINERS = ("sb3", "population")
 
 #: One-shot fusion variants (beyond the paper): name -> options of ``policies.fuse_policies``.
@@ -41,14 +50,24 @@ PROTOCOL_DEFAULTS: dict[str, Any] = {name: choices[0] for name, choices in PROTO
 
 def parents_of(task: "TaskConfig") -> tuple[str, ...]:
     """``"parent 1"`` ... ``"parent N"``, one per variant of ``task.parent_kwargs`` (the paper: two)."""
-    return tuple(f"parent {k + 1}" for k in range(len(task.parent_kwargs)))
+    return tuple(parent_job(k) for k in range(len(task.parent_kwargs)))
+
+
+def parent_job(k: int) -> str:
+    """Parent ``k``'s job name (``k`` from 0): ``"parent k+1"``."""
+    return f"parent {k + 1}"
+
+
+def original_job(k: int) -> str:
+    """The arm that retrains parent ``k`` (from 0): ``"original k+1"``."""
+    return f"original {k + 1}"
 
 
 def arms_of(task: "TaskConfig") -> tuple[str, ...]:
     """The arms in the paper's order (new, fused, an "original k" per parent, naive averaging),
     then the task's extra arms. With two parents: new, fused, original 1, original 2, naive averaging."""
-    originals = tuple(f"original {k + 1}" for k in range(len(task.parent_kwargs)))
-    return ("new", "fused", *originals, "naive averaging") + tuple(task.extra_arms)
+    originals = tuple(original_job(k) for k in range(len(task.parent_kwargs)))
+    return (NEW, FUSED, *originals, NAIVE) + tuple(task.extra_arms)
 
 
 def parent_index(name: str) -> int | None:
@@ -246,7 +265,7 @@ def kw(pairs: tuple[tuple[str, Any], ...]) -> dict[str, Any]:
 
 
 __all__ = [
-    "FUSION_METHOD", "INPUT_EPISODES", "INPUT_SEED", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PROTOCOL_CHOICES",
+    "FUSED", "NAIVE", "NEW", "original_job", "parent_job", "FUSION_METHOD", "INPUT_EPISODES", "INPUT_SEED", "ONE_SHOT", "ONE_SHOT_VARIANTS", "PROTOCOL_CHOICES",
     "PROTOCOL_DEFAULTS", "TRAINERS", "TaskConfig", "arms_of", "is_one_shot", "kw", "original_index", "parent_index",
     "parents_of"
 ]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from renaissance.rl.protocol import Artifact
-from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.rl.taskconfig import NEW, TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache
 
 ARTIFACT_FILES = ("model.zip", "vecnormalize.json")
@@ -38,7 +38,7 @@ class Job:
     @property
     def needs(self) -> tuple["Job", ...]:
         """The jobs whose artifacts this one starts from (an arm's parents)."""
-        if self.is_parent or self.name == "new":
+        if self.is_parent or self.name == NEW:
             return ()
         return tuple(Job(self.task, self.scale, self.seed, p) for p in parents_of(self.task))
 
