@@ -2,6 +2,9 @@
 
 Every error is one line on stderr naming the file (or argument) and the problem, with exit
 status 2; nothing is written unless everything checked out.
+
+Length: one parser and one short function per subcommand, each a few calls into the package;
+splitting the commands apart would scatter one ``--help``.
 """
 from __future__ import annotations
 

@@ -238,3 +238,20 @@ def test_the_home_check_sees_a_re_export():
     assert not not_from_home("from renaissance.sweeps.jobs import Job\nfrom renaissance.sweeps import jobs\njobs.sweep_dir")
     assert not not_from_home("from renaissance.fusion import align, fuse")  # the package's __all__
     assert not_from_home("from renaissance.fusion import neurons_moved")  # defined in fusion.transport, not offered
+
+
+# --- sizes ------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: p.relative_to(PACKAGE).as_posix())
+def test_a_long_module_says_why_and_no_class_passes_150_lines(path):
+    """A module past 300 lines says why it is one module (a "Length:" paragraph in its docstring),
+    none passes 400 (split it along its seams), and no class passes 150."""
+    source = path.read_text()
+    lines = len(source.splitlines())
+    tree = ast.parse(source)
+    assert lines <= 400, f"{path.name}: {lines} lines; split it along its seams"
+    if lines > 300:
+        assert "Length:" in (ast.get_docstring(tree) or ""), f"{path.name}: {lines} lines and no 'Length:' reason in its docstring"
+    long = [(n.name, n.end_lineno - n.lineno + 1) for n in ast.walk(tree)
+            if isinstance(n, ast.ClassDef) and n.end_lineno - n.lineno + 1 > 150]
+    assert not long, f"{path.name}: classes over 150 lines: {long}"

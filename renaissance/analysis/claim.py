@@ -5,6 +5,9 @@ design-stage power, readings) is ``claim_tables``.
 
 ``renaissance.paper.claims`` builds the paper's own claims from these;
 every claim is scored by the one rule of ``renaissance.analysis.verdicts``.
+
+Length: the claim kinds any task can be held to are short functions over one ``Claim`` type; how
+claims are shown is ``claim_tables``.
 """
 from __future__ import annotations
 

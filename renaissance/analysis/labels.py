@@ -31,6 +31,9 @@ sensitivity check (``robust``: the interquartile mean of the differences with a 
 bootstrap at the same levels, as rliable reports), marked where its decision differs from the
 t-test's; bimodal and zero-inflated differences are flagged, since there the t-test's normality
 is doubtful.
+
+Length: about 35 of its lines state the labelling rule (Verdicts v3); the label, its decision
+intervals and its flags are one computation.
 """
 from __future__ import annotations
 

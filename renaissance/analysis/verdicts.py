@@ -51,6 +51,9 @@ decision is stricter than the interval.
 (``Claim``-level: the largest claimed-order p of its tests, the smallest Holm-adjusted p of the
 others), and Holm's step-down over the claims sets the level each claim is decided at, so the
 family-wise error of each kind is at most ``ALPHA``.
+
+Length: about 60 of its lines are this statement of the rule; the rule's tests and labels are kept
+beside the text that states them (the tests themselves are ``stat_tests``).
 """
 from __future__ import annotations
 

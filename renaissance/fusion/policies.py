@@ -12,6 +12,10 @@ parent (same hyperparameters) with fused parameters, a fresh optimiser and zero 
 
 Observation normalisation (``VecNormalize`` statistics folded into the first layer, fused in raw
 observation space, unfolded into merged statistics) lives in ``renaissance.fusion.observations``.
+
+Length: SB3's policy layout in one place (actor, critic, shared extractor, log-std, observation
+statistics, the optimizer's fresh start); each function is short, their common knowledge is SB3's
+module names.
 """
 from __future__ import annotations
 

@@ -35,6 +35,10 @@ The output layer's neurons are never permuted: only its incoming side is re-orde
 Unequal hidden widths (a 64-wide and a 128-wide model) fuse into the first model's widths:
 the coupling with uniform marginals gives each anchor neuron a share of the other model's
 neurons. That is not function preserving (``align_layers`` says exactly what it computes).
+
+Length: the paper's method (ground cost, EMD, the layer-by-layer re-ordering, averaging) and its
+options (activation matching, the REPAIR correction, the notebook's reorder) are one algorithm, and
+about 40 lines are this docstring.
 """
 from __future__ import annotations
 

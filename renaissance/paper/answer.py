@@ -6,6 +6,9 @@ interval, whether the paper's margin is ruled out, the planned confirmatory seed
 (``why``) generated from the decisions: not testable, the protocol (which fields), the paper,
 our reconstruction, or underpowered. ``reading`` turns the same rows into sentences, so that no
 count in 06's reading is typed by hand.
+
+Length: 06's one-screen answer and the confirmatory cells every section notebook shows, which read
+the same rows.
 """
 from __future__ import annotations
 

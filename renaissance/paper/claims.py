@@ -13,6 +13,9 @@ and no claim repeats another's test (the "highest mean" inside "mean and std" or
 mean" is claim 1). The paper's Table V margins enter where our returns are on its scale
 (``on_papers_scale``), and each task's practical margin (``TaskConfig.equivalence_margin``) where
 the claim is about returns.
+
+Length: one function per section, the paper's claims in its order; they read as one list and share
+their helpers, so they stay in one module.
 """
 from __future__ import annotations
 

@@ -6,6 +6,9 @@ has twice as many samples as "yes"; both are fused (OT and naive averaging) and 
 arm is then retrained on 0-or-1 vs rest. ``train_or_read_seed`` is one seed of the whole protocol
 and caches its result; ``train_or_read`` runs all seeds of a config. The data and the binary
 tasks are ``renaissance.paper.mnist_data``'s.
+
+Length: the whole proof-of-concept protocol (config, model, training loop, fusion, per-seed cache);
+its tables are ``mnist_tables``, its data ``mnist_data``.
 """
 from __future__ import annotations
 

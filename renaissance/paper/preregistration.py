@@ -17,6 +17,9 @@ Holm's first step gives the family; the plan takes the largest need that ``power
 seeds can meet, at least ``MIN_SEEDS``. A test that needs more than the cap does not drive the
 count (more seeds would not make it decide): it runs underpowered, and the plan records every
 test's power at the planned count.
+
+Length: one registered procedure (derive the plan, write it once, read it back with its amendments,
+score the fresh seeds against it); its parts change only together.
 """
 from __future__ import annotations
 

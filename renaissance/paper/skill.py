@@ -10,6 +10,9 @@ networks, in the population trainer, each parent once to the largest budget with
 each smaller one (``renaissance.budgets``), evaluated on its own variant as every parent is (10
 episodes; walks = 5 m or more forward without falling, ``behaviour.gait``). No arm trains in the
 pilot, so the budget cannot lean on the claims.
+
+Length: one section's registered procedure (the pilot's rule and table, the plan, its claims and
+scoring); its parts change only together.
 """
 from __future__ import annotations
 
