@@ -129,3 +129,18 @@ def current_keys() -> dict[str, str]:
 def test_every_sections_cache_key_is_where_it_was():
     moved = {k: (v, PINNED_KEYS[k]) for k, v in current_keys().items() if v != PINNED_KEYS[k]}
     assert not moved, f"cache keys moved (now, pinned): {moved}"
+
+
+def test_a_config_key_is_the_sorted_json_hash_and_refuses_what_json_cannot_write():
+    import hashlib
+    import json
+
+    import numpy as np
+
+    from renaissance.rl.taskconfig import config_key
+
+    fields = {"b": [1, 2], "a": 0.5}
+    assert config_key(fields) == hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
+    assert config_key({"a": 0.5, "b": [1, 2]}) == config_key(fields)  # order of fields does not matter
+    with pytest.raises(TypeError):
+        config_key({"a": np.float32(0.5)})  # never a silent str(): the key would follow numpy's repr

@@ -36,7 +36,7 @@ def main(argv: list[str]) -> int:
     by_module: dict[str, Counter] = defaultdict(Counter)
     unexplained = []
     for name, status in sorted(found.items()):
-        module = name.split(".")[1]
+        module = name.split(".x")[0].removeprefix("renaissance.")  # "analysis.stat_tests"
         by_module[module][status] += 1
         if status == "survived":
             if name in argued:
@@ -49,20 +49,25 @@ def main(argv: list[str]) -> int:
              "argued equivalent (`tools/mutants_equivalent.txt`: a mutant no test can kill because it "
              "computes the same thing).", ""]
     if len(argv) > 1:
+        unchecked = sum(1 for v in found.values() if v == "not checked")
+        stopped = f", and was stopped before its end ({unchecked} mutants not checked)" if unchecked else ""
         lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores (beside a "
-                  "running training sweep, so slower than on an idle machine).", ""]
-    lines += ["| module | mutants | killed (or timed out) | survived | of which argued equivalent | unexplained | score |",
-              "| --- | --- | --- | --- | --- | --- | --- |"]
+                  f"running training sweep, so slower than on an idle machine){stopped}.", ""]
+    lines += ["The score counts the mutants tested; a run stopped early leaves the rest *not checked* (their own column).", "",
+              "| module | mutants | not checked | killed (or timed out) | survived | of which argued equivalent | unexplained | score |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for module, c in sorted(by_module.items()):
         total = sum(v for k, v in c.items() if k != "equivalent")
+        unchecked = c["not checked"]
         killed = c["killed"] + c["timeout"]  # a mutant whose tests run far past their time is caught (mutmut counts it so)
         live = c["survived"] - c["equivalent"]
-        score = killed / max(1, total - c["equivalent"])
-        lines.append(f"| {module} | {total} | {killed} | {c['survived']} | {c['equivalent']} | {live} | {score:.0%} |")
+        tested = total - unchecked
+        score = f"{killed / (tested - c['equivalent']):.0%}" if tested > c["equivalent"] else "—"
+        lines.append(f"| {module} | {total} | {unchecked} | {killed} | {c['survived']} | {c['equivalent']} | {live} | {score} |")
     import tomllib
 
     configured = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]["only_mutate"]
-    missing = [Path(f).stem for f in configured if Path(f).stem not in by_module]
+    missing = [m for m in (".".join(Path(f).with_suffix("").parts[1:]) for f in configured) if m not in by_module]
     if missing:
         lines += ["", f"Configured but not in this run's results (not yet mutation-tested): {', '.join(missing)}."]
     others = sorted({s for c in by_module.values() for s in c} - {"killed", "survived", "equivalent"})
@@ -75,7 +80,7 @@ def main(argv: list[str]) -> int:
     lines += [f"- `{n}`" for n in unexplained] or ["- none"]
     REPORT.parent.mkdir(exist_ok=True)
     REPORT.write_text("\n".join(lines) + "\n")
-    print("\n".join(lines[:12 + len(by_module)]))
+    print("\n".join(lines[:14 + len(by_module)]))
     return 1 if unexplained else 0
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -89,10 +90,11 @@ def original_index(name: str) -> int | None:
     return int(k) - 1 if head == "original" and k.isdigit() and int(k) >= 1 else None
 
 
-def config_key(config: Any) -> str:
-    """A short stable hash of a dataclass (or JSON-able) config."""
-    obj = dataclasses.asdict(config) if dataclasses.is_dataclass(config) else config
-    blob = json.dumps(obj, sort_keys=True, default=str).encode()
+def config_key(fields: Mapping[str, Any]) -> str:
+    """A short stable hash of a config's training fields (a JSON-able dict, ``dataclasses.asdict``'s):
+    the first 12 hex digits of the SHA-256 of its sorted JSON. A value JSON cannot write is an error,
+    never a silent ``str()`` (which would tie the key to a repr)."""
+    blob = json.dumps(fields, sort_keys=True).encode()
     return hashlib.sha256(blob).hexdigest()[:12]
 
 
