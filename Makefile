@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.py))
 SCALE  ?= $(or $(RENAISSANCE_SCALE),full)
 
-.PHONY: reproduce test venv data mutate
+.PHONY: reproduce test venv data mutate mutate-continue
 
 venv: $(STAMP)
 
@@ -46,5 +46,12 @@ test: data
 mutate: $(STAMP)
 	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
 	rm -rf mutants
+	start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start ))
+
+# The same run continued where a stopped one left off (mutmut keeps each tested mutant's outcome in
+# mutants/): the mutants not checked yet, then the report over all of them.
+mutate-continue: $(STAMP)
+	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
 	start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
 	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start ))

@@ -50,7 +50,8 @@ def main(argv: list[str]) -> int:
              "computes the same thing).", ""]
     if len(argv) > 1:
         unchecked = sum(1 for v in found.values() if v == "not checked")
-        stopped = f", and was stopped before its end ({unchecked} mutants not checked)" if unchecked else ""
+        stopped = (f", and was stopped before its end ({unchecked} mutants not checked; `make mutate-continue` "
+                   "tests them and keeps the rest)") if unchecked else ""
         lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores (beside a "
                   f"running training sweep, so slower than on an idle machine){stopped}.", ""]
     lines += ["The score counts the mutants tested; a run stopped early leaves the rest *not checked* (their own column).", "",
