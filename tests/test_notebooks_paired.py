@@ -137,9 +137,11 @@ def test_no_reading_types_a_count_by_hand(script):
     assert not found, f"{script.name}: its readings type {found}: compute them, or generate the sentence"
 
 
-#: The notebooks whose cells hold narrative and calls only (issue 51): their logic lives in
-#: ``renaissance.paper`` (``mnist_tables``, ``across``, ``oneshot_tables``), where it is tested and reused.
-NARRATIVE_ONLY = ("01_mnist", "06_paper", "07_one_shot")
+#: The paper's notebooks hold narrative and calls only: their logic lives in ``renaissance.paper``
+#: (``mnist_tables``, ``across``, ``oneshot_tables``, each section's cells module) and the generic
+#: package, where it is tested and reused. The template (00) is the exception by design: its
+#: variant family is the user's own env class, written in the notebook to be copied.
+NARRATIVE_ONLY = tuple(p.stem for p in NOTEBOOKS if not p.stem.startswith("00_"))
 LOGIC = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda, ast.For, ast.While)
 
 
