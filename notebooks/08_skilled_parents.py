@@ -76,6 +76,28 @@ budget, why = skill.chosen_budget(pilot, config, SCALE)
 Markdown(f"**The rule**: {skill.RULE['rule']}\n\n**Decision so far**: {why}.")
 
 # %% [markdown]
+# ## The rule's fallback: the same pilot with observation normalisation
+# Where no budget passes, the committed rule takes its fallback: the same five seeds and budgets,
+# with `VecNormalize` (as rl-baselines3-zoo trains Walker2d), a deviation from the paper's section
+# declared in the config (`skill.pilot_config(normalize=True)`, its own cache key). It runs only
+# once the first pilot has decided that no budget passes (`python -m renaissance.paper.skill pilot
+# --normalize` refuses before), and in the background at full scale; its snapshots carry the
+# observation statistics as they stood at each budget.
+
+# %%
+fallback = skill.pilot_config(SCALE, normalize=True)
+if SCALE == "smoke":  # at full scale it runs in the background (tools/skill_pilot.sh --normalize): read it only
+    budgets.train(fallback, SCALE, skill.pilot_budgets(SCALE), workers=1)
+normalised = skill.table(fallback, SCALE)
+fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
+skill.plot_pilot(axes, normalised)
+fig.tight_layout()
+plt.show()
+fallback_budget, fallback_why = skill.chosen_budget(normalised, fallback, SCALE)
+Markdown(f"**The first pilot**: {why}. **The fallback, with VecNormalize** ({len(normalised)} snapshots on disk): "
+         f"{fallback_why}.")
+
+# %% [markdown]
 # ## The plan
 # Derived before any arm from the only spread of these claims measured before this section: the
 # Walker2d confirmatory seeds under our protocol (parents at 500k, agents that stand), by the
@@ -96,7 +118,8 @@ FullTable(pd.DataFrame(entry["power"]))
 # the curves, the claims and what the agents do appear here then.
 
 # %%
-print("no arm is trained yet: " + ("the pilot has not chosen a budget" if budget is None else f"B = {budget:,}"))
+chosen = budget if budget is not None else fallback_budget
+print("no arm is trained yet: " + ("no pilot has chosen a budget" if chosen is None else f"B = {chosen:,}"))
 
 # %% [markdown]
 # ## Beside HalfCheetah
