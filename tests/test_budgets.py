@@ -157,3 +157,15 @@ def test_the_rule_decides_nothing_before_every_parent_has_its_snapshot():
     assert skill.chosen_budget(pd.DataFrame(rows), config)[0] == 1_000_000  # 4 of 5 seeds: the rule's count
     partial = pd.DataFrame(rows[:-1])  # seed 4's parent 2 not there yet
     assert skill.chosen_budget(partial, config)[1].startswith("undecided")
+
+
+def test_the_pilots_time_left_counts_every_parents_steps_until_they_finish(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    config = skill.pilot_config("smoke")
+    steps = config.parent_steps
+    assert skill.time_left(config, "smoke", rate=512.0) == (
+        f"2 parents to finish, {2 * steps:,} steps left in all, {steps:,} in the unit furthest behind; "
+        f"about {steps / 512 / 3600:.1f} h at 512 steps/s per agent (the first pilot's rate)")
+    assert skill.time_left(config, "smoke").startswith("2 parents to finish")  # no finished parent: no rate to quote
+    budgets.train(config, "smoke", skill.SMOKE_BUDGETS, workers=1)
+    assert skill.time_left(config, "smoke") == "every parent has finished"

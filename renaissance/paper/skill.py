@@ -32,7 +32,8 @@ from renaissance.analysis import behaviour, claim, power, verdicts
 from renaissance.analysis.claim import Claim
 from renaissance.paper import claims, configs, preregistration, sections
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
-from renaissance.sweeps import budgets, cache
+from renaissance.sweeps import budgets, cache, jobs, units
+from renaissance.sweeps.jobs import sweep_jobs
 
 RULE_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-pilot-rule.json"
 """the pilot's rule as committed before the pilot's first result"""
@@ -116,6 +117,26 @@ def chosen_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") 
             return b, f"{b:,} steps: the parents walk in at least {RULE['seed passes']:.0%} of their episodes in " \
                       f"{counted[0]} of {counted[1]} seeds (the rule needs {needed})"
     return None, "no budget passes the rule"
+
+
+def time_left(config: TaskConfig, scale: str = "full", rate: float | None = None) -> str:
+    """The pilot's cost as it goes: the parents' PPO steps left (a unit in flight: from its last
+    checkpoint; not started: all of them), and the wall time that takes at ``rate`` steps/s per
+    agent, by default the rate the first pilot's finished parents recorded (two units side by side
+    on two cores, so the parents' steps left over both units' agents)."""
+    if rate is None:
+        first = pilot_config(scale)
+        finished = jobs.load_results(first, scale, parents_of(first))
+        rates = [result["steps_per_second"] for by_job in finished.values() for result in by_job.values()]
+        rate = float(np.mean(rates)) if rates else None
+    pending = [j for j in sweep_jobs(config, scale, parents_only=True) if not j.done]
+    in_flight = units.checkpointed_steps_left(config, scale)
+    left = [in_flight.get(str(j), config.parent_steps) for j in pending]
+    if not left:
+        return "every parent has finished"
+    worst = max(left)  # the agents of a unit step together: the slowest unit sets the wall time
+    at = f"; about {worst / rate / 3600:.1f} h at {rate:.0f} steps/s per agent (the first pilot's rate)" if rate else ""
+    return f"{len(pending)} parents to finish, {sum(left):,} steps left in all, {worst:,} in the unit furthest behind{at}"
 
 
 def rule_met(normalize: bool = False) -> bool:
@@ -308,6 +329,7 @@ def main(argv: list[str] | None = None) -> int:
         frame = table(config, args.scale)
         print(frame.to_string(index=False) if len(frame) else "no snapshot yet")
         print(chosen_budget(frame, config, args.scale)[1])
+        print(time_left(config, args.scale))
         return 0
     if args.scale == "full":
         check_rule_file()
@@ -318,6 +340,7 @@ def main(argv: list[str] | None = None) -> int:
             raise SystemExit(f"the fallback pilot runs only when the first chose no budget; the first: {why}")
     log = lambda line: print(line, flush=True)  # noqa: E731
     stop = functools.partial(rule_met, args.normalize) if args.scale == "full" else None
+    log(f"{time.strftime('%H:%M:%S')} before: {time_left(config, args.scale)}")
     budgets.train(config, args.scale, pilot_budgets(args.scale), stop=stop, workers=args.workers, log=log)
     frame = table(config, args.scale)
     log(f"{time.strftime('%H:%M:%S')} {chosen_budget(frame, config, args.scale)[1]}")
@@ -326,7 +349,7 @@ def main(argv: list[str] | None = None) -> int:
 
 __all__ = ["blinded_sd", "reestimated_count", "FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
            "plan_seeds", "score", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
-           "plot_pilot", "rule_met", "seeds_passing", "table"]
+           "plot_pilot", "rule_met", "seeds_passing", "table", "time_left"]
 
 if __name__ == "__main__":
     sys.exit(main())
