@@ -27,25 +27,12 @@ def pilot(tmp_path, monkeypatch):
     return config
 
 
-def test_a_snapshot_is_the_parent_of_that_budget(pilot):
-    small = skill.SMOKE_BUDGETS[0]
-    straight = dataclasses.replace(pilot, parent_steps=small)
-    run_sweep(straight, "smoke", parents_only=True, progress=False)
-    for name in ("parent 1", "parent 2"):
-        snap = budgets.snapshot_dir(Job(pilot, "smoke", 0, name), small)
-        done = Job(straight, "smoke", 0, name).dir
-        a, b = _weights(snap / "model.zip"), _weights(done / "model.zip")
-        assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
-        mine, theirs = cache.read_json(snap / "result.json"), cache.read_json(done / "result.json")
-        assert mine["eval_own"] == theirs["eval_own"] and mine["eval_new"] == theirs["eval_new"]
-        assert mine["steps"] == small
-
-
-def test_a_normalised_snapshot_is_the_parent_of_that_budget_with_its_statistics(tmp_path, monkeypatch):
-    """The rule's fallback (VecNormalize): a snapshot carries the observation statistics as they stood
-    at its budget, and model, statistics and evaluations are, bitwise, the parent of that budget."""
+@pytest.mark.parametrize("normalize", [False, True], ids=["plain", "vecnormalize"])
+def test_a_snapshot_is_the_parent_of_that_budget(tmp_path, monkeypatch, normalize):
+    """A snapshot is, bitwise, the parent a sweep of that budget trains: model and evaluations, and
+    under the rule's fallback (VecNormalize) the observation statistics as they stood at the budget."""
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    config = skill.pilot_config("smoke", normalize=True)
+    config = skill.pilot_config("smoke", normalize=normalize)
     budgets.train(config, "smoke", skill.SMOKE_BUDGETS, workers=1)
     small = skill.SMOKE_BUDGETS[0]
     straight = dataclasses.replace(config, parent_steps=small)
@@ -54,12 +41,14 @@ def test_a_normalised_snapshot_is_the_parent_of_that_budget_with_its_statistics(
         snap = budgets.snapshot_dir(Job(config, "smoke", 0, name), small)
         done = Job(straight, "smoke", 0, name).dir
         a, b = _weights(snap / "model.zip"), _weights(done / "model.zip")
-        assert all(torch.equal(a[k], b[k]) for k in a)
-        assert (snap / "vecnormalize.json").read_bytes() == (done / "vecnormalize.json").read_bytes()
-        final = Job(config, "smoke", 0, name).dir / "vecnormalize.json"
-        assert final.read_bytes() != (snap / "vecnormalize.json").read_bytes()  # training went on updating them
+        assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
         mine, theirs = cache.read_json(snap / "result.json"), cache.read_json(done / "result.json")
         assert mine["eval_own"] == theirs["eval_own"] and mine["eval_new"] == theirs["eval_new"]
+        assert mine["steps"] == small
+        if normalize:
+            assert (snap / "vecnormalize.json").read_bytes() == (done / "vecnormalize.json").read_bytes()
+            final = Job(config, "smoke", 0, name).dir / "vecnormalize.json"
+            assert final.read_bytes() != (snap / "vecnormalize.json").read_bytes()  # training went on updating them
 
 
 def test_the_fallback_pilot_waits_for_the_first_to_choose_no_budget(tmp_path, monkeypatch):
