@@ -14,8 +14,10 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 # fewer examples: each mutant reruns them, and a mutant that breaks a property breaks it at once.
 import os  # noqa: E402
 
-from hypothesis import settings  # noqa: E402
+from hypothesis import Phase, settings  # noqa: E402
 
 settings.register_profile("suite", max_examples=40, deadline=None)
-settings.register_profile("mutation", max_examples=8, deadline=None)
+# no shrinking under mutation: a mutant only has to fail, and shrinking its failure (a shape error in
+# every example, say) can outlast mutmut's CPU limit, which then reports a timeout, not a kill
+settings.register_profile("mutation", max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 settings.load_profile("mutation" if os.environ.get("MUTANT_UNDER_TEST") else "suite")

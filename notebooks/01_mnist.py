@@ -65,7 +65,7 @@ mnist_tables.architecture(config)
 
 # %%
 results = mnist.train_or_read(config, SCALE)
-print(f"{len(results)} seeds; training set sizes after undersampling: {results[0]['n_train']}")
+print(f"{len(results)} seeds; training set sizes after undersampling: {results[0].n_train}")
 
 # %% [markdown]
 # ## Table II: the parents on their own tasks

@@ -1,6 +1,6 @@
 """renaissance: optimal transport policy fusion (Tan, Senanayake, Ramos), reproduced.
 
-Folders by concept, each importing only those below it (README, "Layout"; ``tests/test_layers.py``):
+Folders by concept, each importing only those below it (``docs/layout.md``; ``tests/test_layers.py``):
 
 - ``fusion/``: MLPs aligned with optimal transport and averaged; the same for SB3 policies.
 - ``rl/``: a task's config, SB3's PPO bit for bit, the paper's protocol for any task, the population trainer.

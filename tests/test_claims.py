@@ -1,11 +1,14 @@
 """The paper's claims under the one verdict rule, on made-up per-seed results: every outcome of each
 kind of claim is reachable, and the tables show their text whole."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from renaissance.analysis import claim, claim_tables, stat_tests, summaries, verdicts
 from renaissance.paper import claims, sections
 from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl.results import results_from_json
 
 SEEDS = 5
 GRID = [5_000 * k for k in range(1, 41)]  # FetchReach's 5k grid up to 200k
@@ -24,7 +27,7 @@ def fake(curves, after, before=None, seeds=SEEDS, grid=None):
             jobs[a] = {"curve": c, "grid": grid or list(range(1, len(c) + 1)),
                        "eval_before": pick((before or {}).get(a, [0.0]), s), "eval_after": pick(after[a], s)}
         out[s] = jobs
-    return out
+    return results_from_json(out)
 
 
 def by_claim(rows):
@@ -229,11 +232,12 @@ def test_fetchreach_failure_and_the_reaching_tables_share_one_boundary():
         fails = next(c for c in scored if c.claim.startswith("the fused agent fails in fewer seeds"))
         return {p.per_seed.split(",")[0] for p in fails.parts}, [c.claim for c in scored]
 
-    results = {0: seed(0, [1.0, 0.0]), 1: seed(1, [1.0, 1.0]), 2: seed(2, [1.0, 1.0])}
+    results = results_from_json({0: seed(0, [1.0, 0.0]), 1: seed(1, [1.0, 1.0]), 2: seed(2, [1.0, 1.0])})
     assert summaries.reaching_table(results)["fused"]["seeds not reaching"] == "none"
     fails, names = failures(results)
     assert fails == {"fused fails in 0 of 3 seeds"}
     assert any(name.startswith("given success (the 3 seeds where every arm succeeds)") for name in names)
-    results[0]["fused"]["eval_after_success"] = [1.0, 0.0, 0.0]  # a third: below the boundary, a failure
+    # a third: below the boundary, a failure
+    results[0]["fused"] = dataclasses.replace(results[0]["fused"], eval_after_success=[1.0, 0.0, 0.0])
     assert summaries.reaching_table(results)["fused"]["seeds not reaching"] == "0"
     assert failures(results)[0] == {"fused fails in 1 of 3 seeds"}

@@ -7,6 +7,7 @@ import pytest
 
 from renaissance.paper import configs, costs
 from renaissance.rl import taskconfig
+from renaissance.rl.results import JobResult
 from renaissance.sweeps import cache, jobs
 
 CONFIG = dataclasses.replace(configs.ReacherConfig(), parent_steps=1000, retrain_steps=2000, seeds=(0, 1))
@@ -19,8 +20,8 @@ def results_root(tmp_path, monkeypatch):
 
 
 def test_a_population_job_costs_its_share_of_its_unit_and_an_sb3_job_its_seconds():
-    assert costs.job_cpu_seconds({"steps": 1000, "population_steps_per_second": 250.0, "seconds": 99.0}) == 4.0
-    assert costs.job_cpu_seconds({"steps": 1000, "seconds": 7.5}) == 7.5
+    assert costs.job_cpu_seconds(JobResult("fused", 0, steps=1000, population_steps_per_second=250.0, seconds=99.0)) == 4.0
+    assert costs.job_cpu_seconds(JobResult("fused", 0, steps=1000, seconds=7.5)) == 7.5
 
 
 def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(results_root):
@@ -29,7 +30,7 @@ def test_a_seed_costs_the_sum_of_its_jobs_and_an_unfinished_seed_is_left_out(res
         for name in names[: None if seed == 0 else -1]:  # seed 1 misses its last arm
             path = jobs.job_dir(CONFIG, "full", seed, name) / "result.json"
             path.parent.mkdir(parents=True)
-            cache.atomic_write_json(path, {"steps": 1000, "population_steps_per_second": 500.0})
+            cache.atomic_write_json(path, {"job": name, "seed": seed, "steps": 1000, "population_steps_per_second": 500.0})
     assert costs.seed_cpu_seconds(CONFIG, (0, 1)) == {0: 2.0 * len(names)}
     assert costs.steps_per_seed(CONFIG) == 2 * 1000 + 5 * 2000
     # seed 0 is done, seed 1 misses one arm's 2000 of its 12000 steps, seed 2 has not started

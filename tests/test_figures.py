@@ -8,6 +8,7 @@ import torch  # noqa: E402
 
 from renaissance.fusion.transport import align_layers  # noqa: E402
 from renaissance.paper import figures  # noqa: E402
+from renaissance.rl.results import results_from_json  # noqa: E402
 
 
 def test_fig2_of_a_permuted_copy_couples_each_neuron_with_its_twin():
@@ -49,6 +50,6 @@ def test_matching_distances_of_a_permuted_copy_are_zero_and_the_coupling_panel_k
 
 
 def test_the_median_seed_is_the_middle_fused_return():
-    results = {s: {"fused": {"eval_after": [r]}} for s, r in zip(range(5), (3.0, 9.0, 1.0, 5.0, 7.0))}
+    results = results_from_json({s: {"fused": {"eval_after": [r]}} for s, r in zip(range(5), (3.0, 9.0, 1.0, 5.0, 7.0))})
     assert figures.median_seed(results) == 3  # returns 1, 3, 5, 7, 9: seed 3 holds 5
-    assert figures.median_seed({0: {"fused": {"eval_after": [2.0]}}, 1: {"fused": {"eval_after": [1.0]}}}) == 1
+    assert figures.median_seed(results_from_json({0: {"fused": {"eval_after": [2.0]}}, 1: {"fused": {"eval_after": [1.0]}}})) == 1

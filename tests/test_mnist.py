@@ -68,9 +68,9 @@ def test_same_seed_gives_same_fused_weights_and_curves(data, tmp_path, monkeypat
     first = mnist.train_or_read_seed(cfg, 3, "test", data)
     second = mnist.train_or_read_seed(cfg, 3, "test", data, force=True)
     for arm in mnist.ARMS:
-        assert first["arms"][arm]["curves"] == second["arms"][arm]["curves"]
+        assert first.arms[arm]["curves"] == second.arms[arm]["curves"]
     fused = [fuse(mnist.load_parents(cfg, 3, "test"), method="ot") for _ in range(2)]
     for p, q in zip(fused[0].parameters(), fused[1].parameters()):
         assert torch.equal(p, q)
     # a cached seed is read back, not recomputed
-    assert mnist.train_or_read_seed(cfg, 3, "test", data)["seconds"] == second["seconds"]
+    assert mnist.train_or_read_seed(cfg, 3, "test", data).seconds == second.seconds

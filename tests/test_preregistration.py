@@ -8,6 +8,8 @@ from renaissance.analysis import power
 from renaissance.paper import claims, sections
 from renaissance.paper import preregistration as pr
 from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.paper.mnist import MnistResult
+from renaissance.rl.results import results_from_json
 
 
 def fake(seeds):
@@ -19,7 +21,7 @@ def fake(seeds):
             after = [100.0 + s] if a == "fused" else [10.0 + ARMS.index(a)]  # fixed: not hash(), which PYTHONHASHSEED moves
             jobs[a] = {"curve": [0.0] * 5, "grid": list(range(1, 6)), "eval_before": [float(s)], "eval_after": after}
         out[s] = jobs
-    return out
+    return results_from_json(out)
 
 
 def test_the_confirmatory_analysis_scores_exactly_the_planned_seeds():
@@ -35,8 +37,8 @@ def test_the_confirmatory_analysis_scores_exactly_the_planned_seeds():
     partial, missing = pr.planned_results(fake(range(10)), [8, 9, 10, 11], allow_missing=True)
     assert list(partial) == [8, 9] and missing == [10, 11]
     # MNIST's results are a list of seed results
-    listed, _ = pr.planned_results([{"seed": s} for s in range(8)], [6, 7])
-    assert [r["seed"] for r in listed] == [6, 7]
+    listed, _ = pr.planned_results([MnistResult(s, "full", {}, {}, {}, {}, 0.0, {}) for s in range(8)], [6, 7])
+    assert [r.seed for r in listed] == [6, 7]
     with pytest.raises(ValueError, match="names no seeds for Reacher"):
         pr.planned_seeds(plan, "Reacher", "ours")
 
@@ -91,7 +93,7 @@ def test_the_plan_is_set_beside_the_fresh_seeds_test_by_test():
     assert list(frame["planned power"].fillna(-1)) == [t.get("power at the plan's seeds", -1) for t in entry["power"]]
     assert list(frame["sd, pilot"].fillna(-1)) == [-1 if t["sd"] is None else t["sd"] for t in entry["power"]]
     row = frame[frame["planned test"] == "fused - new"].iloc[0]
-    differences = [fresh[s]["fused"]["eval_after"][0] - fresh[s]["new"]["eval_after"][0] for s in entry["seeds"]]
+    differences = [fresh[s]["fused"].eval_after[0] - fresh[s]["new"].eval_after[0] for s in entry["seeds"]]
     assert row["sd, fresh"] == pytest.approx(np.std(differences, ddof=1), abs=1e-4)
     assert row["fresh"].startswith(f"fused - new: {np.mean(differences):+.2f} [")
     # the recomputed power is the plan's own formula at the fresh spread (same seeds, effect and level)

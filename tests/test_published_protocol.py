@@ -211,9 +211,9 @@ def test_the_published_protocol_runs_end_to_end_on_the_population_trainer(result
         results = sweep.run_sweep(task, "test", executor=ex, max_workers=2, progress=False)
     assert sorted(results) == [0, 1] and set(results[0]) == set(PARENTS + ARMS)
     for seed in (0, 1):  # the originals, with their parents' Adam state, trained among themselves
-        assert all(" original " in u for u in results[seed]["original 1"]["unit"])
-        assert not any(" original " in u for u in results[seed]["fused"]["unit"])
-        assert len(results[seed]["parent 1"]["unit"]) == 2
+        assert all(" original " in u for u in results[seed]["original 1"].unit)
+        assert not any(" original " in u for u in results[seed]["fused"].unit)
+        assert len(results[seed]["parent 1"].unit) == 2
     table = section.alignment_table(task, "test")
     assert list(table.index) == [0, 1] and list(table.columns[:3]) == ["hidden 1 (of 64)", "hidden 2 (of 64)",
                                                                        "actions (of 2)"]

@@ -7,6 +7,7 @@ import pytest
 
 from renaissance.analysis import render
 from renaissance.paper import configs
+from renaissance.rl.results import results_from_json
 from renaissance.rl.taskconfig import kw
 from renaissance.sweeps import jobs
 
@@ -25,10 +26,10 @@ def test_the_picked_episode_replays_to_its_recorded_return():
     results = jobs.load_results(config, "full")
     assert results, "the committed Walker2d results are missing"
     picks = render.representative_episodes(results, "fused")
-    means = sorted(np.mean(r["fused"]["eval_after"]) for r in results.values())
-    assert np.mean(results[picks[0].seed]["fused"]["eval_after"]) == means[(len(means) - 1) // 2]
+    means = sorted(np.mean(r["fused"].eval_after) for r in results.values())
+    assert np.mean(results[picks[0].seed]["fused"].eval_after) == means[(len(means) - 1) // 2]
     for pick in picks[:1]:  # the first is enough to show the replay is exact; a second doubles the time
-        assert results[pick.seed]["fused"]["eval_after"][pick.index] == pick.reward
+        assert results[pick.seed]["fused"].eval_after[pick.index] == pick.reward
         model, stats = jobs.load_job_model(config, "full", pick.seed, "fused")
         frames = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
                                        every=100, before=pick.before)
@@ -65,7 +66,7 @@ def test_an_arm_that_both_walks_and_stands_renders_one_episode_of_each():
 
     returns = {0: [900.0, 1700.0, 950.0], 1: [1000.0, 880.0, 1600.0]}
     gaits = {0: ["stands", "walks", "stands"], 1: ["stands", "stands", "walks"]}
-    results = {s: {"fused": {"eval_after": r}} for s, r in returns.items()}
+    results = results_from_json({s: {"fused": {"eval_after": r}} for s, r in returns.items()})
     moves = {s: {"fused": [{"gait": g, "metres": 17.0 if g == "walks" else 0.3} for g in gaits[s]]} for s in gaits}
     walks, stands = render.episodes_by_gait(results, moves)
     assert (walks.seed, walks.index, walks.reward) == (1, 2, 1600.0)  # the lower middle of 1600 and 1700

@@ -7,9 +7,14 @@ import pytest
 
 from renaissance.analysis import section
 from renaissance.paper import configs, published
+from renaissance.rl.results import JobResult, results_from_json
 from renaissance.sweeps import jobs, sweep
 
 ARMS = ("new", "fused", "original 1", "original 2", "naive averaging")
+
+
+def typed(raw: dict) -> dict:
+    return results_from_json(raw)
 
 
 def finished(parents: float, arms: float | None = None) -> dict:
@@ -19,7 +24,7 @@ def finished(parents: float, arms: float | None = None) -> dict:
 
 
 def test_protocol_tables_show_pending_when_the_published_sweep_has_no_seed():
-    ours = {0: finished(1.0, 3.0)}
+    ours = typed({0: finished(1.0, 3.0)})
     tables = published.protocol_tables("Walker2d", ours, {})
     v = tables["Table V (after retraining)"]
     assert v.loc["fused", "ours (mean ± episode std)"] == "3.50 ± 0.50"
@@ -30,7 +35,7 @@ def test_protocol_tables_show_pending_when_the_published_sweep_has_no_seed():
 
 
 def test_finished_parents_fill_table_iv_and_the_reading_before_the_arms_do():
-    ours, parents = {0: finished(1.0, 3.0)}, {0: finished(10.0), 1: finished(20.0)}
+    ours, parents = typed({0: finished(1.0, 3.0)}), typed({0: finished(10.0), 1: finished(20.0)})
     tables = published.protocol_tables("HalfCheetah", ours, {}, parents)
     iv = tables["Table IV (parents, own variant)"]
     assert iv.loc["parent 1", "as published (mean ± episode std)"] == "15.50 ± 0.50"  # seeds 10.5 and 20.5
@@ -42,7 +47,7 @@ def test_finished_parents_fill_table_iv_and_the_reading_before_the_arms_do():
 
 
 def test_parents_by_run_puts_each_sweep_in_a_column_and_a_dash_where_none_finished():
-    runs = {"ours": {0: finished(1.0)}, "one difference alone": {}, "as published": {0: finished(10.0), 1: finished(20.0)}}
+    runs = {"ours": typed({0: finished(1.0)}), "one difference alone": {}, "as published": typed({0: finished(10.0), 1: finished(20.0)})}
     table = published.parents_by_run("HalfCheetah", runs)
     assert list(table.columns) == ["paper", "ours", "one difference alone", "as published"]
     assert table.loc["parent 2", "paper"] == "2013.14 ± 8.02"
@@ -67,10 +72,10 @@ def test_load_results_gives_the_parents_of_a_seed_whose_arms_are_pending(tmp_pat
     for name in ("parent 1", "parent 2", "new"):
         d = jobs.job_dir(config, "smoke", 0, name)
         d.mkdir(parents=True)
-        (d / "result.json").write_text(f'{{"job": "{name}"}}')
+        (d / "result.json").write_text(f'{{"job": "{name}", "seed": 0}}')
     assert jobs.load_results(config, "smoke") == {}
     assert jobs.load_results(config, "smoke", ("parent 1", "parent 2")) == {
-        0: {"parent 1": {"job": "parent 1"}, "parent 2": {"job": "parent 2"}}}
+        0: {"parent 1": JobResult("parent 1", 0), "parent 2": JobResult("parent 2", 0)}}
     with pytest.raises(ValueError, match=r"no job named \['parent 3'\]; its jobs are \['parent 1', 'parent 2', 'new'"):
         jobs.load_results(config, "smoke", ("parent 3",))
 

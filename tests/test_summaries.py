@@ -1,9 +1,12 @@
 """Summaries over seeds on made-up results (the claims built on them: test_claims.py)."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from renaissance.analysis import summaries
 from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl.results import results_from_json
 
 
 def fake(seed_curves, after):
@@ -15,7 +18,7 @@ def fake(seed_curves, after):
             jobs[a] = {"curve": curves[a], "grid": list(range(1, len(curves[a]) + 1)), "eval_before": [0.0],
                        "eval_after": evals[a]}
         out[s] = jobs
-    return out
+    return results_from_json(out)
 
 
 def test_curve_end_and_mean_ignore_empty_windows():
@@ -50,9 +53,9 @@ def test_statistics_across_tasks():
 
 
 def test_success_table_and_population_rates():
-    res = {0: {**{p: {"eval_own": [0.0], "eval_own_success": [1.0, 0.0], "eval_new": [0.0]} for p in PARENTS},
-               **{a: {"eval_before": [0.0], "eval_after_success": [1.0], "population_size": 5,
-                      "population_steps_per_second": 100.0 + i} for i, a in enumerate(ARMS)}}}
+    res = results_from_json({0: {**{p: {"eval_own": [0.0], "eval_own_success": [1.0, 0.0], "eval_new": [0.0]} for p in PARENTS},
+                                 **{a: {"eval_before": [0.0], "eval_after_success": [1.0], "population_size": 5,
+                                        "population_steps_per_second": 100.0 + i} for i, a in enumerate(ARMS)}}})
     table = summaries.success_table(res)
     assert table["parent 1"]["own variant"] == 0.5 and np.isnan(table["parent 1"]["new domain"])
     assert table["fused"]["after retraining"] == 1.0
@@ -97,13 +100,14 @@ def test_reaching_table_names_the_seeds_that_miss_and_refuses_results_without_su
         return {**{p: {"eval_own": [0.0], "eval_own_success": own[i]} for i, p in enumerate(PARENTS)},
                 **{a: {"eval_before": [0.0], "eval_after": [0.0], "eval_after_success": after} for a in ARMS}}
 
-    res = {5: seed(([1.0, 1.0], [0.0, 1.0]), [1.0]), 9: seed(([1.0, 0.0], [0.0, 0.0]), [0.0]), 12: seed(([1.0, 1.0], [1.0, 1.0]), [1.0])}
+    res = results_from_json({5: seed(([1.0, 1.0], [0.0, 1.0]), [1.0]), 9: seed(([1.0, 0.0], [0.0, 0.0]), [0.0]),
+                             12: seed(([1.0, 1.0], [1.0, 1.0]), [1.0])})
     table = summaries.reaching_table(res)
     assert list(table) == [*PARENTS, *ARMS]
     assert table["parent 1"] == {"measured on": "own variant", "success": pytest.approx(5 / 6),
                                  "seeds reaching": "3 of 3", "seeds not reaching": "none"}
     assert table["parent 2"]["seeds reaching"] == "2 of 3" and table["parent 2"]["seeds not reaching"] == "9"
     assert table["fused"]["measured on"] == "after retraining" and table["fused"]["seeds not reaching"] == "9"
-    del res[9]["fused"]["eval_after_success"]
+    res[9]["fused"] = dataclasses.replace(res[9]["fused"], eval_after_success=None)
     with pytest.raises(ValueError, match=r"fused: seeds \[9\] recorded no success for eval_after"):
         summaries.reaching_table(res)

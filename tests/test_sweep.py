@@ -11,6 +11,7 @@ from renaissance.analysis import summaries
 from renaissance.paper import configs
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl import protocol, taskconfig, tasks
+from renaissance.rl.results import JobResult
 from renaissance.rl.training import PPOConfig
 from renaissance.sweeps import executors, jobs, listing, sweep, units
 from renaissance.sweeps.jobs import Job
@@ -59,8 +60,8 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
     assert all(after[n] == before[n] for n in before if n not in ran)
     assert set(again[0]) == set(PARENTS + ARMS)
     r = again[0]["fused"]
-    assert len(r["eval_after"]) == 1 and r["grid"] == [64, 128]
-    json.dumps(r)  # plain JSON
+    assert len(r.eval_after) == 1 and r.grid == [64, 128]
+    assert JobResult.from_json(json.loads(json.dumps(r.to_json()))).to_json().keys() == r.to_json().keys()  # plain JSON, and back
 
 
 def test_process_pool_sweep_matches_in_process_results(results_root):
@@ -70,9 +71,9 @@ def test_process_pool_sweep_matches_in_process_results(results_root):
         local = sweep.run_sweep(task, "a", executor=ex, max_workers=1, progress=False)
     pooled = sweep.run_sweep(task, "b", progress=False)
     for name in PARENTS + ARMS:
-        assert pooled[0][name]["episodes"] == local[0][name]["episodes"], name
-        assert pooled[0][name]["eval_after" if name in ARMS else "eval_own"] == \
-            local[0][name]["eval_after" if name in ARMS else "eval_own"], name
+        assert pooled[0][name].episodes == local[0][name].episodes, name
+        assert pooled[0][name].returns("eval_after" if name in ARMS else "eval_own") == \
+            local[0][name].returns("eval_after" if name in ARMS else "eval_own"), name
 
 
 
@@ -88,7 +89,7 @@ def test_units_run_in_threads_at_once_train_as_they_do_one_after_another(trainer
     for unit, got in zip(seed_units, together):
         expected = alone[seed_units.index(unit)]
         for (r, a), (r0, a0) in zip(got, expected):
-            assert r["episodes"] == r0["episodes"] and r["eval_own"] == r0["eval_own"], unit
+            assert r.episodes == r0.episodes and r.eval_own == r0.eval_own, unit
             assert a.load()[0].policy.state_dict().keys() == a0.load()[0].policy.state_dict().keys()
             for k, v in a.load()[0].policy.state_dict().items():
                 assert np.array_equal(v.numpy(), a0.load()[0].policy.state_dict()[k].numpy()), (unit, k)
@@ -129,7 +130,7 @@ def test_sweep_with_observation_normalisation(results_root):
 
 
 def without_timings(results):
-    return {s: {n: {k: v for k, v in r.items() if k not in ("seconds", "steps_per_second")} for n, r in by_job.items()}
+    return {s: {n: {k: v for k, v in r.to_json().items() if k not in ("seconds", "steps_per_second")} for n, r in by_job.items()}
             for s, by_job in results.items()}
 
 
@@ -260,9 +261,9 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     assert [len(u) for u in units.sweep_units(task, "test")] == [2, 3, 2]  # arms over both workers
     with ThreadPoolExecutor(1) as ex:
         first = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
-    assert {r["trainer"] for r in first[0].values()} == {"population"}
-    assert first[0]["parent 1"]["population_size"] == 2 and first[0]["fused"]["population_size"] == 5  # one worker
-    assert first[0]["fused"]["unit"] == [f"reacher-pop seed 0 {a}" for a in ARMS] and first[0]["fused"]["ballast"] == 0
+    assert {r.trainer for r in first[0].values()} == {"population"}
+    assert first[0]["parent 1"].population_size == 2 and first[0]["fused"].population_size == 5  # one worker
+    assert first[0]["fused"].unit == [f"reacher-pop seed 0 {a}" for a in ARMS] and first[0]["fused"].ballast == 0
     # an interrupted unit reruns whole, and reproduces exactly what it had made
     fused_dir = Job(task, "test", 0, "fused").dir
     before = {f: (fused_dir / f).read_bytes() for f in ("result.json", "model.zip")}
@@ -271,11 +272,11 @@ def test_population_trainer_sweep_is_cached_apart_deterministic_and_resumable(re
     with ThreadPoolExecutor(1) as ex:
         again = sweep.run_sweep(task, "test", executor=ex, max_workers=1, progress=False)
     assert (Job(task, "test", 0, "new").dir / "result.json").stat().st_mtime_ns == kept
-    assert again[0]["fused"]["unit"] == ["reacher-pop seed 0 fused"] and again[0]["fused"]["ballast"] == 1
+    assert again[0]["fused"].unit == ["reacher-pop seed 0 fused"] and again[0]["fused"].ballast == 1
     # alone (beside its ballast twin) it reproduces what it made among five
     unit_fields = ("unit", "ballast", "population_size")
     strip = lambda r: {k: v for k, v in r.items() if "seconds" not in k and "per_second" not in k and k not in unit_fields}  # noqa: E731
-    assert strip(again[0]["fused"]) == strip(json.loads(before["result.json"]))
+    assert strip(again[0]["fused"].to_json()) == strip(json.loads(before["result.json"]))
     from renaissance.fusion.policies import actor_layers
 
     a = jobs.load_job_model(task, "test", 0, "fused")[0]
@@ -303,7 +304,7 @@ def test_an_extra_arm_runs_beside_finished_jobs_from_the_same_parents(results_ro
     with ThreadPoolExecutor(1) as ex:
         res = sweep.run_sweep(extra, "test", executor=ex, max_workers=1, progress=False)
     arm = res[0]["one-shot: naive averaging + correction"]
-    assert len(arm["eval_after"]) == 1 and arm["eval_before"] != res[0]["naive averaging"]["eval_before"]
+    assert len(arm.eval_after) == 1 and arm.eval_before != res[0]["naive averaging"].eval_before
     assert all(mtimes(base, "test")[n] == t for n, t in before.items())  # nothing else ran again
     with pytest.raises(ValueError, match="unknown extra arm 'one-shot: magic'"):
         dataclasses.replace(base, extra_arms=("one-shot: magic",))
@@ -440,9 +441,9 @@ def test_three_parents_train_fuse_and_retrain_with_an_original_arm_each(results_
         results = sweep.run_sweep(three, "test", executor=ex, max_workers=1, progress=False)
     seed0 = results[0]
     assert set(seed0) == set(taskconfig.parents_of(three) + taskconfig.arms_of(three))
-    assert seed0["parent 3"]["env_kwargs"] == {"quadrants": [3]}  # read back from result.json
+    assert seed0["parent 3"].env_kwargs == {"quadrants": [3]}  # read back from result.json
     # "original 3" starts from parent 3: before retraining it plays parent 3's new-domain episodes
-    assert seed0["original 3"]["eval_before"] == seed0["parent 3"]["eval_new"]
+    assert seed0["original 3"].eval_before == seed0["parent 3"].eval_new
     assert protocol.seed_of(0, "parent 3") == 3 and taskconfig.original_index("original 3") == 2
     with pytest.raises(ValueError, match="2 to 49 parents"):
         dataclasses.replace(TINY, parent_kwargs=TINY.parent_kwargs[:1])

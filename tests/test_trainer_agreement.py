@@ -13,6 +13,7 @@ import pytest
 from renaissance.analysis import summaries
 from renaissance.paper import configs
 from renaissance.paper.configs import ARMS, PARENTS
+from renaissance.rl.results import results_from_json
 from renaissance.sweeps import jobs
 
 SB3 = configs.ReacherConfig()
@@ -24,7 +25,7 @@ ROWS = [(p, k) for p in PARENTS for k in ("eval_own", "eval_new")] + [(a, k) for
 def comparison():
     a, b = jobs.load_results(SB3, "full"), jobs.load_results(POPULATION, "full")
     assert len(a) == len(b) == len(SB3.seeds), "both Reacher sweeps must be committed in full"
-    assert {r["trainer"] for s in b.values() for r in s.values()} == {"population"}
+    assert {r.trainer for s in b.values() for r in s.values()} == {"population"}
     return summaries.compare_runs(a, b, ROWS)
 
 
@@ -44,9 +45,9 @@ def test_compare_runs_detects_a_real_difference_on_the_noisiest_row():
     name, key = noisiest.split(": ")
 
     def shifted(by):
-        out = {s: {n: dict(r) for n, r in by_job.items()} for s, by_job in a.items()}
+        out = {s: dict(by_job) for s, by_job in a.items()}
         for by_job in out.values():
-            by_job[name][key] = [x + by for x in by_job[name][key]]
+            by_job[name] = dataclasses.replace(by_job[name], **{key: [x + by for x in by_job[name].returns(key)]})
         return summaries.compare_runs(a, out, ROWS)
 
     sd = base[noisiest]["std a"]
@@ -55,11 +56,11 @@ def test_compare_runs_detects_a_real_difference_on_the_noisiest_row():
 
 
 def test_tost_shows_equivalence_only_inside_the_margin():
-    tight = {s: {"x": {"v": [10.0 + 0.01 * s]}} for s in range(8)}
-    near = {s: {"x": {"v": [10.2 + 0.01 * s]}} for s in range(8)}
-    far = {s: {"x": {"v": [11.5 + 0.01 * s]}} for s in range(8)}
-    assert summaries.compare_runs(tight, near, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
-    assert not summaries.compare_runs(tight, far, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
-    noisy = {s: {"x": {"v": [10.0 + 3.0 * (-1) ** s]}} for s in range(5)}
-    assert not summaries.compare_runs(noisy, noisy, [("x", "v")], equivalence=0.5)["x: v"]["equivalent"]
-    assert np.isclose(summaries.compare_runs(tight, tight, [("x", "v")], equivalence=0.5)["x: v"]["difference (b - a)"], 0)
+    tight = results_from_json({s: {"x": {"eval_after": [10.0 + 0.01 * s]}} for s in range(8)})
+    near = results_from_json({s: {"x": {"eval_after": [10.2 + 0.01 * s]}} for s in range(8)})
+    far = results_from_json({s: {"x": {"eval_after": [11.5 + 0.01 * s]}} for s in range(8)})
+    assert summaries.compare_runs(tight, near, [("x", "eval_after")], equivalence=0.5)["x: eval_after"]["equivalent"]
+    assert not summaries.compare_runs(tight, far, [("x", "eval_after")], equivalence=0.5)["x: eval_after"]["equivalent"]
+    noisy = results_from_json({s: {"x": {"eval_after": [10.0 + 3.0 * (-1) ** s]}} for s in range(5)})
+    assert not summaries.compare_runs(noisy, noisy, [("x", "eval_after")], equivalence=0.5)["x: eval_after"]["equivalent"]
+    assert np.isclose(summaries.compare_runs(tight, tight, [("x", "eval_after")], equivalence=0.5)["x: eval_after"]["difference (b - a)"], 0)

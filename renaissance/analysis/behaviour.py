@@ -84,15 +84,15 @@ def episodes_of(task: TaskConfig, scale: str, seed: int, name: str) -> list[dict
     run = SweepFolder(task, scale)
     result = run.result(seed, name)
     variant, first, key = evaluated_on(task, seed, name)
-    success = result.get(f"{key}_success")
-    if f"{key}_behaviour" in result:
-        rows = [label(task, b, r) for b, r in zip(result[f"{key}_behaviour"], result[key])]
+    success, recorded = result.success(key), result.behaviour(key)
+    if recorded is not None:
+        rows = [label(task, b, r) for b, r in zip(recorded, result.returns(key))]
     else:
         model, stats = run.model(seed, name)
         body: list[dict[str, Any]] = []
-        returns, success = evaluate_episodes(model, task.env_id, variant, len(result[key]), first, stats, body)
+        returns, success = evaluate_episodes(model, task.env_id, variant, len(result.returns(key)), first, stats, body)
         rows = [label(task, b, r) | {"replayed": True, "recorded return": want}
-                for b, r, want in zip(body, returns, result[key])]
+                for b, r, want in zip(body, returns, result.returns(key))]
     if success is not None:
         for row, ok in zip(rows, success):
             row["success within tolerance at the end"] = ok

@@ -24,6 +24,7 @@ from renaissance.analysis.verdicts import (
     Decision,
     Levels,
 )
+from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, TaskConfig, arms_of, is_one_shot, original_index
 
 VERDICTS = amended.LABELS
@@ -199,19 +200,19 @@ def _distinct_hypotheses(family: Sequence[Claim]) -> tuple[list[tuple[Decision, 
             [tuple(r) for r in repeats])
 
 
-def per_arm(results: summaries.Results, key: str, stat: Callable[[np.ndarray], float] = np.mean,
+def per_arm(results: Results, key: str, stat: Callable[[np.ndarray], float] = np.mean,
             names: Sequence[str] | None = None) -> dict[str, np.ndarray]:
     """Per arm (``names``, default every arm of ``results``), each seed's ``stat`` of its ``key``
     evaluation episodes: ``{arm: (n_seeds,)}``."""
     names = summaries.arms_in(results) if names is None else names
-    return {a: np.array([stat(np.asarray(r[a][key], dtype=float)) for r in results.values()]) for a in names}
+    return {a: np.array([stat(np.asarray(r[a].returns(key), dtype=float)) for r in results.values()]) for a in names}
 
 
 def with_per_seed(d: Decision, texts: Sequence[str]) -> Decision:
     return replace(d, per_seed=", ".join(texts))
 
 
-def highest_mean(section: str, results: summaries.Results, text: str, paper_says: str, arms: Sequence[str],
+def highest_mean(section: str, results: Results, text: str, paper_says: str, arms: Sequence[str],
                  margins: Mapping[str, float] | None = None, equivalence: float | None = None,
                  where: str = "Table V") -> Claim:
     """Primary claim (1): the fused arm's mean after retraining against every other arm of ``arms``
@@ -222,7 +223,7 @@ def highest_mean(section: str, results: summaries.Results, text: str, paper_says
                                  equivalence=equivalence, measure="eval_after"), where=where, primary=1)
 
 
-def ot_against_naive(section: str, results: summaries.Results, paper_says: str = "—",
+def ot_against_naive(section: str, results: Results, paper_says: str = "—",
                      margin: float | None = None, equivalence: float | None = None,
                      where: str = "") -> list[Claim]:
     """Primary claims (2) and (3): OT fusion against naive averaging on the new domain, before and
@@ -241,13 +242,13 @@ def ot_against_naive(section: str, results: summaries.Results, paper_says: str =
     ]
 
 
-def consistent(section: str, results: summaries.Results, threshold: float, paper_says: str = "high consistent performance",
+def consistent(section: str, results: Results, threshold: float, paper_says: str = "high consistent performance",
                where: str = "") -> Claim:
     """"high consistent performance": per seed, once the fused curve passes ``threshold`` it stays
     at or above it at ``STAYS`` of the later points (a seed that never passes it: no)."""
     hits, texts = [], []
     for r in results.values():
-        curve = np.asarray(r[FUSED]["curve"], dtype=float)
+        curve = np.asarray(r[FUSED].curve, dtype=float)
         above = np.flatnonzero(curve >= threshold)
         if not len(above):
             hits.append(False)
@@ -261,7 +262,7 @@ def consistent(section: str, results: summaries.Results, threshold: float, paper
                 with_per_seed(verdicts.share(hits), texts), where=where)
 
 
-def less_compute(section: str, results: summaries.Results, rivals: Sequence[str], primary: int | None = None,
+def less_compute(section: str, results: Results, rivals: Sequence[str], primary: int | None = None,
                  paper_says: str = "—", where: str = "") -> Claim:
     """Less compute than retraining a parent or training anew (the paper's abstract: "requiring less
     time and computational resources than either retraining the parent policies or training a new
@@ -274,8 +275,8 @@ def less_compute(section: str, results: summaries.Results, rivals: Sequence[str]
         level = summaries.curve_end(results, rival)
         hits, texts = [], []
         for r, lv in zip(results.values(), level):
-            theirs = summaries.steps_to_threshold(r[rival]["grid"], r[rival]["curve"], lv)
-            mine = summaries.steps_to_threshold(r[FUSED]["grid"], r[FUSED]["curve"], lv)
+            theirs = summaries.steps_to_threshold(r[rival].grid, r[rival].curve, lv)
+            mine = summaries.steps_to_threshold(r[FUSED].grid, r[FUSED].curve, lv)
             hits.append(mine is not None and theirs is not None and mine < theirs)
             texts.append("never" if mine is None else f"{mine / theirs:.0%}" if theirs else "—")
         parts.append(with_per_seed(verdicts.share(hits), texts))
@@ -284,7 +285,7 @@ def less_compute(section: str, results: summaries.Results, rivals: Sequence[str]
                 paper_says, *parts, labels=tuple(f"vs {a}" for a in rivals), where=where, primary=primary)
 
 
-def for_task(config: TaskConfig, results: summaries.Results) -> list[Claim]:
+def for_task(config: TaskConfig, results: Results) -> list[Claim]:
     """The claims any task can be held to, by the same rule, labelled with the task's name. Primary:
     (1) the fused agent ends highest (against every other arm, an "original k" per parent); (2) and
     (3) OT fusion against naive averaging before and after retraining; (4) the compute claim against

@@ -13,6 +13,7 @@ from renaissance.analysis import labels as amended
 from renaissance.analysis import power, stat_tests, verdicts
 from renaissance.analysis.claim import VERDICTS, Claim
 from renaissance.analysis.report import FullTable
+from renaissance.analysis.verdicts import Comparison, ShareTest
 
 
 def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
@@ -160,4 +161,31 @@ def summary(claims: Sequence[Claim]) -> str:
             f"*inconclusive* means these seeds cannot tell, not that the claim fails.")
 
 
-__all__ = ["counts", "legend", "power_table", "reading", "rows", "side_by_side", "summary", "table"]
+def binding(c: Claim, at_its_level: bool = False) -> str:
+    """The effect that binds ``c``'s verdict, with its interval: for comparisons the one with the
+    largest claimed-order p (an intersection-union claim stands or falls by it), for shares each part's count.
+    Over the amended label's parts where it has them (a test counted under another claim left out).
+    The interval is the 90 % t-interval, or with ``at_its_level`` the interval at the level that
+    decides it (``labels.Outcome.decision_interval``: above 0 exactly when it holds, below 0 exactly
+    when it is reversed)."""
+    parts = c.parts if c.amended_parts is None else c.amended_parts
+    tests = [t for p in parts for t in p.tests]
+    if not tests:
+        return "—"
+    if all(isinstance(t, ShareTest) for t in tests):
+        labels = c.labels or ("",) * len(parts)
+        return "; ".join(f"{label + ': ' if label else ''}{p.share[0]} of {p.share[1]} seeds"
+                         for label, p in zip(labels, parts) if p.tests)
+    comparisons = [t for t in tests if isinstance(t, Comparison)]
+    t = max(comparisons, key=lambda x: (x.p_claimed, -x.mean))
+    digits = next(p.digits for p in parts if t in p.tests)
+    if t.identical:
+        return f"{t.a} - {t.b}: 0 in every seed (identical)"
+    lo, hi = t.interval
+    if at_its_level:
+        lo, hi = next(o for o in c.label.outcomes if o.test is t).decision_interval
+    flag = " (bimodal)" if stat_tests.bimodal(t.differences) else ""
+    return f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]{flag}"
+
+
+__all__ = ["binding", "counts", "legend", "power_table", "reading", "rows", "side_by_side", "summary", "table"]

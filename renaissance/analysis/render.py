@@ -28,6 +28,7 @@ from stable_baselines3 import PPO
 from renaissance.envs._pybullet import world_to_pixels
 from renaissance.fusion.observations import ObsStats
 from renaissance.rl.episodes import make_env, normalize_obs, play_episode
+from renaissance.rl.results import Results
 from renaissance.rl.seeds import eval_base, new_domain_episodes, own_variant_episodes
 from renaissance.rl.taskconfig import FUSED, parent_index
 from renaissance.rl.training import one_thread
@@ -168,13 +169,13 @@ def _median_index(returns: np.ndarray, among: np.ndarray) -> int:
     return int(ranked[(len(ranked) - 1) // 2])
 
 
-def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: str = FUSED,
+def representative_episodes(results: Results, arm: str = FUSED,
                             key: str = "eval_after") -> list[Pick]:
     """The episodes of ``arm``'s evaluation ``key`` to render (see the module docstring): the
     median episode of the median seed, or one per mode when its returns have two."""
-    seeds = sorted(results, key=lambda s: (np.mean(results[s][arm][key]), s))
+    seeds = sorted(results, key=lambda s: (np.mean(results[s][arm].returns(key)), s))
     seed = seeds[(len(seeds) - 1) // 2]
-    returns = np.asarray(results[seed][arm][key], dtype=float)
+    returns = np.asarray(results[seed][arm].returns(key), dtype=float)
     if key in ("eval_before", "eval_after", "eval_new"):
         first = new_domain_episodes(seed)
     elif key == "eval_own":  # parent k's own variant
@@ -193,13 +194,13 @@ def representative_episodes(results: dict[int, dict[str, dict[str, Any]]], arm: 
     return picks
 
 
-def episodes_by_gait(results: dict[int, dict[str, dict[str, Any]]], moves: dict[int, dict[str, list[dict[str, Any]]]],
+def episodes_by_gait(results: Results, moves: dict[int, dict[str, list[dict[str, Any]]]],
                      arm: str = FUSED, gaits: Sequence[str] = ("walks", "stands"), verb: str = "walk") -> list[Pick] | None:
     """Where ``arm``'s evaluation episodes after retraining (``moves``: ``behaviour.of_jobs``, one
     row per episode with its ``gait`` and ``metres``) hold more than one of ``gaits``, one episode
     of each: the median-return episode of that gait over every seed, labelled with its gait and
     metres; None when they hold one gait or none (then ``representative_episodes`` picks)."""
-    found = {g: [(float(results[s][arm]["eval_after"][k]), s, k, e["metres"])
+    found = {g: [(float(results[s][arm].eval_after[k]), s, k, e["metres"])
                  for s in sorted(moves) if arm in moves[s] and s in results
                  for k, e in enumerate(moves[s][arm]) if e.get("gait") == g] for g in gaits}
     found = {g: sorted(v) for g, v in found.items() if v}

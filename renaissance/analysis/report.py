@@ -134,9 +134,10 @@ def throughput_tables(results, config) -> tuple[pd.DataFrame, pd.DataFrame | Non
     the task against the simulator (None when there is none)."""
 
 
-    jobs = pd.DataFrame({name: {"steps/s of this job": np.mean([r[name]["steps_per_second"] for r in results.values()]),
+    jobs = pd.DataFrame({name: {"steps/s of this job": np.mean([r[name].steps_per_second for r in results.values()]),
                                 "agent-steps/s of its population": np.mean(
-                                    [r[name].get("population_steps_per_second", np.nan) for r in results.values()])}
+                                    [np.nan if r[name].population_steps_per_second is None else r[name].population_steps_per_second
+                                     for r in results.values()])}
                          for name in parents_of(config) + arms_of(config)}).T.round(0)
     path = results_dir() / config.name / "bench.json"
     if not path.exists():

@@ -33,13 +33,14 @@ from renaissance.analysis.report import reward_table
 from renaissance.fusion.transport import neurons_moved
 from renaissance.rl.episodes import evaluate
 from renaissance.rl.protocol import evaluated_on, fused_arm_maps
+from renaissance.rl.results import JobResult, Results
 from renaissance.rl.taskconfig import FUSED, NAIVE, TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache, jobs, sweep
 from renaissance.sweeps.folder import SweepFolder
 from renaissance.sweeps.scale import SCALES
 
 
-def train_or_read(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> summaries.Results:
+def train_or_read(config: TaskConfig, scale: str, train_missing: bool = True, **sweep_options: Any) -> Results:
     """The sweep's finished seeds: trains what is missing first (``sweep.run_sweep``, whose preflight
     checks the config before any folder, pool or training), or with ``train_missing=False`` only
     reads what is on disk; prints how many seeds it has."""
@@ -50,13 +51,13 @@ def train_or_read(config: TaskConfig, scale: str, train_missing: bool = True, **
         raise RuntimeError(f"{config.name} ({scale}): no finished seed to show under "
                            f"{cache.shown_path(jobs.sweep_dir(config, scale))}; "
                            "run with train_missing=True (RENAISSANCE_TRAIN_MISSING=1)")
-    trainers = sorted({r.get("trainer", "sb3") for s in results.values() for r in s.values()})
+    trainers = sorted({r.trainer or "sb3" for s in results.values() for r in s.values()})
     print(f"{config.name} ({scale}): {len(results)} of {len(config.seeds)} seeds complete, seeds {list(results)}; "
           f"trainer {trainers}; in {cache.shown_path(jobs.sweep_dir(config, scale))}")
     return results
 
 
-def _reward_table(results: summaries.Results, names: tuple[str, ...], key: str,
+def _reward_table(results: Results, names: tuple[str, ...], key: str,
                   paper: Mapping[str, tuple[float, float]] | None) -> pd.DataFrame:
     table = reward_table(summaries.eval_table(results, names, key), paper or {},
                          [(n, n if paper and n in paper else "—") for n in names])
@@ -70,7 +71,7 @@ def _with_behaviour(table: pd.DataFrame, config: TaskConfig, scale: str | None, 
     return table.join(behaviour.columns(moves, behaviour.verb(config))).fillna("—")
 
 
-def parents_table(config: TaskConfig, results: summaries.Results, paper: Mapping[str, tuple[float, float]] | None = None,
+def parents_table(config: TaskConfig, results: Results, paper: Mapping[str, tuple[float, float]] | None = None,
                   scale: str | None = None) -> pd.DataFrame:
     """Table IV: each parent on its own variant, "mean ± episode std", the std across seeds, the
     seeds; a "paper" column when ``paper`` gives published "(mean, std)" rows by our job names; with
@@ -80,19 +81,19 @@ def parents_table(config: TaskConfig, results: summaries.Results, paper: Mapping
     return _with_behaviour(table, config, scale, parents_of(config))
 
 
-def before_table(config: TaskConfig, results: summaries.Results, digits: int = 1) -> pd.DataFrame:
+def before_table(config: TaskConfig, results: Results, digits: int = 1) -> pd.DataFrame:
     """Every arm's start on the new domain, before retraining."""
     return _before_table(summaries.eval_table(results, arms_of(config), "eval_before"), digits)
 
 
-def after_table(config: TaskConfig, results: summaries.Results, paper: Mapping[str, tuple[float, float]] | None = None,
+def after_table(config: TaskConfig, results: Results, paper: Mapping[str, tuple[float, float]] | None = None,
                 scale: str | None = None) -> pd.DataFrame:
     """Table V: every arm after retraining on the new domain, as ``parents_table``."""
     table = _reward_table(results, arms_of(config), "eval_after", paper)
     return _with_behaviour(table, config, scale, arms_of(config))
 
 
-def plot_curves(config: TaskConfig, results: summaries.Results, title: str | None = None,
+def plot_curves(config: TaskConfig, results: Results, title: str | None = None,
                 threshold_label: str = "threshold") -> plt.Figure:
     """The retraining curves: per arm the mean over seeds of the training-episode returns on the
     timestep grid, with a 95 % t band across seeds (``report.plot_bands``), and the task's
@@ -105,9 +106,9 @@ def plot_curves(config: TaskConfig, results: summaries.Results, title: str | Non
     return fig
 
 
-def _arm_record(result: dict[str, Any]) -> dict[str, Any]:
-    return {"training": (result["episodes"], result["eval_after"]), "before": float(np.mean(result["eval_before"])),
-            "after": float(np.mean(result["eval_after"]))}
+def _arm_record(result: JobResult) -> dict[str, Any]:
+    return {"training": (result.episodes, result.eval_after), "before": float(np.mean(result.eval_before)),
+            "after": float(np.mean(result.eval_after))}
 
 
 def alignment_table(config: TaskConfig, scale: str) -> pd.DataFrame:
@@ -173,10 +174,9 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
     run = SweepFolder(config, scale)
 
     def replay(seed: int, name: str) -> list[float]:
-        recorded = cache.read_json(run.job(seed, name).dir / "result.json")
         variant, first, key = evaluated_on(config, seed, name)
         model, stats = run.model(seed, name)
-        return evaluate(model, config.env_id, {**variant, **env_kwargs}, len(recorded[key]), first, stats)
+        return evaluate(model, config.env_id, {**variant, **env_kwargs}, len(run.result(seed, name).returns(key)), first, stats)
 
     rows = []
     filename = f"evaluate_under_{re.sub(r'[^A-Za-z0-9_.=-]+', '_', label) or 'nothing'}.json"
@@ -185,26 +185,25 @@ def evaluate_under(config: TaskConfig, scale: str, env_kwargs: Mapping[str, Any]
             continue
         stored = run.derived_per_job(seed, filename, names, lambda n: replay(seed, n))
         for name in names:
-            recorded = cache.read_json(run.job(seed, name).dir / "result.json")
             key = evaluated_on(config, seed, name)[2]
-            rows.append({"seed": seed, "job": name, "recorded": float(np.mean(recorded[key])),
+            rows.append({"seed": seed, "job": name, "recorded": float(np.mean(run.result(seed, name).returns(key))),
                          under: float(np.mean(stored[name]))})
     return pd.DataFrame(rows).set_index(["seed", "job"]) if rows else pd.DataFrame()
 
 
-def steps_table(config: TaskConfig, results: summaries.Results, threshold: float) -> pd.DataFrame:
+def steps_table(config: TaskConfig, results: Results, threshold: float) -> pd.DataFrame:
     """Per arm and seed, the first grid timestep at which its training curve reaches ``threshold``
     (None: not within the budget)."""
     reach = summaries.threshold_table(results, threshold, arms_of(config))
     return pd.DataFrame(reach, index=[f"seed {s}" for s in results], dtype=object).T
 
 
-def extremes_table(config: TaskConfig, results: summaries.Results) -> pd.DataFrame:
+def extremes_table(config: TaskConfig, results: Results) -> pd.DataFrame:
     """Each arm's minimum, maximum and mean evaluation return after retraining, means over seeds."""
     return pd.DataFrame(summaries.episode_extremes(results, arms_of(config), "eval_after")).T.round(1)
 
 
-def show_renders(config: TaskConfig, scale: str, results: summaries.Results, by_gait: bool = False, **options: Any) -> None:
+def show_renders(config: TaskConfig, scale: str, results: Results, by_gait: bool = False, **options: Any) -> None:
     """The fused agent's representative episodes after retraining (``plots.show_renders``);
     ``by_gait``: one that moves and one that does not, where its episodes do both."""
     moves = behaviour.of_jobs(config, scale, [FUSED]) if by_gait else None

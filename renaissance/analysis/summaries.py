@@ -1,6 +1,6 @@
 """Summaries over seeds of a sweep's results: evaluation tables, learning curves, speed claims.
 
-``results`` is ``sweep.load_results``'s ``{seed: {job name: result}}``.
+``results`` is ``jobs.load_results``' ``{seed: {job name: JobResult}}`` (``renaissance.rl.results``).
 """
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-Results = dict[int, dict[str, dict[str, Any]]]
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, NEW
 
 REACHES_AT = 0.5
 """The success share (of a seed's evaluation episodes) at or above which a job *reaches* its goals."""
@@ -24,7 +25,7 @@ def eval_table(results: Results, names: tuple[str, ...], key: str) -> dict[str, 
     """
     out = {}
     for name in names:
-        per_seed = [np.asarray(r[name][key], dtype=float) for r in results.values()]
+        per_seed = [np.asarray(r[name].returns(key), dtype=float) for r in results.values()]
         means = np.array([e.mean() for e in per_seed])
         out[name] = {
             "mean": float(means.mean()),
@@ -37,19 +38,19 @@ def eval_table(results: Results, names: tuple[str, ...], key: str) -> dict[str, 
 
 def parents_in(results: Results) -> tuple[str, ...]:
     """The parents among ``results``' jobs (those evaluated on their own variant), in their order."""
-    return tuple(n for n, r in next(iter(results.values()), {}).items() if "eval_own" in r)
+    return tuple(n for n, r in next(iter(results.values()), {}).items() if r.has("eval_own"))
 
 
 def arms_in(results: Results) -> tuple[str, ...]:
     """The retraining arms among ``results``' jobs (those evaluated on the new domain before retraining), in their order."""
-    return tuple(n for n, r in next(iter(results.values()), {}).items() if "eval_before" in r)
+    return tuple(n for n, r in next(iter(results.values()), {}).items() if r.has("eval_before"))
 
 
 def curves_by_arm(results: Results, names: tuple[str, ...]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The timestep grid and ``{name: (n_seeds, len(grid))}`` training-episode return curves of jobs ``names``."""
     first = next(iter(results.values()))
-    grid = np.array(first[names[0]]["grid"])
-    return grid, {n: np.array([r[n]["curve"] for r in results.values()], dtype=float) for n in names}
+    grid = np.array(first[names[0]].grid)
+    return grid, {n: np.array([r[n].curve for r in results.values()], dtype=float) for n in names}
 
 
 def steps_to_threshold(grid: list[int], curve: list[float], threshold: float) -> int | None:
@@ -62,7 +63,7 @@ def steps_to_threshold(grid: list[int], curve: list[float], threshold: float) ->
 
 def threshold_table(results: Results, threshold: float, names: tuple[str, ...]) -> dict[str, list[int | None]]:
     """Per arm, per seed: first grid timestep at which the training curve reaches ``threshold``."""
-    return {arm: [steps_to_threshold(r[arm]["grid"], r[arm]["curve"], threshold) for r in results.values()]
+    return {arm: [steps_to_threshold(r[arm].grid, r[arm].curve, threshold) for r in results.values()]
             for arm in names}
 
 
@@ -83,7 +84,7 @@ def threshold_summary(reach: dict[str, list[int | None]]) -> dict[str, dict[str,
 def curve_end(results: Results, name: str, windows: int = 5) -> np.ndarray:
     """Per seed, the mean of the last ``windows`` points of job ``name``'s training curve
     ("by the end of the retraining period"): ``(n_seeds,)``."""
-    return np.array([np.nanmean(np.asarray(r[name]["curve"], dtype=float)[-windows:]) for r in results.values()])
+    return np.array([np.nanmean(np.asarray(r[name].curve, dtype=float)[-windows:]) for r in results.values()])
 
 
 def curve_mean(results: Results, name: str, until: int | None = None) -> np.ndarray:
@@ -92,7 +93,7 @@ def curve_mean(results: Results, name: str, until: int | None = None) -> np.ndar
     given, else over the whole curve: ``(n_seeds,)``."""
     out = []
     for r in results.values():
-        curve, grid = np.asarray(r[name]["curve"], dtype=float), np.asarray(r[name]["grid"])
+        curve, grid = np.asarray(r[name].curve, dtype=float), np.asarray(r[name].grid)
         if until is not None:
             if until < grid[0]:
                 raise ValueError(f"until={until} is before the curve's first point ({grid[0]} timesteps)")
@@ -106,7 +107,7 @@ def episode_extremes(results: Results, names: tuple[str, ...], key: str) -> dict
     (the paper's "highest minimum, maximum and mean reward ... over 10 evaluation episodes")."""
     out = {}
     for name in names:
-        eps = [np.asarray(r[name][key], dtype=float) for r in results.values()]
+        eps = [np.asarray(r[name].returns(key), dtype=float) for r in results.values()]
         out[name] = {"min": float(np.mean([e.min() for e in eps])), "max": float(np.mean([e.max() for e in eps])),
                      "mean": float(np.mean([e.mean() for e in eps])), "std": float(np.mean([e.std() for e in eps]))}
     return out
@@ -118,7 +119,7 @@ def success_table(results: Results) -> dict[str, dict[str, float]]:
     keys = {p: ("eval_own", "eval_new") for p in parents_in(results)} | {a: ("eval_before", "eval_after") for a in arms_in(results)}
     names = {"eval_own": "own variant", "eval_new": "new domain", "eval_before": "before retraining",
              "eval_after": "after retraining"}
-    return {job: {names[k]: float(np.mean([np.mean(r[job].get(f"{k}_success", np.nan)) for r in results.values()]))
+    return {job: {names[k]: float(np.mean([r[job].success_share(k) for r in results.values()]))
                   for k in ks} for job, ks in keys.items()}
 
 
@@ -129,7 +130,7 @@ def reaching_table(results: Results, success_at: float = REACHES_AT) -> dict[str
     keys = {p: "eval_own" for p in parents_in(results)} | {a: "eval_after" for a in arms_in(results)}
     out = {}
     for job, key in keys.items():
-        share = {s: float(np.mean(r[job].get(f"{key}_success", np.nan))) for s, r in results.items()}
+        share = {s: r[job].success_share(key) for s, r in results.items()}
         missing = [s for s, v in share.items() if not np.isfinite(v)]
         if missing:
             raise ValueError(f"{job}: seeds {missing} recorded no success for {key} (only envs that report "
@@ -147,14 +148,14 @@ def population_rates(results: Results) -> dict[int, float]:
     rates: dict[int, list[float]] = {}
     for jobs in results.values():
         for r in jobs.values():
-            if "population_size" in r:
-                rates.setdefault(r["population_size"], []).append(r["population_steps_per_second"])
+            if r.population_size is not None:
+                rates.setdefault(r.population_size, []).append(r.population_steps_per_second)
     return {k: float(np.mean(v)) for k, v in sorted(rates.items())}
 
 
 def seed_means(results: Results, name: str, key: str) -> np.ndarray:
     """Each seed's mean over its evaluation episodes of job ``name``'s ``key`` returns: ``(n_seeds,)``."""
-    return np.array([np.mean(r[name][key]) for r in results.values()], dtype=float)
+    return np.array([np.mean(r[name].returns(key)) for r in results.values()], dtype=float)
 
 
 def compare_runs(a: Results, b: Results, rows: list[tuple[str, str]], alpha: float = 0.05,
@@ -256,10 +257,10 @@ def profile_distances(motion: dict[str, dict[str, float]]) -> dict[str, float]:
     def d(a: str, b: str) -> float:
         return float(np.linalg.norm(v[a] - v[b]))
 
-    return {"original 1 - parent 1": d("original 1", "parent 1"), "new - parent 1": d("new", "parent 1"),
-            "original 2 - parent 2": d("original 2", "parent 2"), "new - parent 2": d("new", "parent 2"),
-            "fused - new": d("fused", "new"), "fused - original 1": d("fused", "original 1"),
-            "fused - original 2": d("fused", "original 2")}
+    return {"original 1 - parent 1": d("original 1", "parent 1"), "new - parent 1": d(NEW, "parent 1"),
+            "original 2 - parent 2": d("original 2", "parent 2"), "new - parent 2": d(NEW, "parent 2"),
+            "fused - new": d(FUSED, NEW), "fused - original 1": d(FUSED, "original 1"),
+            "fused - original 2": d(FUSED, "original 2")}
 
 
 def reach_summary(reach: dict[int, dict[str, dict[str, float]]], success_at: float = REACHES_AT) -> dict[str, dict[str, float]]:

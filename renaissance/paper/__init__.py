@@ -4,6 +4,6 @@ configs and own protocol (``configs``), their records (``sections``), its claims
 MNIST proof of concept (``mnist``), the one-shot and kinematics analyses, the method's figures, the
 pre-registration and its answer, the compute estimate, and the standard cells of its notebooks.
 
-It imports the generic package; no generic module imports it (README, "Layout";
+It imports the generic package; no generic module imports it (``docs/layout.md``;
 tests/test_layers.py). Importing it registers the four sections with ``renaissance.rl.tasks``."""
 from renaissance.paper import configs  # noqa: F401  (registers the paper's sections with renaissance.rl.tasks)

@@ -20,12 +20,12 @@ from renaissance.analysis import claim_tables, section, stat_tests, summaries
 from renaissance.analysis.claim import Claim
 from renaissance.analysis.plots import job_colors
 from renaissance.analysis.report import FullTable, architecture_table
-from renaissance.analysis.summaries import Results
 from renaissance.fusion.policies import actor_layers
 from renaissance.paper import answer, figures, mnist, numbers, sections
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl import episodes
-from renaissance.rl.taskconfig import TaskConfig, arms_of, kw, parents_of
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, NEW, TaskConfig, arms_of, kw, parents_of
 from renaissance.sweeps import jobs
 
 Pilot = Mapping[tuple[str, str], Sequence[Claim]]
@@ -66,12 +66,12 @@ def method_figures(config: TaskConfig, results: Results, scale: str) -> None:
     figures.plot_concept(axes, results[seed], job_colors(PARENTS + ARMS), parents_of(config), arms_of(config), seed=seed)
     fig.tight_layout()
     plt.show()
-    first = {job: actor_layers(jobs.load_job_model(config, scale, seed, job)[0])[0] for job in (*parents_of(config), "new")}
+    first = {job: actor_layers(jobs.load_job_model(config, scale, seed, job)[0])[0] for job in (*parents_of(config), NEW)}
     parents = [first[p] for p in parents_of(config)]
     fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
     figures.plot_ot_technique(axes[0], *parents)
     figures.plot_coupling(axes[1], *parents)
-    distances = figures.matching_distances(*parents, first["new"])
+    distances = figures.matching_distances(*parents, first[NEW])
     figures.plot_matching_distances(axes[2], distances, third="the new agent")
     fig.tight_layout()
     plt.show()
@@ -159,7 +159,7 @@ def iqm_table(results: Mapping[str, Results]) -> pd.DataFrame:
     done = {t: r for t, r in results.items() if r}
     scores = summaries.normalized_finals(done, ARMS)
     aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
-    aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, "fused", a) if a != "fused" else np.nan
+    aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, FUSED, a) if a != FUSED else np.nan
                                    for a in ARMS]
     print(f"tasks pooled: {list(done)}")
     return aggregate.round(3)

@@ -22,7 +22,7 @@ from typing import Any
 
 import pandas as pd
 
-from renaissance.analysis import labels, power
+from renaissance.analysis import claim_tables, labels, power
 from renaissance.analysis.claim import PRIMARY, REGISTERED, VERDICTS, Claim
 from renaissance.paper import preregistration, sections
 from renaissance.sweeps import cache
@@ -230,9 +230,27 @@ def markdown_table(frame: pd.DataFrame) -> str:
     return "\n".join([head] + ["| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(index=False)])
 
 
+def readme_table(confirmed: Confirmed) -> pd.DataFrame:
+    """README's answer table: ``answer_table``'s columns and, per protocol, the effect that binds
+    each amended label (``claim_tables.binding``: the comparison with the largest claimed-order p,
+    with its interval at the level that decides it, so that "clears 0" and "decided" agree; for
+    shares, each part's count)."""
+    by = _primary(confirmed)
+    frame = answer_table(confirmed)
+    binds = {"ours": [], "published": []}
+    for section, claim_text in zip(frame["section"], frame["claim"]):
+        number = int(claim_text[1:claim_text.index(")")])
+        for protocol in binds:
+            c = by.get((section, protocol), {}).get(number)
+            binds[protocol].append(claim_tables.binding(c, at_its_level=True) if c is not None else "—")
+    frame.insert(frame.columns.get_loc("as published"), "binds it, ours", binds["ours"])
+    frame.insert(frame.columns.get_loc("seeds"), "binds it, as published", binds["published"])
+    return frame
+
+
 def readme_block(confirmed: Confirmed) -> str:
     """README's answer: the count sentence and the answer table, between the markers."""
-    return "\n".join([BEGIN, "", count_sentence(confirmed), "", markdown_table(answer_table(confirmed)), "", END])
+    return "\n".join([BEGIN, "", count_sentence(confirmed), "", markdown_table(readme_table(confirmed)), "", END])
 
 
 def readme_now(text: str) -> str:
@@ -258,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 __all__ = ["AMENDMENT", "BEGIN", "END", "answer_table", "changes", "check", "count_sentence", "counts", "document",
-           "label_table", "markdown_table", "per_rival", "readme_block", "readme_now", "replanned", "write"]
+           "label_table", "markdown_table", "per_rival", "readme_block", "readme_table", "readme_now", "replanned", "write"]
 
 if __name__ == "__main__":
     sys.exit(main())

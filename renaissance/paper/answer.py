@@ -20,12 +20,12 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown
 
-from renaissance.analysis import behaviour, claim_tables, labels, stat_tests
+from renaissance.analysis import behaviour, claim_tables, labels
 from renaissance.analysis.claim import PRIMARY, Claim
 from renaissance.analysis.report import FullTable
-from renaissance.analysis.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED, Comparison, ShareTest
+from renaissance.analysis.verdicts import CONTRADICTED, EQUIVALENT, INCONCLUSIVE, REPRODUCED
 from renaissance.paper import amendment, claims, numbers, preregistration, sections
-from renaissance.rl.taskconfig import arms_of
+from renaissance.rl.taskconfig import FUSED, arms_of
 from renaissance.sweeps.folder import SweepFolder
 
 RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coefficients, the ones here are ours"}
@@ -33,28 +33,8 @@ RECONSTRUCTED = {"HalfCheetah": "our reconstruction: the paper gives no coeffici
 
 
 def differing_fields(section: str) -> list[str]:
-    """The ways the paper's protocol differs from ours in ``section`` (README, "The paper's own protocol")."""
+    """The ways the paper's protocol differs from ours in ``section`` (``docs/published-protocol.md``)."""
     return list(sections.by_title(section).differences())
-
-
-def binding(c: Claim) -> str:
-    """The effect that binds ``c``'s verdict, with its interval: for comparisons the one with the
-    largest claimed-order p (an intersection-union claim stands or falls by it), for shares each part's count."""
-    tests = [t for p in c.parts for t in p.tests]
-    if not tests:
-        return "—"
-    if all(isinstance(t, ShareTest) for t in tests):
-        labels = c.labels or ("",) * len(c.parts)
-        return "; ".join(f"{label + ': ' if label else ''}{p.share[0]} of {p.share[1]} seeds"
-                         for label, p in zip(labels, c.parts))
-    comparisons = [t for t in tests if isinstance(t, Comparison)]
-    t = max(comparisons, key=lambda x: (x.p_claimed, -x.mean))
-    digits = next(p.digits for p in c.parts if t in p.tests)
-    if t.identical:
-        return f"{t.a} - {t.b}: 0 in every seed (identical)"
-    lo, hi = t.interval
-    flag = " (bimodal)" if stat_tests.bimodal(t.differences) else ""
-    return f"{t.a} - {t.b}: {t.mean:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]{flag}"
 
 
 def margins(c: Claim) -> str:
@@ -95,7 +75,7 @@ def behaviour_reading(title: str, configs: Mapping[str, Any], scale: str, verb: 
 def _counted(title: str, moves: Any, verb: str) -> tuple[str, str]:
     """What the arms do, counted, and what the paper's single fused run means beside it."""
     return (behaviour.reading(moves, verb),
-            behaviour.against_a_single_run(moves, numbers.RETRAINED[title]["fused"][0], verb))
+            behaviour.against_a_single_run(moves, numbers.RETRAINED[title][FUSED][0], verb))
 
 
 def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb: str = "walk") -> list[Any]:
@@ -167,8 +147,8 @@ def one_screen(scored: Mapping[tuple[str, str], Sequence[Claim]], plan: Mapping[
             rows.append({
                 "section": section, "claim": f"({number}) {PRIMARY[number]}", "the paper": f"{c.paper} ({c.where})",
                 "ours": o.verdict if o else "pending", "as published": p.verdict if p else "pending",
-                "effect, ours [90 % t]": binding(o) if o else "—",
-                "effect, as published [90 % t]": binding(p) if p else "—",
+                "effect, ours [90 % t]": claim_tables.binding(o) if o else "—",
+                "effect, as published [90 % t]": claim_tables.binding(p) if p else "—",
                 "paper's margin, ours": margins(o) if o else "—",
                 "paper's margin, as published": margins(p) if p else "—",
                 "why": why(section, o, p, plan),
@@ -313,4 +293,4 @@ def reading(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RECONSTRUCTED", "beside_pilot", "binding", "confirmatory_cells", "confirmatory_reading", "planned_power", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]
+__all__ = ["RECONSTRUCTED", "beside_pilot", "confirmatory_cells", "confirmatory_reading", "planned_power", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]

@@ -5,7 +5,7 @@ per-seed values and a verdict) computed from ``summaries`` of a sweep's results.
 notebooks print them, the cross-task notebook tabulates the same rows, and both protocols (ours,
 ``configs.as_published``) are scored by the same functions, so a verdict is computed in one place.
 
-Every verdict follows the one rule of ``renaissance.analysis.verdicts`` (README, "Verdicts"). Each section
+Every verdict follows the one rule of ``renaissance.analysis.verdicts`` (``docs/verdicts.md``). Each section
 declares its primary family (``claim.PRIMARY``): (1) the fused agent ends highest (Table V / III),
 (2) OT fusion starts above naive averaging, (3) it ends above naive averaging, (4) the section's
 speed claim; they are decided together under Holm's step-down. Every other claim is exploratory,
@@ -44,10 +44,11 @@ from renaissance.analysis.report import FullTable
 from renaissance.paper import configs, numbers
 from renaissance.paper import mnist as mn
 from renaissance.paper.configs import ARMS
-from renaissance.rl.taskconfig import TaskConfig
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, TaskConfig
 
-RIVALS = tuple(a for a in ARMS if a != "fused")
-RETRAINED_FROM_SCRATCH_OR_PARENTS = ("new", "original 1", "original 2")
+RIVALS = tuple(a for a in ARMS if a != FUSED)
+RETRAINED_FROM_SCRATCH_OR_PARENTS = (NEW, "original 1", "original 2")
 """the abstract's compute claim's rivals: "retraining the parent policies or training a new policy from scratch" """
 COMPUTE = "less time and computational resources"
 """the abstract's words (the compute claim)"""
@@ -69,29 +70,29 @@ def paper_margins(section: str, config: TaskConfig | None = None) -> dict[str, f
     if config is not None and not on_papers_scale(config):
         return {}
     table = numbers.RETRAINED[section]
-    return {a: round(table["fused"][0] - table[numbers.ARM_ROWS[a]][0], 2) for a in RIVALS}
+    return {a: round(table[FUSED][0] - table[numbers.ARM_ROWS[a]][0], 2) for a in RIVALS}
 
 
 def _config(name: str, config: TaskConfig | None) -> TaskConfig:
     return config if config is not None else configs.section_config(name)
 
 
-def _primaries(section: str, results: summaries.Results, config: TaskConfig) -> list[Claim]:
+def _primaries(section: str, results: Results, config: TaskConfig) -> list[Claim]:
     """Primary claims (1)-(3) of an RL section: Table V's top row, OT against naive averaging."""
     margins, e = paper_margins(section, config), config.equivalence_margin
-    fused = numbers.RETRAINED[section]["fused"][0]
-    naive = numbers.RETRAINED[section]["naive averaging"][0]
-    before, after = ot_against_naive(section, results, PREMISE, margins.get("naive averaging"), e, "Sec. III")
+    fused = numbers.RETRAINED[section][FUSED][0]
+    naive = numbers.RETRAINED[section][NAIVE][0]
+    before, after = ot_against_naive(section, results, PREMISE, margins.get(NAIVE), e, "Sec. III")
     return [highest_mean(section, results, "Table V: the fused agent has the highest mean reward after retraining",
                          f"fused {fused:.2f}, the highest", ARMS, margins=margins, equivalence=e),
             before, replace(after, paper=f"naive averaging {naive:.2f}, the lowest of Table V", where="Table V, Sec. III")]
 
 
-def _steps(results: summaries.Results, threshold: float) -> dict[str, list[int | None]]:
+def _steps(results: Results, threshold: float) -> dict[str, list[int | None]]:
     return summaries.threshold_table(results, threshold, ARMS)
 
 
-def _speed(section: str, results: summaries.Results, threshold: float, where: str) -> list[Claim]:
+def _speed(section: str, results: Results, threshold: float, where: str) -> list[Claim]:
     """The speed claim of ``numbers.SPEED_CLAIMS[section]``. Primary (4), "much faster than the rest":
     the fused curve passes ``threshold`` by the paper's step, and before every other arm does (per
     seed; an arm that never passes is later). Exploratory: the next best agent (per seed, the first
@@ -104,9 +105,9 @@ def _speed(section: str, results: summaries.Results, threshold: float, where: st
     for i in range(n):
         passed = [(reach[a][i], a) for a in RIVALS if reach[a][i] is not None]
         next_best.append(min(passed) if passed else None)
-    fused_by = [s is not None and s <= by for s in reach["fused"]]
-    first = [s is not None and (nb is None or s < nb[0]) for s, nb in zip(reach["fused"], next_best)]
-    shown = ["never" if s is None else f"{s // 1000}k" for s in reach["fused"]]
+    fused_by = [s is not None and s <= by for s in reach[FUSED]]
+    first = [s is not None and (nb is None or s < nb[0]) for s, nb in zip(reach[FUSED], next_best)]
+    shown = ["never" if s is None else f"{s // 1000}k" for s in reach[FUSED]]
     return [
         make(section, f"the fused agent is faster than the rest: it surpasses {threshold:g} by {by:,} timesteps, "
              f"and before every other agent", f"{by // 1000}k; the next best about {about // 1000}k",
@@ -121,13 +122,13 @@ def _speed(section: str, results: summaries.Results, threshold: float, where: st
     ]
 
 
-def _lowest_std(section: str, results: summaries.Results) -> Claim:
+def _lowest_std(section: str, results: Results) -> Claim:
     return make(section, "Table V: the fused agent has the smallest episode std after retraining",
                 f"fused {numbers.RETRAINED[section]['fused'][1]:.2f}, the smallest",
-                verdicts.compare(per_arm(results, "eval_after", np.std), "fused", RIVALS, larger=False), where="Table V")
+                verdicts.compare(per_arm(results, "eval_after", np.std), FUSED, RIVALS, larger=False), where="Table V")
 
 
-def reacher(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+def reacher(results: Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging before and after, "much faster than the
     rest, surpassing 15 after 200,000 timesteps". Exploratory: the smallest std, "the next best ~350,000",
     consistency, the abstract's compute claim."""
@@ -141,7 +142,7 @@ def reacher(results: summaries.Results, config: TaskConfig | None = None) -> lis
     ])
 
 
-def walker2d(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+def walker2d(results: Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging, and, the section's only statement of
     speed being the abstract's, "less time and computational resources". Exploratory: "the only one ...
     surpassing 1000 ... by the end"; "the highest minimum, maximum" (and mean: primary claim 1)
@@ -155,7 +156,7 @@ def walker2d(results: summaries.Results, config: TaskConfig | None = None) -> li
     only, texts = [], []
     for i in range(len(results)):
         above = [a for a in ARMS if end[a][i] > threshold]
-        only.append(above == ["fused"])
+        only.append(above == [FUSED])
         texts.append("+".join(above) if above else "none")
     return decide_family([
         *_primaries("Walker2d", results, config),
@@ -164,28 +165,28 @@ def walker2d(results: summaries.Results, config: TaskConfig | None = None) -> li
         make("Walker2d", f"the fused agent is the only one surpassing {threshold:g} per episode by the end of retraining",
              "fused only", with_per_seed(verdicts.share(only), texts), where="Sec. IV-C"),
         make("Walker2d", "the fused agent has the highest minimum and maximum evaluation reward (the mean: claim 1)",
-             "fused, all three", *(verdicts.compare(per_arm(results, "eval_after", f), "fused", RIVALS, digits=0)
+             "fused, all three", *(verdicts.compare(per_arm(results, "eval_after", f), FUSED, RIVALS, digits=0)
                                    for f in (np.min, np.max)),
              labels=("min", "max"), where="Sec. IV-C, Table V"),
         consistent("Walker2d", results, threshold, where="Sec. IV-C"),
     ])
 
 
-def halfcheetah(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+def halfcheetah(results: Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging, "the fused agent learns much faster
     than the new agent" (the whole training curve's mean, the area under it). Exploratory: "overtakes
     the parent agents by the end" (the curve's end, ``summaries.curve_end``), "lowest standard
     deviation" (its "highest mean" is claim 1), the compute claim."""
     config = _config("halfcheetah", config)
-    speed = {a: summaries.curve_mean(results, a) for a in ("fused", "new")}
-    end = {a: summaries.curve_end(results, a) for a in ("fused", "original 1", "original 2")}
+    speed = {a: summaries.curve_mean(results, a) for a in (FUSED, NEW)}
+    end = {a: summaries.curve_end(results, a) for a in (FUSED, "original 1", "original 2")}
     return decide_family([
         *_primaries("HalfCheetah", results, config),
         make("HalfCheetah", "the fused agent learns much faster than the new agent (whole-curve mean)", "faster",
-             verdicts.compare(speed, "fused", ["new"], digits=0, equivalence=config.equivalence_margin),
+             verdicts.compare(speed, FUSED, [NEW], digits=0, equivalence=config.equivalence_margin),
              where="Sec. IV-C", primary=4),
         make("HalfCheetah", "the fused agent overtakes the parent agents by the end of retraining (curve end)",
-             "overtakes both", verdicts.compare(end, "fused", ["original 1", "original 2"], digits=0), where="Sec. IV-C"),
+             "overtakes both", verdicts.compare(end, FUSED, ["original 1", "original 2"], digits=0), where="Sec. IV-C"),
         _lowest_std("HalfCheetah", results),
         less_compute("HalfCheetah", results, RETRAINED_FROM_SCRATCH_OR_PARENTS, paper_says=COMPUTE, where="abstract"),
     ])
@@ -225,18 +226,18 @@ def locomotion_behaviour(section: str, behaviour: Mapping[int, Mapping[str, list
     paired by seed. "Natural-looking" is not measured."""
     verb = "walks" if section == "Walker2d" else "runs"
     shares = bh.per_seed(dict(behaviour), "walks")
-    if "fused" not in shares:
+    if FUSED not in shares:
         return []
-    rivals = [a for a in shares if a != "fused"]
+    rivals = [a for a in shares if a != FUSED]
     where = "Sec. IV-C"
     return [
         make(section, f"the fused agent {verb} forward: in most of its evaluation episodes (at least "
              f"{bh.WALKS_METRES:g} m, not falling), in most seeds", f"{verb} forward",
-             with_per_seed(verdicts.share(shares["fused"] > 0.5), [f"{x:.0%}" for x in shares["fused"]]), where=where),
+             with_per_seed(verdicts.share(shares[FUSED] > 0.5), [f"{x:.0%}" for x in shares[FUSED]]), where=where),
         make(section, f"the fused agent {verb} forward in more of its episodes than each rival (share of episodes, "
              f"paired by seed)", f"{verb} forward",
-             verdicts.compare(shares, "fused", rivals,
-                              same_agents={r: bh.same_agents(dict(behaviour), "fused", r) for r in rivals}), where=where),
+             verdicts.compare(shares, FUSED, rivals,
+                              same_agents={r: bh.same_agents(dict(behaviour), FUSED, r) for r in rivals}), where=where),
     ]
 
 
@@ -244,7 +245,7 @@ REACHES = 0.9
 """"reaches targets anywhere over the central area": at least this share of a seed's evaluation episodes succeed"""
 
 
-def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
+def fetchreach_behaviour(results: Results) -> list[Claim]:
     """FetchReach's behaviour claims, exploratory. "The fused agent is able to quickly and
     consistently move its end-effector to target positions located anywhere over the central area":
     per seed, the share of its new-domain evaluation episodes that end at the goal (``REACHES``).
@@ -253,31 +254,31 @@ def fetchreach_behaviour(results: summaries.Results) -> list[Claim]:
     fails (reaches the goal in less than ``summaries.REACHES_AT`` of a seed's episodes, the reaching
     tables' boundary, so a seed that reaches never fails) in no more seeds than each rival (exact
     McNemar, paired), and on the seeds where both succeed it ends above each rival (paired t-tests)."""
-    rate = {a: np.array([np.mean(r[a].get("eval_after_success", [np.nan])) for r in results.values()]) for a in ARMS}
-    if not np.isfinite(rate["fused"]).all():
+    rate = {a: np.array([r[a].success_share("eval_after") for r in results.values()]) for a in ARMS}
+    if not np.isfinite(rate[FUSED]).all():
         return []
     returns = per_arm(results, "eval_after")
     fails = {a: rate[a] < summaries.REACHES_AT for a in ARMS}
     parts, labels = [], []
     for a in RIVALS:
-        parts.append(verdicts.paired_failures(fails["fused"], fails[a], "fused", a))
+        parts.append(verdicts.paired_failures(fails[FUSED], fails[a], FUSED, a))
         labels.append(f"fails less than {a}")
-    both = [i for i in range(len(results)) if not fails["fused"][i] and not any(fails[a][i] for a in RIVALS)]
+    both = [i for i in range(len(results)) if not fails[FUSED][i] and not any(fails[a][i] for a in RIVALS)]
     out = [
         make("FetchReach", f"the fused agent reaches targets anywhere over the central area: at least {REACHES:.0%} of "
              "its evaluation episodes end at the goal, in most seeds", "quickly and consistently, anywhere",
-             with_per_seed(verdicts.share(rate["fused"] >= REACHES), [f"{x:.0%}" for x in rate["fused"]]), where="Sec. IV-D"),
+             with_per_seed(verdicts.share(rate[FUSED] >= REACHES), [f"{x:.0%}" for x in rate[FUSED]]), where="Sec. IV-D"),
         make("FetchReach", "the fused agent fails in fewer seeds than each rival (failure: the goal reached in less than "
              f"{summaries.REACHES_AT:.0%} of a seed's episodes; exact McNemar, paired)", "—", *parts, labels=labels, where="Sec. IV-D"),
     ]
     if len(both) >= 2:
         out.append(make("FetchReach", f"given success (the {len(both)} seeds where every arm succeeds), the fused agent "
                         "ends above each rival", "fused, the highest",
-                        verdicts.compare({a: returns[a][both] for a in ARMS}, "fused", RIVALS), where="Table V"))
+                        verdicts.compare({a: returns[a][both] for a in ARMS}, FUSED, RIVALS), where="Table V"))
     return out
 
 
-def fetchreach(results: summaries.Results, config: TaskConfig | None = None) -> list[Claim]:
+def fetchreach(results: Results, config: TaskConfig | None = None) -> list[Claim]:
     """Primary: Table V's top row, OT against naive averaging, "much faster than the rest, surpassing
     -2.5 rewards per episode by 25,000 timesteps". Exploratory: the lowest std (its "highest mean"
     is claim 1), "approximately 100,000 timesteps for the next best agent", consistency, the compute claim."""
@@ -300,42 +301,42 @@ def mnist(results: list[dict[str, Any]], config: Any = None) -> list[Claim]:
     (the equivalence margin)."""
     e = (config or mn.MnistConfig()).equivalence_margin
     arms = [a for a in mn.ARMS if a in numbers.MNIST_RETRAINED]
-    test = {k: {a: np.array([100 * r["arms"][a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
-    rivals = [a for a in arms if a != "fused"]
+    test = {k: {a: np.array([100 * r.arms[a]["test"][k] for r in results]) for a in mn.ARMS} for k in ("acc", "loss")}
+    rivals = [a for a in arms if a != FUSED]
     table = numbers.MNIST_RETRAINED
-    acc_margins = {a: round(table["fused"]["acc"] - table[a]["acc"], 2) for a in rivals}
-    loss_margins = {a: round(table[a]["loss"] - table["fused"]["loss"], 2) for a in rivals}
+    acc_margins = {a: round(table[FUSED]["acc"] - table[a]["acc"], 2) for a in rivals}
+    loss_margins = {a: round(table[a]["loss"] - table[FUSED]["loss"], 2) for a in rivals}
     c = numbers.MNIST_CLAIM
     reach = mn.epochs_to_claim(results, c["train_acc"], c["val_acc"])
-    others = [a for a in mn.ARMS if a != "fused"]
+    others = [a for a in mn.ARMS if a != FUSED]
     next_best = [min((e_ for a in others if (e_ := reach[a][i]) is not None), default=None) for i in range(len(results))]
-    conf = [np.asarray(r["arms"]["fused"]["test"]["confusion"]) for r in results]
+    conf = [np.asarray(r.arms[FUSED]["test"]["confusion"]) for r in results]
     (tp, fn), (fp, tn) = numbers.MNIST_CONFUSION_FUSED
-    before = {"fused": np.array([100 * r["fused_before_retraining"]["ot"]["acc"] for r in results]),
-              "naive averaging": np.array([100 * r["fused_before_retraining"]["average"]["acc"] for r in results])}
-    shown = ["never" if x is None else f"epoch {x}" for x in reach["fused"]]
-    fused_first = [f is not None and (nb is None or f < nb) for f, nb in zip(reach["fused"], next_best)]
+    before = {FUSED: np.array([100 * r.fused_before_retraining["ot"]["acc"] for r in results]),
+              NAIVE: np.array([100 * r.fused_before_retraining["average"]["acc"] for r in results])}
+    shown = ["never" if x is None else f"epoch {x}" for x in reach[FUSED]]
+    fused_first = [f is not None and (nb is None or f < nb) for f, nb in zip(reach[FUSED], next_best)]
     return decide_family([
         make("MNIST", "Table III: the fused model has the highest final test accuracy (%)",
-             f"fused {table['fused']['acc']} %", verdicts.compare(test["acc"], "fused", rivals, digits=3,
+             f"fused {table['fused']['acc']} %", verdicts.compare(test["acc"], FUSED, rivals, digits=3,
                                                                   margins=acc_margins, equivalence=e, measure="test acc"),
              where="Table III", primary=1),
         make("MNIST", "OT fusion starts above naive averaging on the new task (test accuracy %, before retraining)",
-             PREMISE, verdicts.compare(before, "fused", ["naive averaging"], equivalence=e), where="Sec. III",
+             PREMISE, verdicts.compare(before, FUSED, [NAIVE], equivalence=e), where="Sec. III",
              primary=2),
         make("MNIST", "the OT-fused model ends above the naive-averaging model (test accuracy %, after retraining)",
-             PREMISE, verdicts.compare({a: test["acc"][a] for a in ("fused", "naive averaging")}, "fused",
-                                       ["naive averaging"], digits=3, equivalence=e, measure="test acc"),
+             PREMISE, verdicts.compare({a: test["acc"][a] for a in (FUSED, NAIVE)}, FUSED,
+                                       [NAIVE], digits=3, equivalence=e, measure="test acc"),
              where="Sec. III", primary=3),
         make("MNIST", "the fused model is faster than the rest: it passes 95 % training and 90 % validation accuracy "
              "after 2 epochs, and before every other model", "2 epochs; the next best at least 4",
-             with_per_seed(verdicts.share([x is not None and x <= c["fused_epochs"] for x in reach["fused"]]), shown),
+             with_per_seed(verdicts.share([x is not None and x <= c["fused_epochs"] for x in reach[FUSED]]), shown),
              with_per_seed(verdicts.share(fused_first), [f"fused {f}, next {'never' if nb is None else f'epoch {nb}'}"
                                                          for f, nb in zip(shown, next_best)]),
              labels=("by epoch 2", "before every other model"), where="Sec. IV-A", primary=4),
         make("MNIST", "Table III: the fused model has the lowest final test loss (%)",
              f"fused {table['fused']['loss']} %",
-             verdicts.compare(test["loss"], "fused", rivals, larger=False, digits=3, margins=loss_margins),
+             verdicts.compare(test["loss"], FUSED, rivals, larger=False, digits=3, margins=loss_margins),
              where="Table III"),
         make("MNIST", "the next best model needs at least 4 epochs", "4 epochs",
              with_per_seed(verdicts.share([x is None or x >= c["next_best_epochs"] for x in next_best]),

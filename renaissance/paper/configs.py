@@ -13,7 +13,7 @@ from typing import Any
 from renaissance.paper import numbers
 from renaissance.rl import tasks
 from renaissance.rl.docfields import document_fields
-from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.rl.taskconfig import FUSED, TaskConfig, arms_of, parents_of
 
 #: The trainer of the sections that came after the population trainer's check: it ran the whole
 #: Reacher section again and agreed with SB3's loop on every evaluation of every job (5 seeds a
@@ -29,7 +29,7 @@ PRACTICAL_SHARE = 0.05
 
 
 def _practical(title: str) -> float:
-    return round(PRACTICAL_SHARE * abs(numbers.RETRAINED[title]["fused"][0]), 2)
+    return round(PRACTICAL_SHARE * abs(numbers.RETRAINED[title][FUSED][0]), 2)
 
 
 #: Smoke scale: the real protocol with tiny budgets (CI, a few minutes for a whole section).

@@ -9,7 +9,7 @@ units of several seeds, longest first; a last unit running alone makes the real 
 longer).
 
 The records hold the day's host as much as the code: the same units ran 2.5x apart on two days
-(README, Speed). ``speedup`` scales them by a ratio of rates measured in one bench run (the
+(``docs/trainers.md``). ``speedup`` scales them by a ratio of rates measured in one bench run (the
 current path over the path the records ran on), for an estimate on today's code.
 """
 from __future__ import annotations
@@ -23,23 +23,24 @@ import pandas as pd
 
 from renaissance.paper import configs, preregistration
 from renaissance.rl import taskconfig
+from renaissance.rl.results import JobResult
 from renaissance.sweeps import cache, jobs, units
 from renaissance.sweeps.jobs import Job
 
 
-def job_cpu_seconds(result: Mapping[str, Any]) -> float:
+def job_cpu_seconds(result: JobResult) -> float:
     """One core's seconds a finished job took: its share of its population unit, or its own seconds."""
-    rate = result.get("population_steps_per_second")
-    return result["steps"] / rate if rate else float(result["seconds"])
+    rate = result.population_steps_per_second
+    return result.steps / rate if rate else float(result.seconds)
 
 
 def seed_cpu_seconds(config: taskconfig.TaskConfig, seeds: Sequence[int], scale: str = "full") -> dict[int, float]:
     """CPU seconds of each of ``seeds`` whose jobs all finished (a seed with a job missing is left out)."""
     out = {}
     for seed in seeds:
-        paths = [jobs.job_dir(config, scale, seed, name) / "result.json" for name in (*taskconfig.parents_of(config), *taskconfig.arms_of(config))]
-        if paths and all(p.exists() for p in paths):
-            out[seed] = sum(job_cpu_seconds(cache.read_json(p)) for p in paths)
+        seed_jobs = [Job(config, scale, seed, name) for name in (*taskconfig.parents_of(config), *taskconfig.arms_of(config))]
+        if seed_jobs and all(j.done for j in seed_jobs):
+            out[seed] = sum(job_cpu_seconds(jobs.read_result(j)) for j in seed_jobs)
     return out
 
 

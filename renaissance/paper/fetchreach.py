@@ -12,7 +12,8 @@ from renaissance.paper import claims, kinematics
 from renaissance.paper.configs import ARMS
 from renaissance.paper.plots import plot_goal_regions, plot_reach
 from renaissance.rl.episodes import make_env
-from renaissance.rl.taskconfig import TaskConfig, arms_of, kw
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, TaskConfig, arms_of, kw
 from renaissance.sweeps.folder import SweepFolder
 
 PAPER_STEPS = 25_000
@@ -32,7 +33,7 @@ def domains_figure(config: TaskConfig) -> None:
     plt.show()
 
 
-def reach(config: TaskConfig, scale: str, results: summaries.Results) -> dict[int, dict[str, dict[str, float]]]:
+def reach(config: TaskConfig, scale: str, results: Results) -> dict[int, dict[str, dict[str, float]]]:
     """``{seed: {job: reach profile}}`` of every finished seed (cached)."""
     return {s: kinematics.seed_reach(config, scale, s) for s in results}
 
@@ -42,7 +43,7 @@ def _mark_paper_steps(ax: plt.Axes) -> None:
     ax.legend(fontsize=8)
 
 
-def split_curves(config: TaskConfig, groups: dict[str, summaries.Results]) -> None:
+def split_curves(config: TaskConfig, groups: dict[str, Results]) -> None:
     """The retraining curves of each group of seeds (``summaries.by_parents_reaching``), side by side."""
     fig, axes = plt.subplots(1, len(groups), figsize=(8 * len(groups), 4.2), sharey=True, squeeze=False)
     for ax, (label, g) in zip(axes[0], groups.items()):
@@ -53,7 +54,7 @@ def split_curves(config: TaskConfig, groups: dict[str, summaries.Results]) -> No
     plt.show()
 
 
-def pooled_curves(config: TaskConfig, results: summaries.Results) -> None:
+def pooled_curves(config: TaskConfig, results: Results) -> None:
     fig = section.plot_curves(config, results, threshold_label="the paper's threshold")
     _mark_paper_steps(fig.axes[0])
     fig.axes[0].set_title(f"FetchReach, retraining on the new domain, every seed pooled ({len(results)} seeds)")
@@ -69,16 +70,16 @@ def reach_tables(profiles: dict[int, dict[str, dict[str, float]]]) -> None:
     plt.show()
 
 
-def means_by_group(groups: dict[str, summaries.Results]) -> pd.DataFrame:
+def means_by_group(groups: dict[str, Results]) -> pd.DataFrame:
     return pd.DataFrame({f"{label} (seeds {list(g)})": {a: v["mean"] for a, v in summaries.eval_table(g, ARMS, "eval_after").items()}
                          for label, g in groups.items()}).round(2)
 
 
-def renders(config: TaskConfig, scale: str, groups: dict[str, summaries.Results]) -> None:
+def renders(config: TaskConfig, scale: str, groups: dict[str, Results]) -> None:
     """The fused agent's representative episodes in each group; the first group's animated."""
     for k, (label, g) in enumerate(groups.items()):
-        for pick in render.representative_episodes(g, "fused"):
-            model, stats = SweepFolder(config, scale).model(pick.seed, "fused")
+        for pick in render.representative_episodes(g, FUSED):
+            model, stats = SweepFolder(config, scale).model(pick.seed, FUSED)
             episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed,
                                             stats=stats, every=3, before=pick.before)
             print(f"{label}, {pick.label}: evaluation episode {pick.index}, return {pick.reward:.2f} "
@@ -90,7 +91,7 @@ def renders(config: TaskConfig, scale: str, groups: dict[str, summaries.Results]
                 display(render.Animation(episode, shrink=3, fps=10))
 
 
-def claims_where_parents_reach(config: TaskConfig, groups: dict[str, summaries.Results]) -> Markdown:
+def claims_where_parents_reach(config: TaskConfig, groups: dict[str, Results]) -> Markdown:
     """The section's claims on the seeds where both parents reach (none with fewer than two)."""
     reaching = groups.get("both parents reach", {})
     scored = claims.fetchreach(reaching, config) if len(reaching) > 1 else []

@@ -22,6 +22,8 @@ import numpy as np
 import torch
 
 from renaissance.fusion.transport import coupling
+from renaissance.rl.results import JobResult, Results
+from renaissance.rl.taskconfig import FUSED
 
 FIG1_CAPTION = ("Fig. 1 (paper): two policy networks are trained independently on variants of a task, "
                 "fused post-hoc, and the fused (Renaissance) agent is refined on a new domain.")
@@ -121,16 +123,16 @@ def plot_coupling(ax: plt.Axes, target: tuple[torch.Tensor, torch.Tensor | None]
     plt.colorbar(image, ax=ax, fraction=0.046, label="squared distance of incoming weights")
 
 
-def median_seed(results: Mapping[int, Mapping[str, Mapping[str, Any]]], arm: str = "fused") -> int:
+def median_seed(results: Results, arm: str = FUSED) -> int:
     """The seed whose ``arm`` ends at the median of the seeds' mean evaluation returns after
     retraining (the lower middle one for an even count): a typical seed, not the first."""
-    finals = sorted((float(np.mean(jobs[arm]["eval_after"])), seed) for seed, jobs in results.items() if arm in jobs)
+    finals = sorted((float(np.mean(jobs[arm].eval_after)), seed) for seed, jobs in results.items() if arm in jobs)
     if not finals:
         raise ValueError(f"no seed has a finished {arm!r} arm")
     return finals[(len(finals) - 1) // 2][1]
 
 
-def plot_concept(axes: Sequence[plt.Axes], seed_results: Mapping[str, Mapping[str, Any]],
+def plot_concept(axes: Sequence[plt.Axes], seed_results: Mapping[str, JobResult],
                  colors: Mapping[str, Any], parents: Sequence[str], arms: Sequence[str], seed: int | None = None,
                  title: str = FIG1_CAPTION) -> None:
     """Three panels from one seed's results (``{job name: result}``), on one y-scale (episode
@@ -139,17 +141,17 @@ def plot_concept(axes: Sequence[plt.Axes], seed_results: Mapping[str, Mapping[st
     first, second, third = axes
     for p in parents:
         r = seed_results[p]
-        first.plot(r["grid"], r["curve"], color=colors[p], label=f"{p}, on its own variant")
+        first.plot(r.grid, r.curve, color=colors[p], label=f"{p}, on its own variant")
     first.set_title("1. parents trained apart", fontsize=10)
-    starts = {**{p: np.mean(seed_results[p]["eval_new"]) for p in parents},
-              **{a: np.mean(seed_results[a]["eval_before"]) for a in arms}}
+    starts = {**{p: np.mean(seed_results[p].eval_new) for p in parents},
+              **{a: np.mean(seed_results[a].eval_before) for a in arms}}
     second.bar(range(len(starts)), list(starts.values()), color=[colors[k] for k in starts])
     second.set_xticks(range(len(starts)), list(starts), rotation=25, fontsize=8)
     second.set_title("2. fused post hoc: every start on the new domain", fontsize=10)
     second.set_xlabel("evaluated before any retraining")
     for a in arms:
         r = seed_results[a]
-        third.plot(r["grid"], r["curve"], color=colors[a], label=a)
+        third.plot(r.grid, r.curve, color=colors[a], label=a)
     third.set_title("3. every arm refined on the new domain", fontsize=10)
     first.set_ylabel("episode return (training episodes; panel 2: evaluation)")
     for ax in (first, third):

@@ -12,10 +12,11 @@ from renaissance.analysis import section, summaries
 from renaissance.paper import kinematics, numbers, published
 from renaissance.paper.configs import PARENTS
 from renaissance.paper.plots import plot_joint_motion
+from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import TaskConfig
 
 
-def motion(config: TaskConfig, scale: str, results: summaries.Results) -> dict[int, dict[str, dict[str, float]]]:
+def motion(config: TaskConfig, scale: str, results: Results) -> dict[int, dict[str, dict[str, float]]]:
     """``{seed: {job: {joint: std}}}``: every finished seed's joint-motion profiles (cached)."""
     return {s: kinematics.seed_motion(config, scale, s) for s in results}
 
@@ -33,7 +34,7 @@ def profile_distances(profiles: Mapping[int, Mapping[str, Mapping[str, float]]])
     return pd.DataFrame({"mean over seeds": distances.mean(axis=1), "std across seeds": distances.std(axis=1)}).round(3)
 
 
-def parent_ratio(results: summaries.Results, published_parents: summaries.Results) -> None:
+def parent_ratio(results: Results, published_parents: Results) -> None:
     """Parent 2's mean over parent 1's on their own variants: the paper's, ours, as published."""
     paper_ratio = numbers.PARENTS["HalfCheetah"]["second"][0] / numbers.PARENTS["HalfCheetah"]["first"][0]
     own = {k: summaries.eval_table(r, PARENTS, "eval_own") for k, r in (("ours", results), ("as published", published_parents)) if r}
@@ -41,7 +42,7 @@ def parent_ratio(results: summaries.Results, published_parents: summaries.Result
         [f"the paper {paper_ratio:.0%}"] + [f"{k} {t['parent 2']['mean'] / t['parent 1']['mean']:.0%}" for k, t in own.items()]))
 
 
-def episode_end(config: TaskConfig, published_config: TaskConfig, scale: str, published_parents: summaries.Results) -> None:
+def episode_end(config: TaskConfig, published_config: TaskConfig, scale: str, published_parents: Results) -> None:
     """Every finished parent evaluated again with the other protocol's episode end, on its own episodes."""
     if not published_parents:
         return
@@ -53,7 +54,7 @@ def episode_end(config: TaskConfig, published_config: TaskConfig, scale: str, pu
     display(table.groupby(["trained under", "job"]).mean().round(2).rename(columns=lambda c: f"evaluated with episode end {c}"))
 
 
-def episode_end_alone(results: summaries.Results, published_parents: summaries.Results, scale: str) -> None:
+def episode_end_alone(results: Results, published_parents: Results, scale: str) -> None:
     """Table IV with the paper's episode end alone (``--only episode_end``) between ours and the
     as-published parents, and how far of the way it moves parent 2."""
     _, _, alone = published.train_or_read("halfcheetah", scale, train_missing=False, only=["episode_end"])

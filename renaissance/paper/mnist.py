@@ -216,17 +216,54 @@ def fuse_parents(config: MnistConfig, parents: list[nn.Sequential], method: str)
     return fused
 
 
+@document_fields
+@dataclass(frozen=True)
+class MnistResult:
+    """One MNIST seed's ``result.json``: the whole protocol of that seed (MNIST's counterpart of
+    ``renaissance.rl.results.JobResult``, which holds one job). Read from and written to the same
+    JSON: ``MnistResult.from_json(d).to_json() == d``."""
+
+    seed: int
+    """the seed"""
+    scale: str
+    """the scale it ran at ("smoke", "full", ...)"""
+    config: dict[str, Any]
+    """the ``MnistConfig`` it ran, as ``dataclasses.asdict`` gives it"""
+    parents: dict[str, dict[str, Any]]
+    """per parent ("0s", "1s"): ``own_task_test`` and ``new_task_test`` (``acc``, ``loss``, ``confusion``) and ``curves``"""
+    fused_before_retraining: dict[str, dict[str, Any]]
+    """per fusion ("ot", "average"): the fused network's test on the new task before retraining"""
+    arms: dict[str, dict[str, Any]]
+    """per arm (``ARMS``): its retraining ``curves`` (per epoch) and its ``test`` after retraining"""
+    seconds: float
+    """wall seconds of the whole seed"""
+    n_train: dict[str, Any]
+    """training-set sizes: ``parents`` (one per parent) and ``new``"""
+
+    @classmethod
+    def from_json(cls, record: dict[str, Any]) -> "MnistResult":
+        """The result of one MNIST ``result.json``; a missing or unknown key is an error."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        if set(record) != set(names):
+            raise ValueError(f"not an MNIST seed's result.json: missing {sorted(set(names) - set(record))}, "
+                             f"unknown {sorted(set(record) - set(names))}")
+        return cls(**record)
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
 def seed_dir(config: MnistConfig, seed: int, scale: str) -> Path:
     return cache.results_dir() / "mnist" / scale / config.key() / f"seed{seed}"
 
 
 def train_or_read_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[str, np.ndarray] | None = None,
-                       force: bool = False) -> dict[str, Any]:
+                       force: bool = False) -> MnistResult:
     """One seed of the protocol; cached in ``seed_dir`` (parents' weights and ``result.json``)."""
     out = seed_dir(config, seed, scale)
     done = out / "result.json"
     if done.exists() and not force:
-        return cache.read_json(done)
+        return MnistResult.from_json(cache.read_json(done))
     mnist = load_mnist() if mnist is None else mnist
     t0 = time.perf_counter()
     others = [tuple(d for d in config.parent_digits[1 - i]) if config.drop_other_digit else () for i in range(2)]
@@ -264,14 +301,14 @@ def train_or_read_seed(config: MnistConfig, seed: int, scale: str, mnist: dict[s
         curves = train(net, new_task, seed=seed + 1, desc=arm, **kw)
         arms[arm] = {"curves": curves, "test": evaluate(net, new_task.x_test, new_task.y_test)}
 
-    result = {"seed": seed, "scale": scale, "config": dataclasses.asdict(config), "parents": parent_results,
-              "fused_before_retraining": before, "arms": arms, "seconds": time.perf_counter() - t0,
-              "n_train": {"parents": [len(t.y_train) for t in tasks], "new": len(new_task.y_train)}}
-    cache.atomic_write_json(done, result)
+    result = MnistResult(seed=seed, scale=scale, config=dataclasses.asdict(config), parents=parent_results,
+                         fused_before_retraining=before, arms=arms, seconds=time.perf_counter() - t0,
+                         n_train={"parents": [len(t.y_train) for t in tasks], "new": len(new_task.y_train)})
+    cache.atomic_write_json(done, result.to_json())
     return result
 
 
-def train_or_read(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
+def train_or_read(config: MnistConfig, scale: str) -> list[MnistResult]:
     """All seeds of ``config``; finished seeds are read from the cache."""
     mnist = None
     results = []
@@ -282,7 +319,7 @@ def train_or_read(config: MnistConfig, scale: str) -> list[dict[str, Any]]:
     return results
 
 
-def read_results(config: MnistConfig, scale: str = "full") -> list[dict[str, Any]]:
+def read_results(config: MnistConfig, scale: str = "full") -> list[MnistResult]:
     """The finished seeds' results of ``config``, read from the cache; nothing is trained."""
     done = tuple(s for s in config.seeds if (seed_dir(config, s, scale) / "result.json").exists())
     return train_or_read(dataclasses.replace(config, seeds=done), scale) if done else []
@@ -311,7 +348,7 @@ def first_epoch_reaching(curves: dict[str, list[float]], train_acc: float, val_a
 # Summaries over seeds (what the notebook shows)
 # ---------------------------------------------------------------------------
 
-def curves(results: list[dict[str, Any]], key: str, with_epoch0: bool = False) -> dict[str, np.ndarray]:
+def curves(results: list[MnistResult], key: str, with_epoch0: bool = False) -> dict[str, np.ndarray]:
     """``{arm: (n_seeds, epochs)}`` array of one curve (``train_acc``, ``val_acc``, ...).
 
     ``with_epoch0`` prepends the value before any retraining (``val_acc`` only), giving
@@ -319,18 +356,18 @@ def curves(results: list[dict[str, Any]], key: str, with_epoch0: bool = False) -
     """
     def row(c: dict[str, Any]) -> list[float]:
         return ([c[key + "_before"]] if with_epoch0 else []) + c[key]
-    return {arm: np.array([row(r["arms"][arm]["curves"]) for r in results]) for arm in ARMS}
+    return {arm: np.array([row(r.arms[arm]["curves"]) for r in results]) for arm in ARMS}
 
 
-def epochs_to_claim(results: list[dict[str, Any]], train_acc: float, val_acc: float) -> dict[str, list[int | None]]:
+def epochs_to_claim(results: list[MnistResult], train_acc: float, val_acc: float) -> dict[str, list[int | None]]:
     """Per arm, per seed: first epoch with train >= ``train_acc`` and val >= ``val_acc`` (None: never)."""
-    return {arm: [first_epoch_reaching(r["arms"][arm]["curves"], train_acc, val_acc) for r in results]
+    return {arm: [first_epoch_reaching(r.arms[arm]["curves"], train_acc, val_acc) for r in results]
             for arm in ARMS}
 
 
-def mean_confusion(results: list[dict[str, Any]], arm: str) -> np.ndarray:
+def mean_confusion(results: list[MnistResult], arm: str) -> np.ndarray:
     """Mean over seeds of an arm's normalised test confusion matrix, ``(2, 2)`` rows/cols (yes, no)."""
-    return np.mean([r["arms"][arm]["test"]["confusion"] for r in results], axis=0)
+    return np.mean([r.arms[arm]["test"]["confusion"] for r in results], axis=0)
 
 
 if __name__ == "__main__":

@@ -39,8 +39,8 @@ def table_ii(results: SeedResults) -> pd.DataFrame:
     """Table II: each parent's test accuracy and loss (%) on its own task, the paper's beside ours."""
     rows = {}
     for name in PARENT_NAMES:
-        acc = [r["parents"][name]["own_task_test"]["acc"] for r in results]
-        loss = [r["parents"][name]["own_task_test"]["loss"] for r in results]
+        acc = [r.parents[name]["own_task_test"]["acc"] for r in results]
+        loss = [r.parents[name]["own_task_test"]["loss"] for r in results]
         rows[name] = {"paper acc (%)": numbers.MNIST_PARENTS[name]["acc"], "ours acc (%)": mean_std(acc, 100),
                       "paper loss (%)": numbers.MNIST_PARENTS[name]["loss"], "ours loss (%)": mean_std(loss, 100)}
     return pd.DataFrame(rows).T
@@ -49,10 +49,10 @@ def table_ii(results: SeedResults) -> pd.DataFrame:
 def before_table(results: SeedResults) -> pd.DataFrame:
     """Every start on the new task before retraining: test accuracy and each class's recall (%)."""
     before = {
-        "OT fused": [r["fused_before_retraining"]["ot"] for r in results],
-        "naive averaging": [r["fused_before_retraining"]["average"] for r in results],
-        "parent 0s": [r["parents"]["0s"]["new_task_test"] for r in results],
-        "parent 1s": [r["parents"]["1s"]["new_task_test"] for r in results],
+        "OT fused": [r.fused_before_retraining["ot"] for r in results],
+        "naive averaging": [r.fused_before_retraining["average"] for r in results],
+        "parent 0s": [r.parents["0s"]["new_task_test"] for r in results],
+        "parent 1s": [r.parents["1s"]["new_task_test"] for r in results],
     }
     return pd.DataFrame({k: {"new-task test acc (%)": mean_std([e["acc"] for e in v], 100),
                              "recall of yes (%)": mean_std([e["confusion"][0][0] for e in v], 100),
@@ -64,7 +64,7 @@ def fused_predictions(config: mnist.MnistConfig, results: SeedResults, scale: st
     """Fig. 3: the first seed's OT-fused model, before any retraining, on 40 "yes" and 20 "no" test
     digits of the new task (false negatives in red)."""
     data = mnist_data.load_mnist()
-    fused = fuse(mnist.load_parents(config, results[0]["seed"], scale), method="ot")
+    fused = fuse(mnist.load_parents(config, results[0].seed, scale), method="ot")
     y_new = mnist_data.binary_labels(data["y_test"], config.new_digits)
     idx = np.concatenate([np.flatnonzero(y_new == mnist_data.YES)[:40], np.flatnonzero(y_new == mnist_data.NO)[:20]])
     x = torch.from_numpy(data["x_test"][idx].reshape(len(idx), -1).astype(np.float32) / 255.0)
@@ -79,8 +79,8 @@ def table_iii(results: SeedResults) -> pd.DataFrame:
     """Table III: every arm's final test accuracy and loss (%) after retraining, the paper's beside ours."""
     rows = {}
     for arm in mnist.ARMS:
-        acc = [r["arms"][arm]["test"]["acc"] for r in results]
-        loss = [r["arms"][arm]["test"]["loss"] for r in results]
+        acc = [r.arms[arm]["test"]["acc"] for r in results]
+        loss = [r.arms[arm]["test"]["loss"] for r in results]
         p = numbers.MNIST_RETRAINED.get(arm, {})
         rows[arm] = {"paper acc (%)": p.get("acc", "—"), "ours acc (%)": mean_std(acc, 100),
                      "paper loss (%)": p.get("loss", "—"), "ours loss (%)": mean_std(loss, 100)}
@@ -92,21 +92,21 @@ def epochs_to_claim(results: SeedResults) -> tuple[dict[str, list[int | None]], 
     (``None``: not within the budget), and the same as a table (a column per seed)."""
     speed = numbers.MNIST_CLAIM
     reach = mnist.epochs_to_claim(results, speed["train_acc"], speed["val_acc"])
-    return reach, pd.DataFrame(reach, index=[f"seed {r['seed']}" for r in results]).T
+    return reach, pd.DataFrame(reach, index=[f"seed {r.seed}" for r in results]).T
 
 
 def evidence(results: SeedResults, reach: Mapping[str, Sequence[int | None]], scale: str) -> None:
     """The evidence for the section's text claims, computed from the tables above, one printed line each."""
     speed = numbers.MNIST_CLAIM
-    final_acc = {arm: np.mean([r["arms"][arm]["test"]["acc"] for r in results]) for arm in mnist.ARMS}
-    final_loss = {arm: np.mean([r["arms"][arm]["test"]["loss"] for r in results]) for arm in mnist.ARMS}
+    final_acc = {arm: np.mean([r.arms[arm]["test"]["acc"] for r in results]) for arm in mnist.ARMS}
+    final_loss = {arm: np.mean([r.arms[arm]["test"]["loss"] for r in results]) for arm in mnist.ARMS}
     paper_arms = [a for a in mnist.ARMS if a in numbers.MNIST_RETRAINED]
     best_acc = max(paper_arms, key=final_acc.get)
     best_loss = min(paper_arms, key=final_loss.get)
     others = {a: reach[a] for a in paper_arms if a != "fused"}
     fused_by_2 = sum(e is not None and e <= speed["fused_epochs"] for e in reach["fused"])
     others_before_4 = {a: sum(e is not None and e < speed["next_best_epochs"] for e in v) for a, v in others.items()}
-    parents_acc = {n: np.mean([r["parents"][n]["own_task_test"]["acc"] for r in results]) for n in PARENT_NAMES}
+    parents_acc = {n: np.mean([r.parents[n]["own_task_test"]["acc"] for r in results]) for n in PARENT_NAMES}
     print(f"Scale: {scale}, {len(results)} seeds.")
     print(f"1. Parents (Table II): ours {parents_acc['0s']:.1%} / {parents_acc['1s']:.1%} test accuracy "
           f"vs the paper's {numbers.MNIST_PARENTS['0s']['acc']}% / {numbers.MNIST_PARENTS['1s']['acc']}%.")
@@ -130,11 +130,11 @@ def protocols_table(results: SeedResults, published: SeedResults) -> pd.DataFram
     rows = {}
     for name in PARENT_NAMES:
         p = numbers.MNIST_PARENTS[name]
-        own = lambda r, name=name: r["parents"][name]["own_task_test"]  # noqa: E731
+        own = lambda r, name=name: r.parents[name]["own_task_test"]  # noqa: E731
         rows[f"Table II: parent {name}"] = [f"{p['acc']} / {p['loss']}", *_acc_loss(results, own), *_acc_loss(published, own)]
     for arm in mnist.ARMS:
         p = numbers.MNIST_RETRAINED.get(arm)
-        test = lambda r, arm=arm: r["arms"][arm]["test"]  # noqa: E731
+        test = lambda r, arm=arm: r.arms[arm]["test"]  # noqa: E731
         rows[f"Table III: {arm}"] = ["—" if p is None else f"{p['acc']} / {p['loss']}",
                                      *_acc_loss(results, test), *_acc_loss(published, test)]
     return pd.DataFrame(rows, index=["paper acc / loss (%)", "ours acc (%)", "ours loss (%)", "as published acc (%)",

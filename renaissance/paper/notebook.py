@@ -8,8 +8,8 @@ protocol. These two are the section-specific sentences they share.
 from __future__ import annotations
 
 from renaissance.analysis import summaries
-from renaissance.analysis.summaries import Results
 from renaissance.paper import sections
+from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
 
 
@@ -18,7 +18,7 @@ def evidence(record: sections.Section, config: TaskConfig, results: Results, sca
     every arm's start on the new domain."""
     own = summaries.eval_table(results, parents_of(config), "eval_own")
     before = summaries.eval_table(results, arms_of(config), "eval_before")
-    trainers = sorted({r.get("trainer", "sb3") for s in results.values() for r in s.values()})
+    trainers = sorted({r.trainer or "sb3" for s in results.values() for r in s.values()})
     paper = record.paper_parents
     return (f"Scale: {scale}, {len(results)} seeds, trainer {trainers}.\n"
             f"Parents (Table IV): ours " + " / ".join(f"{own[p]['mean']:.{digits}f}" for p in own)

@@ -38,6 +38,11 @@ VARIANTS = ONE_SHOT_VARIANTS  # name -> options of ``fusion.fuse`` / ``policies.
 VERSION = 1  # of the procedure; part of the cache file name
 
 
+def alone(parent: str) -> str:
+    """The row of parent ``parent`` evaluated alone, beside the fusions (``VARIANTS``' rows)."""
+    return f"{parent} alone"
+
+
 def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float]]:
     """New-domain evaluation returns of each parent and each ``VARIANTS`` fusion of seed ``seed``'s
     parents (cached next to the seed's jobs)."""
@@ -48,7 +53,7 @@ def rl_one_shot(task: TaskConfig, scale: str, seed: int) -> dict[str, list[float
         new_kwargs = kw(task.new_kwargs)
         inputs = one_shot_inputs(task, parents)
         first = seeds.new_domain_episodes(seed)  # the arms' "before retraining" episodes
-        out = {f"{p} alone": evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
+        out = {alone(p): evaluate(m, task.env_id, new_kwargs, task.eval_episodes, first, s)
                for p, (m, s) in zip(PARENTS, parents)}
         normalizers = [s for _, s in parents] if task.ppo.normalize_obs else None
         stats = merge_stats(normalizers) if normalizers is not None else None  # what every fusion reads with
@@ -81,7 +86,7 @@ def mnist_one_shot(config: mnist.MnistConfig, scale: str, seed: int, batch: int 
     task, inputs = _mnist_inputs(config, seed, batch, data)
     parents = mnist.load_parents(config, seed, scale)
     names = ["".join(map(str, d)) + "s" for d in config.parent_digits]
-    out = {f"parent {n} alone": mnist.evaluate(p, task.x_test, task.y_test) for n, p in zip(names, parents)}
+    out = {alone(f"parent {n}"): mnist.evaluate(p, task.x_test, task.y_test) for n, p in zip(names, parents)}
     for name, options in VARIANTS.items():
         out[name] = mnist.evaluate(fuse(parents, inputs=inputs, **options), task.x_test, task.y_test)
     cache.atomic_write_json(path, out)
@@ -140,7 +145,7 @@ def mnist_bar(results: dict[int, dict[str, dict[str, Any]]]) -> dict[str, dict[s
     """Per row of ``mnist_one_shot``: mean test accuracy, recall of "yes" and loss (percent) over
     seeds, and in how many seeds the accuracy reaches the better parent's of that seed."""
     names = list(next(iter(results.values())))
-    parents = [n for n in names if n.endswith("alone")]
+    parents = [n for n in names if n not in VARIANTS]  # the rows that are not fusions: the parents alone
     out = {}
     for n in names:
         rows = list(results.values())
@@ -171,12 +176,12 @@ def bar(results: dict[int, dict[str, list[float]]], parent_names: tuple[str, str
 def best_variant(table: dict[str, dict[str, float]], score: str) -> dict[str, Any]:
     """Of a ``bar`` / ``mnist_bar`` table: the fusion with the highest ``score``, its score, the
     parents' scores, and the fusions at or above the better parent in every seed."""
-    alone = {n: v[score] for n, v in table.items() if n.endswith("alone")}
-    fused = {n: v for n, v in table.items() if n not in alone}
+    parents = {n: v[score] for n, v in table.items() if n not in VARIANTS}
+    fused = {n: v for n, v in table.items() if n in VARIANTS}
     best = max(fused, key=lambda n: fused[n][score])
     worth = [n for n, v in fused.items() if v["seeds at or above the better parent"] == v["of seeds"]]
-    return {"best": best, "score": fused[best][score], "parents": alone, "worth using": worth,
+    return {"best": best, "score": fused[best][score], "parents": parents, "worth using": worth,
             "paper": fused["weights-OT (paper)"][score]}
 
 
-__all__ = ["VARIANTS", "bar", "best_variant", "float_path_spread", "mnist_bar", "mnist_one_shot", "rl_one_shot", "spread_table"]
+__all__ = ["VARIANTS", "alone", "bar", "best_variant", "float_path_spread", "mnist_bar", "mnist_one_shot", "rl_one_shot", "spread_table"]

@@ -20,7 +20,8 @@ import pandas as pd
 from renaissance.analysis import summaries, verdicts
 from renaissance.analysis.plots import plot_bands
 from renaissance.paper import mnist, oneshot
-from renaissance.rl.taskconfig import TaskConfig
+from renaissance.paper.configs import PARENTS
+from renaissance.rl.taskconfig import FUSED, NAIVE, TaskConfig
 from renaissance.sweeps import jobs, sweep
 
 Bars = dict[str, dict[str, dict[str, float]]]
@@ -57,7 +58,7 @@ def rl_one_shots(configs: Mapping[str, TaskConfig], scale: str) -> tuple[dict[st
         seeds = jobs.seeds_with_parents(config, scale)
         results[title] = {s: oneshot.rl_one_shot(config, scale, s) for s in seeds}
         if seeds:
-            bars[title] = oneshot.bar(results[title], ("parent 1 alone", "parent 2 alone"))
+            bars[title] = oneshot.bar(results[title], tuple(oneshot.alone(p) for p in PARENTS))
     return results, bars
 
 
@@ -94,7 +95,7 @@ def sixth_arm(reacher: TaskConfig, scale: str, train_missing: bool) -> pd.DataFr
     results = sweep.train_or_read(config, scale, train_missing, progress=False)
     if not results:
         return "pending: run with RENAISSANCE_TRAIN_MISSING=1 (5 seeds x 500k PPO steps at full scale)"
-    names = ("fused", "naive averaging", SIXTH)
+    names = (FUSED, NAIVE, SIXTH)
     after = summaries.eval_table(results, names, "eval_after")
     before = summaries.eval_table(results, names, "eval_before")
     reach = summaries.threshold_summary(summaries.threshold_table(results, SIXTH_THRESHOLD, names))
@@ -108,7 +109,7 @@ def sixth_arm(reacher: TaskConfig, scale: str, train_missing: bool) -> pd.DataFr
     # the project's verdict rule: is the sixth arm above the fused agent, paired by seed?
     for what, per_seed in (("after retraining", {n: summaries.seed_means(results, n, "eval_after") for n in names}),
                            ("mean curve, first 100k", {n: summaries.curve_mean(results, n, until=100_000) for n in names})):
-        d = verdicts.compare(per_seed, SIXTH, ["fused"])
+        d = verdicts.compare(per_seed, SIXTH, [FUSED])
         print(f"{what}: {d.verdict}; {d.statistic}")
     grid, curves = summaries.curves_by_arm(results, names)
     fig, ax = plt.subplots(figsize=(9, 4))

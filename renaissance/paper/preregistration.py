@@ -205,7 +205,7 @@ def planned_results(results: Any, seeds: Sequence[int], allow_missing: bool = Fa
     """Exactly the results of ``seeds``: ``(results, missing)``. ``results``: ``{seed: jobs}`` (RL)
     or a list of seed results carrying ``"seed"`` (MNIST). A planned seed not finished raises,
     unless ``allow_missing`` (then it is returned in ``missing``)."""
-    by_seed = dict(results) if isinstance(results, Mapping) else {r["seed"]: r for r in results}
+    by_seed = dict(results) if isinstance(results, Mapping) else {r.seed: r for r in results}
     missing = [s for s in seeds if s not in by_seed]
     if missing and not allow_missing:
         raise ValueError(f"the confirmatory analysis needs seeds {missing}, which are not finished")

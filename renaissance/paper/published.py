@@ -14,7 +14,8 @@ from renaissance.analysis import summaries
 from renaissance.analysis.report import reward_table
 from renaissance.paper import configs, numbers
 from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.rl.taskconfig import TaskConfig, parents_of
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, TaskConfig, parents_of
 from renaissance.sweeps import jobs, sweep
 
 
@@ -29,7 +30,7 @@ def arms_rows(title: str) -> dict[str, tuple[float, float]]:
 
 
 def train_or_read(name: str, scale: str, train_missing: bool = True, only: Sequence[str] | None = None
-                  ) -> tuple[TaskConfig, summaries.Results, summaries.Results]:
+                  ) -> tuple[TaskConfig, Results, Results]:
     """The paper's own protocol for section ``name`` (``configs.section_config(name, scale,
     protocol="published", only=only)``; ``only`` takes just those of the paper's differences):
     its config, its finished seeds (trained first when ``train_missing``), and the seeds whose
@@ -43,14 +44,14 @@ def train_or_read(name: str, scale: str, train_missing: bool = True, only: Seque
     return config, results, parents
 
 
-def show_tables(title: str, ours: summaries.Results, published: summaries.Results, parents: summaries.Results) -> None:
+def show_tables(title: str, ours: Results, published: Results, parents: Results) -> None:
     """``protocol_tables``, each under its caption: Tables IV and V as paper | ours | as published."""
     for caption, table in protocol_tables(title, ours, published, parents).items():
         print(caption)
         display(table)
 
 
-def parents_by_run(section: str | None, runs: Mapping[str, summaries.Results]) -> pd.DataFrame:
+def parents_by_run(section: str | None, runs: Mapping[str, Results]) -> pd.DataFrame:
     """Table IV for several sweeps of one task, one column per run (``{label: results}``, e.g. ours,
     one difference alone, as published): each parent's "mean ± episode std (seeds)" on its own
     variant, "—" for a run with no finished parents; the paper's column first when ``section``
@@ -65,8 +66,8 @@ def parents_by_run(section: str | None, runs: Mapping[str, summaries.Results]) -
     return pd.DataFrame(rows).T
 
 
-def protocol_tables(section: str, ours: summaries.Results, published: summaries.Results,
-                    published_parents: summaries.Results | None = None) -> dict[str, pd.DataFrame]:
+def protocol_tables(section: str, ours: Results, published: Results,
+                    published_parents: Results | None = None) -> dict[str, pd.DataFrame]:
     """Tables IV and V of RL section ``section`` (the paper's title, e.g. "Walker2d") as paper | ours |
     as published: ``ours`` and ``published`` are the two sweeps' results (``published`` may be
     empty: its columns then say so). ``published_parents`` (``train_or_read``'s third result)
@@ -85,8 +86,8 @@ def protocol_tables(section: str, ours: summaries.Results, published: summaries.
     }
 
 
-def protocol_reading(section: str, ours: summaries.Results, published: summaries.Results,
-                     published_parents: summaries.Results | None = None, digits: int = 2) -> str:
+def protocol_reading(section: str, ours: Results, published: Results,
+                     published_parents: Results | None = None, digits: int = 2) -> str:
     """A reading of the two protocols' Tables IV and V, every number computed here (Markdown):
     the parents under both, each arm's mean after retraining under both, which arm ends highest
     under each. Arguments as ``protocol_tables``; with no finished seed, the parents alone."""
@@ -104,7 +105,7 @@ def protocol_reading(section: str, ours: summaries.Results, published: summaries
         return f"{pending} Its parents are finished:\n\n{table_iv}"
     after = {k: summaries.eval_table(r, ARMS, "eval_after") for k, r in (("ours", ours), ("published", published))}
     best = {k: max(ARMS, key=lambda a: t[a]["mean"]) for k, t in after.items()}
-    paper_fused = numbers.RETRAINED[section]["fused"][0]
+    paper_fused = numbers.RETRAINED[section][FUSED][0]
     return "\n".join([
         f"- *Seeds*: ours {len(ours)}, as published {len(published)}.",
         table_iv,

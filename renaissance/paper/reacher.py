@@ -16,7 +16,8 @@ from renaissance.analysis.plots import plot_bands, plot_domains, plot_frames
 from renaissance.envs.reacher import reach_radius, target_distances
 from renaissance.paper import numbers
 from renaissance.paper.configs import ARMS, PARENTS
-from renaissance.rl.taskconfig import TaskConfig, kw
+from renaissance.rl.results import Results
+from renaissance.rl.taskconfig import FUSED, TaskConfig, kw
 from renaissance.sweeps import sweep
 from renaissance.sweeps.folder import SweepFolder
 
@@ -36,12 +37,12 @@ def domains_figure(config: TaskConfig, resets: int = 300, seed: int = 3) -> None
     print(f"share of the {resets} targets beyond the arm's reach: " + ", ".join(f"{t} {v:.0%}" for t, v in beyond.items()))
 
 
-def renders(config: TaskConfig, scale: str, results: summaries.Results) -> None:
+def renders(config: TaskConfig, scale: str, results: Results) -> None:
     """The fused agent's representative episodes: their first 60 steps as frames, the whole as an
     animation, and where the target lies against the arm's reach."""
     radius = reach_radius()
-    for pick in render.representative_episodes(results, "fused"):
-        model, stats = SweepFolder(config, scale).model(pick.seed, "fused")
+    for pick in render.representative_episodes(results, FUSED):
+        model, stats = SweepFolder(config, scale).model(pick.seed, FUSED)
         episode = render.render_episode(model, config.env_id, kw(config.new_kwargs), seed=pick.reset_seed, stats=stats,
                                         every=2, before=pick.before)
         target = target_distances(kw(config.new_kwargs)["quadrants"], 1, seed=pick.reset_seed)[0]
@@ -53,7 +54,7 @@ def renders(config: TaskConfig, scale: str, results: summaries.Results) -> None:
         display(render.Animation(episode, fps=15))
 
 
-def evidence(config: TaskConfig, results: summaries.Results, scale: str) -> None:
+def evidence(config: TaskConfig, results: Results, scale: str) -> None:
     """The numbers 02's verdict rests on: the parents beside the paper's, the highest mean and the
     lowest episode std after retraining, the speed claim per seed, every start on the new domain."""
     claim = numbers.SPEED_CLAIMS["Reacher"]
@@ -63,8 +64,8 @@ def evidence(config: TaskConfig, results: summaries.Results, scale: str) -> None
     after = summaries.eval_table(results, ARMS, "eval_after")
     best = max(ARMS, key=lambda a: after[a]["mean"])
     steadiest = min(ARMS, key=lambda a: after[a]["episode_std"])
-    fused_by = [s is not None and s <= claim["fused_steps"] for s in reach["fused"]]
-    others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != "fused"}
+    fused_by = [s is not None and s <= claim["fused_steps"] for s in reach[FUSED]]
+    others_by = {a: sum(s is not None and s <= claim["fused_steps"] for s in reach[a]) for a in ARMS if a != FUSED}
     print(f"Scale: {scale}, {len(results)} seeds.")
     print(f"1. Parents (Table IV): ours {own['parent 1']['mean']:.2f} / {own['parent 2']['mean']:.2f} "
           f"vs the paper's {numbers.PARENTS['Reacher']['first'][0]} / {numbers.PARENTS['Reacher']['second'][0]}.")
@@ -79,7 +80,7 @@ def evidence(config: TaskConfig, results: summaries.Results, scale: str) -> None
           f"{before['original 2']['mean']:.2f}, new {before['new']['mean']:.2f}.")
 
 
-def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str, train_missing: bool) -> pd.DataFrame:
+def trainer_agreement(config: TaskConfig, results: Results, scale: str, train_missing: bool) -> pd.DataFrame:
     """The whole section again with the population trainer (its own cache key), job by job against
     SB3's loop: per evaluation, Welch's test on the per-seed means (no difference detected when it
     does not reject at 5 % over the rows, Bonferroni; the Mann-Whitney p beside it) and Welch's TOST
@@ -103,12 +104,12 @@ def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str
     shown = [k for k, v in comparison.items() if v.get("equivalent")]
     print(f"Rows shown equivalent within ±{config.equivalence_margin:g} (TOST at 0.05): {len(shown)} of {len(comparison)}"
           f"{': ' + ', '.join(shown) if shown else ''}.")
-    sb3_rate = np.mean([r[n]["steps_per_second"] for r in results.values() for n in PARENTS + ARMS])
+    sb3_rate = np.mean([r[n].steps_per_second for r in results.values() for n in PARENTS + ARMS])
     print(f"Throughput during the sweeps (both cores busy): SB3 loop {sb3_rate:.0f} steps/s a job; population "
           + ", ".join(f"K={k}: {v:.0f} agent-steps/s" for k, v in sorted(summaries.population_rates(pop).items())) + ".")
-    sb3_hours = sum(r[n]["seconds"] for r in results.values() for n in PARENTS + ARMS) / 3600
+    sb3_hours = sum(r[n].seconds for r in results.values() for n in PARENTS + ARMS) / 3600
     # a population unit's agents share one process and record its seconds: count each unit once
-    pop_hours = sum(r[PARENTS[0]]["seconds"] + r[ARMS[0]]["seconds"] for r in pop.values()) / 3600
+    pop_hours = sum(r[PARENTS[0]].seconds + r[ARMS[0]].seconds for r in pop.values()) / 3600
     print(f"Training time: SB3 loop {sb3_hours:.1f} core-hours, population trainer {pop_hours:.1f} core-hours "
           f"(both without evaluations).")
     # the smallest two-sided Mann-Whitney p for 5 runs against 5: every run of one side above every run of the other
@@ -116,7 +117,7 @@ def trainer_agreement(config: TaskConfig, results: summaries.Results, scale: str
     return pd.DataFrame(comparison).T
 
 
-def _curves_side_by_side(results: summaries.Results, pop: summaries.Results) -> None:
+def _curves_side_by_side(results: Results, pop: Results) -> None:
     grid, curves = summaries.curves_by_arm(results, ARMS)
     _, pop_curves = summaries.curves_by_arm(pop, ARMS)
     fig, axes = plt.subplots(1, len(ARMS), figsize=(16, 3.2), sharey=True)
@@ -128,9 +129,9 @@ def _curves_side_by_side(results: summaries.Results, pop: summaries.Results) -> 
     plt.show()
 
 
-def job_rates(results: summaries.Results) -> pd.DataFrame:
+def job_rates(results: Results) -> pd.DataFrame:
     """PPO steps per second of each job as it ran (SB3's loop, both cores busy with the sweep)."""
-    rate = {name: np.mean([r[name]["steps_per_second"] for r in results.values()]) for name in PARENTS + ARMS}
+    rate = {name: np.mean([r[name].steps_per_second for r in results.values()]) for name in PARENTS + ARMS}
     return pd.Series({k: f"{v:.0f}" for k, v in rate.items()}, name="steps/s during the sweep").to_frame()
 
 

@@ -24,8 +24,8 @@ from types import ModuleType
 from typing import Any
 
 from renaissance.analysis.claim import Claim
-from renaissance.analysis.summaries import Results
 from renaissance.paper import claims, configs, fetchreach, halfcheetah, mnist, numbers, published, reacher
+from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import TaskConfig
 from renaissance.sweeps import jobs, sweep
 

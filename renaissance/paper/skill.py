@@ -31,7 +31,7 @@ import pandas as pd
 from renaissance.analysis import behaviour, claim, power, verdicts
 from renaissance.analysis.claim import Claim
 from renaissance.paper import claims, configs, preregistration, sections
-from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
+from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, TaskConfig, arms_of, parent_index, parents_of
 from renaissance.sweeps import budgets, cache, jobs, units
 from renaissance.sweeps.jobs import sweep_jobs
 
@@ -83,11 +83,11 @@ def table(config: TaskConfig, scale: str = "full") -> pd.DataFrame:
         for parent, found in parents.items():
             for b, result in found.items():
                 episodes = [behaviour.label(config, body, r) for body, r in
-                            zip(result["eval_own_behaviour"], result["eval_own"])]
-                rows.append({"seed": seed, "parent": parent, "budget": b, "steps": result["steps"],
+                            zip(result.eval_own_behaviour, result.eval_own)]
+                rows.append({"seed": seed, "parent": parent, "budget": b, "steps": result.steps,
                              "walks": float(np.mean([e["gait"] == "walks" for e in episodes])),
                              "falls": float(np.mean([e["gait"] == "falls" for e in episodes])),
-                             "return": float(np.mean(result["eval_own"])),
+                             "return": float(np.mean(result.eval_own)),
                              "metres": float(np.mean([e["metres"] for e in episodes]))})
     return pd.DataFrame(rows, columns=["seed", "parent", "budget", "steps", "walks", "falls", "return", "metres"])
 
@@ -127,7 +127,7 @@ def time_left(config: TaskConfig, scale: str = "full", rate: float | None = None
     if rate is None:
         first = pilot_config(scale)
         finished = jobs.load_results(first, scale, parents_of(first))
-        rates = [result["steps_per_second"] for by_job in finished.values() for result in by_job.values()]
+        rates = [result.steps_per_second for by_job in finished.values() for result in by_job.values()]
         rate = float(np.mean(rates)) if rates else None
     pending = [j for j in sweep_jobs(config, scale, parents_only=True) if not j.done]
     in_flight = units.checkpointed_steps_left(config, scale)
@@ -195,11 +195,11 @@ def behaviour_claim(section: str, moves: Mapping[int, Mapping[str, list[dict[str
     """Primary claim (5): the fused agent walks in more of its evaluation episodes than the new
     agent and than naive averaging (per seed, the share of episodes that walk; paired by seed)."""
     shares = behaviour.per_seed(dict(moves), "walks")
-    rivals = ["new", "naive averaging"]
+    rivals = [NEW, NAIVE]
     return claim.make(section, "the fused agent walks in more evaluation episodes than the new agent and naive "
                       "averaging (share of its 10 episodes, paired by seed)", "walks forward (Sec. IV-C)",
-                      verdicts.compare(shares, "fused", rivals, equivalence=margin, measure="walks",
-                                       same_agents={r: behaviour.same_agents(dict(moves), "fused", r) for r in rivals}),
+                      verdicts.compare(shares, FUSED, rivals, equivalence=margin, measure="walks",
+                                       same_agents={r: behaviour.same_agents(dict(moves), FUSED, r) for r in rivals}),
                       where="Sec. IV-C", primary=5)
 
 
@@ -300,7 +300,7 @@ def plan_seeds() -> list[int]:
 def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
     """Two panels: per seed and parent, the own-variant walk share and mean return against the budget."""
     for (seed, parent), rows in frame.sort_values("budget").groupby(["seed", "parent"]):
-        style = "-" if parent.endswith("1") else "--"
+        style = "-" if parent_index(parent) == 0 else "--"
         for ax, key in zip(axes, ("walks", "return")):
             ax.plot(rows["budget"] / 1e6, rows[key], style, marker="o", color=f"C{seed % 10}",
                     label=f"seed {seed}, {parent}")

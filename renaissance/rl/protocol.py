@@ -50,6 +50,7 @@ from renaissance.rl.taskconfig import (
     parent_index,
     parents_of,
 )
+from renaissance.rl.results import JobResult
 from renaissance.rl.training import learn, new_ppo
 
 # ---------------------------------------------------------------------------
@@ -209,7 +210,7 @@ class Start:
     model: PPO
     steps: int
     seed: int
-    finish: Callable[[list[tuple[int, float, int]], dict[str, Any]], tuple[dict[str, Any], Artifact]]
+    finish: Callable[[list[tuple[int, float, int]], dict[str, Any]], tuple[JobResult, Artifact]]
 
 
 def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
@@ -229,7 +230,7 @@ def start_parent(task: TaskConfig, seed: int, name: str) -> Start:
                            eval_new=(kw(task.new_kwargs), seeds.new_domain_episodes(seed))),
             "episodes": episodes, "grid": grid, "curve": curve,
         }
-        return result, Artifact.of(model, stats)
+        return JobResult.from_json(result), Artifact.of(model, stats)
 
     return Start(model, task.parent_steps, ppo_seed, finish)
 
@@ -250,7 +251,7 @@ def start_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | 
             **_evaluations(model, task, stats, eval_after=(new_kwargs, first)),
             "episodes": episodes, "grid": grid, "curve": curve,
         }
-        return result, Artifact.of(model, stats)
+        return JobResult.from_json(result), Artifact.of(model, stats)
 
     return Start(model, task.retrain_steps, seed_of(seed, name, task.init), finish)
 
@@ -267,14 +268,14 @@ def sb3_record(steps: int, seconds: float) -> dict[str, Any]:
     return {"trainer": "sb3", "seconds": seconds, "steps_per_second": steps / seconds, "machine": training.machine()}
 
 
-def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[dict[str, Any], Artifact]:
+def train_parent(task: TaskConfig, seed: int, name: str) -> tuple[JobResult, Artifact]:
     """Train parent ``name`` on its variant in SB3's loop; evaluate it on its own variant and on the new domain."""
     s = start_parent(task, seed, name)
     episodes, seconds = learn(s.model, s.steps)
     return s.finish(episodes, sb3_record(s.steps, seconds))
 
 
-def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[dict[str, Any], Artifact]:
+def retrain_arm(task: TaskConfig, seed: int, name: str, parents: list[Artifact] | None) -> tuple[JobResult, Artifact]:
     """Evaluate arm ``name``'s start on the new domain, retrain it there in SB3's loop, evaluate again."""
     s = start_arm(task, seed, name, parents)
     episodes, seconds = learn(s.model, s.steps)

@@ -29,6 +29,7 @@ import torch
 
 from renaissance.fusion.observations import ObsStats
 from renaissance.rl import protocol, seeds, training
+from renaissance.rl.results import JobResult
 from renaissance.rl.taskconfig import TaskConfig, kw, parents_of
 from renaissance.rl.training import GLOBAL_RNG_LOCK, one_thread
 from renaissance.sweeps import cache
@@ -66,7 +67,7 @@ class StopAtBudget(Exception):
 
 
 def _evaluate(task: TaskConfig, job: Job, model: Any, stats: ObsStats | None, steps: int, budget: int,
-              seconds: float) -> dict[str, Any]:
+              seconds: float) -> JobResult:
     i = parents_of(task).index(job.name)
     env_kwargs = kw(task.parent_kwargs[i])
     # evaluation draws nothing from the global generators (deterministic actions), but the
@@ -79,12 +80,11 @@ def _evaluate(task: TaskConfig, job: Job, model: Any, stats: ObsStats | None, st
         torch.set_rng_state(states[0])
         np.random.set_state(states[1])
         random.setstate(states[2])
-    return {"job": job.name, "seed": job.seed, "env_kwargs": env_kwargs, "budget": budget, "steps": steps,
-            "seconds": seconds, **evals}
+    return JobResult(job=job.name, seed=job.seed, env_kwargs=env_kwargs, budget=budget, steps=steps, seconds=seconds, **evals)
 
 
 def run_unit(unit: tuple[Job, ...], budgets: Sequence[int], checkpoint: str | None,
-             stop: Callable[[], bool] | None = None) -> list[tuple[dict[str, Any], Any]] | None:
+             stop: Callable[[], bool] | None = None) -> list[tuple[JobResult, Any]] | None:
     """Train ``unit``'s parents to ``task.parent_steps`` with a snapshot at each smaller budget
     (module docstring); their final ``(result, artifact)``, or None when ``stop`` ended it early."""
     from renaissance.rl.population.trainer import Population
@@ -129,12 +129,12 @@ def run_unit(unit: tuple[Job, ...], budgets: Sequence[int], checkpoint: str | No
         return [s.finish(e, record) for s, e in zip(starts, episodes)]
 
 
-def store_snapshot(job: Job, budget: int, result: dict[str, Any], artifact: Any) -> None:
+def store_snapshot(job: Job, budget: int, result: JobResult, artifact: Any) -> None:
     """A snapshot's files, ``result.json`` last (its presence marks the snapshot done)."""
     folder = snapshot_dir(job, budget)
     for name, data in artifact.files.items():
         cache.atomic_write_bytes(folder / name, data)
-    cache.atomic_write_json(folder / "result.json", result)
+    cache.atomic_write_json(folder / "result.json", result.to_json())
 
 
 def train(task: TaskConfig, scale: str, budgets: Sequence[int], stop: Callable[[], bool] | None = None,
@@ -179,16 +179,16 @@ def train(task: TaskConfig, scale: str, budgets: Sequence[int], stop: Callable[[
             finish(u, f.result())
 
 
-def snapshots(task: TaskConfig, scale: str, budgets: Sequence[int]) -> dict[int, dict[str, dict[int, dict[str, Any]]]]:
+def snapshots(task: TaskConfig, scale: str, budgets: Sequence[int]) -> dict[int, dict[str, dict[int, JobResult]]]:
     """``{seed: {parent: {budget: result}}}`` of the snapshots on disk (the largest budget: the job's own result)."""
     budgets = check_budgets(task, budgets)
-    out: dict[int, dict[str, dict[int, dict[str, Any]]]] = {}
+    out: dict[int, dict[str, dict[int, JobResult]]] = {}
     for job in sweep_jobs(task, scale, parents_only=True):
         found = {}
         for b in budgets:
             path = (job.dir if b == task.parent_steps else snapshot_dir(job, b)) / "result.json"
             if path.exists():
-                found[b] = cache.read_json(path)
+                found[b] = JobResult.from_json(cache.read_json(path))
         if found:
             out.setdefault(job.seed, {})[job.name] = found
     return out

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from renaissance.rl.protocol import Artifact
+from renaissance.rl.results import JobResult, Results
 from renaissance.rl.taskconfig import TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache, jobs
 
@@ -51,17 +52,17 @@ class SweepFolder:
         names = [*parents_of(self.config), *arms_of(self.config)] if names is None else names
         return all(self.job(seed, n).done for n in names)
 
-    def results(self, names: Sequence[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
+    def results(self, names: Sequence[str] | None = None) -> Results:
         """``{seed: {job: result}}`` of the seeds whose jobs ``names`` (default: all) are finished."""
         return jobs.load_results(self.config, self.scale, names)
 
-    def parents(self) -> dict[int, dict[str, dict[str, Any]]]:
+    def parents(self) -> Results:
         """The seeds whose parents are finished (Table IV fills in before the arms do)."""
         return self.results(parents_of(self.config))
 
-    def result(self, seed: int, name: str) -> dict[str, Any]:
-        """A finished job's ``result.json``."""
-        return cache.read_json(self.job(seed, name).dir / "result.json")
+    def result(self, seed: int, name: str) -> JobResult:
+        """A finished job's ``result.json``, typed."""
+        return jobs.read_result(self.job(seed, name))
 
     def model(self, seed: int, name: str) -> tuple[Any, Any]:
         """A finished job's PPO and its observation statistics (None without normalisation)."""

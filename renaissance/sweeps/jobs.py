@@ -9,9 +9,9 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from renaissance.rl.protocol import Artifact
+from renaissance.rl.results import JobResult, Results
 from renaissance.rl.taskconfig import NEW, TaskConfig, arms_of, parents_of
 from renaissance.sweeps import cache
 
@@ -124,7 +124,7 @@ def job_names(task: TaskConfig, names: Sequence[str] | None = None) -> tuple[str
 
 
 def load_results(task: TaskConfig, scale: str,
-                 names: Sequence[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
+                 names: Sequence[str] | None = None) -> Results:
     """Finished results: ``{seed: {job name: result}}``, for the seeds with every job finished,
     or with every one of ``names`` finished (only those jobs then: ``names=parents_of(task)`` gives
     the parents of seeds whose arms are still running)."""
@@ -132,8 +132,13 @@ def load_results(task: TaskConfig, scale: str,
     for s in task.seeds:
         jobs = [Job(task, scale, s, n) for n in job_names(task, names)]
         if all(j.done for j in jobs):
-            out[s] = {j.name: cache.read_json(j.dir / "result.json") for j in jobs}
+            out[s] = {j.name: read_result(j) for j in jobs}
     return out
+
+
+def read_result(job: Job) -> JobResult:
+    """A finished job's ``result.json``, typed."""
+    return JobResult.from_json(cache.read_json(job.dir / "result.json"))
 
 
 def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
@@ -142,4 +147,4 @@ def seeds_with_parents(task: TaskConfig, scale: str) -> list[int]:
 
 
 __all__ = ["ARTIFACT_FILES", "Job", "Unit", "job_dir", "job_folder", "job_names", "load_job_model", "load_results",
-           "read_artifact", "seeds_with_parents", "sweep_dir", "sweep_jobs", "write_config"]
+           "read_artifact", "read_result", "seeds_with_parents", "sweep_dir", "sweep_jobs", "write_config"]

@@ -24,11 +24,12 @@ from typing import Any
 
 from renaissance.rl import protocol, training
 from renaissance.rl.protocol import Artifact
+from renaissance.rl.results import JobResult, Results
 from renaissance.rl.taskconfig import TaskConfig, parents_of
 from renaissance.rl.training import GLOBAL_RNG_LOCK, one_thread
 from renaissance.sweeps import cache
 from renaissance.sweeps.executors import InlineExecutor, needs_this_process, registration_of, worker_init
-from renaissance.sweeps.jobs import Job, Unit, load_results, read_artifact, sweep_jobs, write_config
+from renaissance.sweeps.jobs import Job, Unit, load_results, read_artifact, read_result, sweep_jobs, write_config
 from renaissance.sweeps.preflight import check_before_compute
 from renaissance.sweeps.progress import progress_bar
 from renaissance.sweeps.scheduler import UnitScheduler
@@ -43,7 +44,7 @@ def _names(unit: tuple[Job, ...]) -> str:
     return "; ".join(f"seed {s}: {', '.join(names)}" for s, names in seeds.items())
 
 
-def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, Any], Artifact]:
+def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[JobResult, Artifact]:
     """Run one job from its inputs alone (no filesystem): safe in any worker process or machine. It
     runs on one torch thread (``training.one_thread``), and leaves the caller's thread count as it was."""
     with one_thread(), GLOBAL_RNG_LOCK:  # SB3 builds and trains from global generators: one job at a time
@@ -52,28 +53,28 @@ def execute(job: Job, parents: list[Artifact] | None = None) -> tuple[dict[str, 
         return protocol.retrain_arm(job.task, job.seed, job.name, parents)
 
 
-def store(job: Job, result: dict[str, Any], artifact: Artifact) -> None:
+def store(job: Job, result: JobResult, artifact: Artifact) -> None:
     """Write a job's outputs to the cache (driver side): files first, ``result.json`` last."""
     for name, data in artifact.files.items():
         cache.atomic_write_bytes(job.dir / name, data)
-    cache.atomic_write_json(job.dir / "result.json", result)  # its presence marks the job finished
+    cache.atomic_write_json(job.dir / "result.json", result.to_json())  # its presence marks the job finished
 
 
 def inputs_of(job: Job) -> list[Artifact] | None:
     return [read_artifact(p) for p in job.needs] or None
 
 
-def train_or_read_job(job: Job) -> dict[str, Any]:
+def train_or_read_job(job: Job) -> JobResult:
     """Run one job in this process and cache it (or read it if finished)."""
     if job.done:
-        return cache.read_json(job.dir / "result.json")
+        return read_result(job)
     result, artifact = execute(job, inputs_of(job))
     store(job, result, artifact)
     return result
 
 
 def execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
-                 checkpoint: str | None = None) -> list[tuple[dict[str, Any], Artifact]]:
+                 checkpoint: str | None = None) -> list[tuple[JobResult, Artifact]]:
     """Run a unit's jobs from their inputs alone: SB3's loop for a single job of an "sb3" task,
     else the population trainer over all of them in lockstep (with a ballast twin for a job
     alone, see ``MIN_POPULATION``), on one torch thread as ``execute``. ``checkpoint``: a file
@@ -84,7 +85,7 @@ def execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
 
 
 def _execute_unit(unit: Unit, inputs: list[list[Artifact] | None],
-                  checkpoint: str | None = None) -> list[tuple[dict[str, Any], Artifact]]:
+                  checkpoint: str | None = None) -> list[tuple[JobResult, Artifact]]:
     if unit[0].task.trainer == "sb3":
         return [execute(j, inp) for j, inp in zip(unit, inputs)]
     from renaissance.rl.population.trainer import Population
@@ -118,7 +119,7 @@ def _needs(unit: Unit) -> set[Job]:
 
 def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, max_workers: int = 2,
               progress: bool = True, log: Callable[[str], None] | None = None,
-              parents_only: bool = False, max_population: int | None = None) -> dict[int, dict[str, dict[str, Any]]]:
+              parents_only: bool = False, max_population: int | None = None) -> Results:
     """Run every unfinished job of ``task``; return ``{seed: {job name: result}}``.
 
     ``max_population``: the largest unit of the population trainer (``sweep_units``).
@@ -211,7 +212,7 @@ def run_sweep(task: TaskConfig, scale: str, executor: Executor | None = None, ma
     return load_results(task, scale, parents_of(task) if parents_only else None)
 
 
-def train_or_read(task: TaskConfig, scale: str, train_missing: bool = True, **options: Any) -> dict[int, dict[str, Any]]:
+def train_or_read(task: TaskConfig, scale: str, train_missing: bool = True, **options: Any) -> Results:
     """The sweep's finished seeds, ``{seed: {job: result}}``: what is missing is trained first
     (``run_sweep(task, scale, **options)``), or with ``train_missing=False`` only what is on disk
     is read (``jobs.load_results``). The one train-or-read path: every notebook's goes through here."""
