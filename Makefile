@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.py))
 SCALE  ?= $(or $(RENAISSANCE_SCALE),full)
 
-.PHONY: reproduce test venv data mutate mutate-continue
+.PHONY: reproduce test venv data mutate mutate-continue book browser-test
 
 venv: $(STAMP)
 
@@ -40,6 +40,15 @@ reproduce: data
 # beside them in the other. The notebooks come first so their chain starts at once.
 test: data
 	RENAISSANCE_SCALE=smoke RENAISSANCE_PROGRESS=0 $(PY) -m pytest -n 2 --dist loadgroup --nbmake --nbmake-timeout=1200 notebooks tests
+
+# The book: the committed notebooks (never re-executed) and docs/ as one static site (docs/book.md).
+book: $(STAMP)
+	$(PY) tools/build_book.py _build/book
+
+# The book in headless Chromium (Debian's chromium and chromium-driver): every page, image and link.
+# Part of `make test`; this runs it alone.
+browser-test: $(STAMP)
+	$(PY) -m pytest tests/test_book.py
 
 # Mutation testing of the core (mutmut 3; not in CI): docs/mutation.md gets each module's score and
 # its survivors, each killed by a test or argued equivalent in tools/mutants_equivalent.txt.

@@ -1,10 +1,10 @@
-"""The package's architecture, as the README states it (README, "Layout"): folders by concept, the
-block under "Layers" lists them bottom first, and a module imports only from its own folder or the
+"""The package's architecture, as ``docs/layout.md`` states it: folders by concept, its layers
+block lists them bottom first, and a module imports only from its own folder or the
 folders below (``fusion`` <- ``rl`` <- ``sweeps`` <- ``analysis`` <- ``paper`` <- ``__main__``).
 Inside a folder the imports form no cycle. The environments (``envs/``) stand apart. And every
 import names the module that defines what it imports (no name reached through a re-export), in
 the package, the tests, the tools and the notebooks. A new import that breaks one of these fails
-here, naming the module and what it imports; a module in no folder the README names fails too."""
+here, naming the module and what it imports; a module in no folder the page names fails too."""
 import ast
 import json
 import re
@@ -18,15 +18,18 @@ PACKAGE = ROOT / "renaissance"
 APART = "envs"
 
 
-def readme_layers() -> list[str]:
-    """The README's "Layers" block: the folders (and ``__main__``), bottom first."""
-    text = (ROOT / "README.md").read_text()
+LAYOUT = ROOT / "docs" / "layout.md"
+
+
+def layout_layers() -> list[str]:
+    """``docs/layout.md``'s layers block: the folders (and ``__main__``), bottom first."""
+    text = LAYOUT.read_text()
     match = re.search(r"<!-- layers: bottom first -->\n```text\n(.*?)\n```", text, flags=re.S)
-    assert match, "README.md has no layers block (<!-- layers: bottom first --> then a ```text block)"
+    assert match, "docs/layout.md has no layers block (<!-- layers: bottom first --> then a ```text block)"
     return [line.split(":", 1)[1].split()[0].rstrip("/") for line in match.group(1).splitlines() if ":" in line]
 
 
-LAYERS = readme_layers()
+LAYERS = layout_layers()
 LEVEL = {folder: i for i, folder in enumerate(LAYERS)}
 
 
@@ -72,9 +75,9 @@ def package_imports(module: str) -> set[str]:
 
 
 def test_the_readme_places_every_folder_once():
-    assert len(LAYERS) == len(set(LAYERS)), f"placed twice in README.md: {LAYERS}"
+    assert len(LAYERS) == len(set(LAYERS)), f"placed twice in docs/layout.md: {LAYERS}"
     folders = {folder_of(m) for m in MODULES}
-    assert folders == set(LAYERS), (f"folders without a layer in README.md: {sorted(folders - set(LAYERS))}; "
+    assert folders == set(LAYERS), (f"folders without a layer in docs/layout.md: {sorted(folders - set(LAYERS))}; "
                                     f"layers naming no folder: {sorted(set(LAYERS) - folders)}")
 
 
