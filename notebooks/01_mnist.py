@@ -41,7 +41,7 @@ from IPython.display import Markdown, display
 from renaissance.analysis import claim_tables
 from renaissance.analysis.plots import plot_bands
 from renaissance.analysis.report import FullTable
-from renaissance.paper import mnist, mnist_tables, numbers, sections
+from renaissance.paper import answer, mnist, mnist_tables, numbers, sections
 from renaissance.paper.plots import plot_confusion
 from renaissance.sweeps.scale import SCALES
 
@@ -142,14 +142,24 @@ reach_table
 
 # %% [markdown]
 # ## Verdict
+# The answer is the pre-registered confirmatory run: the paper's primary claims scored on the plan's
+# fresh seeds under our protocol and the paper's own, each cell the registered label → the amended one
+# where they differ (`answer.section_answer`; `docs/verdicts.md` says how a label is decided, and "The
+# confirmatory run" below has every comparison). The pilot's verdicts follow, on its seeds 0-4.
+
+# %%
+FullTable(answer.section_answer(section.title, SCALE))
+
+# %% [markdown]
+# ### The pilot (seeds 0-4)
 # First the evidence, computed from the numbers above:
 
 # %%
 mnist_tables.evidence(results, reach, SCALE)
 
 # %% [markdown]
-# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
-# "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`;
+# `docs/verdicts.md`): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
 # The cross-task notebook shows the same rows.
 
 # %%
@@ -165,7 +175,7 @@ Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
-# The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+# The pre-registration (`data/preregistration/plan.json`; `docs/verdicts.md`) names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 # Once a protocol's planned seeds are all scored, a second table sets each primary test's fresh effect
 # beside what the plan expected of it: the effect it was powered for, the pilot's spread it assumed, the
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).

@@ -151,14 +151,24 @@ reacher.renders(config, SCALE, results)
 
 # %% [markdown]
 # ## Verdict
+# The answer is the pre-registered confirmatory run: the paper's primary claims scored on the plan's
+# fresh seeds under our protocol and the paper's own, each cell the registered label → the amended one
+# where they differ (`answer.section_answer`; `docs/verdicts.md` says how a label is decided, and "The
+# confirmatory run" below has every comparison). The pilot's verdicts follow, on its seeds 0-4.
+
+# %%
+report.FullTable(answer.section_answer(record.title, SCALE))
+
+# %% [markdown]
+# ### The pilot (seeds 0-4)
 # First the evidence, computed from the numbers above:
 
 # %%
 reacher.evidence(config, results, SCALE)
 
 # %% [markdown]
-# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
-# "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`;
+# `docs/verdicts.md`): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds.
 # The cross-task notebook shows the same rows.
 
 # %%
@@ -174,7 +184,7 @@ Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
-# The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+# The pre-registration (`data/preregistration/plan.json`; `docs/verdicts.md`) names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 # Once a protocol's planned seeds are all scored, a second table sets each primary test's fresh effect
 # beside what the plan expected of it: the effect it was powered for, the pilot's spread it assumed, the
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
@@ -197,7 +207,7 @@ display(*answer.confirmatory_cells(record.title, SCALE))
 # ## The paper's own protocol, beside ours
 # The paper's numbers came from a protocol its text does not state; the author's public notebook
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
-# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# as-published sweep sets every difference (`docs/published-protocol.md`): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
 # PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
 # originals keeping their Adam state. Reacher also swaps the parents: the notebook's first agent
@@ -291,7 +301,7 @@ agreement = reacher.trainer_agreement(config, results, SCALE, TRAIN_MISSING)
 # ## Appendix: throughput on this machine
 # PPO steps per second of each job as it ran (one core each, both cores busy with the sweep).
 # `python -m renaissance bench reacher` measures the simulator alone, with a policy forward per
-# step, SB3's PPO and the project's training path side by side on one core (README: its numbers).
+# step, SB3's PPO and the project's training path side by side on one core (`docs/trainers.md`: its numbers).
 
 # %%
 reacher.job_rates(results)

@@ -167,8 +167,18 @@ halfcheetah.profile_distances(motion)
 
 # %% [markdown]
 # ## Verdict
-# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`; README,
-# "Verdicts"): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds
+# The answer is the pre-registered confirmatory run: the paper's primary claims scored on the plan's
+# fresh seeds under our protocol and the paper's own, each cell the registered label → the amended one
+# where they differ (`answer.section_answer`; `docs/verdicts.md` says how a label is decided, and "The
+# confirmatory run" below has every comparison). The pilot's verdicts follow, on its seeds 0-4.
+
+# %%
+report.FullTable(answer.section_answer(record.title, SCALE))
+
+# %% [markdown]
+# ### The pilot (seeds 0-4)
+# The paper's claims, scored by the project's one verdict rule (`renaissance.analysis.verdicts`;
+# `docs/verdicts.md`): per claim our statistic with its 90 % t-interval, the per-seed values and the seeds
 # (the cross-task notebook shows the same rows, with the design-stage power of each primary claim).
 
 # %%
@@ -185,7 +195,7 @@ Markdown(claim_tables.reading(scored))
 
 # %% [markdown]
 # ## The confirmatory run
-# The pre-registration (`data/preregistration/plan.json`; README, "Verdicts") names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
+# The pre-registration (`data/preregistration/plan.json`; `docs/verdicts.md`) names fresh seeds for this section under each protocol. They are scored alone, by the same rule, beside the pilot's seeds 0-4 (`answer.beside_pilot`); a pending cell shows what the seeds finished so far give.
 # Once a protocol's planned seeds are all scored, a second table sets each primary test's fresh effect
 # beside what the plan expected of it: the effect it was powered for, the pilot's spread it assumed, the
 # fresh seeds' spread, and the power the plan recorded (`preregistration.against_plan`).
@@ -215,7 +225,7 @@ display(*answer.confirmatory_cells(record.title, SCALE))
 # ## The paper's own protocol, beside ours
 # The paper's numbers came from a protocol its text does not state; the author's public notebook
 # (`rl_policy_fusion_new.ipynb`, which prints the paper's Reacher numbers) shows it. The
-# as-published sweep sets every difference (README, "The paper's own protocol"): one shared
+# as-published sweep sets every difference (`docs/published-protocol.md`): one shared
 # initialisation for every network of a seed, only the actor's weight matrices fused into a fresh
 # PPO, the output layer aligned too, the notebook's re-ordering of the next layer, and the retrained
 # originals keeping their Adam state. HalfCheetah also ends an episode as pybulletgym does (a thigh

@@ -35,9 +35,11 @@ from renaissance.paper import across, amendment, answer, preregistration, sectio
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
-configs = across.rl_configs(SCALE)
+plan = preregistration.read()
+configs = across.rl_configs(SCALE)  # the pilot's seeds 0-4: the one-screen pilot table, Figs. 1 and 2
 results = across.rl_results(configs, SCALE)
-across.seeds_status(configs, results)
+everything = across.rl_results(across.committed_configs(SCALE, plan=plan), SCALE)  # every committed seed
+across.seeds_status(SCALE, plan)
 
 # %% [markdown]
 # ## The answer: the confirmatory run
@@ -50,7 +52,6 @@ across.seeds_status(configs, results)
 # seed or margin). The count above the table is computed from the same claims.
 
 # %%
-plan = preregistration.read()
 confirmed = preregistration.confirmatory_all(plan, SCALE)
 display(Markdown(amendment.count_sentence(confirmed)))
 FullTable(amendment.answer_table(confirmed))
@@ -124,7 +125,7 @@ across.architectures(configs)
 
 # %% [markdown]
 # ## Fig. 1 and Fig. 2: the method, drawn from committed models
-# The paper's two method figures are diagrams. Here they are drawn from Walker2d's median seed (by
+# The paper's two method figures are diagrams. Here they are drawn from Walker2d's median pilot seed (by
 # the fused agent's final evaluation return): Fig. 1 from its parents' and every arm's results, on
 # one y-scale, Fig. 2 from its two parents' first actor layers (64 neurons, each a 22-dimensional
 # incoming weight vector with its bias). The projection on two principal axes loses most of 23
@@ -144,11 +145,12 @@ across.new_domains_figure(configs)
 
 # %% [markdown]
 # ## Table IV (parents on their own variant) and Table V (after retraining)
-# Each cell is the paper's mean, then ours as the mean over seeds with a 95 % t-interval over seeds
-# in brackets.
+# Each cell is the paper's mean, then ours as the mean over every committed seed of our protocol
+# (the pilot's and the confirmatory run's; the status table at the top counts them) with a 95 %
+# t-interval over seeds in brackets.
 
 # %%
-table_iv, table_v = across.tables_iv_v(results)
+table_iv, table_v = across.tables_iv_v(everything)
 display(table_iv)
 table_v
 
@@ -171,7 +173,7 @@ FullTable(preregistration.seeds_table(plan))
 # ## Both protocols: our verdicts beside the paper's own protocol's
 # The same claims, scored by the same functions, on the as-published sweeps (`configs.as_published`:
 # the author's notebook's initialisation, fusion and optimiser, and each section's simulator
-# details; README, "The paper's own protocol"). A section shows here once its as-published seeds
+# details; `docs/published-protocol.md`). A section shows here once its as-published seeds
 # are committed. The fields column lists every way the two sweeps differ: a changed verdict rests on
 # all of them together, since no committed sweep isolates one for the claims (`sweep --protocol
 # published --only FIELD` runs one alone; notebook 04 has HalfCheetah's parents with the episode
@@ -200,15 +202,17 @@ display(across.alignment(SCALE))
 # each task. P(fused > arm) is the chance that a fused run beats a run of the other arm on a task
 # drawn at random (per task the Mann-Whitney statistic; ties count half). These statistics follow
 # Agarwal et al. (2021), computed with `scipy` rather than `rliable`, whose pins clash with this
-# environment's pandas.
+# environment's pandas. Every committed seed of our protocol is pooled, as in Tables IV and V.
 
 # %%
-across.iqm_table(results)
+across.iqm_table(everything)
 
 # %% [markdown]
-# ## Verdicts, counted
-# Every claim of the pilot, as the appendix lists them. Under ours these include the claims read
-# from the models themselves (HalfCheetah's kinematics), which are scored under ours alone.
+# ## Verdicts of the pilot, counted
+# Every claim of the pilot (seeds 0-4), as the appendix lists them: exploratory claims included,
+# which the confirmatory run did not score (its counts, primary claims only, are at the top). Under
+# ours these include the claims read from the models themselves (HalfCheetah's kinematics), which
+# are scored under ours alone.
 
 # %%
 scored = across.with_model_claims(across.claims_under(pilot, "ours"), configs, results, SCALE)

@@ -9,7 +9,9 @@ Each function is one of 06's cells, so that the notebook holds narrative and cal
 """
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -21,7 +23,7 @@ from renaissance.analysis.claim import Claim
 from renaissance.analysis.plots import job_colors
 from renaissance.analysis.report import FullTable, architecture_table
 from renaissance.fusion.policies import actor_layers
-from renaissance.paper import answer, figures, mnist, numbers, sections
+from renaissance.paper import answer, figures, mnist, numbers, preregistration, sections
 from renaissance.paper.configs import ARMS, PARENTS
 from renaissance.rl import episodes
 from renaissance.rl.results import Results
@@ -42,10 +44,31 @@ def rl_results(configs: Mapping[str, TaskConfig], scale: str) -> dict[str, Resul
     return {title: jobs.load_results(c, scale) for title, c in configs.items()}
 
 
-def seeds_status(configs: Mapping[str, TaskConfig], results: Mapping[str, Results]) -> pd.DataFrame:
-    """How many of each section's seeds are committed ("pending" for none)."""
-    return pd.Series({t: f"{len(r)} of {len(configs[t].seeds)} seeds" if r else "pending" for t, r in results.items()},
-                     name="committed results").to_frame()
+def committed_configs(scale: str, protocol: str = "ours", plan: Mapping[str, Any] | None = None) -> dict[str, TaskConfig]:
+    """Each RL section's config with every seed it has: the pilot's and the plan's confirmatory ones
+    (for the tables that show everything committed, not only the pilot)."""
+    plan = preregistration.read() if plan is None else plan
+    out = {}
+    for title, config in rl_configs(scale, protocol).items():
+        planned = plan["sections"].get(title, {}).get(protocol, {}).get("seeds", [])
+        out[title] = dataclasses.replace(config, seeds=tuple(sorted({*config.seeds, *planned})))
+    return out
+
+
+def seeds_status(scale: str, plan: Mapping[str, Any] | None = None) -> pd.DataFrame:
+    """Per section and protocol, the committed seeds: the pilot's and the confirmatory run's planned ones."""
+    plan = preregistration.read() if plan is None else plan
+    rows = {}
+    for protocol, name in (("ours", "ours"), ("published", "as published")):
+        pilots, everything = rl_configs(scale, protocol), committed_configs(scale, protocol, plan)
+        for title, config in everything.items():
+            pilot = pilots[title].seeds
+            done = set(jobs.load_results(config, scale))
+            fresh = [s for s in config.seeds if s not in pilot]
+            rows[(title, name)] = {"pilot seeds": f"{len(done & set(pilot))} of {len(pilot)}",
+                                   "confirmatory seeds": f"{len(done & set(fresh))} of {len(fresh)}" if fresh else "—",
+                                   "seeds committed": len(done)}
+    return pd.DataFrame(rows).T.rename_axis(["section", "protocol"])
 
 
 def architectures(configs: Mapping[str, TaskConfig]) -> pd.DataFrame:
@@ -62,9 +85,9 @@ def method_figures(config: TaskConfig, results: Results, scale: str) -> None:
     if not results:
         return
     seed = figures.median_seed(results)
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
+    # constrained layout leaves room for the two-line suptitle, which tight_layout lets the y-label overlap
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), layout="constrained")
     figures.plot_concept(axes, results[seed], job_colors(PARENTS + ARMS), parents_of(config), arms_of(config), seed=seed)
-    fig.tight_layout()
     plt.show()
     first = {job: actor_layers(jobs.load_job_model(config, scale, seed, job)[0])[0] for job in (*parents_of(config), NEW)}
     parents = [first[p] for p in parents_of(config)]
@@ -103,7 +126,8 @@ def _paper_and_ours(r: Results, job: str, key: str, paper_value: tuple[float, fl
 
 def tables_iv_v(results: Mapping[str, Results]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Table IV (each parent on its own variant) and Table V (each arm after retraining), one
-    column per section, each cell "paper | ours [95 % t-interval]"; rows by ``numbers``' one map."""
+    column per section, each cell "paper | ours [95 % t-interval]" over the seeds of ``results``
+    (06 passes every committed seed, pilot and confirmatory); rows by ``numbers``' one map."""
     table_iv = pd.DataFrame({t: {p: _paper_and_ours(results[t], p, "eval_own", numbers.PARENTS[t][row])
                                  for p, row in numbers.PARENT_ROWS.items()} for t in results})
     table_v = pd.DataFrame({t: {a: _paper_and_ours(results[t], a, "eval_after", numbers.RETRAINED[t][row])
@@ -112,9 +136,12 @@ def tables_iv_v(results: Mapping[str, Results]) -> tuple[pd.DataFrame, pd.DataFr
 
 
 def power_table(pilot: Pilot) -> FullTable:
-    """Every pilot claim's design-stage power (``claim_tables.power_table``), with its protocol."""
-    return FullTable(pd.concat([claim_tables.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
-                               ignore_index=True))
+    """Every pilot claim's design-stage power (``claim_tables.power_table``), with its protocol; the
+    standard deviations shown to three significant digits (the plan used them whole)."""
+    frame = pd.concat([claim_tables.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
+                      ignore_index=True)
+    frame["sd"] = [float(f"{x:.3g}") if pd.notna(x) else x for x in frame["sd"]]
+    return FullTable(frame)
 
 
 def protocol_changes(pilot: Pilot, published: Mapping[str, Results]) -> pd.DataFrame:

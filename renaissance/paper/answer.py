@@ -88,7 +88,8 @@ def what_the_agents_do(title: str, configs: Mapping[str, Any], scale: str, verb:
         if not moves:
             out.append(f"{label}: no finished seed")
             continue
-        out += [f"{label}: replay drift {behaviour.drift(moves)}", behaviour.table(moves).round(2),
+        drift = pd.DataFrame([behaviour.drift(moves)], index=[f"{label}: replay drift"])
+        out += [drift.round(2), behaviour.table(moves).round(2),
                 *(Markdown(text) for text in _counted(title, moves, verb)),
                 claim_tables.table(claims.locomotion_behaviour(title, moves))]
     return out
@@ -218,6 +219,30 @@ def _at_fresh_spread(frame: pd.DataFrame, number: int) -> str:
     return "" if pd.isna(fresh) else f" ({fresh:.2f} at the fresh seeds' spread)"
 
 
+def section_answer(section: str, scale: str = "full") -> pd.DataFrame:
+    """A section's confirmatory answer in short columns (claim, ours, as published, seeds), the rows of
+    ``amendment.answer_table`` for ``section``: the registered label → the amended one where they differ.
+    A protocol whose planned seeds are not all scored yet reads "pending (k of n planned seeds)"."""
+    plan = preregistration.read()
+    confirmed, pending = {}, {}
+    for protocol in preregistration.PROTOCOLS.values():
+        if protocol not in plan["sections"].get(section, {}):
+            continue
+        claims_, missing = preregistration.confirmatory(section, protocol, plan, scale)
+        planned = len(preregistration.planned_seeds(plan, section, protocol))
+        if missing or not claims_:
+            pending[protocol] = f"pending ({planned - len(missing)} of {planned} planned seeds)"
+        else:
+            confirmed[(section, protocol)] = claims_
+    frame = amendment.answer_table(confirmed)
+    if frame.empty:
+        frame = pd.DataFrame({"claim": [f"({n}) {t}" for n, t in PRIMARY.items()], "ours": "—", "as published": "—",
+                              "seeds": "—"})
+    for protocol, text in pending.items():
+        frame[amendment.PROTOCOL_NAMES[protocol]] = text
+    return frame.drop(columns=["section"], errors="ignore").reset_index(drop=True)
+
+
 def confirmatory_cells(section: str, scale: str = "full") -> list[Any]:
     """A section's "The confirmatory run" cells, things to ``display``: the verdicts beside the
     pilot's (``beside_pilot``), then for each protocol whose planned seeds are all scored the plan
@@ -293,4 +318,4 @@ def reading(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RECONSTRUCTED", "beside_pilot", "confirmatory_cells", "confirmatory_reading", "planned_power", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]
+__all__ = ["RECONSTRUCTED", "beside_pilot", "section_answer", "confirmatory_cells", "confirmatory_reading", "planned_power", "differing_fields", "margins", "what_the_agents_do", "one_screen", "reading", "why"]

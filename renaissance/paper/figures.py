@@ -14,6 +14,7 @@
 """
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -153,7 +154,7 @@ def plot_concept(axes: Sequence[plt.Axes], seed_results: Mapping[str, JobResult]
         r = seed_results[a]
         third.plot(r.grid, r.curve, color=colors[a], label=a)
     third.set_title("3. every arm refined on the new domain", fontsize=10)
-    first.set_ylabel("episode return (training episodes; panel 2: evaluation)")
+    first.set_ylabel("episode return\n(panels 1, 3: training episodes; 2: evaluation)")
     for ax in (first, third):
         ax.set_xlabel("PPO timesteps")
         ax.legend(fontsize=8)
@@ -164,8 +165,9 @@ def plot_concept(axes: Sequence[plt.Axes], seed_results: Mapping[str, JobResult]
     high = max(ax.get_ylim()[1] for ax in axes)
     for ax in axes:
         ax.set_ylim(low, high)
-    first.figure.suptitle(title + ("" if seed is None else f" Drawn from seed {seed}, the median seed by the fused "
-                                   "agent's final evaluation return."), fontsize=10)
+    text = title + ("" if seed is None else f" Drawn from seed {seed}, the median seed by the fused agent's final "
+                                          "evaluation return.")
+    first.figure.suptitle(textwrap.fill(text, 160), fontsize=10)
 
 
 __all__ = ["FIG1_CAPTION", "FIG2_CAPTION", "matching_distances", "median_seed", "neuron_features", "plot_concept",

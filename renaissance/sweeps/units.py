@@ -51,7 +51,7 @@ def sweep_units(task: TaskConfig, scale: str, workers: int = 2, parents_only: bo
     ``max_population``: no unit holds more agents than this; a group is cut into as many units
     as that takes, rounded up to a multiple of ``workers`` so that no unit of a group trains
     alone. A cap also bounds what a unit's checkpoint holds and what a kill loses (the updates
-    since its last checkpoint: about a minute of a 13-agent locomotion unit, README). ``jobs``: the
+    since its last checkpoint: about a minute of a 13-agent locomotion unit, docs/command-line.md). ``jobs``: the
     sweep's jobs when the caller has them (``sweep_jobs``), else listed here."""
     if max_population is not None and max_population < MIN_POPULATION:
         raise ValueError(f"max_population must be at least {MIN_POPULATION} (a population's smallest), got {max_population}")
