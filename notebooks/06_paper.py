@@ -39,7 +39,6 @@ plan = preregistration.read()
 configs = across.rl_configs(SCALE)  # the pilot's seeds 0-4: the one-screen pilot table, Figs. 1 and 2
 results = across.rl_results(configs, SCALE)
 everything = across.rl_results(across.committed_configs(SCALE, plan=plan), SCALE)  # every committed seed
-across.seeds_status(SCALE, plan)
 
 # %% [markdown]
 # ## The answer: the confirmatory run
@@ -49,12 +48,14 @@ across.seeds_status(SCALE, plan)
 # under our protocol and the paper's own. Each cell is the registered label, then, where it differs,
 # the amended one (Verdicts v3, `renaissance.analysis.labels`: a claim is labelled from all of its
 # comparisons; `data/preregistration/amendment-2026-12-22-labels.json`, post hoc, changes no test,
-# seed or margin). The count above the table is computed from the same claims.
+# seed or margin). The count above the table is computed from the same claims; the table under it
+# counts the committed seeds, the pilot's and the confirmatory run's, per section and protocol.
 
 # %%
 confirmed = preregistration.confirmatory_all(plan, SCALE)
 display(Markdown(amendment.count_sentence(confirmed)))
-FullTable(amendment.answer_table(confirmed))
+display(FullTable(amendment.answer_table(confirmed)))
+across.seeds_status(SCALE, plan)
 
 # %% [markdown]
 # The amended labels in full: each names the comparisons it rests on ("holds", "undecided (below)",

@@ -114,7 +114,7 @@ FullTable(pd.DataFrame(entry["power"]))
 # %% [markdown]
 # ## The arms
 # They train only once the pilot has chosen B, from fresh parents at B on the plan's seeds
-# (`skill.section_config`), and are scored by `skill.score`: Tables IV/V with the gait columns,
+# (`skill.section_config`), and are scored by `skill.walker2d_with_walks`: Tables IV/V with the gait columns,
 # the curves, the claims and what the agents do appear here then.
 
 # %%

@@ -162,7 +162,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from renaissance.paper import configs
     from renaissance.rl import tasks
     from renaissance.rl.taskconfig import ONE_SHOT
-    from renaissance.sweeps import executors, jobs, sweep
+    from renaissance.sweeps import executors, jobs, sweep, units
     from renaissance.sweeps.scale import get_scale
 
     scale = args.scale or get_scale()
@@ -191,6 +191,9 @@ def sweep_command(args: argparse.Namespace) -> int:
     except sweep.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # how much is kept, counted
+        print(units.kept(config, scale, args.parents_only), file=sys.stderr)
+        return 2
     what = "seeds with both parents" if args.parents_only else "seeds complete"
     print(f"{args.task} ({scale}): {len(results)}/{len(config.seeds)} {what}, in {jobs.sweep_dir(config, scale)}")
     return 0

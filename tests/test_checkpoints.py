@@ -15,6 +15,7 @@ from renaissance.paper import configs
 from renaissance.rl.population.trainer import Population
 from renaissance.rl.protocol import start_job
 from renaissance.rl.training import GLOBAL_RNG_LOCK, PPOConfig, one_thread
+from renaissance.sweeps import jobs, units
 from renaissance.sweeps.checkpoints import Checkpoint
 
 STEPS = 64 * 30
@@ -179,3 +180,20 @@ def test_removing_a_checkpoint_that_is_gone_is_quiet(tmp_path):
     assert checkpoint.exists()
     checkpoint.remove()
     assert not checkpoint.exists()
+
+
+def test_a_finished_unit_leaves_no_empty_checkpoint_folder_and_keeps_a_neighbours(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    found = jobs.sweep_jobs(TINY, "smoke")
+    first, second = tuple(found[:2]), tuple(found[2:4])
+    for unit in (first, second):
+        units.record_unit(unit)
+        units.checkpoint_path(unit).write_bytes(b"a checkpoint")
+    folder = units.checkpoint_dir(TINY, "smoke")
+    units.checkpoint_path(first).unlink()  # as a sweep does when the unit's results are stored
+    units.forget_unit(first)
+    assert folder.is_dir() and sorted(p.name for p in folder.iterdir()) == sorted(
+        [units.checkpoint_path(second).name, units.checkpoint_path(second).with_suffix(".jobs").name])
+    units.checkpoint_path(second).unlink()
+    units.forget_unit(second)
+    assert (tmp_path / "checkpoints").is_dir() and not any((tmp_path / "checkpoints").iterdir())

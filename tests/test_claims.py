@@ -241,3 +241,11 @@ def test_fetchreach_failure_and_the_reaching_tables_share_one_boundary():
     results[0]["fused"] = dataclasses.replace(results[0]["fused"], eval_after_success=[1.0, 0.0, 0.0])
     assert summaries.reaching_table(results)["fused"]["seeds not reaching"] == "0"
     assert failures(results)[0] == {"fused fails in 1 of 3 seeds"}
+
+
+def test_a_claims_table_of_one_seed_says_nothing_can_be_decided():
+    one = fake({a: [0.0, 1.0] for a in ARMS}, {a: [float(i)] for i, a in enumerate(ARMS)}, seeds=1)
+    caption = claim_tables.table(claims.reacher(one)).caption
+    assert caption.startswith("**One seed: nothing can be decided.**")
+    assert not claim_tables.table(claims.reacher(fake({a: [0.0, 1.0] for a in ARMS},
+                                                      {a: [float(i)] for i, a in enumerate(ARMS)}))).caption.startswith("**One")

@@ -122,3 +122,14 @@ def test_kw_gives_lists_back_as_tuples():
     from renaissance.rl.taskconfig import kw
 
     assert kw((("quadrants", [1, 2]), ("mass", 1.0))) == {"quadrants": (1, 2), "mass": 1.0}
+
+
+def test_a_misspelt_field_names_its_close_match():
+    base = dict(name="x", env_id="y", parent_kwargs=({"a": 1}, {"a": 2}), new_kwargs={"a": 3})
+    with pytest.raises(TypeError, match=r"^TaskConfig has no field 'treshold'; did you mean 'threshold'\?$"):
+        TaskConfig(**base, treshold=1.0)
+    with pytest.raises(TypeError, match=r"^PPOConfig has no field 'n_step'; did you mean 'n_steps'\?$"):
+        PPOConfig(n_step=1024)
+    with pytest.raises(TypeError, match=r"^PPOConfig has no field 'zzz'; its fields: learning_rate, n_steps, "):
+        PPOConfig(zzz=1)
+    assert TaskConfig(**base, threshold=1.0).threshold == 1.0  # the right spelling still makes a config

@@ -29,3 +29,17 @@ def test_an_arm_has_one_colour_in_every_figure_and_the_threshold_is_in_the_legen
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels == ["fused", "new", "the paper's threshold (0.5)"]
     plt.close(fig)
+
+
+def test_a_task_with_no_paper_and_one_seed_reads_as_such():
+    from renaissance.analysis import claim_tables, report
+
+    table = {"fused": {"mean": 1.0, "episode_std": 0.5, "seed_std": float("nan"), "n_seeds": 1}}
+    one = report.reward_table(table, {}, [("fused", "—")])
+    assert list(one.columns) == ["ours (mean ± episode std)", "ours: std across seeds", "ours: seeds"]
+    assert one.loc["fused", "ours: std across seeds"] == "— (one seed)"
+    with_paper = report.reward_table(table | {"new": {**table["fused"], "n_seeds": 3, "seed_std": 0.25}},
+                                     {"fused": (2.0, 0.1)}, [("fused", "fused"), ("new", "new")])
+    assert with_paper.loc["fused", "paper"] == "2.00 ± 0.10" and with_paper.loc["new", "paper"] == "—"
+    assert with_paper.loc["new", "ours: std across seeds"] == "0.25"
+    assert "paper" not in claim_tables.legend(paper=False) and "the paper's own margin" in claim_tables.legend()

@@ -551,18 +551,29 @@ def test_a_results_root_that_cannot_be_written_is_one_line_and_exit_code_2(tmp_p
     assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not writable" in err[0] and not (locked / "data").exists()
+    monkeypatch.undo()
+    monkeypatch.setenv("RENAISSANCE_DATA", "/proc/renaissance-data")  # exists, is a folder, takes no folder
+    assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: results root /proc/renaissance-data/results: /proc is not writable")
 
 
-def test_ctrl_c_says_what_is_kept_and_how_to_resume(monkeypatch, capsys):
+def test_ctrl_c_says_what_is_kept_and_how_to_resume(results_root, monkeypatch, capsys):
     from renaissance.__main__ import main
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(sweep, "run_sweep", interrupted)
+    config = configs.section_config("reacher", "smoke")
+    done = jobs.sweep_jobs(config, "smoke")[0]
+    done.dir.mkdir(parents=True)
+    (done.dir / "result.json").write_text("{}")
     assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "run the same command again to resume" in err[0]
+    total = len(jobs.sweep_jobs(config, "smoke"))
+    assert err == [f"interrupted: 1 of {total} jobs finished and cached; 0 jobs in flight keep 0 PPO steps in "
+                   "their checkpoints; run the same command again to resume"]
 
 
 def test_a_sweep_keeps_the_record_of_where_its_folder_was_before_a_key_moved(results_root):

@@ -20,9 +20,14 @@ def rows(claims: Sequence[Claim]) -> list[dict[str, Any]]:
     return [c.row() for c in claims]
 
 
-def legend() -> str:
-    """The verdicts' one-line legend, as Markdown (shown above every claims table)."""
-    return "\n".join(f"- **{v}**: {amended.LEGEND[v]}" for v in VERDICTS)
+def legend(paper: bool = True) -> str:
+    """The verdicts' one-line legend, as Markdown (shown above every claims table); ``paper=False``
+    for a task with no paper, whose claims have no paper's margin to rule out."""
+    text = dict(amended.LEGEND)
+    if not paper:
+        text[amended.REFUTED] = text[amended.REFUTED].replace(", or the paper's own margin ruled out", "").replace(
+            ", a rival tied", " or a rival tied")
+    return "\n".join(f"- **{v}**: {text[v]}" for v in VERDICTS)
 
 
 def reading(claims: Sequence[Claim]) -> str:
@@ -62,7 +67,12 @@ def table(claims: Sequence[Claim], section: bool = False) -> FullTable:
     frame = pd.DataFrame(rows(ordered))
     if frame.empty:
         return FullTable(frame)
-    return FullTable(frame if section else frame.drop(columns="section"), caption=legend())
+    paper = any(getattr(t, "margin", None) is not None for c in claims for p in c.parts for t in p.tests)
+    caption = legend(paper)
+    if max(c.seeds for c in claims) < 2:
+        caption = ("**One seed: nothing can be decided.** Every test below needs at least two seeds' "
+                   "differences; run more seeds (the config's seeds field).\n" + caption)
+    return FullTable(frame if section else frame.drop(columns="section"), caption=caption)
 
 
 def counts(claims: Sequence[Claim]) -> pd.DataFrame:

@@ -71,7 +71,8 @@ class FullTable:
 def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[str, tuple[float, float]],
                  names: Sequence[tuple[str, str]],
                  published: Mapping[str, Mapping[str, float]] | None = None) -> pd.DataFrame:
-    """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name).
+    """Paper's "mean ± std" beside ours, for rows ``names`` = (our job name, paper's row name); a task
+    with no paper (empty ``paper_rows``) has no paper column.
 
     ``table`` is ``summaries.eval_table``'s output (mean, episode_std, seed_std, n_seeds);
     ``published``, the same for the paper's own protocol (``renaissance.paper.configs.as_published``), adds its columns.
@@ -79,13 +80,15 @@ def reward_table(table: Mapping[str, Mapping[str, float]], paper_rows: Mapping[s
     def cells(t: Mapping[str, float] | None, label: str) -> dict[str, object]:
         if t is None:
             return {f"{label} (mean ± episode std)": "—", f"{label}: std across seeds": "—", f"{label}: seeds": 0}
+        spread = "— (one seed)" if t["n_seeds"] < 2 else f"{t['seed_std']:.2f}"
         return {f"{label} (mean ± episode std)": f"{t['mean']:.2f} ± {t['episode_std']:.2f}",
-                f"{label}: std across seeds": f"{t['seed_std']:.2f}", f"{label}: seeds": t["n_seeds"]}
+                f"{label}: std across seeds": spread, f"{label}: seeds": t["n_seeds"]}
 
     rows = {}
     for name, paper_name in names:
         p = paper_rows.get(paper_name)
-        rows[name] = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}", **cells(table[name], "ours")}
+        paper = {"paper": "—" if p is None else f"{p[0]:.2f} ± {p[1]:.2f}"} if paper_rows else {}  # no paper: no column
+        rows[name] = {**paper, **cells(table[name], "ours")}
         if published is not None:
             rows[name] |= cells(published.get(name), "as published")
     return pd.DataFrame(rows).T

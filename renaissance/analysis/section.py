@@ -61,7 +61,7 @@ def _reward_table(results: Results, names: tuple[str, ...], key: str,
                   paper: Mapping[str, tuple[float, float]] | None) -> pd.DataFrame:
     table = reward_table(summaries.eval_table(results, names, key), paper or {},
                          [(n, n if paper and n in paper else "—") for n in names])
-    return table if paper is not None else table.drop(columns="paper")
+    return table  # no paper rows: no paper column (report.reward_table)
 
 
 def _with_behaviour(table: pd.DataFrame, config: TaskConfig, scale: str | None, names: Sequence[str]) -> pd.DataFrame:

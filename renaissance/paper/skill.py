@@ -30,7 +30,7 @@ import pandas as pd
 
 from renaissance.analysis import behaviour, claim, power, verdicts
 from renaissance.analysis.claim import Claim
-from renaissance.paper import claims, configs, preregistration, sections
+from renaissance.paper import configs, preregistration, sections
 from renaissance.rl.taskconfig import FUSED, NAIVE, NEW, TaskConfig, arms_of, parent_index, parents_of
 from renaissance.sweeps import budgets, cache, jobs, units
 from renaissance.sweeps.jobs import sweep_jobs
@@ -203,10 +203,13 @@ def behaviour_claim(section: str, moves: Mapping[int, Mapping[str, list[dict[str
                       where="Sec. IV-C", primary=5)
 
 
-def score(config: TaskConfig, results: Any, moves: Mapping[int, Any], section: str = "Walker2d, skilled parents") -> list[Claim]:
-    """The section's claims: Walker2d's (1)-(4) and exploratory claims, and (5), decided as one family."""
+def walker2d_with_walks(config: TaskConfig, results: Any, moves: Mapping[int, Any],
+                        section: str = "Walker2d, skilled parents") -> list[Claim]:
+    """The section's claims: Walker2d's (1)-(4) and exploratory claims, scored as the Walker2d section
+    scores them (``Section.score``, the one scoring path), with (5), the walks, decided as one family."""
+    walker = sections.section("walker2d").score(results, config)
     scored = [dataclasses.replace(c, section=section, levels=verdicts.Levels(), amended_parts=None,
-                                  amended_levels=None, repeats=()) for c in claims.walker2d(results, config)]
+                                  amended_levels=None, repeats=()) for c in walker]
     return claim.decide_family([*scored, behaviour_claim(section, moves)])
 
 
@@ -220,7 +223,7 @@ def derive_plan(registered: str | None = None) -> dict[str, Any]:
     config = dataclasses.replace(preregistration.config_of("Walker2d", "ours"), seeds=tuple(seeds))
     results = sections.section("walker2d").results(config)
     moves = behaviour.of_jobs(config, "full", arms_of(config))
-    scored = score(config, results, moves, "Walker2d, skilled parents")
+    scored = walker2d_with_walks(config, results, moves, "Walker2d, skilled parents")
     out = preregistration.derive({("Walker2d, skilled parents", "ours"): scored}, registered=registered, rule="amended",
                                  max_seeds=MAX_SEEDS, first_seed=FIRST_SEED)
     out["pooling"] = ("fresh only: seeds from 100 on, never used before; the budget pilot's seeds (0-4) train parents "
@@ -348,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 __all__ = ["blinded_sd", "reestimated_count", "FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
-           "plan_seeds", "score", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
+           "plan_seeds", "walker2d_with_walks", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
            "plot_pilot", "rule_met", "seeds_passing", "table", "time_left"]
 
 if __name__ == "__main__":

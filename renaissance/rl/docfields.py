@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import difflib
 import inspect
 import textwrap
+from typing import Any
 
 
 def field_docs(cls: type) -> dict[str, str]:
@@ -48,4 +50,17 @@ def document_fields(cls: type) -> type:
     return cls
 
 
-__all__ = ["document_fields", "field_docs"]
+def check_keywords(cls: type, keywords: dict[str, Any]) -> None:
+    """A ``TypeError`` for a keyword that is no field of dataclass ``cls``, naming the close match
+    ("TaskConfig has no field 'treshold'; did you mean 'threshold'?") where the dataclass's own
+    ``__init__`` would say only "unexpected keyword argument". Called from the config's ``__new__``,
+    which sees the same keywords before ``__init__`` runs."""
+    names = [f.name for f in dataclasses.fields(cls)]
+    for key in keywords:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; its fields: {', '.join(names)}"
+            raise TypeError(f"{cls.__name__} has no field {key!r}{hint}")
+
+
+__all__ = ["check_keywords", "document_fields", "field_docs"]

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from renaissance.rl.docfields import document_fields
+from renaissance.rl.docfields import check_keywords, document_fields
 from renaissance.rl.seeds import MAX_PARENTS
 from renaissance.rl.training import PPOConfig
 
@@ -157,6 +157,10 @@ class TaskConfig:
     """"fresh": the retrained originals start with a new Adam, as the fused arms do (ours);
     "trained": they keep their parent training's Adam state (the notebook calls
     ``model_one.learn`` again on the same model)"""
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> "TaskConfig":
+        check_keywords(cls, kwargs)  # a typo names its close match, not only "unexpected keyword"
+        return super().__new__(cls)
 
     def __post_init__(self) -> None:
         _check_fields(self)

@@ -33,7 +33,7 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 
-from renaissance.rl.docfields import document_fields
+from renaissance.rl.docfields import check_keywords, document_fields
 
 
 @dataclass(frozen=True)
@@ -67,6 +67,10 @@ class PPOConfig:
     """hidden widths of actor and critic (paper, Table I: 64, 64)"""
     normalize_obs: bool = False
     """train under VecNormalize (observations only). Off: SB3 defaults, as the author's notebook"""
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> "PPOConfig":
+        check_keywords(cls, kwargs)  # a typo names its close match, not only "unexpected keyword"
+        return super().__new__(cls)
 
     def __post_init__(self) -> None:
         def bad(name: str, expected: str) -> ValueError:

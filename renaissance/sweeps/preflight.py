@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import re
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -12,7 +13,8 @@ from renaissance.sweeps import cache
 
 
 def check_writable(root: Path) -> None:
-    """``root`` is a folder this process can write into, or can be made as one (nothing is made here)."""
+    """``root`` is a folder this process can write into, or can be made as one (nothing is left made:
+    a probe folder is made and removed where it would go)."""
     root = Path(root)
     probe = root
     while not probe.exists():
@@ -20,8 +22,15 @@ def check_writable(root: Path) -> None:
     if not probe.is_dir():
         raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is a file, not a folder "
                          "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder)")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is not writable "
+    problem = None if os.access(probe, os.W_OK | os.X_OK) else "not writable"
+    if problem is None:
+        # os.access says yes to root everywhere (/proc included): make and remove a folder to know
+        try:
+            os.rmdir(tempfile.mkdtemp(prefix=".renaissance-probe-", dir=probe))
+        except OSError as e:
+            problem = f"not writable ({e.strerror})"
+    if problem is not None:
+        raise ValueError(f"results root {cache.shown_path(root)}: {cache.shown_path(probe)} is {problem} "
                          "(set RENAISSANCE_RUNS or RENAISSANCE_DATA to a folder you can write)")
 
 

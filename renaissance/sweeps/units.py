@@ -104,8 +104,15 @@ def record_unit(unit: Unit) -> None:
 
 
 def forget_unit(unit: Unit) -> None:
-    """Remove a finished unit's listing (its checkpoint goes when it finishes: ``checkpoints``)."""
-    checkpoint_path(unit).with_suffix(".jobs").unlink(missing_ok=True)
+    """Remove a finished unit's listing (its checkpoint goes when it finishes: ``checkpoints``), and
+    the checkpoint folders it leaves empty, up to ``<data>/checkpoints``."""
+    listing = checkpoint_path(unit).with_suffix(".jobs")
+    listing.unlink(missing_ok=True)
+    top = cache.data_dir() / "checkpoints"
+    folder = listing.parent
+    while folder != top and top in folder.parents and folder.is_dir() and not any(folder.iterdir()):
+        folder.rmdir()
+        folder = folder.parent
 
 
 def checkpointed_units(pending: list[Job]) -> list[Unit]:
@@ -143,5 +150,17 @@ def checkpointed_steps_left(task: TaskConfig, scale: str) -> dict[str, int]:
     return left
 
 
-__all__ = ["MIN_POPULATION", "checkpoint_dir", "checkpoint_path", "checkpointed_steps_left", "checkpointed_units", "forget_unit", "record_unit", "split_evenly",
+def kept(task: TaskConfig, scale: str, parents_only: bool = False) -> str:
+    """What an interrupted sweep keeps, in one line: the jobs finished and cached, and the PPO steps
+    the units in flight hold in their checkpoints (from which the next run resumes them)."""
+    found = sweep_jobs(task, scale, parents_only)
+    left = checkpointed_steps_left(task, scale)
+    targets = {str(j): task.parent_steps if j.is_parent else task.retrain_steps for j in found}
+    held = sum(max(0, targets.get(name, 0) - n) for name, n in left.items())
+    return (f"interrupted: {sum(j.done for j in found)} of {len(found)} jobs finished and cached; "
+            f"{len(left)} jobs in flight keep {held:,} PPO steps in their checkpoints; "
+            "run the same command again to resume")
+
+
+__all__ = ["MIN_POPULATION", "checkpoint_dir", "checkpoint_path", "checkpointed_steps_left", "checkpointed_units", "forget_unit", "kept", "record_unit", "split_evenly",
            "sweep_units"]
