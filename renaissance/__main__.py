@@ -179,6 +179,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     def log(line: str) -> None:  # one line per finished unit: what a background run's log file shows
         print(line, flush=True)
 
+    print(units.cost_estimate(config, scale, args.workers, args.parents_only), flush=True)  # full is the default: its cost
     try:
         if args.dask:
             with executors.dask_executor(args.dask, n_workers=args.workers) as (executor, threads):

@@ -568,7 +568,7 @@ def test_ctrl_c_says_what_is_kept_and_how_to_resume(results_root, monkeypatch, c
     config = configs.section_config("reacher", "smoke")
     done = jobs.sweep_jobs(config, "smoke")[0]
     done.dir.mkdir(parents=True)
-    (done.dir / "result.json").write_text("{}")
+    (done.dir / "result.json").write_text(json.dumps({"job": done.name, "seed": done.seed}))
     assert main(["sweep", "reacher", "--scale", "smoke"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     total = len(jobs.sweep_jobs(config, "smoke"))
@@ -593,3 +593,19 @@ def test_a_folders_config_records_every_seed_run_into_it(results_root):
     jobs.write_config(dataclasses.replace(TINY, extra_arms=("one-shot: naive averaging",)), "test")  # 07's arm
     jobs.write_config(TINY, "test")  # 02's run, without it
     assert json.loads(path.read_text())["config"]["extra_arms"] == ["one-shot: naive averaging"]
+
+
+def test_a_sweep_states_its_cost_before_it_starts(results_root):
+    config = dataclasses.replace(TINY, seeds=(0, 1))
+    found = jobs.sweep_jobs(config, "test")
+    steps = sum(config.parent_steps if j.is_parent else config.retrain_steps for j in found)
+    assert units.cost_estimate(config, "test") == (
+        f"{config.name} (test): {len(found)} of {len(found)} jobs to train, {steps:,} PPO steps left; no rate "
+        f"measured for it yet (python -m renaissance bench {config.name} measures one)")
+    first = found[0]
+    first.dir.mkdir(parents=True)
+    (first.dir / "result.json").write_text(json.dumps({"job": first.name, "seed": 0, "steps_per_second": 100.0}))
+    left = steps - config.parent_steps
+    assert units.cost_estimate(config, "test", workers=2).endswith(
+        f"{len(found) - 1} of {len(found)} jobs to train, {left:,} PPO steps left; about "
+        f"{left / 200 / 3600:.1f} h on 2 workers at the 100 steps/s its finished jobs ran at")

@@ -15,7 +15,7 @@ from pathlib import Path
 from renaissance.rl.taskconfig import TaskConfig, original_index, parents_of
 from renaissance.sweeps import cache
 from renaissance.sweeps.checkpoints import Checkpoint
-from renaissance.sweeps.jobs import Job, Unit, sweep_jobs
+from renaissance.sweeps.jobs import Job, Unit, read_result, sweep_jobs
 
 #: A population of one agent runs other kernels than one of two or more (about 1e-7 apart after a
 #: few updates): a job alone in its unit trains beside a discarded twin, so it is bitwise the job
@@ -162,5 +162,28 @@ def kept(task: TaskConfig, scale: str, parents_only: bool = False) -> str:
             "run the same command again to resume")
 
 
-__all__ = ["MIN_POPULATION", "checkpoint_dir", "checkpoint_path", "checkpointed_steps_left", "checkpointed_units", "forget_unit", "kept", "record_unit", "split_evenly",
+def cost_estimate(task: TaskConfig, scale: str, workers: int = 2, parents_only: bool = False) -> str:
+    """What a sweep will cost before it starts, in one line: its pending jobs, the PPO steps they have
+    left (a unit in flight from its last checkpoint), and the wall hours that takes on ``workers``
+    processes at the rate this sweep's finished jobs recorded (a unit's agent-steps per second under
+    the population trainer, a job's steps per second under SB3's loop). With no finished job yet,
+    no rate is guessed: ``python -m renaissance bench TASK`` measures one."""
+    found = sweep_jobs(task, scale, parents_only)
+    pending = [j for j in found if not j.done]
+    if not pending:
+        return f"{task.name} ({scale}): every job is finished; nothing to train"
+    in_flight = checkpointed_steps_left(task, scale)
+    left = sum(in_flight.get(str(j), task.parent_steps if j.is_parent else task.retrain_steps) for j in pending)
+    done = [read_result(j) for j in found if j.done]
+    rates = [r.population_steps_per_second or r.steps_per_second for r in done
+             if (r.population_steps_per_second or r.steps_per_second)]
+    head = f"{task.name} ({scale}): {len(pending)} of {len(found)} jobs to train, {left:,} PPO steps left"
+    if not rates:
+        return head + f"; no rate measured for it yet (python -m renaissance bench {task.name} measures one)"
+    rate = sum(rates) / len(rates)
+    return head + (f"; about {left / (rate * workers) / 3600:.1f} h on {workers} workers at the {rate:,.0f} steps/s "
+                   "its finished jobs ran at")
+
+
+__all__ = ["MIN_POPULATION", "cost_estimate", "checkpoint_dir", "checkpoint_path", "checkpointed_steps_left", "checkpointed_units", "forget_unit", "kept", "record_unit", "split_evenly",
            "sweep_units"]
