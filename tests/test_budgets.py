@@ -132,6 +132,12 @@ def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
     wild, rows = skill.reestimated_count(entry, first_half(1500.0))
     assert calm == planned and planned < wild <= skill.MAX_SEEDS
     assert {r["test"] for r in rows} == {"fused - new", "fused - original 1", "fused - original 2"}
+    # claim (2) is exploratory in the plan: however wide its spread, it raises no count
+    values = {"fused": np.random.default_rng(1).normal(0, 4000.0, 10), "naive averaging": np.zeros(10)}
+    exploratory = [claim.make("W", "c", "-", verdicts.compare(values, "fused", ["naive averaging"]), primary=2)]
+    assert skill.reestimated_count(entry, exploratory) == (planned, [])
+    as_primary = [dataclasses.replace(exploratory[0], primary=3)]  # the same spread under primary claim (3) does
+    assert skill.reestimated_count(entry, as_primary)[0] > planned
 
 
 def test_the_rule_decides_nothing_before_every_parent_has_its_snapshot():

@@ -1,6 +1,7 @@
 """What was registered came before the results it governs, as git records it: the confirmatory plan
 before any confirmatory seed's result, the labels amendment before any result of the skill section,
 the skill pilot's rule before the pilot's first snapshot, and the skill plan before any of its arms."""
+import json
 import subprocess
 from pathlib import Path
 
@@ -42,9 +43,10 @@ def test_the_skill_rule_came_before_the_pilot_and_the_amendment_before_the_skill
     rule = first_commit(history, str(skill.RULE_FILE.relative_to(ROOT)))
     amendment = first_commit(history, "data/preregistration/amendment-2026-12-22-labels.json")
     assert rule is not None and amendment is not None
-    key = skill.pilot_config("full").key()
-    snapshots = first_commit(history, f":(glob)data/results/walker2d/full/{key}/**/result.json")
-    assert snapshots is None or (rule < snapshots and amendment < snapshots)
+    for normalize in (False, True):  # the first pilot and its fallback
+        key = skill.pilot_config("full", normalize).key()
+        snapshots = first_commit(history, f":(glob)data/results/walker2d/full/{key}/**/result.json")
+        assert snapshots is None or (rule < snapshots and amendment < snapshots), normalize
 
 
 def test_the_skill_plan_came_before_any_of_its_arms(history):
@@ -56,3 +58,24 @@ def test_the_skill_plan_came_before_any_of_its_arms(history):
             for arm in ("new", "fused", "original_1", "original_2", "naive_averaging")]
     first = first_commit(history, *arms)
     assert plan is not None and (first is None or plan < first)
+    amendment = first_commit(history, str(skill.NORMALIZE_AMENDMENT.relative_to(ROOT)))
+    assert amendment is not None and (first is None or amendment < first)
+
+
+def test_the_blinded_re_estimation_came_before_any_second_stage_result(history):
+    """The count is final before the second stage trains: its file is committed before any of its results."""
+    from renaissance.paper import skill, skill_run
+
+    if not skill_run.REESTIMATION_FILE.exists():  # the first half still runs: no second-stage result may exist
+        later = skill.plan_seeds()[len(skill_run.first_half(skill.plan_seeds())):]
+        seeds = later + list(range(skill.FIRST_SEED + len(skill.plan_seeds()), skill.FIRST_SEED + skill.MAX_SEEDS))
+    else:
+        found = json.loads(skill_run.REESTIMATION_FILE.read_text())
+        seeds = [s for s in found["seeds"] if s not in found["first half"]]
+    arms = [f":(glob)data/results/walker2d/full/*/seed{s}/**/result.json" for s in seeds]
+    first = first_commit(history, *arms)
+    if skill_run.REESTIMATION_FILE.exists():
+        done = first_commit(history, str(skill_run.REESTIMATION_FILE.relative_to(ROOT)))
+        assert done is not None and (first is None or done < first)
+    else:
+        assert first is None, "a second-stage seed's result is committed before the re-estimation"

@@ -56,6 +56,8 @@ RULE: dict[str, Any] = {
 }
 SMOKE_BUDGETS = (512, 1024)
 """smoke scale: two rollouts of 512 steps (the smoke PPO's n_steps)"""
+SMOKE_SEEDS = (0, 1)
+"""the section's seeds at smoke scale: one for each of the plan's two stages"""
 
 
 def pilot_config(scale: str = "full", normalize: bool = False) -> TaskConfig:
@@ -168,6 +170,9 @@ def write_rule_file() -> None:
 
 PLAN_FILE = cache.REPO_ROOT / "data" / "preregistration" / "skill-plan.json"
 """the section's pre-registration, beside the first plan"""
+NORMALIZE_AMENDMENT = cache.REPO_ROOT / "data" / "preregistration" / "skill-amendment-2026-12-24-normalize.json"
+"""the plan's one amendment: the fallback pilot's parents trained with VecNormalize, so the
+section's parents and arms do too when that pilot chooses B"""
 FIRST_SEED = 100
 """the section's fresh seeds start here: no sweep of this project has used seeds 100 and up (the
 first plan's pilot took 0-4, its confirmatory run 5-23), so no parent here shares its first steps with
@@ -181,13 +186,30 @@ RETRAIN_STEPS = 500_000
 """the paper's retraining budget, unchanged: the only change from the paper's section is B"""
 
 
-def section_config(budget: int, scale: str = "full") -> TaskConfig:
-    """Walker2d (ours) with parents trained to ``budget`` and the plan's fresh seeds. Deviation from
-    the paper: ``parent_steps`` (500k there), chosen by the pilot's rule."""
+def section_config(budget: int, scale: str = "full", normalize: bool = False) -> TaskConfig:
+    """Walker2d (ours) with parents trained to ``budget`` and the plan's fresh seeds. Deviations from
+    the paper: ``parent_steps`` (500k there), chosen by the pilot's rule, and, when the fallback
+    pilot chose it (``normalize``), VecNormalize for parents and arms alike, as that pilot's
+    parents trained (the amendment ``NORMALIZE_AMENDMENT``)."""
     config = configs.section_config("walker2d", scale)
-    if scale != "full":
-        return config
+    if normalize:
+        config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, normalize_obs=True))
+    if scale != "full":  # two seeds, so that a smoke run has both of the plan's stages
+        return dataclasses.replace(config, seeds=SMOKE_SEEDS)
     return dataclasses.replace(config, parent_steps=int(budget), retrain_steps=RETRAIN_STEPS, seeds=tuple(plan_seeds()))
+
+
+def chosen(scale: str = "full") -> tuple[int | None, bool, str]:
+    """The pilots' decision: (B, whether it is the fallback's, VecNormalize, and why). The first
+    pilot's budget if it chose one; else the fallback's; (None, ..., why) while undecided or when
+    neither chose one."""
+    first = pilot_config(scale)
+    budget, why = chosen_budget(table(first, scale), first, scale)
+    if budget is not None or not why.startswith("no budget"):
+        return budget, False, f"the first pilot: {why}"
+    fallback = pilot_config(scale, normalize=True)
+    budget, why = chosen_budget(table(fallback, scale), fallback, scale)
+    return budget, True, f"the first pilot: no budget passes the rule; the fallback (VecNormalize): {why}"
 
 
 def behaviour_claim(section: str, moves: Mapping[int, Mapping[str, list[dict[str, Any]]]],
@@ -268,11 +290,15 @@ def blinded_sd(differences: Any) -> float:
 
 def reestimated_count(entry: Mapping[str, Any], first_half: Sequence[Claim]) -> tuple[int, list[dict[str, Any]]]:
     """The plan's blinded re-estimation (``plan["re-estimation"]``): from the claims scored on the
-    first half of the planned seeds, each planned comparison's blinded SD and the seeds it needs
+    first half of the planned seeds, each primary comparison's blinded SD and the seeds it needs
     at its planned effect and the family's first-step level; the count is the largest of the plan's
-    and those needs, at most ``MAX_SEEDS``. Returns (count, one row per comparison)."""
+    and those needs, at most ``MAX_SEEDS``. Returns (count, one row per comparison).
+
+    Primary as the plan says (its ``role``): a claim the plan declares exploratory (claim (2), whose
+    planned power was below 0.5) raises no count, as in the plan's own derivation."""
     planned = len(entry["seeds"])
-    by_number = {c.primary: c for c in first_half if c.primary}
+    primary = {c["number"] for c in entry["primary"] if c["role"].startswith("primary")}
+    by_number = {c.primary: c for c in first_half if c.primary in primary}
     rows = []
     for t in entry["power"]:
         c = by_number.get(t["claim"])
@@ -350,8 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["blinded_sd", "reestimated_count", "FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
-           "plan_seeds", "walker2d_with_walks", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
+__all__ = ["blinded_sd", "chosen", "NORMALIZE_AMENDMENT", "reestimated_count", "FIRST_SEED", "MAX_SEEDS", "PLAN_FILE", "RETRAIN_STEPS", "WALK_MARGIN", "behaviour_claim", "derive_plan",
+           "plan_seeds", "walker2d_with_walks", "section_config", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "SMOKE_SEEDS", "check_rule_file", "chosen_budget", "pilot_budgets", "pilot_config",
            "plot_pilot", "rule_met", "seeds_passing", "table", "time_left"]
 
 if __name__ == "__main__":
