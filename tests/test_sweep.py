@@ -2,6 +2,7 @@
 import dataclasses
 import json
 import os
+import shutil
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -28,13 +29,30 @@ def results_root(tmp_path, monkeypatch):
     return tmp_path
 
 
+@pytest.fixture(scope="module")
+def finished_tiny(tmp_path_factory):
+    """One finished tiny sweep of ``TINY`` (scale "test", trained in this process), shared by the
+    tests that need one: (its data folder, its results). A test copies the folder into its own
+    ``results_root`` (``copy_finished``) before it changes anything."""
+    root = tmp_path_factory.mktemp("finished")
+    with pytest.MonkeyPatch.context() as mp, ThreadPoolExecutor(1) as ex:
+        mp.setenv("RENAISSANCE_DATA", str(root))
+        results = sweep.run_sweep(TINY, "test", executor=ex, max_workers=1, progress=False)
+    return root, results
+
+
+def copy_finished(finished_tiny, results_root):
+    """The shared sweep's files in this test's data folder (modification times kept); its results."""
+    shutil.copytree(finished_tiny[0], results_root, dirs_exist_ok=True)
+    return finished_tiny[1]
+
+
 def mtimes(task, scale):
     return {j.name: (j.dir / "result.json").stat().st_mtime_ns for j in jobs.sweep_jobs(task, scale) if j.done}
 
 
-def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
-    with ThreadPoolExecutor(1) as ex:
-        first = sweep.run_sweep(TINY, "test", executor=ex, max_workers=1, progress=False)
+def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root, finished_tiny):
+    first = copy_finished(finished_tiny, results_root)
     assert set(first[0]) == set(PARENTS + ARMS)
     before = mtimes(TINY, "test")
     # simulate an interruption: two jobs never finished, one left a half-written temp file
@@ -64,12 +82,10 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(results_root):
     assert JobResult.from_json(json.loads(json.dumps(r.to_json()))).to_json().keys() == r.to_json().keys()  # plain JSON, and back
 
 
-def test_process_pool_sweep_matches_in_process_results(results_root):
+def test_process_pool_sweep_matches_in_process_results(results_root, finished_tiny):
     """The default executor (spawned processes) gives the same results as running in-process."""
-    task = dataclasses.replace(TINY, name="reacher-pool")
-    with ThreadPoolExecutor(1) as ex:
-        local = sweep.run_sweep(task, "a", executor=ex, max_workers=1, progress=False)
-    pooled = sweep.run_sweep(task, "b", progress=False)
+    local = finished_tiny[1]
+    pooled = sweep.run_sweep(TINY, "pool", progress=False)
     for name in PARENTS + ARMS:
         assert pooled[0][name].episodes == local[0][name].episodes, name
         assert pooled[0][name].returns("eval_after" if name in ARMS else "eval_own") == \
@@ -139,19 +155,19 @@ def cached_files(task, scale):
             for j in jobs.sweep_jobs(task, scale)}
 
 
-def test_dask_local_cluster_sweep_matches_the_local_pool(results_root):
-    """Real worker processes with no filesystem of their own: same results and same models."""
-    task = dataclasses.replace(TINY, name="reacher-dask")
-    pooled = sweep.run_sweep(task, "pool", progress=False)
+def test_dask_local_cluster_sweep_matches_the_sweep_run_in_process(results_root, finished_tiny):
+    """Real worker processes with no filesystem of their own: same results and same models as the
+    shared sweep trained in this process (which the local pool matches, above)."""
+    local = copy_finished(finished_tiny, results_root)
     with executors.dask_executor("local", n_workers=2) as (executor, threads):
         assert threads == 2
-        on_dask = sweep.run_sweep(task, "dask", executor=executor, max_workers=threads, progress=False)
-    assert without_timings(on_dask) == without_timings(pooled)
+        on_dask = sweep.run_sweep(TINY, "dask", executor=executor, max_workers=threads, progress=False)
+    assert without_timings(on_dask) == without_timings(local)
     from renaissance.fusion.policies import actor_layers
 
     for name in PARENTS + ARMS:
-        a = jobs.load_job_model(task, "pool", 0, name)[0]
-        b = jobs.load_job_model(task, "dask", 0, name)[0]
+        a = jobs.load_job_model(TINY, "test", 0, name)[0]
+        b = jobs.load_job_model(TINY, "dask", 0, name)[0]
         for (wa, ba), (wb, bb) in zip(actor_layers(a), actor_layers(b)):
             assert np.array_equal(wa, wb) and np.array_equal(ba, bb), name
 
@@ -294,10 +310,9 @@ def test_unknown_trainer_is_an_error():
         dataclasses.replace(TINY, trainer="jax")
 
 
-def test_an_extra_arm_runs_beside_finished_jobs_from_the_same_parents(results_root):
-    base = dataclasses.replace(TINY, name="reacher-extra")
-    with ThreadPoolExecutor(1) as ex:
-        sweep.run_sweep(base, "test", executor=ex, max_workers=1, progress=False)
+def test_an_extra_arm_runs_beside_finished_jobs_from_the_same_parents(results_root, finished_tiny):
+    base = TINY
+    copy_finished(finished_tiny, results_root)
     before = mtimes(base, "test")
     extra = dataclasses.replace(base, extra_arms=("one-shot: naive averaging + correction",))
     assert extra.key() == base.key()  # the same directory: the other jobs are reused
