@@ -44,8 +44,10 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
+from renaissance.analysis import behaviour, claim_tables, section
 from renaissance.analysis.report import FullTable
-from renaissance.paper import skill
+from renaissance.paper import skill, skill_run
+from renaissance.rl.taskconfig import arms_of
 from renaissance.sweeps import budgets
 
 config = skill.pilot_config(SCALE)
@@ -113,13 +115,61 @@ FullTable(pd.DataFrame(entry["power"]))
 
 # %% [markdown]
 # ## The arms
-# They train only once the pilot has chosen B, from fresh parents at B on the plan's seeds
-# (`skill.section_config`), and are scored by `skill.walker2d_with_walks`: Tables IV/V with the gait columns,
-# the curves, the claims and what the agents do appear here then.
+# Once a pilot has chosen B, `tools/skill_section.sh` trains the arms in the background, in the
+# plan's two stages (`renaissance.paper.skill_run`): parents at B and the five arms on the first
+# half of the plan's seeds, then the blinded re-estimation
+# (`data/preregistration/skill-reestimation.json`: the count from the paired differences' spread
+# about zero, never a test), then the rest. Parents and arms train with VecNormalize when the
+# fallback pilot chose B (the plan's amendment of 2026-12-24,
+# `data/preregistration/skill-amendment-2026-12-24-normalize.json`). This notebook never trains
+# an arm at full scale, and shows none before the count is final. At smoke scale it trains both
+# stages at two seeds, as a check of the pipeline, not of the claims.
 
 # %%
-chosen = budget if budget is not None else fallback_budget
-print("no arm is trained yet: " + ("no pilot has chosen a budget" if chosen is None else f"B = {chosen:,}"))
+arms, results, why, claims_read = skill_run.shown(SCALE)
+print(why)
+reestimated = skill_run.final_seeds(SCALE) and json.loads(skill_run.reestimation_file(SCALE).read_text())
+FullTable(pd.DataFrame(reestimated["comparisons"])) if reestimated else None
+
+# %% [markdown]
+# ### Table IV with the gait: the parents at B, on their own variant
+
+# %%
+section.parents_table(arms, results, scale=SCALE) if results else None
+
+# %% [markdown]
+# ### Before retraining, and the curves on the new domain (equal feet)
+
+# %%
+section.before_table(arms, results, digits=1) if results else None
+
+# %%
+if results:
+    section.plot_curves(arms, results, f"Walker2d, skilled parents: retraining on equal feet ({len(results)} seeds)")
+    plt.show()
+
+# %% [markdown]
+# ### Table V with the gait: after retraining
+
+# %%
+section.after_table(arms, results, scale=SCALE) if results else None
+
+# %% [markdown]
+# ### What the agents do
+# A render of each arm, chosen by gait (a walking fused agent first, if one walks).
+
+# %%
+section.show_renders(arms, SCALE, results, by_gait=True, clip=240, strip=6, ncols=6) if results else None
+
+# %% [markdown]
+# ### The claims (registered labels, Verdicts v3), and the reading they generate
+
+# %%
+scored = skill.walker2d_with_walks(arms, results, behaviour.of_jobs(arms, SCALE, arms_of(arms))) if claims_read else []
+display(claim_tables.table(scored)) if scored else print(why)
+
+# %%
+Markdown(claim_tables.reading(scored) if scored else f"No claim is read yet: {why}.")
 
 # %% [markdown]
 # ## Beside HalfCheetah

@@ -15,7 +15,7 @@ def test_the_first_half_rounds_up():
 def test_no_arm_trains_before_a_pilot_chooses_a_budget(monkeypatch):
     monkeypatch.setattr(skill, "chosen", lambda scale="full": (None, False, "undecided: not yet"))
     with pytest.raises(SystemExit, match="no arm trains before a pilot chooses B: undecided: not yet"):
-        skill_run.config_of("smoke")
+        skill_run.config_of("full")
 
 
 def test_the_fallbacks_budget_trains_parents_and_arms_with_vecnormalize():
@@ -25,8 +25,8 @@ def test_the_fallbacks_budget_trains_parents_and_arms_with_vecnormalize():
 
 def test_a_smoke_run_has_both_stages_and_the_re_estimation_between_them(tmp_path, monkeypatch):
     monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
-    monkeypatch.setattr(skill, "chosen", lambda scale="full": (512, True, "test"))
     config = skill_run.config_of("smoke")
+    assert config.ppo.normalize_obs  # the fallback's recipe, the one the pilot runs now
     assert skill_run.stage(config, "smoke")[1].seeds == (0,)  # the first half
     lines = []
     assert skill_run.run(workers=1, log=lines.append, scale="smoke") == 0
@@ -41,3 +41,15 @@ def test_a_smoke_run_has_both_stages_and_the_re_estimation_between_them(tmp_path
     again = []
     assert skill_run.run(workers=1, log=again.append, scale="smoke") == 0  # finished: nothing trains again
     assert not any("started" in line for line in again) and "every job is finished" in again[0]
+
+
+def test_the_notebook_reads_no_arm_before_the_count_is_final(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    monkeypatch.setattr(skill_run, "REESTIMATION_FILE", tmp_path / "none.json")
+    monkeypatch.setattr(skill, "chosen", lambda scale="full": (None, False, "undecided"))
+    assert skill_run.shown("full") == (None, {}, "no arm is trained: undecided", False)
+    monkeypatch.setattr(skill, "chosen", lambda scale="full": (2_000_000, True, "fallback"))
+    config, results, why, claims = skill_run.shown("full")
+    assert config is None and results == {} and not claims
+    assert why == ("B = 2,000,000: the first half runs (0 of 10 seeds finished); nothing of the arms is shown before "
+                   "the re-estimation fixes the count")

@@ -28,6 +28,7 @@ from typing import Any
 
 from renaissance.analysis import behaviour, power
 from renaissance.paper import sections, skill
+from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import TaskConfig, arms_of
 from renaissance.sweeps import cache, jobs, sweep, units
 
@@ -49,7 +50,11 @@ def first_half(seeds: list[int]) -> list[int]:
 
 
 def config_of(scale: str = "full") -> TaskConfig:
-    """The section's config at the chosen B (refused while no pilot has chosen one)."""
+    """The section's config at the chosen B (refused while no pilot has chosen one). At smoke scale
+    the pipeline's check: parents of 1,024 steps never walk, so no pilot chooses there, and the arms
+    train at the smoke budget with the fallback's VecNormalize."""
+    if scale != "full":
+        return skill.section_config(skill.SMOKE_BUDGETS[-1], scale, normalize=True)
     budget, normalize, why = skill.chosen(scale)
     if budget is None:
         raise SystemExit(f"no arm trains before a pilot chooses B: {why}")
@@ -121,6 +126,33 @@ def run(workers: int = 2, log: Any = print, scale: str = "full") -> int:
             "before any second-stage result")
 
 
+def shown(scale: str = "full", train_missing: bool = True) -> tuple[TaskConfig | None, Results, str, bool]:
+    """What notebook 08 shows of the arms: (config, results, why, whether the claims are read).
+
+    Full scale: nothing before a pilot chose B, and nothing before the re-estimation (no arm's result
+    is read before the count is final); then the finished seeds of the final count (the run trains
+    them in the background: the notebook never does), and the claims once every one is finished.
+    Smoke: the staged run trained here (``train_missing``), both stages, claims read."""
+    if scale != "full":
+        if train_missing:
+            run(workers=1, log=lambda line: None, scale=scale)
+        config = stage(config_of(scale), scale)[1]
+        return config, sections.section("walker2d").results(config, scale), "smoke scale: the pipeline's check", True
+    budget, normalize, why = skill.chosen(scale)
+    if budget is None:
+        return None, {}, f"no arm is trained: {why}", False
+    name, config = stage(skill.section_config(budget, scale, normalize), scale)
+    if name == "first half":
+        done = len(jobs.load_results(config, scale))
+        return None, {}, (f"B = {budget:,}: the first half runs ({done} of {len(config.seeds)} seeds finished); nothing "
+                          "of the arms is shown before the re-estimation fixes the count"), False
+    results = sections.section("walker2d").results(config, scale)
+    complete = sorted(results) == list(config.seeds)
+    return config, results, (f"B = {budget:,}{' with VecNormalize' if normalize else ''}: {len(results)} of "
+                             f"{len(config.seeds)} seeds finished" + ("" if complete else "; the claims are read "
+                                                                     "once every one is")), complete
+
+
 def status() -> str:
     budget, normalize, why = skill.chosen()
     if budget is None:
@@ -146,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 __all__ = ["MAX_POPULATION", "REESTIMATION_FILE", "config_of", "reestimation_file", "final_seeds", "first_half", "main", "reestimate", "run",
-           "stage", "status"]
+           "shown", "stage", "status"]
 
 if __name__ == "__main__":
     sys.exit(main())
