@@ -55,12 +55,12 @@ browser-test: $(STAMP)
 mutate: $(STAMP)
 	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
 	rm -rf mutants
-	start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
-	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start ))
+	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start )) $$load
 
 # The same run continued where a stopped one left off (mutmut keeps each tested mutant's outcome in
 # mutants/): the mutants not checked yet, then the report over all of them.
 mutate-continue: $(STAMP)
 	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
-	start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
-	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start ))
+	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start )) $$load

@@ -3,7 +3,7 @@ its own module kill, and each survivor either argued equivalent (``tools/mutants
 one ``name: why`` per line) or left unexplained. Writes ``docs/mutation.md``; exit status 1 while a
 survivor is unexplained.
 
-    .venv/bin/python tools/mutation_report.py [seconds]   # seconds: the run's wall time, for the report
+    .venv/bin/python tools/mutation_report.py [seconds [load]]   # the run's wall time; the load average before it
 """
 from __future__ import annotations
 
@@ -31,6 +31,17 @@ def equivalent() -> dict[str, str]:
     return {name.strip(): why.strip() for name, why in rows}
 
 
+def beside(load: str | None) -> str:
+    """What ran beside the run, from the 1-minute load average taken just before it started (each
+    busy core adds about 1): a timing beside other work is slower than an idle machine's."""
+    if load is None:
+        return "what ran beside it was not recorded"
+    value = float(load)
+    if value < 0.5:
+        return f"idle beside it: load {value:.2f} at the start"
+    return f"beside other work, so slower than on an idle machine: load {value:.2f} at the start"
+
+
 def main(argv: list[str]) -> int:
     found, argued = results(), equivalent()
     by_module: dict[str, Counter] = defaultdict(Counter)
@@ -52,8 +63,8 @@ def main(argv: list[str]) -> int:
         unchecked = sum(1 for v in found.values() if v == "not checked")
         stopped = (f", and was stopped before its end ({unchecked} mutants not checked; `make mutate-continue` "
                    "tests them and keeps the rest)") if unchecked else ""
-        lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores (beside a "
-                  f"running training sweep, so slower than on an idle machine){stopped}.", ""]
+        lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores "
+                  f"({beside(argv[2] if len(argv) > 2 else None)}){stopped}.", ""]
     lines += ["The score counts the mutants tested; a run stopped early leaves the rest *not checked* (their own column).", "",
               "| module | mutants | not checked | killed (or timed out) | survived | of which argued equivalent | unexplained | score |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
