@@ -31,7 +31,7 @@ from IPython.display import Markdown, display
 
 from renaissance.analysis import claim_tables
 from renaissance.analysis.report import FullTable
-from renaissance.paper import across, amendment, answer, preregistration, sections
+from renaissance.paper import across, amendment, answer, preregistration, sections, skill_run
 from renaissance.sweeps.scale import SCALES
 
 assert SCALE in SCALES, f"RENAISSANCE_SCALE must be one of {SCALES}"
@@ -56,6 +56,18 @@ confirmed = preregistration.confirmatory_all(plan, SCALE)
 display(Markdown(amendment.count_sentence(confirmed)))
 display(FullTable(amendment.answer_table(confirmed)))
 across.seeds_status(SCALE, plan)
+
+# %% [markdown]
+# ### Beyond the paper's budgets: Walker2d with parents that walk (notebook 08)
+# The same question asked where the parents have the skill: parents trained to the budget its
+# pilot's rule chooses, under a plan of its own (`data/preregistration/skill-plan.json`, our
+# protocol only, claims (1)-(4) and a behavioural (5)). Its labels appear here once every seed of
+# its re-estimated count is finished; until then each row says why it is pending.
+
+# %%
+skill_rows, skill_status = skill_run.answer_rows(SCALE)
+print(skill_status)
+FullTable(skill_rows)
 
 # %% [markdown]
 # The amended labels in full: each names the comparisons it rests on ("holds", "undecided (below)",

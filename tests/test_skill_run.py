@@ -38,6 +38,9 @@ def test_a_smoke_run_has_both_stages_and_the_re_estimation_between_them(tmp_path
     assert found["claim 5 role"] == ("primary" if found["claim 5 power at the count"] >= 0.5 else "exploratory")
     assert not skill_run.REESTIMATION_FILE.is_relative_to(tmp_path) and skill_run.reestimation_file("smoke").is_relative_to(tmp_path)
     assert skill_run.stage(config, "smoke")[0] == "second stage"
+    rows, _ = skill_run.answer_rows("smoke")  # 06's rows: every primary claim of the plan, labelled
+    assert list(rows["claim"].str[:3]) == ["(1)", "(2)", "(3)", "(4)", "(5)"] and set(rows["seeds"]) == {2}
+    assert not any(rows["ours"].str.startswith("pending"))
     again = []
     assert skill_run.run(workers=1, log=again.append, scale="smoke") == 0  # finished: nothing trains again
     assert not any("started" in line for line in again) and "every job is finished" in again[0]
@@ -53,3 +56,5 @@ def test_the_notebook_reads_no_arm_before_the_count_is_final(tmp_path, monkeypat
     assert config is None and results == {} and not claims
     assert why == ("B = 2,000,000: the first half runs (0 of 10 seeds finished); nothing of the arms is shown before "
                    "the re-estimation fixes the count")
+    rows, said = skill_run.answer_rows("full")
+    assert len(rows) == 5 and all(rows["ours"] == "pending") and set(rows["seeds"]) == {0} and said == why

@@ -26,6 +26,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pandas as pd
+
 from renaissance.analysis import behaviour, power
 from renaissance.paper import sections, skill
 from renaissance.rl.results import Results
@@ -153,6 +155,21 @@ def shown(scale: str = "full", train_missing: bool = True) -> tuple[TaskConfig |
                                                                      "once every one is")), complete
 
 
+def answer_rows(scale: str = "full") -> tuple[pd.DataFrame, str]:
+    """The section's rows for 06's answer, and where its run stands: one row per primary claim of
+    its plan, the registered label once every seed of the final count is finished (``shown``), else
+    "pending"."""
+    config, results, why, read = shown(scale, train_missing=False)
+    scored = {}
+    if read and results:
+        moves = behaviour.of_jobs(config, scale, arms_of(config))
+        scored = {c.primary: c for c in skill.walker2d_with_walks(config, results, moves) if c.primary}
+    entry = next(iter(json.loads(skill.PLAN_FILE.read_text())["sections"].values()))["ours"]
+    return pd.DataFrame([{"section": "Walker2d, skilled parents (08)", "claim": f"({c['number']}) {c['claim']}",
+                          "role": c["role"].split(";")[0], "ours": scored[c["number"]].verdict if c["number"] in scored
+                          else "pending", "seeds": len(results)} for c in entry["primary"]]), why
+
+
 def status() -> str:
     budget, normalize, why = skill.chosen()
     if budget is None:
@@ -177,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     return run(args.workers, log=lambda line: print(line, flush=True))
 
 
-__all__ = ["MAX_POPULATION", "REESTIMATION_FILE", "config_of", "reestimation_file", "final_seeds", "first_half", "main", "reestimate", "run",
+__all__ = ["MAX_POPULATION", "REESTIMATION_FILE", "answer_rows", "config_of", "reestimation_file", "final_seeds", "first_half", "main", "reestimate", "run",
            "shown", "stage", "status"]
 
 if __name__ == "__main__":
