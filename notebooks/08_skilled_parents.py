@@ -46,7 +46,7 @@ from IPython.display import Markdown, display
 
 from renaissance.analysis import behaviour, claim_tables, section
 from renaissance.analysis.report import FullTable
-from renaissance.paper import skill, skill_run
+from renaissance.paper import skill, skill_plan, skill_run
 from renaissance.rl.taskconfig import arms_of
 from renaissance.sweeps import budgets
 
@@ -107,7 +107,7 @@ Markdown(f"**The first pilot**: {why}. **The fallback, with VecNormalize** ({len
 # power is below 0.5 is exploratory), with a blinded re-estimation of the spread half-way.
 
 # %%
-plan = json.loads(skill.PLAN_FILE.read_text())
+plan = json.loads(skill_plan.PLAN_FILE.read_text())
 entry = next(iter(plan["sections"].values()))["ours"]
 display(pd.DataFrame(entry["primary"])[["number", "claim", "tests", "role"]])
 print(f"seeds {entry['seeds'][0]}-{entry['seeds'][-1]} ({len(entry['seeds'])}): {entry['why this count']}")
@@ -165,7 +165,7 @@ section.show_renders(arms, SCALE, results, by_gait=True, clip=240, strip=6, ncol
 # ### The claims (registered labels, Verdicts v3), and the reading they generate
 
 # %%
-scored = skill.walker2d_with_walks(arms, results, behaviour.of_jobs(arms, SCALE, arms_of(arms))) if claims_read else []
+scored = skill_plan.walker2d_with_walks(arms, results, behaviour.of_jobs(arms, SCALE, arms_of(arms))) if claims_read else []
 display(claim_tables.table(scored)) if scored else print(why)
 
 # %%

@@ -9,7 +9,7 @@ import pytest
 import torch
 from stable_baselines3 import PPO
 
-from renaissance.paper import skill
+from renaissance.paper import skill, skill_plan
 from renaissance.sweeps import budgets, cache
 from renaissance.sweeps.jobs import Job
 from renaissance.sweeps.sweep import run_sweep
@@ -118,8 +118,8 @@ def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
 
     from renaissance.analysis import claim, verdicts
 
-    assert skill.blinded_sd([3.0, -4.0]) == pytest.approx(np.sqrt(12.5))  # about 0, not about the mean
-    entry = next(iter(json.loads(skill.PLAN_FILE.read_text())["sections"].values()))["ours"]
+    assert skill_plan.blinded_sd([3.0, -4.0]) == pytest.approx(np.sqrt(12.5))  # about 0, not about the mean
+    entry = next(iter(json.loads(skill_plan.PLAN_FILE.read_text())["sections"].values()))["ours"]
     planned = len(entry["seeds"])
 
     def first_half(spread):
@@ -128,16 +128,16 @@ def test_the_blinded_re_estimation_raises_the_count_and_never_lowers_it():
                                                                                       "naive averaging")}}
         return [claim.make("W", "c", "-", verdicts.compare(values, "fused", ["new", "original 1", "original 2"]), primary=1)]
 
-    calm, _ = skill.reestimated_count(entry, first_half(1.0))
-    wild, rows = skill.reestimated_count(entry, first_half(1500.0))
-    assert calm == planned and planned < wild <= skill.MAX_SEEDS
+    calm, _ = skill_plan.reestimated_count(entry, first_half(1.0))
+    wild, rows = skill_plan.reestimated_count(entry, first_half(1500.0))
+    assert calm == planned and planned < wild <= skill_plan.MAX_SEEDS
     assert {r["test"] for r in rows} == {"fused - new", "fused - original 1", "fused - original 2"}
     # claim (2) is exploratory in the plan: however wide its spread, it raises no count
     values = {"fused": np.random.default_rng(1).normal(0, 4000.0, 10), "naive averaging": np.zeros(10)}
     exploratory = [claim.make("W", "c", "-", verdicts.compare(values, "fused", ["naive averaging"]), primary=2)]
-    assert skill.reestimated_count(entry, exploratory) == (planned, [])
+    assert skill_plan.reestimated_count(entry, exploratory) == (planned, [])
     as_primary = [dataclasses.replace(exploratory[0], primary=3)]  # the same spread under primary claim (3) does
-    assert skill.reestimated_count(entry, as_primary)[0] > planned
+    assert skill_plan.reestimated_count(entry, as_primary)[0] > planned
 
 
 def test_the_rule_decides_nothing_before_every_parent_has_its_snapshot():

@@ -106,11 +106,17 @@ PINNED_KEYS = {
     "skill section 2000000": "9cb2da5be9a4",
     "skill section 3000000": "7562950e3cc8",
     "skill section 4000000": "a10bd96d4a66",
+    # the rule's fallback, VecNormalize (pinned when it ran): its pilot, and the section at each budget
+    "skill pilot, VecNormalize": "a471b5b546e5",
+    "skill section 1000000, VecNormalize": "40c92e41fce3",
+    "skill section 2000000, VecNormalize": "23aa31c31e8d",
+    "skill section 3000000, VecNormalize": "f2ebba435439",
+    "skill section 4000000, VecNormalize": "a471b5b546e5",
 }
 
 
 def current_keys() -> dict[str, str]:
-    from renaissance.paper import configs, mnist, skill
+    from renaissance.paper import configs, mnist, skill, skill_plan
 
     out = {}
     for name in ("reacher", "walker2d", "halfcheetah", "fetchreach"):
@@ -121,8 +127,10 @@ def current_keys() -> dict[str, str]:
         config = mnist.MnistConfig.at_scale(scale)
         out[f"mnist {scale} ours"], out[f"mnist {scale} published"] = config.key(), mnist.as_published(config).key()
     out["skill pilot"] = skill.pilot_config().key()
+    out["skill pilot, VecNormalize"] = skill.pilot_config(normalize=True).key()
     for budget in (1_000_000, 2_000_000, 3_000_000, 4_000_000):
-        out[f"skill section {budget}"] = skill.section_config(budget).key()
+        out[f"skill section {budget}"] = skill_plan.section_config(budget).key()
+        out[f"skill section {budget}, VecNormalize"] = skill_plan.section_config(budget, normalize=True).key()
     return out
 
 

@@ -50,25 +50,25 @@ def test_the_skill_rule_came_before_the_pilot_and_the_amendment_before_the_skill
 
 
 def test_the_skill_plan_came_before_any_of_its_arms(history):
-    from renaissance.paper import skill
+    from renaissance.paper import skill_plan
 
-    assert skill.PLAN_FILE.exists(), "the skill section's plan is missing: no arm may train before it"
-    plan = first_commit(history, str(skill.PLAN_FILE.relative_to(ROOT)))
-    arms = [f":(glob)data/results/walker2d/full/*/seed{s}/{arm}/result.json" for s in skill.plan_seeds()
+    assert skill_plan.PLAN_FILE.exists(), "the skill section's plan is missing: no arm may train before it"
+    plan = first_commit(history, str(skill_plan.PLAN_FILE.relative_to(ROOT)))
+    arms = [f":(glob)data/results/walker2d/full/*/seed{s}/{arm}/result.json" for s in skill_plan.plan_seeds()
             for arm in ("new", "fused", "original_1", "original_2", "naive_averaging")]
     first = first_commit(history, *arms)
     assert plan is not None and (first is None or plan < first)
-    amendment = first_commit(history, str(skill.NORMALIZE_AMENDMENT.relative_to(ROOT)))
+    amendment = first_commit(history, str(skill_plan.NORMALIZE_AMENDMENT.relative_to(ROOT)))
     assert amendment is not None and (first is None or amendment < first)
 
 
 def test_the_blinded_re_estimation_came_before_any_second_stage_result(history):
     """The count is final before the second stage trains: its file is committed before any of its results."""
-    from renaissance.paper import skill, skill_run
+    from renaissance.paper import skill_plan, skill_run
 
     if not skill_run.REESTIMATION_FILE.exists():  # the first half still runs: no second-stage result may exist
-        later = skill.plan_seeds()[len(skill_run.first_half(skill.plan_seeds())):]
-        seeds = later + list(range(skill.FIRST_SEED + len(skill.plan_seeds()), skill.FIRST_SEED + skill.MAX_SEEDS))
+        later = skill_plan.plan_seeds()[len(skill_run.first_half(skill_plan.plan_seeds())):]
+        seeds = later + list(range(skill_plan.FIRST_SEED + len(skill_plan.plan_seeds()), skill_plan.FIRST_SEED + skill_plan.MAX_SEEDS))
     else:
         found = json.loads(skill_run.REESTIMATION_FILE.read_text())
         seeds = [s for s in found["seeds"] if s not in found["first half"]]

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from renaissance.paper import skill, skill_run
+from renaissance.paper import skill, skill_plan, skill_run
 
 
 def test_the_first_half_rounds_up():
@@ -19,8 +19,8 @@ def test_no_arm_trains_before_a_pilot_chooses_a_budget(monkeypatch):
 
 
 def test_the_fallbacks_budget_trains_parents_and_arms_with_vecnormalize():
-    assert skill.section_config(2_000_000, "smoke", normalize=True).ppo.normalize_obs
-    assert not skill.section_config(2_000_000, "smoke").ppo.normalize_obs
+    assert skill_plan.section_config(2_000_000, "smoke", normalize=True).ppo.normalize_obs
+    assert not skill_plan.section_config(2_000_000, "smoke").ppo.normalize_obs
 
 
 def test_a_smoke_run_has_both_stages_and_the_re_estimation_between_them(tmp_path, monkeypatch):

@@ -1,10 +1,10 @@
 """The run of "Parents that have the skill" (issue 50): the section's arms, in the plan's two stages.
 
 Once a pilot has chosen the parents' budget B (``skill.chosen``), the section trains Walker2d
-(ours) with parents at B on the plan's fresh seeds (``skill.section_config``):
+(ours) with parents at B on the plan's fresh seeds (``skill_plan.section_config``):
 
 1. the first half of the planned seeds, parents and arms;
-2. the blinded re-estimation of the plan (``skill.reestimated_count``): each planned comparison's
+2. the blinded re-estimation of the plan (``skill_plan.reestimated_count``): each planned comparison's
    SD from the first half without its mean, the count raised (never lowered) to what it needs, at
    most 24, and claim (5)'s role fixed. It is written to ``REESTIMATION_FILE`` before any test is
    read (this module prints only the count and the spreads), and committed before any result of
@@ -29,7 +29,7 @@ from typing import Any
 import pandas as pd
 
 from renaissance.analysis import behaviour, power
-from renaissance.paper import sections, skill
+from renaissance.paper import sections, skill, skill_plan
 from renaissance.rl.results import Results
 from renaissance.rl.taskconfig import TaskConfig, arms_of
 from renaissance.sweeps import cache, jobs, sweep, units
@@ -56,11 +56,11 @@ def config_of(scale: str = "full") -> TaskConfig:
     the pipeline's check: parents of 1,024 steps never walk, so no pilot chooses there, and the arms
     train at the smoke budget with the fallback's VecNormalize."""
     if scale != "full":
-        return skill.section_config(skill.SMOKE_BUDGETS[-1], scale, normalize=True)
+        return skill_plan.section_config(skill.SMOKE_BUDGETS[-1], scale, normalize=True)
     budget, normalize, why = skill.chosen(scale)
     if budget is None:
         raise SystemExit(f"no arm trains before a pilot chooses B: {why}")
-    return skill.section_config(budget, scale, normalize)
+    return skill_plan.section_config(budget, scale, normalize)
 
 
 def reestimate(config: TaskConfig, scale: str = "full", seeds: list[int] | None = None) -> dict[str, Any]:
@@ -69,22 +69,22 @@ def reestimate(config: TaskConfig, scale: str = "full", seeds: list[int] | None 
     the seeds to score: the count's from the plan's first seed at full scale, ``seeds`` (the
     section's own) otherwise. Reads only the paired differences' root mean square, never a test's
     outcome."""
-    plan = json.loads(skill.PLAN_FILE.read_text())
+    plan = json.loads(skill_plan.PLAN_FILE.read_text())
     entry = next(iter(plan["sections"].values()))["ours"]
     results = sections.section("walker2d").results(config, scale)
     if sorted(results) != list(config.seeds):
         raise ValueError(f"the re-estimation needs every seed of the first half finished: have {sorted(results)}, "
                          f"need {list(config.seeds)}")
     moves = behaviour.of_jobs(config, scale, arms_of(config))
-    scored = skill.walker2d_with_walks(config, results, moves)
-    count, rows = skill.reestimated_count(entry, scored)
-    walks = [power.paired_t_power(count, r["blinded sd"], skill.WALK_MARGIN, entry["first-step level"])
+    scored = skill_plan.walker2d_with_walks(config, results, moves)
+    count, rows = skill_plan.reestimated_count(entry, scored)
+    walks = [power.paired_t_power(count, r["blinded sd"], skill_plan.WALK_MARGIN, entry["first-step level"])
              for r in rows if r["claim"] == 5]
     low = min(walks) if walks else None
     role = "primary" if low is not None and low >= plan["exploratory below"] else "exploratory"
     return {"date": time.strftime("%Y-%m-%d"), "first half": list(config.seeds), "planned seeds": len(entry["seeds"]),
             "count": count, "comparisons": rows,
-            "seeds": list(range(skill.FIRST_SEED, skill.FIRST_SEED + count)) if scale == "full" else list(seeds or config.seeds),
+            "seeds": list(range(skill_plan.FIRST_SEED, skill_plan.FIRST_SEED + count)) if scale == "full" else list(seeds or config.seeds),
             "claim 5 power at the count": None if low is None else round(low, 3), "claim 5 role": role,
             "rule": plan["re-estimation"]}
 
@@ -143,7 +143,7 @@ def shown(scale: str = "full", train_missing: bool = True) -> tuple[TaskConfig |
     budget, normalize, why = skill.chosen(scale)
     if budget is None:
         return None, {}, f"no arm is trained: {why}", False
-    name, config = stage(skill.section_config(budget, scale, normalize), scale)
+    name, config = stage(skill_plan.section_config(budget, scale, normalize), scale)
     if name == "first half":
         done = len(jobs.load_results(config, scale))
         return None, {}, (f"B = {budget:,}: the first half runs ({done} of {len(config.seeds)} seeds finished); nothing "
@@ -163,8 +163,8 @@ def answer_rows(scale: str = "full") -> tuple[pd.DataFrame, str]:
     scored = {}
     if read and results:
         moves = behaviour.of_jobs(config, scale, arms_of(config))
-        scored = {c.primary: c for c in skill.walker2d_with_walks(config, results, moves) if c.primary}
-    entry = next(iter(json.loads(skill.PLAN_FILE.read_text())["sections"].values()))["ours"]
+        scored = {c.primary: c for c in skill_plan.walker2d_with_walks(config, results, moves) if c.primary}
+    entry = next(iter(json.loads(skill_plan.PLAN_FILE.read_text())["sections"].values()))["ours"]
     return pd.DataFrame([{"section": "Walker2d, skilled parents (08)", "claim": f"({c['number']}) {c['claim']}",
                           "role": c["role"].split(";")[0], "ours": scored[c["number"]].verdict if c["number"] in scored
                           else "pending", "seeds": len(results)} for c in entry["primary"]]), why
@@ -174,7 +174,7 @@ def status() -> str:
     budget, normalize, why = skill.chosen()
     if budget is None:
         return f"no arm trains yet: {why}"
-    config = skill.section_config(budget, "full", normalize)
+    config = skill_plan.section_config(budget, "full", normalize)
     name, now = stage(config)
     finished = jobs.load_results(now, "full")
     return (f"B = {budget:,}{' with VecNormalize' if normalize else ''} ({why})\n{name}: "
