@@ -74,6 +74,7 @@ plt.show()
 # %%
 if len(pilot):
     display(pilot.pivot_table(index=["seed", "parent"], columns="budget", values="walks").round(2))
+display(skill.per_budget(pilot, config, SCALE))
 budget, why = skill.chosen_budget(pilot, config, SCALE)
 Markdown(f"**The rule**: {skill.RULE['rule']}\n\n**Decision so far**: {why}.")
 
@@ -96,8 +97,9 @@ skill.plot_pilot(axes, normalised)
 fig.tight_layout()
 plt.show()
 fallback_budget, fallback_why = skill.chosen_budget(normalised, fallback, SCALE)
-Markdown(f"**The first pilot**: {why}. **The fallback, with VecNormalize** ({len(normalised)} snapshots on disk): "
-         f"{fallback_why}.")
+display(skill.per_budget(normalised, fallback, SCALE))
+Markdown(skill.reading({"**The first pilot** (SB3 defaults)": (pilot, config),
+                        "**The fallback** (with VecNormalize)": (normalised, fallback)}, SCALE))
 
 # %% [markdown]
 # ## The plan

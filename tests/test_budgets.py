@@ -107,6 +107,16 @@ def test_the_rule_chooses_the_smallest_budget_that_passes():
     frame.loc[(frame["seed"] == 3) & (frame["parent"] == "parent 2"), "walks"] = 0.69  # now 3 of 5 pass
     assert skill.chosen_budget(frame, config)[0] is None
     assert skill.chosen_budget(frame[frame["budget"] == 1_000_000], config)[1].startswith("undecided")
+    summary = skill.per_budget(frame, config)  # what the notebook counts, per budget and parent
+    assert list(summary["seeds passing"]) == ["0 of 5", "3 of 5", "3 of 5", "3 of 5"]
+    assert list(summary["parent 2: seeds at 70%+"]) == [0, 3, 3, 3] and list(summary["parent 1: seeds at 70%+"]) == [0, 4, 4, 4]
+    at_1m, later = round((0.1 * 4 + 0.69) / 5, 2), round((0.8 * 3 + 0.69 + 0.1) / 5, 2)  # seed 3's 0.69 at every budget
+    assert list(summary["parent 2: mean walk share"]) == [at_1m, later, later, later]
+    text = skill.reading({"first": (frame, config), "fallback": (frame, skill.pilot_config("full", normalize=True))})
+    assert text.count("no budget passes the rule") == 2 and "parent that holds it back is parent 2" in text
+    assert text.endswith("The section goes no further: no arm is trained, as the rule says.")
+    frame.loc[frame["seed"] == 3, "walks"] = 0.9  # 4 of 5 at 2M: a budget chosen, and no such sentence
+    assert "goes no further" not in skill.reading({"first": (frame, config)})
 
 
 def test_the_committed_rule_is_the_code_s():

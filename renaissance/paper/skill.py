@@ -174,6 +174,53 @@ def chosen(scale: str = "full") -> tuple[int | None, bool, str]:
     return budget, True, f"the first pilot: no budget passes the rule; the fallback (VecNormalize): {why}"
 
 
+def per_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") -> pd.DataFrame:
+    """One row per budget every parent has reached: the seeds that pass the rule (both parents at
+    the rule's share or more), and per parent the seeds where it alone does and its mean walk share."""
+    parents = parents_of(config)
+    rows = []
+    for b in pilot_budgets(scale):
+        counted = seeds_passing(frame, b, parents, config.seeds)
+        if counted is None:
+            break
+        at = frame[frame["budget"] == b]
+        row = {"budget": b, "seeds passing": f"{counted[0]} of {counted[1]}"}
+        for parent in parents:
+            own = at[at["parent"] == parent]["walks"]
+            row[f"{parent}: seeds at {RULE['seed passes']:.0%}+"] = int((own >= RULE["seed passes"]).sum())
+            row[f"{parent}: mean walk share"] = round(float(own.mean()), 2)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def reading(pilots: dict[str, tuple[pd.DataFrame, TaskConfig]], scale: str = "full") -> str:
+    """The pilots' outcome in sentences, counted from their tables (``pilots``: label to (table,
+    config), in the rule's order: the first pilot, then its fallback)."""
+    needed = RULE["seeds needed"] if scale == "full" else 1
+    out = []
+    for label, (frame, config) in pilots.items():
+        summary = per_budget(frame, config, scale)
+        if not len(summary):
+            out.append(f"{label}: no budget reached by every parent yet.")
+            continue
+        counts = "; ".join(f"{r['budget']:,}: {r['seeds passing']}" for _, r in summary.iterrows())
+        budget, why = chosen_budget(frame, config, scale)
+        weakest = min(parents_of(config), key=lambda p: summary[f"{p}: mean walk share"].max())
+        best = summary[f"{weakest}: mean walk share"].max()
+        out.append(f"{label}: seeds where both parents walk in {RULE['seed passes']:.0%} or more of their episodes, "
+                   f"per budget, {counts} (the rule needs {needed}); {why}. The parent that holds it back is "
+                   f"{weakest} (its mean walk share at best {best:.2f}).")
+    decided = [chosen_budget(f, c, scale) for f, c in pilots.values()]
+    if any(b is not None for b, _ in decided):
+        return " ".join(out)
+    if len(decided) == len(pilots) == 2 and all(w == "no budget passes the rule" for _, w in decided):
+        out.append(f"Neither pilot chose a budget: SB3-default PPO with the paper's 2x64 networks does not learn to "
+                   f"walk on both of Walker2d's foot-power variants within {max(pilot_budgets(scale)):,} steps, with "
+                   "or without observation normalisation, by the registered rule. The section goes no further: "
+                   "no arm is trained, as the rule says.")
+    return " ".join(out)
+
+
 def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
     """Two panels: per seed and parent, the own-variant walk share and mean return against the budget."""
     for (seed, parent), rows in frame.sort_values("budget").groupby(["seed", "parent"]):
@@ -224,8 +271,8 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen", "chosen_budget", "main", "pilot_budgets",
-           "pilot_config", "plot_pilot", "rule_met", "seeds_passing", "table", "time_left", "write_rule_file"]
+__all__ = ["RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen", "chosen_budget", "main", "per_budget", "pilot_budgets",
+           "pilot_config", "plot_pilot", "reading", "rule_met", "seeds_passing", "table", "time_left", "write_rule_file"]
 
 if __name__ == "__main__":
     sys.exit(main())
