@@ -21,3 +21,14 @@ settings.register_profile("suite", max_examples=40, deadline=None)
 # every example, say) can outlast mutmut's CPU limit, which then reports a timeout, not a kill
 settings.register_profile("mutation", max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 settings.load_profile("mutation" if os.environ.get("MUTANT_UNDER_TEST") else "suite")
+
+
+# No test may skip (issue 53): every result a test reads is committed or made by the suite, so a skip
+# would hide a missing file or package behind a green run. A skip is reported as a failure.
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
+    report = (yield).get_result()
+    if report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"{item.nodeid} skipped ({reason}); the suite runs every test on a fresh clone"
