@@ -58,3 +58,16 @@ def test_the_notebook_reads_no_arm_before_the_count_is_final(tmp_path, monkeypat
                    "the re-estimation fixes the count")
     rows, said = skill_run.answer_rows("full")
     assert len(rows) == 5 and all(rows["ours"] == "pending") and set(rows["seeds"]) == {0} and said == why
+
+
+def test_when_neither_pilot_chooses_the_section_reads_not_run(tmp_path, monkeypatch):
+    monkeypatch.setenv("RENAISSANCE_DATA", str(tmp_path))
+    nothing = skill.table(skill.pilot_config("full"), "full").iloc[:0]  # both pilots read every budget, none passed
+    monkeypatch.setattr(skill, "table", lambda config, scale="full": nothing)
+    monkeypatch.setattr(skill, "chosen_budget", lambda frame, config, scale="full": (None, skill.NO_BUDGET))
+    budget, normalize, why = skill.chosen("full")
+    assert budget is None and normalize and why.endswith(skill.STOPPED)
+    rows, said = skill_run.answer_rows("full")
+    assert said == f"no arm is trained: {why}" and all(rows["ours"] == "not run: no pilot chose a budget")
+    monkeypatch.setattr(skill, "chosen_budget", lambda frame, config, scale="full": (None, "undecided: not yet"))
+    assert all(skill_run.answer_rows("full")[0]["ours"] == "pending")  # a pilot still running is not a stop

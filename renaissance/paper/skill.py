@@ -53,6 +53,10 @@ RULE: dict[str, Any] = {
                "with 2x64 networks does not learn to walk within 4M steps, with the curve, and goes no further",
     "only parents": "no arm is trained before the section's plan is committed",
 }
+NO_BUDGET = "no budget passes the rule"
+"""a pilot's outcome when every budget was read and none passed"""
+STOPPED = "neither pilot chose a budget, so the section goes no further: no arm is trained"
+"""the end of ``chosen``'s reason when both pilots passed no budget (the rule's "if none")"""
 SMOKE_BUDGETS = (512, 1024)
 """smoke scale: two rollouts of 512 steps (the smoke PPO's n_steps)"""
 
@@ -115,7 +119,7 @@ def chosen_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") 
         if counted[0] >= needed:
             return b, f"{b:,} steps: the parents walk in at least {RULE['seed passes']:.0%} of their episodes in " \
                       f"{counted[0]} of {counted[1]} seeds (the rule needs {needed})"
-    return None, "no budget passes the rule"
+    return None, NO_BUDGET
 
 
 def time_left(config: TaskConfig, scale: str = "full", rate: float | None = None) -> str:
@@ -171,7 +175,8 @@ def chosen(scale: str = "full") -> tuple[int | None, bool, str]:
         return budget, False, f"the first pilot: {why}"
     fallback = pilot_config(scale, normalize=True)
     budget, why = chosen_budget(table(fallback, scale), fallback, scale)
-    return budget, True, f"the first pilot: no budget passes the rule; the fallback (VecNormalize): {why}"
+    why = f"the first pilot: {NO_BUDGET}; the fallback (VecNormalize): {why}"
+    return budget, True, why + (f"; {STOPPED}" if budget is None and why.endswith(NO_BUDGET) else "")
 
 
 def per_budget(frame: pd.DataFrame, config: TaskConfig, scale: str = "full") -> pd.DataFrame:
@@ -213,7 +218,7 @@ def reading(pilots: dict[str, tuple[pd.DataFrame, TaskConfig]], scale: str = "fu
     decided = [chosen_budget(f, c, scale) for f, c in pilots.values()]
     if any(b is not None for b, _ in decided):
         return " ".join(out)
-    if len(decided) == len(pilots) == 2 and all(w == "no budget passes the rule" for _, w in decided):
+    if len(decided) == len(pilots) == 2 and all(w == NO_BUDGET for _, w in decided):
         out.append(f"Neither pilot chose a budget: SB3-default PPO with the paper's 2x64 networks does not learn to "
                    f"walk on both of Walker2d's foot-power variants within {max(pilot_budgets(scale)):,} steps, with "
                    "or without observation normalisation, by the registered rule. The section goes no further: "
@@ -271,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["RULE", "RULE_FILE", "SMOKE_BUDGETS", "check_rule_file", "chosen", "chosen_budget", "main", "per_budget", "pilot_budgets",
+__all__ = ["NO_BUDGET", "RULE", "RULE_FILE", "SMOKE_BUDGETS", "STOPPED", "check_rule_file", "chosen", "chosen_budget", "main", "per_budget", "pilot_budgets",
            "pilot_config", "plot_pilot", "reading", "rule_met", "seeds_passing", "table", "time_left", "write_rule_file"]
 
 if __name__ == "__main__":

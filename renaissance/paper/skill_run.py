@@ -157,9 +157,10 @@ def shown(scale: str = "full", train_missing: bool = True) -> tuple[TaskConfig |
 
 def answer_rows(scale: str = "full") -> tuple[pd.DataFrame, str]:
     """The section's rows for 06's answer, and where its run stands: one row per primary claim of
-    its plan, the registered label once every seed of the final count is finished (``shown``), else
-    "pending"."""
+    its plan, the registered label once every seed of the final count is finished (``shown``); "not
+    run" when neither pilot chose a budget (the rule ends the section there); else "pending"."""
     config, results, why, read = shown(scale, train_missing=False)
+    unscored = "not run: no pilot chose a budget" if skill.STOPPED in why else "pending"
     scored = {}
     if read and results:
         moves = behaviour.of_jobs(config, scale, arms_of(config))
@@ -167,7 +168,7 @@ def answer_rows(scale: str = "full") -> tuple[pd.DataFrame, str]:
     entry = next(iter(json.loads(skill_plan.PLAN_FILE.read_text())["sections"].values()))["ours"]
     return pd.DataFrame([{"section": "Walker2d, skilled parents (08)", "claim": f"({c['number']}) {c['claim']}",
                           "role": c["role"].split(";")[0], "ours": scored[c["number"]].verdict if c["number"] in scored
-                          else "pending", "seeds": len(results)} for c in entry["primary"]]), why
+                          else unscored, "seeds": len(results)} for c in entry["primary"]]), why
 
 
 def status() -> str:
