@@ -171,7 +171,7 @@ scored = skill_plan.walker2d_with_walks(arms, results, behaviour.of_jobs(arms, S
 display(claim_tables.table(scored)) if scored else print(why)
 
 # %%
-Markdown(claim_tables.reading(scored) if scored else f"No claim is read yet: {why}.")
+Markdown(claim_tables.reading(scored) if scored else f"No claim is read: {why}.")
 
 # %% [markdown]
 # ## Beside HalfCheetah
