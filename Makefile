@@ -52,15 +52,18 @@ browser-test: $(STAMP)
 
 # Mutation testing of the core (mutmut 3; not in CI): docs/mutation.md gets each module's score and
 # its survivors, each killed by a test or argued equivalent in tools/mutants_equivalent.txt.
+# OMP_NUM_THREADS=1: mutmut forks each mutant's test run from a process that has run torch; with
+# OpenMP's thread pool started, a forked child that calls torch waits forever on a lock the pool
+# held (each such mutant was a timeout, counted as caught), so the parent never starts the pool.
 mutate: $(STAMP)
 	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
 	rm -rf mutants
-	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); OMP_NUM_THREADS=1 RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
 	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start )) $$load
 
 # The same run continued where a stopped one left off (mutmut keeps each tested mutant's outcome in
 # mutants/): the mutants not checked yet, then the report over all of them.
 mutate-continue: $(STAMP)
 	$(PY) -m pip install --quiet --no-deps -r tools/mutate.lock
-	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
+	load=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s); OMP_NUM_THREADS=1 RENAISSANCE_PROGRESS=0 $(VENV)/bin/mutmut run; \
 	  $(PY) tools/mutation_report.py $$(( $$(date +%s) - start )) $$load

@@ -7,16 +7,20 @@ import subprocess
 import sys
 import textwrap
 import time
+import types
 
+import gymnasium as gym
+import numpy as np
 import pytest
 import torch
+from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecNormalize
 
 from renaissance.paper import configs
 from renaissance.rl.population.trainer import Population
 from renaissance.rl.protocol import start_job
 from renaissance.rl.training import GLOBAL_RNG_LOCK, PPOConfig, one_thread
 from renaissance.sweeps import jobs, units
-from renaissance.sweeps.checkpoints import Checkpoint
+from renaissance.sweeps.checkpoints import Checkpoint, _one_env
 
 STEPS = 64 * 30
 TINY = dataclasses.replace(configs.ReacherConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
@@ -34,11 +38,14 @@ def population(task):
 def final_state(pop, episodes):
     return {"episodes": episodes, **{n: p.detach().clone() for n, p in pop.params.items()},
             "adam": [v["exp_avg_sq"].clone() for v in pop.optimizer.state.values()],
-            "steps": [m.num_timesteps for m in pop.models]}
+            "steps": [m.num_timesteps for m in pop.models],
+            # each env's Monitor, by value (its episode times are wall clock: not compared)
+            "monitors": [[m.get_env().get_attr(k)[0] for k in ("episode_returns", "episode_lengths", "total_steps")]
+                         for m in pop.models]}
 
 
 def same(a, b):
-    assert a["episodes"] == b["episodes"] and a["steps"] == b["steps"]
+    assert a["episodes"] == b["episodes"] and a["steps"] == b["steps"] and a["monitors"] == b["monitors"]
     for k in a:
         if isinstance(a[k], torch.Tensor):
             assert torch.equal(a[k], b[k]), k
@@ -139,8 +146,29 @@ def test_a_killed_unit_resumes_bitwise(task, tmp_path):
 
 
 def test_a_checkpoint_interval_is_at_least_one_rollout(tmp_path):
-    with pytest.raises(ValueError, match="at least one rollout"):
+    with pytest.raises(ValueError, match="^a checkpoint interval is at least one rollout, got 0$"):
         Checkpoint(tmp_path / "x.pt", every=0)
+
+
+def test_a_checkpoint_is_due_every_so_many_rollouts(tmp_path):
+    checkpoint = Checkpoint(tmp_path / "x.pt", every=4)
+    assert [checkpoint.due() for _ in range(9)] == [False, False, False, True, False, False, False, True, False]
+    assert Checkpoint(tmp_path / "y.pt").every == 4  # EVERY by default
+
+
+def test_a_checkpoint_needs_one_env_dummy_vec_envs(tmp_path):
+    make = lambda: gym.make("Pendulum-v1")  # noqa: E731
+    for venv, name in ((DummyVecEnv([make, make]), "DummyVecEnv"), (VecNormalize(DummyVecEnv([make, make])), "DummyVecEnv"),
+                       (VecFrameStack(DummyVecEnv([make]), 2), "VecFrameStack")):
+        fake = types.SimpleNamespace(models=[types.SimpleNamespace(get_env=lambda venv=venv: venv)])
+        with pytest.raises(ValueError, match=f"^a checkpoint needs one-env DummyVecEnvs \\(or VecNormalize over one\\), got {name}$"):
+            Checkpoint(tmp_path / "x.pt").attach(fake)
+
+
+def test_a_one_env_observation_loses_its_batch_axis_dict_or_not():
+    assert np.array_equal(_one_env(np.array([[1.0, 2.0]])), [1.0, 2.0])
+    found = _one_env({"observation": np.array([[1.0, 2.0]]), "desired_goal": np.array([[3.0]])})
+    assert found.keys() == {"observation", "desired_goal"} and np.array_equal(found["desired_goal"], [3.0])
 
 
 def test_a_checkpointed_unit_is_resumed_as_it_was_cut_whatever_finished_since(monkeypatch, tmp_path):

@@ -31,18 +31,21 @@ def equivalent() -> dict[str, str]:
     return {name.strip(): why.strip() for name, why in rows}
 
 
-def beside(load: str | None) -> str:
+def beside(load: str | None, end: float) -> str:
     """What ran beside the run, from the 1-minute load average taken just before it started (each
-    busy core adds about 1): a timing beside other work is slower than an idle machine's."""
+    busy core adds about 1) and at its end (``end``, when the report is written): a timing beside
+    other work is slower than an idle machine's."""
     if load is None:
         return "what ran beside it was not recorded"
-    value = float(load)
-    if value < 0.5:
-        return f"idle beside it: load {value:.2f} at the start"
-    return f"beside other work, so slower than on an idle machine: load {value:.2f} at the start"
+    start = float(load)
+    if start < 0.5 and end < 2.5:  # the run's own two workers make about 2
+        return f"idle beside it: load {start:.2f} at the start, {end:.2f} at the end"
+    return f"beside other work for at least part of it, so slower than on an idle machine: load {start:.2f} " \
+           f"at the start, {end:.2f} at the end"
 
 
 def main(argv: list[str]) -> int:
+    end_load = float(Path("/proc/loadavg").read_text().split()[0])
     found, argued = results(), equivalent()
     by_module: dict[str, Counter] = defaultdict(Counter)
     unexplained = []
@@ -58,13 +61,17 @@ def main(argv: list[str]) -> int:
              "`make mutate` runs mutmut 3 over the core, each mutant against the tests of its module "
              "(`[tool.mutmut]` in pyproject.toml); not in CI. The score is killed over mutants less those "
              "argued equivalent (`tools/mutants_equivalent.txt`: a mutant no test can kill because it "
-             "computes the same thing).", ""]
+             "computes the same thing). mutmut forks each mutant's test run; `make mutate` sets "
+             "`OMP_NUM_THREADS=1`, because a child forked from a process whose OpenMP thread pool torch has "
+             "started waits forever on the first torch call, and mutmut counts such a hang as a timeout, "
+             "that is as caught (the partial runs before 2026-12-24 did not set it: their timeouts, 140 in "
+             "the last, were at least in part such hangs, and their scores are too high by as much).", ""]
     if len(argv) > 1:
         unchecked = sum(1 for v in found.values() if v == "not checked")
         stopped = (f", and was stopped before its end ({unchecked} mutants not checked; `make mutate-continue` "
                    "tests them and keeps the rest)") if unchecked else ""
         lines += [f"The last run took {float(argv[1]) / 60:.0f} minutes on this machine's two cores "
-                  f"({beside(argv[2] if len(argv) > 2 else None)}){stopped}.", ""]
+                  f"({beside(argv[2] if len(argv) > 2 else None, end_load)}){stopped}.", ""]
     lines += ["The score counts the mutants tested; a run stopped early leaves the rest *not checked* (their own column).", "",
               "| module | mutants | not checked | killed (or timed out) | survived | of which argued equivalent | unexplained | score |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]

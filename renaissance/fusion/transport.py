@@ -218,7 +218,8 @@ def repair(fused: LayerList, parents: Sequence[LayerList], weights: np.ndarray, 
     """REPAIR-style correction (Jordan et al., 2023): each fused hidden neuron's pre-activation on
     ``inputs`` is given the mean and std that are the weighted average of its matched parents'
     neurons (``parents``: already aligned to the fused model's neuron order), by an affine change
-    of its incoming weights and bias, layer after layer (each layer sees the corrected ones below)."""
+    of its incoming weights and bias, layer after layer (each layer sees the corrected ones below).
+    A layer without a bias gets its std only (its mean stays where the scaling puts it)."""
     targets = [hidden_activations(p, acts, inputs) for p in parents]
     out = [(w.double().clone(), None if b is None else b.double().clone()) for w, b in fused]
     for k in range(len(out) - 1):
@@ -228,9 +229,9 @@ def repair(fused: LayerList, parents: Sequence[LayerList], weights: np.ndarray, 
         z = hidden_activations(out, acts, inputs)[k][0]
         scale = torch.where(z.std(0) > eps, std / z.std(0).clamp_min(eps), torch.ones_like(std))
         w, b = out[k]
-        b = torch.zeros(w.shape[0], dtype=torch.float64) if b is None else b
-        out[k] = (w * scale[:, None], (b - z.mean(0)) * scale + mean)
-    return [(w.to(w0.dtype), None if b0 is None else b.to(b0.dtype)) for (w, b), (w0, b0) in zip(out, fused)]
+        # a layer without a bias has nowhere to carry the mean: only the std is restored there
+        out[k] = (w * scale[:, None], None if b is None else (b - z.mean(0)) * scale + mean)
+    return [(w.to(w0.dtype), None if b is None else b.to(b0.dtype)) for (w, b), (w0, b0) in zip(out, fused)]
 
 
 def align(
@@ -264,7 +265,7 @@ def _check_weights(weights: Sequence[float] | None, n: int) -> np.ndarray:
         raise ValueError(f"weights must be finite, got {list(weights)}")
     if (w < 0).any():
         raise ValueError(f"weights must be non-negative, got {list(weights)}")
-    if not np.isclose(w.sum(), 1.0, atol=1e-6):
+    if abs(w.sum() - 1.0) > 1e-6:
         raise ValueError(f"weights must sum to 1, got sum {w.sum():.6g}")
     return w
 
@@ -317,6 +318,10 @@ def fuse(
     if needs_inputs and inputs is None:
         raise ValueError("match='activations' and correct=True need inputs= (a batch of the model's inputs)")
     acts = activations_of(models[0], activation) if needs_inputs else None
+    if needs_inputs:
+        for name, m in zip(names[1:], models[1:]):
+            if list(map(repr, activations_of(m, activation))) != list(map(repr, acts)):
+                raise ValueError(f"{name}'s activations differ from model 0's: models fused on inputs must share them")
     if needs_inputs:
         inputs = torch.as_tensor(inputs)
         if inputs.ndim != 2 or inputs.shape[1] != layer_lists[0][0][0].shape[1] or len(inputs) < 2:

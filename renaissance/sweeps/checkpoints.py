@@ -68,6 +68,11 @@ def _dummy(venv) -> DummyVecEnv:
     return inner
 
 
+def _one_env(obs):
+    """A one-env VecEnv's observation (a batch of one, or a dict of them) without its batch axis."""
+    return {key: v[0] for key, v in obs.items()} if isinstance(obs, dict) else obs[0]
+
+
 def _monitor(env: gym.Env):
     while not hasattr(env, "episode_returns"):
         if not hasattr(env, "env"):
@@ -153,7 +158,7 @@ class Checkpoint:
                 recorder.unwrapped.np_random.bit_generator.state = a["rng_before"]
                 obs, _ = recorder.reset()
             else:
-                obs = {key: v[0] for key, v in obs.items()} if isinstance(obs, dict) else obs[0]
+                obs = _one_env(obs)
             for action in a["actions"]:
                 obs, *_ = recorder.step(action)
             recorder.resets = a["resets"]
@@ -163,7 +168,7 @@ class Checkpoint:
                 saved = a["vecnormalize"]["old_obs"]  # the raw last observation
             else:
                 saved = a["last_obs"]
-            raw = {key: v[0] for key, v in saved.items()} if isinstance(saved, dict) else saved[0]
+            raw = _one_env(saved)
             same = all(np.array_equal(np.asarray(obs[key]), raw[key]) for key in raw) if isinstance(raw, dict) \
                 else np.array_equal(np.asarray(obs), raw)
             if not same:
