@@ -27,6 +27,9 @@ TINY = dataclasses.replace(configs.ReacherConfig(), parent_steps=STEPS, retrain_
                            curve_every=64, seeds=(0,), trainer="population",
                            ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
 NORMALIZED = dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, normalize_obs=True))
+# dict observations (observation, achieved and desired goal): the replay is checked key by key
+FETCH = dataclasses.replace(configs.FetchReachConfig(), parent_steps=STEPS, retrain_steps=STEPS, eval_episodes=1,
+                            curve_every=64, seeds=(0,), ppo=PPOConfig(n_steps=64, batch_size=32, n_epochs=1))
 
 
 def population(task):
@@ -41,11 +44,15 @@ def final_state(pop, episodes):
             "steps": [m.num_timesteps for m in pop.models],
             # each env's Monitor, by value (its episode times are wall clock: not compared)
             "monitors": [[m.get_env().get_attr(k)[0] for k in ("episode_returns", "episode_lengths", "total_steps")]
-                         for m in pop.models]}
+                         for m in pop.models],
+            # SB3's episode-info and success buffers (what its logger averages), window included
+            "buffers": [([(e["r"], e["l"]) for e in m.ep_info_buffer], m.ep_info_buffer.maxlen,
+                         list(m.ep_success_buffer), m.ep_success_buffer.maxlen) for m in pop.models]}
 
 
 def same(a, b):
     assert a["episodes"] == b["episodes"] and a["steps"] == b["steps"] and a["monitors"] == b["monitors"]
+    assert a["buffers"] == b["buffers"]
     for k in a:
         if isinstance(a[k], torch.Tensor):
             assert torch.equal(a[k], b[k]), k
@@ -63,8 +70,8 @@ def uninterrupted_run(task):
     return final_state(pop, episodes)
 
 
-@pytest.mark.parametrize("task", [TINY, NORMALIZED], ids=["plain", "normalized"])
-@pytest.mark.parametrize("stop_at", [3, 17])
+@pytest.mark.parametrize("task, stop_at", [(TINY, 3), (TINY, 17), (NORMALIZED, 3), (NORMALIZED, 17), (FETCH, 17)],
+                         ids=["3-plain", "17-plain", "3-normalized", "17-normalized", "17-dict"])
 def test_a_unit_stopped_at_a_fixed_rollout_resumes_bitwise(task, stop_at, tmp_path):
     """In-process and fast: the unit stops inside its loop at rollout ``stop_at`` (after that
     rollout's update, before its checkpoint), and a fresh unit from the same starts resumes from

@@ -329,3 +329,11 @@ def test_weights_are_finite_and_sum_to_one_within_1e_6():
     fuse(models, weights=[0.5, 0.5 + 9e-7])
     with pytest.raises(ValueError, match=exactly("weights must sum to 1, got sum 1")):
         fuse(models, weights=[0.5, 0.5 + 2e-6])
+
+
+def test_between_equal_widths_the_next_layer_is_reordered_by_the_row_normalised_map():
+    """Sinkhorn's rows meet their marginals exactly, its columns only within its tolerance: the
+    map ``T`` (rows summing to 1) re-orders the next layer's inputs, as for exact EMD."""
+    model, anchor = layers_of([3, 5, 5, 2], 16), layers_of([3, 5, 5, 2], 17)
+    aligned, maps = align_layers(model, anchor, solver="sinkhorn", sinkhorn_reg=0.05)
+    assert torch.allclose(aligned[1][0], maps[1] @ (model[1][0] @ maps[0].T), rtol=0, atol=1e-12)

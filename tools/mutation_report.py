@@ -4,6 +4,7 @@ one ``name: why`` per line) or left unexplained. Writes ``docs/mutation.md``; ex
 survivor is unexplained.
 
     .venv/bin/python tools/mutation_report.py [seconds [load]]   # the run's wall time; the load average before it
+    .venv/bin/python tools/mutation_report.py --assembled "how"   # results of several runs: a sentence says which
 """
 from __future__ import annotations
 
@@ -66,7 +67,9 @@ def main(argv: list[str]) -> int:
              "started waits forever on the first torch call, and mutmut counts such a hang as a timeout, "
              "that is as caught (the partial runs before 2026-12-24 did not set it: their timeouts, 140 in "
              "the last, were at least in part such hangs, and their scores are too high by as much).", ""]
-    if len(argv) > 1:
+    if len(argv) > 2 and argv[1] == "--assembled":  # results put together from more than one run: say how
+        lines += [argv[2], ""]
+    elif len(argv) > 1:
         unchecked = sum(1 for v in found.values() if v == "not checked")
         stopped = (f", and was stopped before its end ({unchecked} mutants not checked; `make mutate-continue` "
                    "tests them and keeps the rest)") if unchecked else ""
