@@ -59,20 +59,5 @@ def test_renders_headless():
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 0
 
 
-def test_cached_joint_reads_give_the_stock_fetchreach_observations_bit_for_bit():
-    from renaissance.envs.fetch import CachedJointReads
-
-    ours, stock = gym.make(ID), gym.make("FetchReach-v4")  # the whole cube: the stock goals too
-    assert isinstance(ours.unwrapped._utils, CachedJointReads)
-    assert not isinstance(stock.unwrapped._utils, CachedJointReads)
-    rng = np.random.default_rng(0)
-    for episode in range(3):
-        a, _ = ours.reset(seed=episode)
-        b, _ = stock.reset(seed=episode)
-        for _ in range(50):
-            for key in b:
-                assert a[key].dtype == b[key].dtype and np.array_equal(a[key], b[key]), key
-            action = rng.uniform(-1, 1, size=4)
-            a, ra, *_ = ours.step(action)
-            b, rb, *_ = stock.step(action)
-            assert ra == rb
+# The cached joint reads against the stock FetchReach-v4, byte for byte over 1,000 steps and 20 resets,
+# with the simulator state they leave: tests/test_batched_envs.py.

@@ -65,8 +65,10 @@ def record(envs: list[gym.Env], together: bool, steps: int = STEPS) -> tuple[lis
     return out, resets
 
 
-@pytest.mark.parametrize("tasks", [("walker2d",), ("halfcheetah",), ("walker2d", "halfcheetah")])
-def test_robots_stepped_ahead_together_equal_their_own_steps_byte_for_byte(tasks):
+def test_robots_stepped_ahead_together_equal_their_own_steps_byte_for_byte():
+    # One mixed lockstep: both robot families, three variants each. It holds every case a lockstep of
+    # one family would (the same robots, stepped together), so no per-family run repeats it.
+    tasks = ("walker2d", "halfcheetah")
     alone, resets = record(envs_of(tasks), together=False)
     together, _ = record(envs_of(tasks), together=True)
     assert resets >= len(tasks) * 3 * (STEPS // LIMIT)
