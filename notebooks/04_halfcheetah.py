@@ -327,8 +327,9 @@ display(*answer.what_the_agents_do(record.title, answer.behaviour_configs(record
 # Here the agents already run at the paper's budget (the table above counts the episodes), so this
 # is the section where fusion had a skill to transfer, and the claims above are the paper's question
 # asked where it can be answered. On Walker2d the parents stand at 500k steps; notebook 08 trains
-# them longer, to a budget chosen by a registered rule, before it fuses them, so that the two
-# sections can be read side by side.
+# them longer (to 4M steps at most) and fuses them only at a budget its registered rule chooses,
+# so that the two sections could be read side by side; whether the rule chose one, and the
+# parents' walk shares per budget, are there.
 
 # %% [markdown]
 # ## Appendix: throughput on this machine

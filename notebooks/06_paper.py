@@ -62,7 +62,8 @@ across.seeds_status(SCALE, plan)
 # The same question asked where the parents have the skill: parents trained to the budget its
 # pilot's rule chooses, under a plan of its own (`data/preregistration/skill-plan.json`, our
 # protocol only, claims (1)-(4) and a behavioural (5)). Its labels appear here once every seed of
-# its re-estimated count is finished; until then each row says why it is pending.
+# its re-estimated count is finished; until then each row says why it is pending, or why it was
+# never run (neither pilot chose a budget: the section stops there, by its rule).
 
 # %%
 skill_rows, skill_status = skill_run.answer_rows(SCALE)

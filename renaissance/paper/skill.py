@@ -238,7 +238,10 @@ def plot_pilot(axes: Any, frame: pd.DataFrame) -> None:
                 title="Walk share (dotted: the rule's 70 %)")
     axes[1].set(xlabel="parent budget (M steps)", ylabel="mean own-variant return", title="Return")
     if len(frame):
-        axes[1].legend(fontsize=7, ncol=2)
+        for ax in axes:
+            ax.set_xticks(sorted(frame["budget"].unique() / 1e6))  # the budgets read, not 0.5 M steps apart
+        # beside the panel, not over it: ten lines leave no empty corner
+        axes[1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
     else:
         for ax in axes:
             ax.text(0.5, 0.5, "no snapshot yet", ha="center", va="center", transform=ax.transAxes)
