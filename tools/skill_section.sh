@@ -6,14 +6,4 @@
 #   setsid nohup tools/skill_section.sh >/dev/null 2>&1 &
 # Logs, committed with the results: data/skill/run/section.log (each stage's start and cost, each
 # unit's start and end) and load (/proc/loadavg every 5 minutes while it runs).
-set -u
-cd "$(dirname "$0")/.."
-logs=data/skill/run
-mkdir -p "$logs"
-export RENAISSANCE_PROGRESS=0
-(while true; do echo "$(date -u +%FT%TZ) $(cat /proc/loadavg)" >> "$logs/load"; sleep 300; done) &
-sampler=$!
-trap 'kill $sampler 2>/dev/null' EXIT
-echo "=== $(date -u +%FT%TZ) start" >> "$logs/section.log"
-.venv/bin/python -m renaissance.paper.skill_run run "$@" >> "$logs/section.log" 2>&1
-echo "=== $(date -u +%FT%TZ) end rc=$?" >> "$logs/section.log"
+exec "$(dirname "$0")/run_logged.sh" section.log renaissance.paper.skill_run run "$@"
