@@ -178,6 +178,18 @@ def test_tables_show_every_claims_text_whole():
     assert counts.loc[("Walker2d", "primary")].sum() == 4
 
 
+def test_no_claims_count_to_an_empty_table_and_the_pilots_power_to_an_empty_one():
+    # 06 run on its own at smoke scale, before any section's notebook: nothing scored, nothing to pool
+    from renaissance.paper import across
+
+    counts = claim_tables.counts([])
+    assert counts.empty and counts.index.names == ["section", "status"]
+    assert list(counts.rename_axis(["ours", None]).index.names) == ["ours", None]
+    table = across.power_table({("Walker2d", "ours"): [], ("Walker2d", "published"): []})
+    assert table.frame.empty and "run the sections' notebooks first" in table.caption
+    assert across.iqm_table({"Walker2d": {}}).empty
+
+
 def test_each_section_declares_four_primary_claims_decided_as_one_family():
     curves = {a: [0.0] * 5 for a in ARMS}
     rows = claims.walker2d(fake(curves, {a: noisy([1.0, 2.0]) for a in ARMS}))

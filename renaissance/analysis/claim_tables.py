@@ -77,7 +77,9 @@ def table(claims: Sequence[Claim], section: bool = False) -> FullTable:
 
 def counts(claims: Sequence[Claim]) -> pd.DataFrame:
     """Per section (and, for several, all sections), how many claims have each verdict, primary and
-    exploratory apart."""
+    exploratory apart. No claims: an empty table with the same two index levels."""
+    if not claims:
+        return pd.DataFrame(index=pd.MultiIndex.from_tuples([], names=["section", "status"]), dtype=int)
     frame = pd.DataFrame([{"section": c.section, "status": "primary" if c.primary else "exploratory",
                            "verdict": c.verdict} for c in claims])
     out = frame.groupby(["section", "status", "verdict"], sort=False).size().unstack(fill_value=0)

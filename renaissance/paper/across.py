@@ -138,8 +138,10 @@ def tables_iv_v(results: Mapping[str, Results]) -> tuple[pd.DataFrame, pd.DataFr
 def power_table(pilot: Pilot) -> FullTable:
     """Every pilot claim's design-stage power (``claim_tables.power_table``), with its protocol; the
     standard deviations shown to three significant digits (the plan used them whole)."""
-    frame = pd.concat([claim_tables.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c],
-                      ignore_index=True)
+    frames = [claim_tables.power_table(c).assign(protocol=p) for (_, p), c in pilot.items() if c]
+    if not frames:  # no section's pilot is on disk (06 run on its own before 01-05 at smoke scale)
+        return FullTable(pd.DataFrame(), caption="no pilot claim is on disk yet: run the sections' notebooks first")
+    frame = pd.concat(frames, ignore_index=True)
     frame["sd"] = [float(f"{x:.3g}") if pd.notna(x) else x for x in frame["sd"]]
     return FullTable(frame)
 
@@ -184,11 +186,13 @@ def iqm_table(results: Mapping[str, Results]) -> pd.DataFrame:
     """The arms' normalised final returns pooled over the sections with results: the IQM with its
     stratified-bootstrap 95 % interval, and P(fused > arm); prints which sections are pooled."""
     done = {t: r for t, r in results.items() if r}
+    print(f"tasks pooled: {list(done)}")
+    if not done:  # nothing to pool yet (06 run before the sections' notebooks at smoke scale)
+        return pd.DataFrame(columns=["IQM", "low", "high", "P(fused > arm)"])
     scores = summaries.normalized_finals(done, ARMS)
     aggregate = pd.DataFrame({a: dict(zip(("IQM", "low", "high"), summaries.aggregate_iqm(scores, a))) for a in ARMS}).T
     aggregate["P(fused > arm)"] = [summaries.probability_of_improvement(scores, FUSED, a) if a != FUSED else np.nan
                                    for a in ARMS]
-    print(f"tasks pooled: {list(done)}")
     return aggregate.round(3)
 
 
