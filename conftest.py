@@ -4,6 +4,9 @@ tests spread over the other workers meanwhile."""
 import pytest
 
 
+# tryfirst: xdist's worker reads the group marks in its own pytest_collection_modifyitems, which
+# otherwise runs before this one and finds none (the notebooks then ran on both workers at once)
+@pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.suffix == ".ipynb":
