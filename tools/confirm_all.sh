@@ -15,9 +15,8 @@ cd "$(dirname "$0")/.."
 logs=${RENAISSANCE_CONFIRM_LOGS:-data/preregistration/run}
 mkdir -p "$logs"
 export RENAISSANCE_PROGRESS=0
-(while true; do echo "$(date -u +%FT%TZ) $(cat /proc/loadavg)" >> "$logs/load"; sleep 300; done) &
-sampler=$!
-trap 'kill $sampler 2>/dev/null' EXIT
+. tools/load_sampler.sh
+sample_load "$logs/load"
 
 refresh() {  # $1: section. The manifest, then the section's notebook and 06, re-executed.
   {

@@ -11,9 +11,8 @@ shift
 logs=data/skill/run
 mkdir -p "$logs"
 export RENAISSANCE_PROGRESS=0
-(while true; do echo "$(date -u +%FT%TZ) $(cat /proc/loadavg)" >> "$logs/load"; sleep 300; done) &
-sampler=$!
-trap 'kill $sampler 2>/dev/null' EXIT
+. tools/load_sampler.sh
+sample_load "$logs/load"
 echo "=== $(date -u +%FT%TZ) start" >> "$logs/$log"
 .venv/bin/python -m "$@" >> "$logs/$log" 2>&1
 echo "=== $(date -u +%FT%TZ) end rc=$?" >> "$logs/$log"
